@@ -1,0 +1,11 @@
+# apps: the `impactfit` CLI, thin glue over dem, fit and data.
+add_library(impactfit_cli STATIC case_options.cc report.cc predict.cc check.cc)
+target_include_directories(impactfit_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(impactfit_cli
+  PUBLIC impactfit_fit impactfit_data CLI11::CLI11 nlohmann_json::nlohmann_json
+  PRIVATE impactfit_warnings)
+
+add_executable(impactfit main.cc)
+target_link_libraries(impactfit PRIVATE impactfit_cli impactfit_warnings)
+set_target_properties(impactfit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+install(TARGETS impactfit RUNTIME DESTINATION bin)

@@ -1,0 +1,95 @@
+#include "case_options.h"
+
+#include "impactfit/core/error.h"
+#include "impactfit/data/campaign_file.h"
+#include "impactfit/data/coefficient_file.h"
+#include "impactfit/data/paths.h"
+#include "impactfit/data/text_table.h"
+
+namespace impactfit::apps {
+
+void AddCaseOptions(CLI::App* cmd, CaseOptions* o) {
+  cmd->add_option("--h0", o->h0, "Flow height h0 [m], > 0");
+  cmd->add_option("--alpha0", o->alpha0, "Front inclination alpha0 [deg], in (0, 90]");
+  cmd->add_option("--u0", o->u0, "Impact velocity u0 [m/s], > 0");
+  cmd->add_option("--n0", o->n0, "Porosity n0 [-], in (0, 1)");
+  cmd->add_option("--L", o->L, "Mass length L [m] (validity domain only)");
+  cmd->add_option("--D", o->D, "Mean grain diameter D [m] (validity domain only)");
+  cmd->add_option("--rho-s", o->rho_s, "Grain density rho_s [kg/m^3] (default 2600)");
+  cmd->add_option("--um", o->um,
+                  "Compression-wave velocity u_m [m/s] (default: the coefficient file's, 160)");
+  cmd->add_option("--case", o->case_id,
+                  "Take the inputs from a campaign row: a row id (C22) or a Table 3 tag (T01)");
+  cmd->add_option("--campaign", o->campaign, "Campaign file for --case (default: paper80.csv)");
+  cmd->add_option("--coeffs", o->coeffs,
+                  "Coefficient file (JSON, as written by `impactfit fit`; default: published)");
+}
+
+double ParseNumberOption(const std::string& option, const std::string& text) {
+  const auto v = data::ParseFiniteDouble(text);
+  if (!v) throw InputError(option + " = '" + text + "': not a finite number");
+  return *v;
+}
+
+ResolvedCase ResolveCase(const CaseOptions& o) {
+  ResolvedCase r;
+  Violations v;
+  auto number = [&v](const std::string& option, const std::string& text) -> std::optional<double> {
+    if (text.empty()) return std::nullopt;
+    try {
+      return ParseNumberOption(option, text);
+    } catch (const InputError& e) {
+      v.Add(e.what());
+      return std::nullopt;
+    }
+  };
+  const auto h0 = number("--h0", o.h0), alpha0 = number("--alpha0", o.alpha0),
+             u0 = number("--u0", o.u0), n0 = number("--n0", o.n0), L = number("--L", o.L),
+             D = number("--D", o.D), rho_s = number("--rho-s", o.rho_s), um = number("--um", o.um);
+  if (!o.case_id.empty()) {
+    if (!o.h0.empty() || !o.alpha0.empty() || !o.u0.empty() || !o.n0.empty() || !o.L.empty())
+      v.Add("--case: give either --case or the inputs --h0 --alpha0 --u0 --n0 [--L], not both");
+    v.ThrowIfAny();
+    const std::filesystem::path path =
+        o.campaign.empty() ? data::DefaultCampaignPath() : std::filesystem::path(o.campaign);
+    const auto cases = data::ReadCampaign(path);
+    const auto& c = data::FindCase(cases, o.case_id, path);
+    r.impact.h0_m = c.h0_m;
+    r.impact.alpha0_deg = c.alpha0_deg;
+    r.impact.u0_m_per_s = c.u0_m_per_s;
+    r.impact.n0 = c.n0;
+    r.impact.L_m = c.L_m;
+    r.label = c.tag.empty() ? c.id : c.tag + " (" + c.id + ")";
+  } else {
+    if (!o.campaign.empty()) v.Add("--campaign: only meaningful with --case");
+    auto require = [&v](const char* option, const std::string& text, const char* what) {
+      if (text.empty()) v.Add(std::string(option) + ": required (" + what + "), or give --case");
+    };
+    require("--h0", o.h0, "flow height in m, > 0");
+    require("--alpha0", o.alpha0, "front inclination in deg, (0, 90]");
+    require("--u0", o.u0, "impact velocity in m/s, > 0");
+    require("--n0", o.n0, "porosity, (0, 1)");
+    // Inputs that are missing or failed to parse stay at a valid placeholder
+    // so that Validate() below reports only the real range violations.
+    r.impact.h0_m = h0.value_or(1.0);
+    r.impact.alpha0_deg = alpha0.value_or(45.0);
+    r.impact.u0_m_per_s = u0.value_or(1.0);
+    r.impact.n0 = n0.value_or(0.5);
+    r.impact.L_m = L;
+    r.label = "explicit inputs";
+  }
+  r.impact.D_m = D;
+  if (rho_s) r.impact.rho_s_kg_per_m3 = *rho_s;
+  for (auto& m : r.impact.Validate()) v.Add(std::move(m));
+  if (um && !(*um > 0.0)) v.Add("--um = " + o.um + ": must be > 0 (m/s)");
+  v.ThrowIfAny();
+
+  const std::filesystem::path coeffs =
+      o.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(o.coeffs);
+  r.coefficients = data::ReadCoefficientFile(coeffs).set;
+  r.coefficients_path = coeffs.string();
+  if (um) r.coefficients.material.u_m_m_per_s = *um;
+  return r;
+}
+
+}  // namespace impactfit::apps

@@ -1,0 +1,35 @@
+// Options shared by the subcommands that take one impact case
+// (predict, check): the five inputs, material overrides, coefficient file.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+
+#include "impactfit/fit/coefficients.h"
+#include "impactfit/fit/loading_function.h"
+
+namespace impactfit::apps {
+
+struct CaseOptions {
+  // Kept as text and parsed strictly, so that errors can name the option.
+  std::string h0, alpha0, u0, n0, L, D, rho_s, um;
+  std::string case_id, campaign, coeffs;
+};
+
+void AddCaseOptions(CLI::App* cmd, CaseOptions* o);
+
+struct ResolvedCase {
+  fit::ImpactCase impact;
+  fit::CoefficientSet coefficients;
+  std::string label;  // "T01 (C22)" or "explicit inputs"
+  std::string coefficients_path;
+};
+
+// Parses and validates; throws InputError listing every problem.
+ResolvedCase ResolveCase(const CaseOptions& o);
+
+// Strict number parse of an option value; throws InputError naming the option.
+double ParseNumberOption(const std::string& option, const std::string& text);
+
+}  // namespace impactfit::apps

@@ -1,0 +1,49 @@
+// `impactfit check`: is a case inside the loading function's validity domain?
+// Exit 0 inside (every checkable condition passes), 3 outside.
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "case_options.h"
+#include "commands.h"
+#include "impactfit/fit/validity.h"
+#include "report.h"
+
+namespace impactfit::apps {
+namespace {
+
+constexpr int kExitOutside = 3;
+
+struct CheckConfig {
+  CaseOptions inputs;
+  bool json = false;
+};
+
+int RunCheck(const CheckConfig& cfg) {
+  const ResolvedCase rc = ResolveCase(cfg.inputs);
+  const fit::ValidityReport r = fit::CheckValidity(rc.impact, rc.coefficients.domain);
+  if (cfg.json) {
+    nlohmann::json j = ValidityJson(r);
+    j["case"] = rc.label;
+    j["coefficients"] = rc.coefficients_path;
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::cout << rc.label << ": h0 = " << rc.impact.h0_m << " m, alpha0 = " << rc.impact.alpha0_deg
+              << " deg, u0 = " << rc.impact.u0_m_per_s << " m/s, n0 = " << rc.impact.n0 << '\n';
+    PrintValidity(std::cout, r);
+  }
+  return r.AnyFail() ? kExitOutside : 0;
+}
+
+}  // namespace
+
+void AddCheckCommand(CLI::App& app, Runner* runner) {
+  auto cfg = std::make_shared<CheckConfig>();
+  CLI::App* cmd = app.add_subcommand(
+      "check", "Validity domain of the loading function for a case (exit 0 inside, 3 outside)");
+  AddCaseOptions(cmd, &cfg->inputs);
+  cmd->add_flag("--json", cfg->json, "Print the conditions as JSON");
+  cmd->callback([cfg, runner] { *runner = [cfg] { return RunCheck(*cfg); }; });
+}
+
+}  // namespace impactfit::apps

@@ -1,0 +1,15 @@
+// Each subcommand lives in its own file and registers itself here: it adds a
+// CLI11 subcommand whose callback stores the function to run after parsing.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace impactfit::apps {
+
+using Runner = std::function<int()>;  // returns the process exit code
+
+void AddPredictCommand(CLI::App& app, Runner* runner);
+void AddCheckCommand(CLI::App& app, Runner* runner);
+
+}  // namespace impactfit::apps

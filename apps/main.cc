@@ -1,0 +1,65 @@
+// impactfit: one binary, one subcommand per file (see commands.h).
+// Exit codes: 0 success, 1 runtime failure, 2 bad input or usage,
+// 3 `check`: outside the validity domain.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "commands.h"
+#include "impactfit/core/error.h"
+#include "impactfit/core/version.h"
+
+namespace {
+
+constexpr int kExitRuntime = 1;
+constexpr int kExitUsage = 2;
+
+void PrintErrorLines(const std::string& message) {
+  std::size_t start = 0;
+  while (start <= message.size()) {
+    const std::size_t end = message.find('\n', start);
+    std::cerr << "error: " << message.substr(start, end - start) << '\n';
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) noexcept {
+  try {
+    CLI::App app{"ImpactFit: impact loading functions of dry granular flows on rigid barriers.\n"
+                 "SI units; forces per unit width in kN/m."};
+    app.set_version_flag("--version", std::string(impactfit::kVersion) + " (" +
+                                          impactfit::kGitRevision + ")");
+    app.require_subcommand(1);
+    impactfit::apps::Runner runner;
+    impactfit::apps::AddPredictCommand(app, &runner);
+    impactfit::apps::AddCheckCommand(app, &runner);
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+      return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+      return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+      std::string msg = e.what();
+      std::cerr << "error: " << msg << " (see --help)\n";
+      return kExitUsage;
+    }
+    return runner ? runner() : kExitUsage;
+  } catch (const impactfit::InputError& e) {
+    PrintErrorLines(e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    PrintErrorLines(e.what());
+    return kExitRuntime;
+  } catch (...) {
+    std::cerr << "error: unknown failure\n";
+    return kExitRuntime;
+  }
+}

@@ -1,0 +1,123 @@
+// `impactfit predict`: the published (or a refitted) loading function for one
+// case, as a summary (text or --json) and optionally a CSV curve.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "case_options.h"
+#include "commands.h"
+#include "impactfit/core/error.h"
+#include "impactfit/data/curve_csv.h"
+#include "impactfit/fit/loading_function.h"
+#include "impactfit/fit/validity.h"
+#include "report.h"
+
+namespace impactfit::apps {
+namespace {
+
+struct PredictConfig {
+  CaseOptions inputs;
+  std::string t_end, dt = "1e-3", output, shape = "exponential";
+  bool json = false;
+};
+
+int RunPredict(const PredictConfig& cfg) {
+  const ResolvedCase rc = ResolveCase(cfg.inputs);
+  const double dt = ParseNumberOption("--dt", cfg.dt);
+  if (!(dt > 0.0)) throw InputError("--dt = " + cfg.dt + ": must be > 0 (s)");
+  const auto shape = cfg.shape == "hyperbolic" ? fit::ContactHeightShape::kHyperbolic
+                                               : fit::ContactHeightShape::kExponential;
+  const fit::LoadingFunction lf(rc.impact, rc.coefficients, shape);
+  double t_end = 0;
+  if (cfg.t_end.empty()) {
+    t_end = lf.SettleTime_s();
+  } else {
+    t_end = ParseNumberOption("--t-end", cfg.t_end);
+    if (!(t_end > 0.0)) throw InputError("--t-end = " + cfg.t_end + ": must be > 0 (s)");
+  }
+  fit::Curve curve;
+  lf.Sample(t_end, dt, &curve);
+  const fit::PredictionSummary s = lf.Summarize(curve);
+  const fit::ValidityReport validity = fit::CheckValidity(rc.impact, rc.coefficients.domain);
+  if (!cfg.output.empty()) data::WriteCurveCsv(cfg.output, curve);
+
+  if (cfg.json) {
+    nlohmann::json j = {{"case", rc.label},
+                        {"h0_m", rc.impact.h0_m},
+                        {"alpha0_deg", rc.impact.alpha0_deg},
+                        {"u0_m_per_s", rc.impact.u0_m_per_s},
+                        {"n0", rc.impact.n0},
+                        {"rho_kg_per_m3", rc.impact.BulkDensity()},
+                        {"u_m_m_per_s", rc.coefficients.material.u_m_m_per_s},
+                        {"Fr0", s.fr0},
+                        {"t_bar_s", s.t_bar_s},
+                        {"T_s", s.period_s},
+                        {"t_p_s", s.t_p_s},
+                        {"f_p_kN_per_m", s.f_p_kN_per_m},
+                        {"t_p_first_s", s.t_p_first_s},
+                        {"f_res_kN_per_m", s.f_res_kN_per_m},
+                        {"h_res_m", s.h_res_m},
+                        {"h_res_star", s.h_res_star},
+                        {"k_res_star", s.k_res_star},
+                        {"u_r_m_per_s", s.u_r_m_per_s},
+                        {"c_n", s.c_n},
+                        {"b", s.b},
+                        {"c1", s.c1},
+                        {"c2", s.c2},
+                        {"impulse_kNs_per_m", s.impulse_kNs_per_m},
+                        {"t_end_s", s.t_end_s},
+                        {"dt_s", dt},
+                        {"contact_height_shape", cfg.shape + " (Eq. 17 reconstructed)"},
+                        {"coefficients", rc.coefficients_path},
+                        {"validity", ValidityJson(validity)}};
+    if (!cfg.output.empty()) j["output"] = cfg.output;
+    std::cout << j.dump(2) << '\n';
+    return 0;
+  }
+  std::printf("impact loading function, %s: h0 = %g m, alpha0 = %g deg, u0 = %g m/s, n0 = %g\n",
+              rc.label.c_str(), rc.impact.h0_m, rc.impact.alpha0_deg, rc.impact.u0_m_per_s,
+              rc.impact.n0);
+  std::printf("  coefficients          %s\n", rc.coefficients_path.c_str());
+  std::printf("  Fr0                   %.4f\n", s.fr0);
+  std::printf("  t_bar                 %.4f s        (Eq. 2)\n", s.t_bar_s);
+  std::printf("  T                     %.4f s        (Eq. 6, u_r = %.2f m/s)\n", s.period_s,
+              s.u_r_m_per_s);
+  std::printf("  first peak time       %.4f s        (t_p* T, Eq. 11)\n", s.t_p_first_s);
+  std::printf("  f_max                 %.1f kN/m at t = %.3f s\n", s.f_p_kN_per_m, s.t_p_s);
+  std::printf("  f_res                 %.1f kN/m     (k_res* = %.3f, h_res* = %.3f)\n",
+              s.f_res_kN_per_m, s.k_res_star, s.h_res_star);
+  std::printf("  h_res                 %.3f m\n", s.h_res_m);
+  std::printf("  impulse               %.1f kN s/m over [0, %.3f s]\n", s.impulse_kNs_per_m,
+              s.t_end_s);
+  std::printf("  decay                 c1 = %.4f, c2 = %.4f; growth b = %.4f (Eq. 17 "
+              "reconstructed, %s)\n",
+              s.c1, s.c2, s.b, cfg.shape.c_str());
+  if (!cfg.output.empty())
+    std::printf("  curve                 %s (%zu samples, t_s,force_kN_per_m)\n",
+                cfg.output.c_str(), curve.t_s.size());
+  std::fflush(stdout);
+  PrintValidity(std::cout, validity);
+  return 0;
+}
+
+}  // namespace
+
+void AddPredictCommand(CLI::App& app, Runner* runner) {
+  auto cfg = std::make_shared<PredictConfig>();
+  CLI::App* cmd = app.add_subcommand(
+      "predict", "Force per unit width f(t) [kN/m] from the impact loading function (Eq. 7)");
+  AddCaseOptions(cmd, &cfg->inputs);
+  cmd->add_option("--t-end", cfg->t_end,
+                  "End time [s] (default: when the decay function xi < 1e-3 and the contact "
+                  "height has grown within 1e-3 of h_res)");
+  cmd->add_option("--dt", cfg->dt, "Sampling step [s] (default 1e-3)");
+  cmd->add_option("-o,--output", cfg->output, "Write the curve as CSV (t_s,force_kN_per_m)");
+  cmd->add_option("--contact-height", cfg->shape,
+                  "Shape of the reconstructed Eq. 17: exponential (default) or hyperbolic")
+      ->check(CLI::IsMember({"exponential", "hyperbolic"}));
+  cmd->add_flag("--json", cfg->json, "Print the summary as JSON");
+  cmd->callback([cfg, runner] { *runner = [cfg] { return RunPredict(*cfg); }; });
+}
+
+}  // namespace impactfit::apps

@@ -1,0 +1,43 @@
+#include "report.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace impactfit::apps {
+
+nlohmann::json ValidityJson(const fit::ValidityReport& r) {
+  nlohmann::json conditions = nlohmann::json::array();
+  for (const auto& c : r.conditions) {
+    conditions.push_back({{"name", c.name},
+                          {"expression", c.expression},
+                          {"value", std::isfinite(c.value) ? nlohmann::json(c.value) : nullptr},
+                          {"limit", c.limit},
+                          {"status", fit::ToString(c.status)},
+                          {"note", c.note}});
+  }
+  return {{"inside", !r.AnyFail() && !r.AnyUnknown()},
+          {"any_fail", r.AnyFail()},
+          {"any_unknown", r.AnyUnknown()},
+          {"conditions", conditions},
+          {"assumptions", r.assumptions}};
+}
+
+void PrintValidity(std::ostream& out, const fit::ValidityReport& r) {
+  out << "validity domain (paper §4.2):\n";
+  char line[256];
+  for (const auto& c : r.conditions) {
+    const std::string value = std::isfinite(c.value) ? std::to_string(c.value) : "-";
+    std::snprintf(line, sizeof line, "  %-8s %-16s %-12s %-22s %s\n", fit::ToString(c.status),
+                  c.name.c_str(), value.c_str(), c.limit.c_str(), c.note.c_str());
+    out << line;
+  }
+  for (const auto& a : r.assumptions) out << "  assumed  " << a << '\n';
+  if (r.AnyFail())
+    out << "  => OUTSIDE the validity domain: the prediction is an extrapolation\n";
+  else if (r.AnyUnknown())
+    out << "  => inside for every condition checked; some could not be checked (see above)\n";
+  else
+    out << "  => inside the validity domain\n";
+}
+
+}  // namespace impactfit::apps

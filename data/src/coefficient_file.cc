@@ -1,0 +1,216 @@
+#include "impactfit/data/coefficient_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
+
+namespace impactfit::data {
+namespace {
+
+using nlohmann::json;
+constexpr const char* kSchema = "impactfit.coefficients";
+constexpr int kSchemaVersion = 1;
+
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  [[noreturn]] void Fail(const std::string& where, const std::string& what) const {
+    throw InputError(file_ + ": " + where + ": " + what);
+  }
+  const json& Member(const json& obj, const std::string& where, const char* key) const {
+    if (!obj.is_object()) Fail(where, "expected an object");
+    auto it = obj.find(key);
+    if (it == obj.end()) Fail(where, std::string("missing key \"") + key + "\"");
+    return *it;
+  }
+  double Number(const json& obj, const std::string& where, const char* key) const {
+    const json& v = Member(obj, where, key);
+    if (!v.is_number()) Fail(where + "." + key, "expected a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) Fail(where + "." + key, "expected a finite number");
+    return x;
+  }
+  std::optional<double> OptNumber(const json& obj, const std::string& where,
+                                  const char* key) const {
+    auto it = obj.find(key);
+    if (it == obj.end() || it->is_null()) return std::nullopt;
+    return Number(obj, where, key);
+  }
+  std::string String(const json& obj, const std::string& where, const char* key) const {
+    const json& v = Member(obj, where, key);
+    if (!v.is_string()) Fail(where + "." + key, "expected a string");
+    return v.get<std::string>();
+  }
+  std::optional<std::pair<double, double>> OptPair(const json& obj, const std::string& where,
+                                                   const char* key) const {
+    auto it = obj.find(key);
+    if (it == obj.end() || it->is_null()) return std::nullopt;
+    return Pair(obj, where, key);
+  }
+  std::pair<double, double> Pair(const json& obj, const std::string& where,
+                                 const char* key) const {
+    const json& v = Member(obj, where, key);
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      Fail(where + "." + key, "expected [low, high]");
+    return {v[0].get<double>(), v[1].get<double>()};
+  }
+
+ private:
+  std::string file_;
+};
+
+json OptJson(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+json OptJson(const std::optional<std::pair<double, double>>& v) {
+  return v ? json::array({v->first, v->second}) : json(nullptr);
+}
+
+}  // namespace
+
+CoefficientFile ReadCoefficientFile(const std::filesystem::path& path, bool allow_missing_values) {
+  const std::string name = path.string();
+  std::ifstream in(path);
+  if (!in) throw InputError(name + ": cannot open coefficient file");
+  json doc;
+  try {
+    doc = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(name + ": not valid JSON (byte " + std::to_string(e.byte) + ")");
+  }
+  Reader r(name);
+  if (r.String(doc, "$", "schema") != kSchema)
+    r.Fail("$.schema", std::string("expected \"") + kSchema + "\"");
+  if (const double v = r.Number(doc, "$", "schema_version"); v != kSchemaVersion)
+    r.Fail("$.schema_version", "version " + std::to_string(v) + " is not supported (expected 1)");
+
+  CoefficientFile out;
+  out.set.source = r.String(doc, "$", "source");
+  out.records.resize(fit::kNumCoefficients);
+  std::vector<bool> seen(fit::kNumCoefficients, false);
+  const json& list = r.Member(doc, "$", "coefficients");
+  if (!list.is_array()) r.Fail("$.coefficients", "expected a list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = "$.coefficients[" + std::to_string(i) + "]";
+    const json& e = list[i];
+    const std::string cname = r.String(e, where, "name");
+    const auto id = fit::CoefficientByName(cname);
+    if (!id) r.Fail(where + ".name", "unknown coefficient \"" + cname + "\"");
+    const std::size_t k = fit::Index(*id);
+    if (seen[k]) r.Fail(where + ".name", "coefficient \"" + cname + "\" given twice");
+    seen[k] = true;
+    const auto& info = fit::CoefficientTable()[k];
+    CoefficientRecord& rec = out.records[k];
+    rec.name = cname;
+    rec.law = std::string(info.law);
+    rec.equation = std::string(info.equation);
+    rec.unit = std::string(info.unit);
+    rec.published = r.Number(e, where, "published");
+    rec.value = r.OptNumber(e, where, "value");
+    rec.fitted = e.value("fitted", false);
+    rec.std_error = r.OptNumber(e, where, "std_error");
+    rec.ci95 = r.OptPair(e, where, "ci95");
+    rec.bootstrap_ci95 = r.OptPair(e, where, "bootstrap_ci95");
+    if (auto it = e.find("cases"); it != e.end() && it->is_number_integer())
+      rec.cases = it->get<int>();
+    rec.identifiable = e.value("identifiable", true);
+    rec.reason = e.value("reason", std::string());
+    rec.termination = e.value("termination", std::string());
+    if (rec.value) {
+      out.set[*id] = *rec.value;
+    } else if (!allow_missing_values) {
+      r.Fail(where + ".value", "coefficient \"" + cname + "\" has no value" +
+                                   (rec.reason.empty() ? "" : " (" + rec.reason + ")"));
+    }
+  }
+  for (std::size_t k = 0; k < fit::kNumCoefficients; ++k) {
+    if (!seen[k])
+      r.Fail("$.coefficients", "missing coefficient \"" +
+                                   std::string(fit::CoefficientTable()[k].name) + "\"");
+  }
+
+  const json& constants = r.Member(doc, "$", "constants");
+  if (!constants.is_array()) r.Fail("$.constants", "expected a list");
+  for (std::size_t i = 0; i < constants.size(); ++i) {
+    const std::string where = "$.constants[" + std::to_string(i) + "]";
+    const std::string cname = r.String(constants[i], where, "name");
+    const double v = r.Number(constants[i], where, "value");
+    if (cname == "k_p") out.set.material.k_p = v;
+    else if (cname == "n_cr") out.set.material.n_cr = v;
+    else if (cname == "u_m") out.set.material.u_m_m_per_s = v;
+    else r.Fail(where + ".name", "unknown constant \"" + cname + "\" (expected k_p, n_cr, u_m)");
+  }
+  if (std::isnan(out.set.material.k_p)) r.Fail("$.constants", "missing constant \"k_p\"");
+  if (std::isnan(out.set.material.n_cr)) r.Fail("$.constants", "missing constant \"n_cr\"");
+  if (std::isnan(out.set.material.u_m_m_per_s)) r.Fail("$.constants", "missing constant \"u_m\"");
+
+  const json& v = r.Member(doc, "$", "validity");
+  fit::ValidityDomain& d = out.set.domain;
+  d.fr0_max = r.Number(v, "$.validity", "Fr0_max");
+  d.alpha0_min_deg = r.Number(v, "$.validity", "alpha0_min_deg");
+  d.l_over_h0_min = r.Number(v, "$.validity", "L_over_h0_min");
+  d.d_over_h0_max = r.Number(v, "$.validity", "D_over_h0_max");
+  const json& env = r.Member(v, "$.validity", "envelope");
+  auto range = [&](const char* key) {
+    const auto p = r.Pair(env, "$.validity.envelope", key);
+    return fit::Range{p.first, p.second};
+  };
+  d.h0_m = range("h0_m");
+  d.alpha0_deg = range("alpha0_deg");
+  d.n0 = range("n0");
+  d.u0_m_per_s = range("u0_m_per_s");
+  d.L_m = range("L_m");
+  return out;
+}
+
+void WriteCoefficientFile(const std::filesystem::path& path, const CoefficientFile& file) {
+  json doc;
+  doc["schema"] = kSchema;
+  doc["schema_version"] = kSchemaVersion;
+  doc["source"] = file.set.source;
+  json list = json::array();
+  for (std::size_t k = 0; k < fit::kNumCoefficients; ++k) {
+    const auto& info = fit::CoefficientTable()[k];
+    const CoefficientRecord& rec = file.records.at(k);
+    json e;
+    e["name"] = std::string(info.name);
+    e["law"] = std::string(info.law);
+    e["equation"] = std::string(info.equation);
+    e["unit"] = std::string(info.unit);
+    e["published"] = rec.published;
+    e["value"] = OptJson(rec.value);
+    e["fitted"] = rec.fitted;
+    e["std_error"] = OptJson(rec.std_error);
+    e["ci95"] = OptJson(rec.ci95);
+    e["bootstrap_ci95"] = OptJson(rec.bootstrap_ci95);
+    e["cases"] = rec.cases ? json(*rec.cases) : json(nullptr);
+    e["identifiable"] = rec.identifiable;
+    if (!rec.reason.empty()) e["reason"] = rec.reason;
+    if (!rec.termination.empty()) e["termination"] = rec.termination;
+    list.push_back(e);
+  }
+  doc["coefficients"] = list;
+  const auto& m = file.set.material;
+  doc["constants"] = json::array({{{"name", "k_p"}, {"value", m.k_p}, {"unit", "-"}},
+                                  {{"name", "n_cr"}, {"value", m.n_cr}, {"unit", "-"}},
+                                  {{"name", "u_m"}, {"value", m.u_m_m_per_s}, {"unit", "m/s"}}});
+  const auto& d = file.set.domain;
+  auto pair = [](const fit::Range& r) { return json::array({r.lo, r.hi}); };
+  doc["validity"] = {{"Fr0_max", d.fr0_max},
+                     {"alpha0_min_deg", d.alpha0_min_deg},
+                     {"L_over_h0_min", d.l_over_h0_min},
+                     {"D_over_h0_max", d.d_over_h0_max},
+                     {"envelope",
+                      {{"h0_m", pair(d.h0_m)},
+                       {"alpha0_deg", pair(d.alpha0_deg)},
+                       {"n0", pair(d.n0)},
+                       {"u0_m_per_s", pair(d.u0_m_per_s)},
+                       {"L_m", pair(d.L_m)}}}};
+  AtomicTextFile out(path);
+  out.stream() << doc.dump(2) << '\n';
+  out.Commit();
+}
+
+}  // namespace impactfit::data

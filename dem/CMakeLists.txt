@@ -1,0 +1,1 @@
+# dem: the particle engine (see issue 3). Targets are added here.

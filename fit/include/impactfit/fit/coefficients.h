@@ -1,0 +1,104 @@
+// The empirical coefficients of the impact loading function (paper Eqs. 13-24).
+//
+// The 18 coefficients are *data*: their published values live in
+// data/coefficients/published.json and are read at run time; code never
+// repeats them as literals. This header fixes only their names (a public
+// contract: files and JSON use them), the law each belongs to, the equation
+// it appears in and its unit. Values are stored in a flat array indexed by
+// `Coef` so that templated model code (and Ceres parameter blocks) can read
+// them as `const T*`.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace impactfit::fit {
+
+enum class Coef : int {
+  kA1Slope = 0,   // a1 = a1_slope*alpha0 + a1_intercept (Eq. 14) [1/deg]
+  kA1Intercept,   // [-]
+  kKresBreak,     // Fr0 below which k_res* rises linearly (Eq. 15) [-]
+  kKresExponent,  // k_res* = 1 + (k_p - 1)*Fr0^kres_exponent, Fr0 > 1 (Eq. 15)
+  kCnSlope,       // c_n = cn_slope*Psi0 + cn_intercept (Eq. 16)
+  kCnIntercept,
+  kBDecay,        // b = a2*exp(b_decay*Fr0) (Eq. 18)
+  kA2Quad,        // a2 = a2_quad*alpha0^2 + a2_lin*alpha0 + a2_const (Eq. 19) [1/deg^2]
+  kA2Lin,         // [1/deg]
+  kA2Const,       // [-]
+  kUrCoeff,       // u_r = ur_coeff*u_m*Fr0^ur_exponent (Eq. 20)
+  kUrExponent,
+  kC1Amp,         // c1 = c1_amp*exp(-Fr0) + a3 (Eq. 21)
+  kA3Slope,       // a3 = a3_slope*alpha0 + a3_intercept (Eq. 22) [1/deg]
+  kA3Intercept,
+  kC2Slope,       // c2 = c2_slope*Fr0 + a4 (Eq. 23)
+  kA4Slope,       // a4 = a4_slope*alpha0 + a4_intercept (Eq. 24) [1/deg]
+  kA4Intercept,
+};
+inline constexpr std::size_t kNumCoefficients = 18;
+
+constexpr std::size_t Index(Coef c) { return static_cast<std::size_t>(c); }
+
+// Static description of one coefficient.
+struct CoefficientInfo {
+  Coef id;
+  std::string_view name;      // e.g. "a1_slope" (fixed by DESIGN.md §2)
+  std::string_view law;       // e.g. "a1", "kres", "cn", "b", "ur", "c1", "c2"
+  std::string_view equation;  // e.g. "Eq. 14"
+  std::string_view unit;      // "-" when dimensionless
+};
+
+// All 18 in `Coef` order.
+const std::array<CoefficientInfo, kNumCoefficients>& CoefficientTable();
+
+// Looks a coefficient up by its fixed name.
+std::optional<Coef> CoefficientByName(std::string_view name);
+
+// The names of the laws, in the order of the fit chain.
+const std::array<std::string_view, 7>& LawNames();
+
+// Material constants the loading function needs beside the coefficients.
+// k_p follows from the residual friction angle phi' = 36 deg, n_cr is the
+// critical-state porosity, u_m the compression-wave velocity (all paper §2,
+// §3.1.2). Also data: they come from the same coefficient file.
+struct MaterialConstants {
+  double k_p = std::numeric_limits<double>::quiet_NaN();   // passive thrust coefficient [-]
+  double n_cr = std::numeric_limits<double>::quiet_NaN();  // critical-state porosity [-]
+  double u_m_m_per_s = std::numeric_limits<double>::quiet_NaN();  // compression-wave velocity
+};
+
+// A closed interval [lo, hi].
+struct Range {
+  double lo = std::numeric_limits<double>::quiet_NaN();
+  double hi = std::numeric_limits<double>::quiet_NaN();
+  bool Contains(double x) const { return x >= lo && x <= hi; }
+};
+
+// Where a coefficient set may be trusted (paper §4.2): the paper's general
+// conditions plus the envelope of the cases behind the fit (for the published
+// set, Table 2). A refitted set carries the envelope of its own cases.
+struct ValidityDomain {
+  double fr0_max = std::numeric_limits<double>::quiet_NaN();         // Fr0 < fr0_max
+  double alpha0_min_deg = std::numeric_limits<double>::quiet_NaN();  // alpha0 >= this
+  double l_over_h0_min = std::numeric_limits<double>::quiet_NaN();   // L/h0 >= this
+  double d_over_h0_max = std::numeric_limits<double>::quiet_NaN();   // D/h0 <= this
+  Range h0_m, alpha0_deg, n0, u0_m_per_s, L_m;                      // data envelope
+};
+
+// One complete coefficient set: values plus where they came from.
+struct CoefficientSet {
+  std::array<double, kNumCoefficients> values;  // indexed by Coef
+  MaterialConstants material;
+  ValidityDomain domain;
+  std::string source;  // citation or the command that produced the set
+
+  CoefficientSet() { values.fill(std::numeric_limits<double>::quiet_NaN()); }
+  double& operator[](Coef c) { return values[Index(c)]; }
+  double operator[](Coef c) const { return values[Index(c)]; }
+  const double* data() const { return values.data(); }
+};
+
+}  // namespace impactfit::fit

@@ -1,0 +1,42 @@
+#include "impactfit/fit/coefficients.h"
+
+namespace impactfit::fit {
+
+const std::array<CoefficientInfo, kNumCoefficients>& CoefficientTable() {
+  static const std::array<CoefficientInfo, kNumCoefficients> table = {{
+      {Coef::kA1Slope, "a1_slope", "a1", "Eq. 14", "1/deg"},
+      {Coef::kA1Intercept, "a1_intercept", "a1", "Eq. 14", "-"},
+      {Coef::kKresBreak, "kres_break", "kres", "Eq. 15", "-"},
+      {Coef::kKresExponent, "kres_exponent", "kres", "Eq. 15", "-"},
+      {Coef::kCnSlope, "cn_slope", "cn", "Eq. 16", "-"},
+      {Coef::kCnIntercept, "cn_intercept", "cn", "Eq. 16", "-"},
+      {Coef::kBDecay, "b_decay", "b", "Eq. 18", "-"},
+      {Coef::kA2Quad, "a2_quad", "b", "Eq. 19", "1/deg^2"},
+      {Coef::kA2Lin, "a2_lin", "b", "Eq. 19", "1/deg"},
+      {Coef::kA2Const, "a2_const", "b", "Eq. 19", "-"},
+      {Coef::kUrCoeff, "ur_coeff", "ur", "Eq. 20", "-"},
+      {Coef::kUrExponent, "ur_exponent", "ur", "Eq. 20", "-"},
+      {Coef::kC1Amp, "c1_amp", "c1", "Eq. 21", "-"},
+      {Coef::kA3Slope, "a3_slope", "c1", "Eq. 22", "1/deg"},
+      {Coef::kA3Intercept, "a3_intercept", "c1", "Eq. 22", "-"},
+      {Coef::kC2Slope, "c2_slope", "c2", "Eq. 23", "-"},
+      {Coef::kA4Slope, "a4_slope", "c2", "Eq. 24", "1/deg"},
+      {Coef::kA4Intercept, "a4_intercept", "c2", "Eq. 24", "-"},
+  }};
+  return table;
+}
+
+std::optional<Coef> CoefficientByName(std::string_view name) {
+  for (const auto& info : CoefficientTable()) {
+    if (info.name == name) return info.id;
+  }
+  return std::nullopt;
+}
+
+const std::array<std::string_view, 7>& LawNames() {
+  static const std::array<std::string_view, 7> laws = {"a1", "kres", "cn", "b",
+                                                       "ur", "c1", "c2"};
+  return laws;
+}
+
+}  // namespace impactfit::fit

@@ -1,0 +1,158 @@
+#include "impactfit/fit/loading_function.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "impactfit/core/error.h"
+
+namespace impactfit::fit {
+namespace {
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(10);
+  os << v;
+  return os.str();
+}
+
+constexpr double kSettleFraction = 1e-3;  // xi and the h* growth below this: settled
+
+}  // namespace
+
+std::vector<std::string> ImpactCase::Validate() const {
+  std::vector<std::string> v;
+  auto positive = [&v](const char* name, double x, const char* what) {
+    if (!std::isfinite(x) || !(x > 0.0))
+      v.push_back(std::string(name) + " = " + Num(x) + ": must be a finite number > 0 (" + what +
+                  ")");
+  };
+  positive("h0", h0_m, "flow height, m");
+  if (!std::isfinite(alpha0_deg) || !(alpha0_deg > 0.0) || !(alpha0_deg <= 90.0))
+    v.push_back("alpha0 = " + Num(alpha0_deg) +
+                ": must be in (0, 90] (front inclination from the horizontal, degrees)");
+  positive("u0", u0_m_per_s, "impact velocity, m/s");
+  if (!std::isfinite(n0) || !(n0 > 0.0) || !(n0 < 1.0))
+    v.push_back("n0 = " + Num(n0) + ": must be in (0, 1) (porosity)");
+  if (L_m) positive("L", *L_m, "mass length, m");
+  if (D_m) positive("D", *D_m, "mean grain diameter, m");
+  positive("rho_s", rho_s_kg_per_m3, "grain density, kg/m^3");
+  positive("g", g_m_per_s2, "gravity, m/s^2");
+  return v;
+}
+
+LoadingFunction::LoadingFunction(const ImpactCase& c, const CoefficientSet& coefficients,
+                                 ContactHeightShape shape)
+    : case_(c), force_scale_kN_per_m_(c.ForceScale_N_per_m() / 1000.0) {
+  Violations violations;
+  for (auto& m : c.Validate()) violations.Add(std::move(m));
+  const MaterialConstants& m = coefficients.material;
+  if (!(m.k_p > 0.0)) violations.Add("k_p = " + Num(m.k_p) + ": must be > 0");
+  if (!(m.n_cr > 0.0 && m.n_cr < 1.0)) violations.Add("n_cr = " + Num(m.n_cr) + ": must be in (0, 1)");
+  if (!(m.u_m_m_per_s > 0.0) || !std::isfinite(m.u_m_m_per_s))
+    violations.Add("u_m = " + Num(m.u_m_m_per_s) + ": must be > 0 (compression-wave velocity, m/s)");
+  for (const auto& info : CoefficientTable()) {
+    if (!std::isfinite(coefficients[info.id]))
+      violations.Add(std::string(info.name) + " = " + Num(coefficients[info.id]) +
+                     ": coefficient must be a finite number");
+  }
+  violations.ThrowIfAny();
+
+  const std::string inputs = "h0 = " + Num(c.h0_m) + " m, alpha0 = " + Num(c.alpha0_deg) +
+                             " deg, u0 = " + Num(c.u0_m_per_s) + " m/s, n0 = " + Num(c.n0);
+  switch (ComputeTerms(c, coefficients.data(), m, shape, &terms_)) {
+    case TermsStatus::kOk:
+      break;
+    case TermsStatus::kHresUndefined:
+      throw InputError("the residual height is undefined for " + inputs + ": Fr0^2 + a1 = " +
+                       Num(terms_.h_res_star_sq) +
+                       " <= 0 (Eqs. 13-14; Fr0 = " + Num(terms_.fr0) +
+                       "); raise alpha0 or u0 (the formula holds for alpha0 >= 40 deg)");
+    case TermsStatus::kNonPositivePeriod:
+      throw InputError("the rarefaction-wave velocity u_r = " + Num(terms_.u_r_m_per_s) +
+                       " m/s is not positive for " + inputs + " (Eq. 20)");
+    case TermsStatus::kNoDecay:
+      throw InputError("the decay function does not decay for " + inputs + ": c1 = " +
+                       Num(terms_.c1) + ", c2 = " + Num(terms_.c2) +
+                       "; both must be > 0 (Eqs. 21-24)");
+  }
+}
+
+double LoadingFunction::ForceAt_kN_per_m(double t_s) const {
+  return ForceStarAt(t_s) * force_scale_kN_per_m_;
+}
+
+double LoadingFunction::ContactHeightAt_m(double t_s) const {
+  return ContactHeightStar(t_s / terms_.period_s, terms_) * case_.h0_m;
+}
+
+double LoadingFunction::ResidualForce_kN_per_m() const {
+  return terms_.f_res_star * force_scale_kN_per_m_;
+}
+
+double LoadingFunction::SettleTime_s() const {
+  const double log_inv = std::log(1.0 / kSettleFraction);
+  double t_star = std::pow(log_inv / terms_.c2, 1.0 / terms_.c1);
+  if (terms_.h_res_star > 1.0 && terms_.b > 0.0)
+    t_star = std::max(t_star, terms_.t_bar_star + log_inv / terms_.b);
+  else
+    t_star = std::max(t_star, terms_.t_bar_star);
+  return t_star * terms_.period_s;
+}
+
+std::size_t CurveSampleCount(double t_end_s, double dt_s) {
+  if (!std::isfinite(dt_s) || !(dt_s > 0.0))
+    throw InputError("dt = " + Num(dt_s) + ": must be a finite number > 0 (s)");
+  if (!std::isfinite(t_end_s) || !(t_end_s >= 0.0))
+    throw InputError("t_end = " + Num(t_end_s) + ": must be a finite number >= 0 (s)");
+  const double n = std::floor(t_end_s / dt_s + 0.5) + 1.0;
+  if (n > static_cast<double>(kMaxCurveSamples))
+    throw InputError("t_end/dt = " + Num(t_end_s) + " s / " + Num(dt_s) + " s gives " + Num(n) +
+                     " samples; must be at most " + Num(static_cast<double>(kMaxCurveSamples)) +
+                     " (give a shorter --t-end or a larger --dt)");
+  return static_cast<std::size_t>(n);
+}
+
+void LoadingFunction::Sample(double t_end_s, double dt_s, Curve* out) const {
+  const std::size_t n = CurveSampleCount(t_end_s, dt_s);
+  out->dt_s = dt_s;
+  out->t_s.resize(n);
+  out->force_kN_per_m.resize(n);
+  const double inv_period = 1.0 / terms_.period_s;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * dt_s;
+    out->t_s[i] = t;
+    out->force_kN_per_m[i] = ForceStar(t * inv_period, terms_) * force_scale_kN_per_m_;
+  }
+}
+
+PredictionSummary LoadingFunction::Summarize(const Curve& curve) const {
+  PredictionSummary s;
+  s.fr0 = terms_.fr0;
+  s.t_bar_s = case_.TBar_s();
+  s.period_s = terms_.period_s;
+  s.t_p_first_s = terms_.t_p_star * terms_.period_s;
+  s.f_res_kN_per_m = ResidualForce_kN_per_m();
+  s.h_res_star = terms_.h_res_star;
+  s.h_res_m = terms_.h_res_star * case_.h0_m;
+  s.k_res_star = terms_.k_res_star;
+  s.u_r_m_per_s = terms_.u_r_m_per_s;
+  s.c_n = terms_.c_n;
+  s.b = terms_.b;
+  s.c1 = terms_.c1;
+  s.c2 = terms_.c2;
+  const auto& f = curve.force_kN_per_m;
+  if (!f.empty()) {
+    const auto it = std::max_element(f.begin(), f.end());
+    s.f_p_kN_per_m = *it;
+    s.t_p_s = curve.t_s[static_cast<std::size_t>(it - f.begin())];
+    s.t_end_s = curve.t_s.back();
+    double impulse = 0;
+    for (std::size_t i = 1; i < f.size(); ++i) impulse += 0.5 * (f[i] + f[i - 1]);
+    s.impulse_kNs_per_m = impulse * curve.dt_s;
+  }
+  return s;
+}
+
+}  // namespace impactfit::fit
