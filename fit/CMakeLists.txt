@@ -2,6 +2,7 @@
 # and Ceres fits. Knows nothing of particles or file formats.
 add_library(impactfit_fit
   src/coefficients.cc
+  src/features.cc
   src/loading_function.cc
   src/validity.cc)
 target_include_directories(impactfit_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,1 +1,1 @@
-
+# fit tests
