@@ -1,1 +1,10 @@
-# benchmarks
+# Benchmark programs (speed against error). Binaries go to build/bin.
+function(impactfit_add_bench name)
+  cmake_parse_arguments(B "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_LIBS} impactfit_warnings)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endfunction()
+
+impactfit_add_bench(loading_function_bench SOURCES loading_function_bench.cc
+  LIBS impactfit_fit impactfit_data benchmark::benchmark)

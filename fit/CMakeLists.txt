@@ -2,6 +2,7 @@
 # and Ceres fits. Knows nothing of particles or file formats.
 add_library(impactfit_fit
   src/coefficients.cc
+  src/decay_batch.cc
   src/features.cc
   src/loading_function.cc
   src/validity.cc)
@@ -9,3 +10,10 @@ target_include_directories(impactfit_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(impactfit_fit
   PUBLIC impactfit_core
   PRIVATE impactfit_warnings)
+
+# glibc's libmvec (vector exp/log) for the sampled-curve hot path, x86-64 only.
+find_library(IMPACTFIT_LIBMVEC NAMES mvec)
+if(IMPACTFIT_LIBMVEC AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_compile_definitions(impactfit_fit PRIVATE IMPACTFIT_HAVE_LIBMVEC=1)
+  target_link_libraries(impactfit_fit PRIVATE ${IMPACTFIT_LIBMVEC})
+endif()

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "decay_batch.h"
 #include "impactfit/core/error.h"
 
 namespace impactfit::fit {
@@ -96,8 +97,8 @@ double LoadingFunction::SettleTime_s() const {
   double t_star = std::pow(log_inv / terms_.c2, 1.0 / terms_.c1);
   if (terms_.h_res_star > 1.0 && terms_.b > 0.0)
     t_star = std::max(t_star, terms_.t_bar_star + log_inv / terms_.b);
-  else
-    t_star = std::max(t_star, terms_.t_bar_star);
+  else  // h* rises linearly to min(1, h_res*) and stays there
+    t_star = std::max(t_star, std::min(1.0, terms_.h_res_star) * terms_.t_bar_star);
   return t_star * terms_.period_s;
 }
 
@@ -114,16 +115,54 @@ std::size_t CurveSampleCount(double t_end_s, double dt_s) {
   return static_cast<std::size_t>(n);
 }
 
+// The sampled path is the hot one (a 5 s curve at 1 ms in < 50 us). On the
+// uniform grid t_i = i dt two of the four transcendental terms follow exact
+// recurrences: the phase of cos[pi (t* - t_p*)] advances by a fixed angle
+// (a complex rotation) and exp(-b (t* - t_bar*)) by a fixed ratio. Both are
+// re-anchored with direct evaluations every kAnchor samples, which bounds the
+// accumulated rounding to ~kAnchor ulp (tests compare with ForceStar to 1e-12).
+// xi = exp(-c2 t*^c1) is evaluated first for the whole grid in a vectorised
+// pass (decay_batch.h), into the output buffer that then receives f.
 void LoadingFunction::Sample(double t_end_s, double dt_s, Curve* out) const {
+  constexpr std::size_t kAnchor = 64;
   const std::size_t n = CurveSampleCount(t_end_s, dt_s);
   out->dt_s = dt_s;
   out->t_s.resize(n);
   out->force_kN_per_m.resize(n);
-  const double inv_period = 1.0 / terms_.period_s;
+  const LoadingTerms<double>& p = terms_;
+  const double dts = dt_s / p.period_s;  // step in t*
+  const double omega = std::numbers::pi * dts;
+  const double rot_c = std::cos(omega), rot_s = std::sin(omega);
+  const bool grows = p.h_res_star >= 1.0 && p.shape == ContactHeightShape::kExponential;
+  const double growth_ratio = std::exp(-p.b * dts);
+  double* t_out = out->t_s.data();
+  double* f_out = out->force_kN_per_m.data();
+  for (std::size_t i = 0; i < n; ++i) f_out[i] = static_cast<double>(i) * dts;
+  internal::DecayXiBatch(f_out, n, p.c1, p.c2, f_out);
+  double cph = 0, sph = 0, growth = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double t = static_cast<double>(i) * dt_s;
-    out->t_s[i] = t;
-    out->force_kN_per_m[i] = ForceStar(t * inv_period, terms_) * force_scale_kN_per_m_;
+    const double ts = static_cast<double>(i) * dts;
+    if (i % kAnchor == 0) {
+      const double phase = std::numbers::pi * (ts - p.t_p_star);
+      cph = std::cos(phase);
+      sph = std::sin(phase);
+      growth = std::exp(-p.b * (ts - p.t_bar_star));
+    }
+    double h_star;
+    if (grows && ts >= p.t_bar_star) {
+      h_star = p.h_res_star - (p.h_res_star - 1.0) * growth;
+    } else {
+      h_star = ContactHeightStar(ts, p);
+    }
+    const double xi = f_out[i];
+    const double f_i = p.inertial_prefactor * h_star * (cph * cph);
+    t_out[i] = static_cast<double>(i) * dt_s;
+    f_out[i] = (f_i * xi + p.f_res_star * (1.0 - xi)) * force_scale_kN_per_m_;
+    // Advance the recurrences to sample i + 1.
+    const double c_next = cph * rot_c - sph * rot_s;
+    sph = sph * rot_c + cph * rot_s;
+    cph = c_next;
+    growth *= growth_ratio;
   }
 }
 

@@ -1,1 +1,3 @@
-# data tests
+impactfit_add_test(coefficient_file_test SOURCES coefficient_file_test.cc
+  LIBS impactfit_data nlohmann_json::nlohmann_json)
+impactfit_add_test(campaign_file_test SOURCES campaign_file_test.cc LIBS impactfit_data)

@@ -214,7 +214,8 @@ class LoadingFunction {
 
   // Default end time: the curve has settled when the decay function has
   // fallen below 1e-3 and the contact height is within 1e-3 of its growth to
-  // h_res*:  t_end = T max[(ln 1000/c2)^(1/c1), t_bar* + ln 1000/b].
+  // h_res*:  t_end = T max[(ln 1000/c2)^(1/c1), t_bar* + ln 1000/b]; where
+  // h_res* <= 1 the second term is the end of the linear rise, h_res* t_bar*.
   double SettleTime_s() const;
 
   // Samples f at t = 0, dt, ..., up to and including t_end (n = floor(t_end/dt

@@ -1,0 +1,143 @@
+// End-to-end tests of the `impactfit` binary: exit codes, one-line errors,
+// JSON keys of the public contract (DESIGN.md §5), no partial output files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           (std::string("impactfit_cli_") +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result Run(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(IMPACTFIT_BIN) + " " + args + " >" + out.string() +
+                            " 2>" + err.string() + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = Slurp(out);
+    r.err = Slurp(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+  static std::string Slurp(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  // Every line of stderr is "error: ...", and there is at least one.
+  static void ExpectErrorLines(const Result& r, const std::string& fragment) {
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
+    std::istringstream lines(r.err);
+    for (std::string line; std::getline(lines, line);) EXPECT_EQ(line.rfind("error: ", 0), 0u);
+  }
+  fs::path dir_;
+};
+
+TEST_F(Cli, PredictJsonHasTheContractKeys) {
+  const Result r = Run("predict --case T01 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"Fr0", "t_bar_s", "T_s", "t_p_s", "f_p_kN_per_m", "f_res_kN_per_m",
+                          "h_res_m", "impulse_kNs_per_m", "validity"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_NEAR(j["Fr0"].get<double>(), 1.474670, 1e-6);
+  EXPECT_NEAR(j["f_res_kN_per_m"].get<double>(), 345.812, 1e-3);
+  EXPECT_NEAR(j["t_p_first_s"].get<double>(), 0.0907162, 1e-7);
+  EXPECT_GE(j["f_p_kN_per_m"].get<double>(), j["f_res_kN_per_m"].get<double>());
+  EXPECT_TRUE(j["validity"]["conditions"].is_array());
+}
+
+TEST_F(Cli, PredictWritesCsvAtomically) {
+  const fs::path csv = dir_ / "t01.csv";
+  const Result r = Run("predict --h0 3 --alpha0 60 --u0 8 --n0 0.45 --t-end 1 --dt 0.01 -o " +
+                       csv.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t_s,force_kN_per_m");
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 101);  // t = 0, 0.01, ..., 1
+  // Only the CSV is left (no temporary files).
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) files += e.path().filename() != "t01.csv";
+  EXPECT_EQ(files, 0);
+}
+
+TEST_F(Cli, BadInputsGiveOneLineErrorsAndExit2) {
+  ExpectErrorLines(Run("predict --h0 -1 --alpha0 60 --u0 8 --n0 0.45"), "h0 = -1");
+  ExpectErrorLines(Run("predict --h0 0 --alpha0 60 --u0 8 --n0 0.45"), "h0 = 0");
+  ExpectErrorLines(Run("predict --h0 3 --alpha0 0 --u0 8 --n0 0.45"), "alpha0 = 0");
+  ExpectErrorLines(Run("predict --h0 3 --alpha0 91 --u0 8 --n0 0.45"),
+                   "alpha0 = 91: must be in (0, 90]");
+  ExpectErrorLines(Run("predict --h0 3 --alpha0 60 --u0 -2 --n0 0.45"), "u0 = -2");
+  ExpectErrorLines(Run("predict --h0 3 --alpha0 60 --u0 8 --n0 1"), "n0 = 1: must be in (0, 1)");
+  ExpectErrorLines(Run("predict --h0 abc --alpha0 60 --u0 8 --n0 0.45"),
+                   "--h0 = 'abc': not a finite number");
+  ExpectErrorLines(Run("predict --h0 nan --alpha0 60 --u0 8 --n0 0.45"), "--h0 = 'nan'");
+  ExpectErrorLines(Run("predict --h0 3 --alpha0 60 --u0 8"), "--n0: required");
+  ExpectErrorLines(Run("predict --case T01 --bogus 1"), "bogus");
+  ExpectErrorLines(Run("predict --case T01 --coeffs " + (dir_ / "none.json").string()),
+                   "cannot open coefficient file");
+  ExpectErrorLines(Run("predict --h0 3 --alpha0 20 --u0 1 --n0 0.45"), "Fr0^2 + a1");
+  // Every violation is reported, not only the first.
+  const Result many = Run("predict --h0 -1 --alpha0 100 --u0 abc --n0 0.45");
+  ExpectErrorLines(many, "--u0 = 'abc'");
+  EXPECT_NE(many.err.find("h0 = -1"), std::string::npos);
+  EXPECT_NE(many.err.find("alpha0 = 100"), std::string::npos);
+}
+
+TEST_F(Cli, FailedPredictLeavesNoOutputFile) {
+  const fs::path csv = dir_ / "bad.csv";
+  const Result r = Run("predict --h0 3 --alpha0 20 --u0 1 --n0 0.45 -o " + csv.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(csv));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 0);
+}
+
+TEST_F(Cli, CheckExitCodes) {
+  EXPECT_EQ(Run("check --case T01 --D 0.2").code, 0);
+  const Result outside = Run("check --h0 1 --alpha0 60 --u0 12 --n0 0.45 --L 60");  // Fr0 3.8
+  EXPECT_EQ(outside.code, 3);
+  EXPECT_NE(outside.out.find("OUTSIDE"), std::string::npos);
+  const Result j = Run("check --h0 1 --alpha0 60 --u0 12 --n0 0.45 --L 60 --json");
+  EXPECT_EQ(j.code, 3);
+  EXPECT_TRUE(nlohmann::json::parse(j.out)["any_fail"].get<bool>());
+  ExpectErrorLines(Run("check --h0 3 --alpha0 95 --u0 8 --n0 0.45"), "alpha0 = 95");
+}
+
+TEST_F(Cli, UsageErrors) {
+  EXPECT_EQ(Run("").code, 2);
+  EXPECT_EQ(Run("frobnicate").code, 2);
+  EXPECT_EQ(Run("--help").code, 0);
+  EXPECT_EQ(Run("predict --help").code, 0);
+}
+
+}  // namespace

@@ -1,0 +1,122 @@
+#include "impactfit/data/coefficient_file.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "impactfit/core/error.h"
+#include "impactfit/data/paths.h"
+
+namespace impactfit::data {
+namespace {
+namespace fs = std::filesystem;
+
+class TempDir : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("impactfit_coef_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path Write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  fs::path dir_;
+};
+
+std::string Published() {
+  std::ifstream in(PublishedCoefficientsPath());
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void ExpectInputError(const fs::path& p, const std::string& fragment) {
+  try {
+    ReadCoefficientFile(p);
+    FAIL() << "expected an InputError containing " << fragment;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(TempDir, PublishedFileHasEveryCoefficientWithValueEqualToPublished) {
+  const CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
+  ASSERT_EQ(f.records.size(), fit::kNumCoefficients);
+  for (std::size_t k = 0; k < fit::kNumCoefficients; ++k) {
+    const auto& info = fit::CoefficientTable()[k];
+    EXPECT_EQ(f.records[k].name, info.name);
+    ASSERT_TRUE(f.records[k].value.has_value());
+    EXPECT_EQ(*f.records[k].value, f.records[k].published) << info.name;
+    EXPECT_EQ(f.set[info.id], f.records[k].published);
+  }
+  EXPECT_GT(f.set.material.u_m_m_per_s, 0.0);
+  EXPECT_LT(f.set.domain.h0_m.lo, f.set.domain.h0_m.hi);
+}
+
+TEST_F(TempDir, RoundTrip) {
+  CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
+  f.records[3].value = -2.25;
+  f.set[fit::Coef::kKresExponent] = -2.25;
+  f.records[3].fitted = true;
+  f.records[3].std_error = 0.125;
+  f.records[3].ci95 = std::pair{-2.5, -2.0};
+  f.records[3].cases = 77;
+  f.records[3].termination = "CONVERGENCE";
+  f.records[7].value.reset();
+  f.records[7].identifiable = false;
+  f.records[7].reason = "a single alpha0 in the cases";
+  f.set.source = "impactfit fit test";
+  const fs::path p = dir_ / "c.json";
+  WriteCoefficientFile(p, f);
+  const CoefficientFile g = ReadCoefficientFile(p, /*allow_missing_values=*/true);
+  EXPECT_EQ(g.set.source, "impactfit fit test");
+  EXPECT_EQ(g.set[fit::Coef::kKresExponent], -2.25);
+  EXPECT_EQ(*g.records[3].std_error, 0.125);
+  EXPECT_EQ(g.records[3].ci95->first, -2.5);
+  EXPECT_EQ(*g.records[3].cases, 77);
+  EXPECT_TRUE(g.records[3].fitted);
+  EXPECT_EQ(g.records[3].termination, "CONVERGENCE");
+  EXPECT_FALSE(g.records[7].identifiable);
+  EXPECT_EQ(g.records[7].reason, "a single alpha0 in the cases");
+  EXPECT_TRUE(std::isnan(g.set[fit::Coef::kA2Quad]));
+  EXPECT_EQ(g.set.domain.d_over_h0_max, f.set.domain.d_over_h0_max);
+  // Without allow_missing_values, a coefficient without a value is an error.
+  ExpectInputError(p, "coefficient \"a2_quad\" has no value (a single alpha0 in the cases)");
+  // Nothing but the destination is left in the folder.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(TempDir, BadFilesNameFileAndKey) {
+  ExpectInputError(dir_ / "absent.json", "cannot open");
+  ExpectInputError(Write("garbage.json", "{ not json"), "not valid JSON");
+  auto doc = nlohmann::json::parse(Published());
+  doc["coefficients"].erase(doc["coefficients"].begin() + 5);
+  ExpectInputError(Write("missing.json", doc.dump()), "missing coefficient \"cn_intercept\"");
+  doc = nlohmann::json::parse(Published());
+  doc["coefficients"][2]["name"] = "kres_brake";
+  ExpectInputError(Write("typo.json", doc.dump()), "unknown coefficient \"kres_brake\"");
+  doc = nlohmann::json::parse(Published());
+  doc["coefficients"][0]["value"] = "0.015";
+  ExpectInputError(Write("string.json", doc.dump()), "$.coefficients[0].value: expected a number");
+  doc = nlohmann::json::parse(Published());
+  doc["schema"] = "something.else";
+  ExpectInputError(Write("schema.json", doc.dump()), "$.schema");
+  doc = nlohmann::json::parse(Published());
+  doc["validity"].erase("Fr0_max");
+  ExpectInputError(Write("validity.json", doc.dump()), "missing key \"Fr0_max\"");
+}
+
+TEST_F(TempDir, WriteIntoMissingFolderFailsCleanly) {
+  const CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
+  EXPECT_THROW(WriteCoefficientFile(dir_ / "no" / "such" / "c.json", f), InputError);
+  EXPECT_FALSE(fs::exists(dir_ / "no"));
+}
+
+}  // namespace
+}  // namespace impactfit::data
