@@ -6,6 +6,7 @@ add_library(impactfit_data
   src/campaign_file.cc
   src/coefficient_file.cc
   src/curve_csv.cc
+  src/features_csv.cc
   src/paths.cc
   src/text_table.cc)
 target_include_directories(impactfit_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
