@@ -6,9 +6,19 @@ add_library(impactfit_data
   src/campaign_file.cc
   src/coefficient_file.cc
   src/curve_csv.cc
+  src/dataset.cc
+  src/hdf5_util.cc
   src/paths.cc
   src/text_table.cc)
 target_include_directories(impactfit_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_data
   PUBLIC impactfit_core impactfit_fit
   PRIVATE impactfit_warnings nlohmann_json::nlohmann_json)
+# HDF5 stays private: public headers leak no HDF5 type.
+if(TARGET HDF5::HDF5)
+  target_link_libraries(impactfit_data PRIVATE HDF5::HDF5)
+else()
+  target_include_directories(impactfit_data SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(impactfit_data PRIVATE ${HDF5_C_LIBRARIES})
+  target_compile_definitions(impactfit_data PRIVATE ${HDF5_DEFINITIONS})
+endif()

@@ -1,0 +1,502 @@
+#include "impactfit/data/dataset.h"
+
+#include <cmath>
+#include <ctime>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "hdf5_util.h"
+#include "impactfit/core/error.h"
+#include "impactfit/core/version.h"
+#include "impactfit/data/atomic_file.h"
+
+namespace impactfit::data {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Num(double x) {
+  std::ostringstream s;
+  s.precision(10);
+  s << x;
+  return s.str();
+}
+
+bool ValidName(std::string_view name) {
+  if (name.empty() || name.size() > 200) return false;
+  for (const char c : name) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '.' || c == '-';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+void ValidateSeries(const TimeSeries& s, const std::string& group, bool require_force,
+                    std::vector<std::string>* v) {
+  if (s.t_s.empty()) {
+    v->push_back(group + "/t_s: empty; must hold at least one sample");
+    return;
+  }
+  for (std::size_t i = 0; i < s.t_s.size(); ++i) {
+    if (!std::isfinite(s.t_s[i])) {
+      v->push_back(group + "/t_s[" + std::to_string(i) + "] = " + Num(s.t_s[i]) +
+                   "; must be finite");
+      break;
+    }
+    if (i > 0 && !(s.t_s[i] > s.t_s[i - 1])) {
+      v->push_back(group + "/t_s[" + std::to_string(i) + "] = " + Num(s.t_s[i]) + "; must be > " +
+                   group + "/t_s[" + std::to_string(i - 1) + "] = " + Num(s.t_s[i - 1]) +
+                   " (strictly increasing)");
+      break;
+    }
+  }
+  std::set<std::string, std::less<>> seen;
+  for (const Channel& c : s.channels) {
+    const std::string where = group + "/" + c.name;
+    if (!ValidName(c.name) || c.name == "t_s")
+      v->push_back(group + " channel name \"" + c.name +
+                   "\"; must be non-empty letters, digits, '_', '.', '-' and not t_s");
+    if (!seen.insert(c.name).second) v->push_back(where + ": duplicate channel name");
+    if (c.unit.empty()) v->push_back(where + " unit = \"\"; must name the unit (\"1\" if none)");
+    if (c.components == 0 || c.components > 16)
+      v->push_back(where + " components = " + std::to_string(c.components) + "; must be in 1..16");
+    else if (c.values.size() != s.t_s.size() * c.components)
+      v->push_back(where + " has " + std::to_string(c.values.size()) + " values; must have " +
+                   std::to_string(s.t_s.size() * c.components) + " (samples x components)");
+  }
+  if (require_force) {
+    const Channel* f = s.Find(kForceChannel);
+    if (f == nullptr) {
+      v->push_back(group + "/" + kForceChannel + ": missing; the force channel is required");
+    } else {
+      if (f->unit != "kN/m")
+        v->push_back(group + "/" + kForceChannel + " unit = \"" + f->unit + "\"; must be \"kN/m\"");
+      if (f->components != 1)
+        v->push_back(group + "/" + kForceChannel + " components = " +
+                     std::to_string(f->components) + "; must be 1");
+      for (std::size_t i = 0; i < f->values.size(); ++i) {
+        if (!std::isfinite(f->values[i])) {
+          v->push_back(group + "/" + kForceChannel + "[" + std::to_string(i) +
+                       "] = " + Num(f->values[i]) + "; must be finite");
+          break;
+        }
+      }
+    }
+  }
+}
+
+void ValidateConfig(const ConfigMap& m, const std::string& where, std::vector<std::string>* v) {
+  for (const auto& [key, value] : m) {
+    if (!ValidName(key))
+      v->push_back(where + " key \"" + key + "\"; must be non-empty letters, digits, '_', '.', '-'");
+    if (const auto* d = std::get_if<double>(&value); d != nullptr && std::isnan(*d))
+      v->push_back(where + "/" + key + " = nan; must be a number");
+  }
+}
+
+}  // namespace
+
+const char* ToString(DatasetSource s) {
+  switch (s) {
+    case DatasetSource::kDem:
+      return "dem";
+    case DatasetSource::kFlume:
+      return "flume";
+    case DatasetSource::kField:
+      return "field";
+    case DatasetSource::kSynthetic:
+      return "synthetic";
+  }
+  return "unknown";
+}
+
+std::optional<DatasetSource> ParseDatasetSource(std::string_view s) {
+  if (s == "dem") return DatasetSource::kDem;
+  if (s == "flume") return DatasetSource::kFlume;
+  if (s == "field") return DatasetSource::kField;
+  if (s == "synthetic") return DatasetSource::kSynthetic;
+  return std::nullopt;
+}
+
+std::string ToString(const ConfigValue& v) {
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
+  if (const auto* d = std::get_if<double>(&v)) return Num(*d);
+  return std::get<std::string>(v);
+}
+
+fit::ImpactCase CaseInputs::ToImpactCase() const {
+  fit::ImpactCase c;
+  c.h0_m = h0_m;
+  c.alpha0_deg = alpha0_deg;
+  c.u0_m_per_s = u0_m_per_s;
+  c.n0 = n0;
+  c.L_m = L_m;
+  c.D_m = D_m;
+  c.rho_s_kg_per_m3 = rho_s_kg_per_m3;
+  return c;
+}
+
+const Channel* TimeSeries::Find(std::string_view name) const {
+  for (const Channel& c : channels)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+Channel* TimeSeries::Find(std::string_view name) {
+  for (Channel& c : channels)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+std::vector<std::string> Dataset::Validate() const {
+  std::vector<std::string> v;
+  if (!id.empty() && id.size() > 200) v.push_back("id: longer than 200 characters");
+  for (std::string& m : inputs.ToImpactCase().Validate()) v.push_back("case " + m);
+  if (inputs.width_m && !(*inputs.width_m > 0.0 && std::isfinite(*inputs.width_m)))
+    v.push_back("case width = " + Num(*inputs.width_m) + ": must be a finite number > 0 (m)");
+  ValidateConfig(config, "config", &v);
+  ValidateSeries(series, "time_series", true, &v);
+  if (raw_series) ValidateSeries(*raw_series, "raw_time_series", false, &v);
+  if (deposit) {
+    if (deposit->x_m.empty()) v.push_back("deposit/x_m: empty; omit the deposit instead");
+    if (deposit->x_m.size() != deposit->z_m.size())
+      v.push_back("deposit/z_m has " + std::to_string(deposit->z_m.size()) +
+                  " values; must have as many as deposit/x_m (" +
+                  std::to_string(deposit->x_m.size()) + ")");
+  }
+  if (h_res_m && !std::isfinite(*h_res_m))
+    v.push_back("h_res_m = " + Num(*h_res_m) + "; must be finite");
+  if (packing) {
+    const std::size_t n = packing->radii_m.size();
+    if (n == 0) v.push_back("initial_packing/radii_m: empty; omit the packing instead");
+    if (packing->positions_m.size() != n)
+      v.push_back("initial_packing/positions_m has " + std::to_string(packing->positions_m.size()) +
+                  " rows; must have one per radius (" + std::to_string(n) + ")");
+    if (packing->velocities_m_per_s.size() != n)
+      v.push_back("initial_packing/velocities_m_per_s has " +
+                  std::to_string(packing->velocities_m_per_s.size()) +
+                  " rows; must have one per radius (" + std::to_string(n) + ")");
+  }
+  for (std::size_t i = 0; i < provenance.size(); ++i) {
+    const std::string where = "provenance[" + std::to_string(i) + "]";
+    if (!ValidName(provenance[i].step))
+      v.push_back(where + " step = \"" + provenance[i].step +
+                  "\"; must be non-empty letters, digits, '_', '.', '-'");
+    ValidateConfig(provenance[i].parameters, where + " parameters", &v);
+  }
+  return v;
+}
+
+std::string NowUtcIso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+// ---------------------------------------------------------------- writing
+
+namespace {
+
+std::vector<double> Flatten(const std::vector<std::array<double, 3>>& rows) {
+  std::vector<double> out;
+  out.reserve(rows.size() * 3);
+  for (const auto& r : rows) out.insert(out.end(), r.begin(), r.end());
+  return out;
+}
+
+void WriteSeries(hid_t file, const std::string& name, const TimeSeries& s, const h5::Where& root) {
+  h5::Handle g = h5::CreateGroup(file, name, root);
+  const h5::Where w{root.file, "/" + name};
+  h5::WriteArray(g.get(), "t_s", s.t_s, s.t_s.size(), 1, "s", "", w);
+  for (const Channel& c : s.channels)
+    h5::WriteArray(g.get(), c.name, c.values, s.t_s.size(), c.components, c.unit, c.source_unit,
+                   w);
+}
+
+void WriteAttrs(hid_t loc, const ConfigMap& m, const h5::Where& w) {
+  for (const auto& [key, value] : m) h5::WriteAttr(loc, key, value, w);
+}
+
+}  // namespace
+
+struct DatasetWriter::Impl {
+  AtomicFile file;  // declared first: destroyed last, after the HDF5 handle is closed
+  h5::Handle hfile;
+  bool written = false;
+  explicit Impl(fs::path destination) : file(std::move(destination)) {}
+  h5::Where Root() const { return {file.destination().string(), "/"}; }
+};
+
+DatasetWriter::DatasetWriter(fs::path destination) {
+  std::lock_guard lock(h5::Mutex());
+  h5::SilenceErrorStack();
+  impl_ = std::make_unique<Impl>(std::move(destination));
+  impl_->hfile = h5::Handle(
+      H5Fcreate(impl_->file.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+      H5Fclose);
+  if (!impl_->hfile.valid()) {
+    const std::string cause = h5::TakeErrorMessage();
+    throw InputError("cannot write " + impl_->file.destination().string() + ": cannot create " +
+                     impl_->file.temp_path().string() + (cause.empty() ? "" : " (HDF5: " + cause + ")"));
+  }
+}
+
+DatasetWriter::~DatasetWriter() {
+  std::lock_guard lock(h5::Mutex());
+  impl_.reset();  // closes the file, then removes the temporary unless committed
+}
+
+const fs::path& DatasetWriter::temp_path() const { return impl_->file.temp_path(); }
+const fs::path& DatasetWriter::destination() const { return impl_->file.destination(); }
+
+void DatasetWriter::Write(const Dataset& ds) {
+  std::lock_guard lock(h5::Mutex());
+  if (impl_->written) throw std::logic_error("DatasetWriter::Write called twice");
+  if (!impl_->hfile.valid()) throw std::logic_error("DatasetWriter::Write after Commit");
+  Violations violations;
+  for (std::string& m : ds.Validate()) violations.Add(std::move(m));
+  if (!violations.empty()) {
+    std::string all;
+    for (const auto& m : violations.messages()) all += (all.empty() ? "" : "; ") + m;
+    throw InputError("cannot write " + destination().string() + ": invalid dataset: " + all);
+  }
+  const hid_t f = impl_->hfile.get();
+  const h5::Where root = impl_->Root();
+  h5::WriteAttr(f, "schema", std::string(kDatasetSchema), root);
+  h5::WriteAttr(f, "schema_version", kDatasetSchemaVersion, root);
+  h5::WriteAttr(f, "tool_version", std::string(kVersion), root);
+  h5::WriteAttr(f, "git_revision", std::string(kGitRevision), root);
+  h5::WriteAttr(f, "created_utc", NowUtcIso8601(), root);
+  h5::WriteAttr(f, "id", ds.id, root);
+  h5::WriteAttr(f, "source", std::string(ToString(ds.source)), root);
+  h5::WriteAttr(f, "stop_reason", ds.stop_reason, root);
+  if (ds.h_res_m) h5::WriteAttr(f, "h_res_m", *ds.h_res_m, root);
+
+  {
+    h5::Handle g = h5::CreateGroup(f, "config", root);
+    WriteAttrs(g.get(), ds.config, {root.file, "/config"});
+  }
+  {
+    h5::Handle g = h5::CreateGroup(f, "case", root);
+    const h5::Where w{root.file, "/case"};
+    const CaseInputs& in = ds.inputs;
+    h5::WriteAttr(g.get(), "h0_m", in.h0_m, w);
+    h5::WriteAttr(g.get(), "alpha0_deg", in.alpha0_deg, w);
+    h5::WriteAttr(g.get(), "u0_m_per_s", in.u0_m_per_s, w);
+    h5::WriteAttr(g.get(), "n0", in.n0, w);
+    h5::WriteAttr(g.get(), "rho_s_kg_per_m3", in.rho_s_kg_per_m3, w);
+    if (in.L_m) h5::WriteAttr(g.get(), "L_m", *in.L_m, w);
+    if (in.width_m) h5::WriteAttr(g.get(), "width_m", *in.width_m, w);
+    if (in.D_m) h5::WriteAttr(g.get(), "D_m", *in.D_m, w);
+  }
+  WriteSeries(f, "time_series", ds.series, root);
+  if (ds.raw_series) WriteSeries(f, "raw_time_series", *ds.raw_series, root);
+  if (ds.deposit) {
+    h5::Handle g = h5::CreateGroup(f, "deposit", root);
+    const h5::Where w{root.file, "/deposit"};
+    h5::WriteArray(g.get(), "x_m", ds.deposit->x_m, ds.deposit->x_m.size(), 1, "m", "", w);
+    h5::WriteArray(g.get(), "z_m", ds.deposit->z_m, ds.deposit->z_m.size(), 1, "m", "", w);
+  }
+  if (ds.packing) {
+    h5::Handle g = h5::CreateGroup(f, "initial_packing", root);
+    const h5::Where w{root.file, "/initial_packing"};
+    const std::size_t n = ds.packing->radii_m.size();
+    h5::WriteArray(g.get(), "positions_m", Flatten(ds.packing->positions_m), n, 3, "m", "", w);
+    h5::WriteArray(g.get(), "radii_m", ds.packing->radii_m, n, 1, "m", "", w);
+    h5::WriteArray(g.get(), "velocities_m_per_s", Flatten(ds.packing->velocities_m_per_s), n, 3,
+                   "m/s", "", w);
+  }
+  {
+    h5::Handle g = h5::CreateGroup(f, "provenance", root);
+    for (std::size_t i = 0; i < ds.provenance.size(); ++i) {
+      std::string name = std::to_string(i);
+      name.insert(0, name.size() < 3 ? 3 - name.size() : 0, '0');
+      const h5::Where w{root.file, "/provenance/" + name};
+      h5::Handle step = h5::CreateGroup(g.get(), name, {root.file, "/provenance"});
+      h5::WriteAttr(step.get(), "step", ds.provenance[i].step, w);
+      h5::Handle params = h5::CreateGroup(step.get(), "parameters", w);
+      WriteAttrs(params.get(), ds.provenance[i].parameters, {root.file, w.path + "/parameters"});
+    }
+  }
+  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0)
+    throw std::runtime_error("cannot write " + root.file + ": flush failed (HDF5: " +
+                             h5::TakeErrorMessage() + ")");
+  impl_->written = true;
+}
+
+void DatasetWriter::Commit() {
+  std::lock_guard lock(h5::Mutex());
+  if (!impl_->written) throw std::logic_error("DatasetWriter::Commit before Write");
+  const h5::Where root = impl_->Root();
+  // The completeness mark goes last: a file without it was interrupted.
+  h5::WriteAttr(impl_->hfile.get(), "complete", std::int64_t{1}, root);
+  if (H5Fflush(impl_->hfile.get(), H5F_SCOPE_GLOBAL) < 0 || !impl_->hfile.Close())
+    throw std::runtime_error("cannot write " + root.file + ": closing the HDF5 file failed (HDF5: " +
+                             h5::TakeErrorMessage() + ")");
+  impl_->file.Commit();
+}
+
+void WriteDataset(const fs::path& path, const Dataset& dataset) {
+  DatasetWriter w(path);
+  w.Write(dataset);
+  w.Commit();
+}
+
+// ---------------------------------------------------------------- reading
+
+namespace {
+
+[[noreturn]] void Reject(const std::string& file, const std::string& what) {
+  throw InputError(file + ": " + what);
+}
+
+TimeSeries ReadSeries(hid_t file, const std::string& name, const std::string& path) {
+  const h5::Where root{path, "/"};
+  h5::Handle g = h5::OpenGroup(file, name, root);
+  const h5::Where w{path, "/" + name};
+  TimeSeries s;
+  h5::Array t = h5::ReadArray(g.get(), "t_s", w);
+  if (t.cols != 1) Reject(path, "HDF5 path /" + name + "/t_s: must be one-dimensional");
+  if (t.unit != "s") Reject(path, "HDF5 path /" + name + "/t_s unit = \"" + t.unit + "\"; must be \"s\"");
+  s.t_s = std::move(t.values);
+  for (const std::string& child : h5::ChildNames(g.get(), w)) {
+    if (child == "t_s") continue;
+    h5::Array a = h5::ReadArray(g.get(), child, w);
+    if (a.rows != s.t_s.size())
+      Reject(path, "HDF5 path /" + name + "/" + child + " has " + std::to_string(a.rows) +
+                       " rows; must have one per time sample (" + std::to_string(s.t_s.size()) + ")");
+    s.channels.push_back({child, std::move(a.unit), a.cols, std::move(a.values), std::move(a.source_unit)});
+  }
+  return s;
+}
+
+std::vector<std::array<double, 3>> Rows3(const h5::Array& a, const std::string& file,
+                                          const std::string& where) {
+  if (a.cols != 3) Reject(file, "HDF5 path " + where + ": must have 3 columns (x, y, z)");
+  std::vector<std::array<double, 3>> out(a.rows);
+  for (std::size_t i = 0; i < a.rows; ++i)
+    out[i] = {a.values[3 * i], a.values[3 * i + 1], a.values[3 * i + 2]};
+  return out;
+}
+
+ConfigMap ReadAttrs(hid_t loc, const h5::Where& w) {
+  ConfigMap m;
+  for (const std::string& name : h5::AttrNames(loc, w)) m[name] = h5::ReadAttr(loc, name, w);
+  return m;
+}
+
+}  // namespace
+
+Dataset ReadDataset(const fs::path& p) {
+  std::lock_guard lock(h5::Mutex());
+  h5::SilenceErrorStack();
+  const std::string path = p.string();
+  std::error_code ec;
+  if (!fs::exists(p, ec)) Reject(path, "cannot open dataset: no such file");
+  if (!fs::is_regular_file(p, ec)) Reject(path, "cannot open dataset: not a regular file");
+  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+  if (is_hdf5 == 0) {
+    h5::TakeErrorMessage();
+    Reject(path, "not an HDF5 file (no HDF5 signature); expected an ImpactFit dataset (.h5)");
+  }
+  if (is_hdf5 < 0) Reject(path, "cannot open dataset (HDF5: " + h5::TakeErrorMessage() + ")");
+  h5::Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!f.valid())
+    Reject(path, "corrupt or truncated HDF5 file (HDF5: " + h5::TakeErrorMessage() + ")");
+  const hid_t fid = f.get();
+  const h5::Where root{path, "/"};
+
+  if (!h5::AttrExists(fid, "schema"))
+    Reject(path, "not an ImpactFit dataset (HDF5 path / has no attribute schema)");
+  const std::string schema = h5::ReadStringAttr(fid, "schema", root);
+  if (schema != kDatasetSchema)
+    Reject(path, "not an ImpactFit dataset (HDF5 path / attribute schema = \"" + schema +
+                     "\", expected \"" + kDatasetSchema + "\")");
+  const double version = h5::ReadNumberAttr(fid, "schema_version", root);
+  if (version > static_cast<double>(kDatasetSchemaVersion))
+    Reject(path, "dataset schema version " + Num(version) + " is newer than this tool reads (" +
+                     std::to_string(kDatasetSchemaVersion) + "); update ImpactFit");
+  if (version != static_cast<double>(kDatasetSchemaVersion))
+    Reject(path, "HDF5 path / attribute schema_version = " + Num(version) + "; must be " +
+                     std::to_string(kDatasetSchemaVersion));
+  if (!h5::AttrExists(fid, "complete") || h5::ReadNumberAttr(fid, "complete", root) != 1.0)
+    Reject(path, "incomplete dataset (HDF5 path / has no attribute complete = 1): the write "
+                 "was interrupted; rerun the case");
+
+  Dataset ds;
+  ds.tool_version = h5::ReadStringAttr(fid, "tool_version", root);
+  ds.git_revision = h5::ReadStringAttr(fid, "git_revision", root);
+  ds.created_utc = h5::ReadStringAttr(fid, "created_utc", root);
+  ds.id = h5::ReadStringAttr(fid, "id", root);
+  const std::string source = h5::ReadStringAttr(fid, "source", root);
+  const auto parsed = ParseDatasetSource(source);
+  if (!parsed)
+    Reject(path, "HDF5 path / attribute source = \"" + source +
+                     "\"; must be dem, flume, field or synthetic");
+  ds.source = *parsed;
+  ds.stop_reason = h5::ReadStringAttr(fid, "stop_reason", root);
+  ds.h_res_m = h5::ReadOptionalNumberAttr(fid, "h_res_m", root);
+  {
+    h5::Handle g = h5::OpenGroup(fid, "config", root);
+    ds.config = ReadAttrs(g.get(), {path, "/config"});
+  }
+  {
+    h5::Handle g = h5::OpenGroup(fid, "case", root);
+    const h5::Where w{path, "/case"};
+    ds.inputs.h0_m = h5::ReadNumberAttr(g.get(), "h0_m", w);
+    ds.inputs.alpha0_deg = h5::ReadNumberAttr(g.get(), "alpha0_deg", w);
+    ds.inputs.u0_m_per_s = h5::ReadNumberAttr(g.get(), "u0_m_per_s", w);
+    ds.inputs.n0 = h5::ReadNumberAttr(g.get(), "n0", w);
+    ds.inputs.rho_s_kg_per_m3 = h5::ReadNumberAttr(g.get(), "rho_s_kg_per_m3", w);
+    ds.inputs.L_m = h5::ReadOptionalNumberAttr(g.get(), "L_m", w);
+    ds.inputs.width_m = h5::ReadOptionalNumberAttr(g.get(), "width_m", w);
+    ds.inputs.D_m = h5::ReadOptionalNumberAttr(g.get(), "D_m", w);
+  }
+  ds.series = ReadSeries(fid, "time_series", path);
+  if (h5::Exists(fid, "raw_time_series")) ds.raw_series = ReadSeries(fid, "raw_time_series", path);
+  if (h5::Exists(fid, "deposit")) {
+    h5::Handle g = h5::OpenGroup(fid, "deposit", root);
+    const h5::Where w{path, "/deposit"};
+    ds.deposit = DepositProfile{h5::ReadArray(g.get(), "x_m", w).values,
+                                h5::ReadArray(g.get(), "z_m", w).values};
+  }
+  if (h5::Exists(fid, "initial_packing")) {
+    h5::Handle g = h5::OpenGroup(fid, "initial_packing", root);
+    const h5::Where w{path, "/initial_packing"};
+    InitialPacking pk;
+    pk.positions_m = Rows3(h5::ReadArray(g.get(), "positions_m", w), path,
+                           "/initial_packing/positions_m");
+    pk.radii_m = h5::ReadArray(g.get(), "radii_m", w).values;
+    pk.velocities_m_per_s = Rows3(h5::ReadArray(g.get(), "velocities_m_per_s", w), path,
+                                  "/initial_packing/velocities_m_per_s");
+    ds.packing = std::move(pk);
+  }
+  {
+    h5::Handle g = h5::OpenGroup(fid, "provenance", root);
+    const h5::Where w{path, "/provenance"};
+    for (const std::string& name : h5::ChildNames(g.get(), w)) {
+      h5::Handle step = h5::OpenGroup(g.get(), name, w);
+      const h5::Where sw{path, "/provenance/" + name};
+      ProvenanceStep s;
+      s.step = h5::ReadStringAttr(step.get(), "step", sw);
+      h5::Handle params = h5::OpenGroup(step.get(), "parameters", sw);
+      s.parameters = ReadAttrs(params.get(), {path, sw.path + "/parameters"});
+      ds.provenance.push_back(std::move(s));
+    }
+  }
+  const std::vector<std::string> violations = ds.Validate();
+  if (!violations.empty()) {
+    std::string all;
+    for (const auto& m : violations) all += (all.empty() ? "" : "; ") + m;
+    Reject(path, "invalid dataset: " + all);
+  }
+  return ds;
+}
+
+}  // namespace impactfit::data
