@@ -31,14 +31,45 @@ std::vector<std::string_view> SplitFields(std::string_view line, char delimiter)
 }
 
 std::optional<double> ParseFiniteDouble(std::string_view token) {
+  double v = 0;
+  if (ParseNumber(token, &v) != NumberStatus::kOk) return std::nullopt;
+  return v;
+}
+
+NumberStatus ParseNumber(std::string_view token, double* value) {
   token = Trim(token);
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  if (token.empty()) return std::nullopt;
+  if (token.empty()) return NumberStatus::kEmpty;
+  if (token.front() == '+') token.remove_prefix(1);
+  if (token.empty()) return NumberStatus::kNotANumber;
   double v = 0;
   const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
-    return std::nullopt;
-  return v;
+  if (ptr != token.data() + token.size()) return NumberStatus::kNotANumber;
+  // from_chars reports out-of-range magnitudes (1e999) as result_out_of_range.
+  if (ec == std::errc::result_out_of_range) return NumberStatus::kNotFinite;
+  if (ec != std::errc()) return NumberStatus::kNotANumber;
+  if (!std::isfinite(v)) return NumberStatus::kNotFinite;
+  *value = v;
+  return NumberStatus::kOk;
+}
+
+char DetectDelimiter(std::string_view header) {
+  std::size_t best_count = 0;
+  char best = ',';
+  for (const char c : {',', ';', '\t'}) {
+    std::size_t n = 0;
+    for (const char h : header) n += h == c ? 1 : 0;
+    if (n > best_count) {
+      best_count = n;
+      best = c;
+    }
+  }
+  return best;
+}
+
+std::string_view Unquote(std::string_view field) {
+  if (field.size() >= 2 && field.front() == '"' && field.back() == '"')
+    return Trim(field.substr(1, field.size() - 2));
+  return field;
 }
 
 }  // namespace impactfit::data
