@@ -4,6 +4,7 @@ add_library(impactfit_fit
   src/coefficients.cc
   src/features.cc
   src/loading_function.cc
+  src/signal.cc
   src/validity.cc)
 target_include_directories(impactfit_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_fit
