@@ -8,7 +8,9 @@ add_library(impactfit_data
   src/curve_csv.cc
   src/dataset.cc
   src/hdf5_util.cc
+  src/ingest.cc
   src/measurement_csv.cc
+  src/measurement_meta.cc
   src/paths.cc
   src/text_table.cc)
 target_include_directories(impactfit_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

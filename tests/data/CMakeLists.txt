@@ -1,3 +1,4 @@
 # data tests
 impactfit_add_test(dataset_test SOURCES dataset_test.cc LIBS impactfit_data)
 impactfit_add_test(measurement_csv_test SOURCES measurement_csv_test.cc LIBS impactfit_data)
+impactfit_add_test(ingest_test SOURCES ingest_test.cc LIBS impactfit_data)
