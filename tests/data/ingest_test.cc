@@ -97,7 +97,7 @@ TEST(MetadataTest, TyposAndWrongTypesAreErrors) {
   EXPECT_EQ(MetaError(R"({"h0_m": 0.1, "h0": 0.2})"), "meta.json: h0_m is given twice");
   EXPECT_EQ(MetaError(R"({"source": "dem"})"),
             "meta.json: source = \"dem\": must be \"flume\" or \"field\"");
-  EXPECT_EQ(MetaError("{\"h0_m\": 0.1,"), "meta.json: not valid JSON (byte 14)")  // end of input;
+  EXPECT_EQ(MetaError("{\"h0_m\": 0.1,"), "meta.json: not valid JSON (byte 14)");  // end of input;
 }
 
 TEST(MetadataTest, FlagsWinOverTheFile) {
