@@ -13,3 +13,7 @@ endfunction()
 add_subdirectory(fit)
 add_subdirectory(data)
 add_subdirectory(apps)
+# libFuzzer targets need clang (tests/fuzz/run.sh builds them).
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_subdirectory(fuzz)
+endif()

@@ -403,9 +403,19 @@ MeasurementTable Reader::Run() {
   for (std::size_t k = 1; k < cols.size(); ++k) {
     Selected& c = cols[k];
     const double factor = c.unit.factor / (c.unit.total ? width : 1.0);
-    for (double& v : c.values) v *= factor;
+    for (std::size_t i = 0; i < c.values.size(); ++i) {
+      const double source = c.values[i];
+      c.values[i] *= factor;
+      if (!std::isfinite(c.values[i]))  // e.g. 1e308 N over a 1 mm width
+        Fail(rows[i + 1].first, Describe(headers_, c.index) + ": " + Num(source) + " " +
+                                    c.unit.canonical + " overflows after conversion");
+    }
     if (c.quantity == Quantity::kForce) {
-      for (std::size_t i = 0; i < c.values.size(); ++i) total.values[i] += c.values[i];
+      for (std::size_t i = 0; i < c.values.size(); ++i) {
+        total.values[i] += c.values[i];
+        if (!std::isfinite(total.values[i]))
+          Fail(rows[i + 1].first, "the sum of the force columns overflows");
+      }
       total.source_unit += (total.source_unit.empty() ? "" : ",") + std::string(c.unit.canonical);
       force_names += (force_names.empty() ? "" : ",") + headers_[c.index].raw;
       cells.push_back({c.channel, "kN/m", 1, std::move(c.values), c.unit.canonical});

@@ -231,6 +231,13 @@ TEST(MeasurementCsvErrors, AmbiguousGuessAndDoubleUse) {
             "lab.csv:1: column 1 (t_s): unknown force unit \"s\"; must be one of N, kN, N/m, kN/m");
 }
 
+TEST(MeasurementCsvErrors, OverflowAfterConversion) {
+  MeasurementCsvOptions o;
+  o.width_m = 1e-3;
+  EXPECT_EQ(ErrorOf("t_s,force_kN\n0,1\n1,1e306\n", o),
+            "lab.csv:3: column 2 (force_kN): 1e+306 kN overflows after conversion");
+}
+
 TEST(MeasurementCsvErrors, MissingFile) {
   try {
     ReadMeasurementCsv("/nonexistent/lab.csv", {});
