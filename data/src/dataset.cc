@@ -75,8 +75,8 @@ void ValidateSeries(const TimeSeries& s, const std::string& group, bool require_
       if (f->unit != "kN/m")
         v->push_back(group + "/" + kForceChannel + " unit = \"" + f->unit + "\"; must be \"kN/m\"");
       if (f->components != 1)
-        v->push_back(group + "/" + kForceChannel + " components = " +
-                     std::to_string(f->components) + "; must be 1");
+        v->push_back(group + "/" + kForceChannel +
+                     " components = " + std::to_string(f->components) + "; must be 1");
       for (std::size_t i = 0; i < f->values.size(); ++i) {
         if (!std::isfinite(f->values[i])) {
           v->push_back(group + "/" + kForceChannel + "[" + std::to_string(i) +
@@ -91,7 +91,8 @@ void ValidateSeries(const TimeSeries& s, const std::string& group, bool require_
 void ValidateConfig(const ConfigMap& m, const std::string& where, std::vector<std::string>* v) {
   for (const auto& [key, value] : m) {
     if (!ValidName(key))
-      v->push_back(where + " key \"" + key + "\"; must be non-empty letters, digits, '_', '.', '-'");
+      v->push_back(where + " key \"" + key +
+                   "\"; must be non-empty letters, digits, '_', '.', '-'");
     if (const auto* d = std::get_if<double>(&value); d != nullptr && std::isnan(*d))
       v->push_back(where + "/" + key + " = nan; must be a number");
   }
@@ -215,8 +216,7 @@ void WriteSeries(hid_t file, const std::string& name, const TimeSeries& s, const
   const h5::Where w{root.file, "/" + name};
   h5::WriteArray(g.get(), "t_s", s.t_s, s.t_s.size(), 1, "s", "", w);
   for (const Channel& c : s.channels)
-    h5::WriteArray(g.get(), c.name, c.values, s.t_s.size(), c.components, c.unit, c.source_unit,
-                   w);
+    h5::WriteArray(g.get(), c.name, c.values, s.t_s.size(), c.components, c.unit, c.source_unit, w);
 }
 
 void WriteAttrs(hid_t loc, const ConfigMap& m, const h5::Where& w) {
@@ -243,7 +243,8 @@ DatasetWriter::DatasetWriter(fs::path destination) {
   if (!impl_->hfile.valid()) {
     const std::string cause = h5::TakeErrorMessage();
     throw InputError("cannot write " + impl_->file.destination().string() + ": cannot create " +
-                     impl_->file.temp_path().string() + (cause.empty() ? "" : " (HDF5: " + cause + ")"));
+                     impl_->file.temp_path().string() +
+                     (cause.empty() ? "" : " (HDF5: " + cause + ")"));
   }
 }
 
@@ -325,8 +326,8 @@ void DatasetWriter::Write(const Dataset& ds) {
     }
   }
   if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0)
-    throw std::runtime_error("cannot write " + root.file + ": flush failed (HDF5: " +
-                             h5::TakeErrorMessage() + ")");
+    throw std::runtime_error("cannot write " + root.file +
+                             ": flush failed (HDF5: " + h5::TakeErrorMessage() + ")");
   impl_->written = true;
 }
 
@@ -337,8 +338,9 @@ void DatasetWriter::Commit() {
   // The completeness mark goes last: a file without it was interrupted.
   h5::WriteAttr(impl_->hfile.get(), "complete", std::int64_t{1}, root);
   if (H5Fflush(impl_->hfile.get(), H5F_SCOPE_GLOBAL) < 0 || !impl_->hfile.Close())
-    throw std::runtime_error("cannot write " + root.file + ": closing the HDF5 file failed (HDF5: " +
-                             h5::TakeErrorMessage() + ")");
+    throw std::runtime_error("cannot write " + root.file +
+                             ": closing the HDF5 file failed (HDF5: " + h5::TakeErrorMessage() +
+                             ")");
   impl_->file.Commit();
 }
 
@@ -363,21 +365,24 @@ TimeSeries ReadSeries(hid_t file, const std::string& name, const std::string& pa
   TimeSeries s;
   h5::Array t = h5::ReadArray(g.get(), "t_s", w);
   if (t.cols != 1) Reject(path, "HDF5 path /" + name + "/t_s: must be one-dimensional");
-  if (t.unit != "s") Reject(path, "HDF5 path /" + name + "/t_s unit = \"" + t.unit + "\"; must be \"s\"");
+  if (t.unit != "s")
+    Reject(path, "HDF5 path /" + name + "/t_s unit = \"" + t.unit + "\"; must be \"s\"");
   s.t_s = std::move(t.values);
   for (const std::string& child : h5::ChildNames(g.get(), w)) {
     if (child == "t_s") continue;
     h5::Array a = h5::ReadArray(g.get(), child, w);
     if (a.rows != s.t_s.size())
       Reject(path, "HDF5 path /" + name + "/" + child + " has " + std::to_string(a.rows) +
-                       " rows; must have one per time sample (" + std::to_string(s.t_s.size()) + ")");
-    s.channels.push_back({child, std::move(a.unit), a.cols, std::move(a.values), std::move(a.source_unit)});
+                       " rows; must have one per time sample (" + std::to_string(s.t_s.size()) +
+                       ")");
+    s.channels.push_back(
+        {child, std::move(a.unit), a.cols, std::move(a.values), std::move(a.source_unit)});
   }
   return s;
 }
 
 std::vector<std::array<double, 3>> Rows3(const h5::Array& a, const std::string& file,
-                                          const std::string& where) {
+                                         const std::string& where) {
   if (a.cols != 3) Reject(file, "HDF5 path " + where + ": must have 3 columns (x, y, z)");
   std::vector<std::array<double, 3>> out(a.rows);
   for (std::size_t i = 0; i < a.rows; ++i)
@@ -391,11 +396,8 @@ ConfigMap ReadAttrs(hid_t loc, const h5::Where& w) {
   return m;
 }
 
-}  // namespace
-
-Dataset ReadDataset(const fs::path& p) {
-  std::lock_guard lock(h5::Mutex());
-  h5::SilenceErrorStack();
+// Opens the file and checks signature, schema, version and completeness.
+h5::Handle OpenChecked(const fs::path& p) {
   const std::string path = p.string();
   std::error_code ec;
   if (!fs::exists(p, ec)) Reject(path, "cannot open dataset: no such file");
@@ -426,8 +428,33 @@ Dataset ReadDataset(const fs::path& p) {
     Reject(path, "HDF5 path / attribute schema_version = " + Num(version) + "; must be " +
                      std::to_string(kDatasetSchemaVersion));
   if (!h5::AttrExists(fid, "complete") || h5::ReadNumberAttr(fid, "complete", root) != 1.0)
-    Reject(path, "incomplete dataset (HDF5 path / has no attribute complete = 1): the write "
-                 "was interrupted; rerun the case");
+    Reject(path,
+           "incomplete dataset (HDF5 path / has no attribute complete = 1): the write "
+           "was interrupted; rerun the case");
+  return f;
+}
+
+}  // namespace
+
+bool IsCompleteDataset(const fs::path& p, std::string* why) {
+  std::lock_guard lock(h5::Mutex());
+  h5::SilenceErrorStack();
+  try {
+    OpenChecked(p);
+    return true;
+  } catch (const InputError& e) {
+    if (why != nullptr) *why = e.what();
+    return false;
+  }
+}
+
+Dataset ReadDataset(const fs::path& p) {
+  std::lock_guard lock(h5::Mutex());
+  h5::SilenceErrorStack();
+  const std::string path = p.string();
+  h5::Handle f = OpenChecked(p);
+  const hid_t fid = f.get();
+  const h5::Where root{path, "/"};
 
   Dataset ds;
   ds.tool_version = h5::ReadStringAttr(fid, "tool_version", root);
@@ -470,8 +497,8 @@ Dataset ReadDataset(const fs::path& p) {
     h5::Handle g = h5::OpenGroup(fid, "initial_packing", root);
     const h5::Where w{path, "/initial_packing"};
     InitialPacking pk;
-    pk.positions_m = Rows3(h5::ReadArray(g.get(), "positions_m", w), path,
-                           "/initial_packing/positions_m");
+    pk.positions_m =
+        Rows3(h5::ReadArray(g.get(), "positions_m", w), path, "/initial_packing/positions_m");
     pk.radii_m = h5::ReadArray(g.get(), "radii_m", w).values;
     pk.velocities_m_per_s = Rows3(h5::ReadArray(g.get(), "velocities_m_per_s", w), path,
                                   "/initial_packing/velocities_m_per_s");

@@ -209,8 +209,7 @@ double ReadNumberAttr(hid_t loc, const std::string& name, const Where& w) {
   FailRead({w.file, w.path + " attribute " + name}, "must be a number");
 }
 
-std::optional<double> ReadOptionalNumberAttr(hid_t loc, const std::string& name,
-                                             const Where& w) {
+std::optional<double> ReadOptionalNumberAttr(hid_t loc, const std::string& name, const Where& w) {
   if (!AttrExists(loc, name)) return std::nullopt;
   return ReadNumberAttr(loc, name, w);
 }
@@ -245,8 +244,8 @@ std::vector<std::string> ChildNames(hid_t group, const Where& w) {
     }
     if (len < 0) FailRead(w, "cannot list the group");
     std::string name(static_cast<std::size_t>(len) + 1, '\0');
-    if (H5Lget_name_by_idx(group, ".", use, H5_ITER_INC, i, name.data(), name.size(),
-                           H5P_DEFAULT) < 0)
+    if (H5Lget_name_by_idx(group, ".", use, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT) <
+        0)
       FailRead(w, "cannot list the group");
     name.resize(static_cast<std::size_t>(len));
     names.push_back(std::move(name));
@@ -282,7 +281,8 @@ Array ReadArray(hid_t loc, const std::string& name, const Where& w) {
     FailRead(here, "cannot read the data (file truncated or corrupt?)");
   if (!AttrExists(ds.get(), "unit")) FailRead(here, "missing attribute unit");
   a.unit = ReadStringAttr(ds.get(), "unit", here);
-  if (AttrExists(ds.get(), "source_unit")) a.source_unit = ReadStringAttr(ds.get(), "source_unit", here);
+  if (AttrExists(ds.get(), "source_unit"))
+    a.source_unit = ReadStringAttr(ds.get(), "source_unit", here);
   return a;
 }
 

@@ -42,7 +42,8 @@ ProvenanceStep Resample(TimeSeries* s, double dt_s) {
                     {"t0_s", t_new.front()},
                     {"samples_before", static_cast<std::int64_t>(s->t_s.size())},
                     {"samples_after", static_cast<std::int64_t>(t_new.size())}}};
-  for (Channel& c : s->channels) c.values = fit::InterpolateLinear(s->t_s, c.values, t_new, c.components);
+  for (Channel& c : s->channels)
+    c.values = fit::InterpolateLinear(s->t_s, c.values, t_new, c.components);
   s->t_s = t_new;
   return p;
 }
@@ -54,8 +55,9 @@ std::vector<std::string> PreprocessOptions::Validate() const {
   if (baseline_end_s && !std::isfinite(*baseline_end_s))
     v.push_back("baseline_end = " + Num(*baseline_end_s) + " s; must be finite");
   if (detect_onset && !baseline_end_s)
-    v.push_back("onset detection needs a baseline window: set baseline_end (pre-impact samples "
-                "t < baseline_end give sigma)");
+    v.push_back(
+        "onset detection needs a baseline window: set baseline_end (pre-impact samples "
+        "t < baseline_end give sigma)");
   if (detect_onset && !(onset_k_sigma > 0.0 && std::isfinite(onset_k_sigma)))
     v.push_back("onset_k_sigma = " + Num(onset_k_sigma) + "; must be > 0");
   if (detect_onset && (onset_sustain_samples < 1 || onset_sustain_samples > 100000))
@@ -108,6 +110,17 @@ Dataset BuildMeasurementDataset(const MeasurementTable& table, const Measurement
 
   TimeSeries s = table.series;
   if (s.Find(kForceChannel) == nullptr) throw std::logic_error("measurement table without force");
+  // A stated logging rate must match the record: catches a time column in
+  // ms read as s (a factor 1000) and similar mix-ups.
+  if (meta.sampling_rate_Hz && s.t_s.size() >= 2) {
+    const double mean_dt = (s.t_s.back() - s.t_s.front()) / static_cast<double>(s.t_s.size() - 1);
+    const double rate = 1.0 / mean_dt;
+    if (std::abs(rate / *meta.sampling_rate_Hz - 1.0) > 0.01)
+      throw InputError((meta.origin.empty() ? std::string("metadata") : meta.origin) +
+                       ": sampling_rate_Hz = " + Num(*meta.sampling_rate_Hz) +
+                       " but the record's mean step " + Num(mean_dt) + " s gives " + Num(rate) +
+                       " Hz (within 1 % expected); check the time unit");
+  }
   bool changed = false;
   fit::BaselineStats baseline;
   if (pre.baseline_end_s) {
@@ -120,9 +133,9 @@ Dataset BuildMeasurementDataset(const MeasurementTable& table, const Measurement
                       {"channels", ForceNames(s)}}};
     for (Channel& c : s.channels) {
       if (!IsForce(c)) continue;
-      const double offset =
-          c.name == kForceChannel ? baseline.mean
-                                  : fit::MeasureBaseline(s.t_s, c.values, *pre.baseline_end_s).mean;
+      const double offset = c.name == kForceChannel
+                                ? baseline.mean
+                                : fit::MeasureBaseline(s.t_s, c.values, *pre.baseline_end_s).mean;
       if (c.name != kForceChannel) p.parameters["offset_" + c.name] = offset;
       for (double& x : c.values) x -= offset;
     }
@@ -159,8 +172,9 @@ Dataset BuildMeasurementDataset(const MeasurementTable& table, const Measurement
     std::optional<double> dt = fit::UniformStep(s.t_s, kUniformTolerance);
     if (!dt && s.t_s.size() >= 2) {
       if (!pre.resample_dt_s)
-        throw InputError("the low-pass filter needs a uniform time step and this record's step "
-                         "varies; add resampling (resample step, s)");
+        throw InputError(
+            "the low-pass filter needs a uniform time step and this record's step "
+            "varies; add resampling (resample step, s)");
       ds.provenance.push_back(Resample(&s, *pre.resample_dt_s));
       resampled = true;
       dt = fit::UniformStep(s.t_s, kUniformTolerance);
@@ -204,8 +218,9 @@ Dataset IngestMeasurement(const std::filesystem::path& csv, MeasurementCsvOption
                           const std::filesystem::path& output) {
   if (meta.width_m) {
     if (csv_options.width_m && std::abs(*csv_options.width_m - *meta.width_m) > 1e-12)
-      throw InputError("--width = " + Num(*csv_options.width_m) + " disagrees with width_m = " +
-                       Num(*meta.width_m) + " in " + (meta.origin.empty() ? "the metadata" : meta.origin));
+      throw InputError("--width = " + Num(*csv_options.width_m) +
+                       " disagrees with width_m = " + Num(*meta.width_m) + " in " +
+                       (meta.origin.empty() ? "the metadata" : meta.origin));
     csv_options.width_m = meta.width_m;
   }
   MeasurementMetadata m = meta;

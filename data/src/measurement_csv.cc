@@ -16,7 +16,7 @@ enum class Quantity { kTime, kForce, kLength, kVelocity };
 
 struct UnitInfo {
   const char* canonical;
-  double factor;   // to s, kN (total) or kN/m, m, m/s
+  double factor;       // to s, kN (total) or kN/m, m, m/s
   bool total = false;  // a total force, to be divided by the width
 };
 
@@ -128,12 +128,14 @@ Header ParseHeader(std::string_view field) {
 }
 
 std::string Describe(const std::vector<Header>& headers, std::size_t i) {
-  return "column " + std::to_string(i + 1) + " (" + (headers[i].raw.empty() ? "unnamed" : headers[i].raw) + ")";
+  return "column " + std::to_string(i + 1) + " (" +
+         (headers[i].raw.empty() ? "unnamed" : headers[i].raw) + ")";
 }
 
 std::string Available(const std::vector<Header>& headers) {
   std::string out;
-  for (const Header& h : headers) out += (out.empty() ? "" : ", ") + (h.raw.empty() ? "(unnamed)" : h.raw);
+  for (const Header& h : headers)
+    out += (out.empty() ? "" : ", ") + (h.raw.empty() ? "(unnamed)" : h.raw);
   return out;
 }
 
@@ -141,7 +143,7 @@ struct Selected {
   std::size_t index = 0;
   Quantity quantity = Quantity::kTime;
   UnitInfo unit{"", 1.0};
-  std::string channel;  // destination channel name ("" for time)
+  std::string channel;         // destination channel name ("" for time)
   std::vector<double> values;  // source units
 };
 
@@ -157,8 +159,8 @@ class Reader {
     throw InputError(file_ + ":" + std::to_string(line) + ": " + what);
   }
   std::size_t FindColumn(const std::string& requested, const char* option) const;
-  std::optional<std::size_t> Guess(const std::vector<std::string_view>& names,
-                                   const char* what, const char* option) const;
+  std::optional<std::size_t> Guess(const std::vector<std::string_view>& names, const char* what,
+                                   const char* option) const;
   UnitInfo ResolveUnit(std::size_t column, Quantity q, const std::string& option_unit,
                        const char* option) const;
 
@@ -177,9 +179,8 @@ std::size_t Reader::FindColumn(const std::string& requested, const char* option)
     if (Lower(headers_[i].raw) == want) hits.push_back(i);
   if (hits.empty())
     for (std::size_t i = 0; i < headers_.size(); ++i)
-      if (headers_[i].base == want ||
-          (!want_h.unit.empty() && headers_[i].base == want_h.base &&
-           Lower(headers_[i].unit) == Lower(want_h.unit)))
+      if (headers_[i].base == want || (!want_h.unit.empty() && headers_[i].base == want_h.base &&
+                                       Lower(headers_[i].unit) == Lower(want_h.unit)))
         hits.push_back(i);
   if (hits.empty())
     Fail(header_line_, std::string("no column \"") + requested + "\" (" + option +
@@ -215,8 +216,8 @@ UnitInfo Reader::ResolveUnit(std::size_t column, Quantity q, const std::string& 
   if (!option_unit.empty()) {
     from_option = LookupUnit(q, option_unit);
     if (!from_option)  // Validate() normally catches this first
-      throw InputError(std::string(option) + " = " + option_unit + ": unknown unit; must be one of " +
-                       Accepted(q));
+      throw InputError(std::string(option) + " = " + option_unit +
+                       ": unknown unit; must be one of " + Accepted(q));
   }
   if (!h.unit.empty()) {
     const auto from_file = LookupUnit(q, h.unit);
@@ -237,7 +238,8 @@ UnitInfo Reader::ResolveUnit(std::size_t column, Quantity q, const std::string& 
     default:
       Fail(header_line_, Describe(headers_, column) + ": no " + QuantityName(q) +
                              " unit; put it in the header (" +
-                             (q == Quantity::kTime ? "t_s, t_ms, \"time [ms]\"" : "force_kN, force_N_per_m, \"force [kN]\"") +
+                             (q == Quantity::kTime ? "t_s, t_ms, \"time [ms]\""
+                                                   : "force_kN, force_N_per_m, \"force [kN]\"") +
                              ") or pass " + option + " (" + Accepted(q) + ")");
   }
 }
@@ -293,21 +295,30 @@ MeasurementTable Reader::Run() {
     } else if (const auto g = Guess({"t", "time"}, "time", "--time-col")) {
       t = *g;
     } else {
-      Fail(header_line_, "no time column (looked for t, time, t_s, t_ms, \"time [s]\"); available "
-                         "columns: " + Available(headers_) + "; name it with --time-col");
+      Fail(header_line_,
+           "no time column (looked for t, time, t_s, t_ms, \"time [s]\"); available "
+           "columns: " +
+               Available(headers_) + "; name it with --time-col");
     }
-    cols.push_back({t, Quantity::kTime, ResolveUnit(t, Quantity::kTime, options_.time_unit, "--time-unit"), "", {}});
+    cols.push_back({t,
+                    Quantity::kTime,
+                    ResolveUnit(t, Quantity::kTime, options_.time_unit, "--time-unit"),
+                    "",
+                    {}});
   }
   std::vector<std::size_t> force_idx;
   if (!options_.force_columns.empty()) {
-    for (const std::string& name : options_.force_columns) force_idx.push_back(FindColumn(name, "--force-col"));
-  } else if (const auto g = Guess({"f", "force", "load", "fx", "f_x", "force_x", "total_force",
-                                   "force_total"},
-                                  "force", "--force-col")) {
+    for (const std::string& name : options_.force_columns)
+      force_idx.push_back(FindColumn(name, "--force-col"));
+  } else if (const auto g =
+                 Guess({"f", "force", "load", "fx", "f_x", "force_x", "total_force", "force_total"},
+                       "force", "--force-col")) {
     force_idx.push_back(*g);
   } else {
-    Fail(header_line_, "no force column (looked for F, force, load, Fx, force_kN, \"force [N]\"); "
-                       "available columns: " + Available(headers_) + "; name it with --force-col");
+    Fail(header_line_,
+         "no force column (looked for F, force, load, Fx, force_kN, \"force [N]\"); "
+         "available columns: " +
+             Available(headers_) + "; name it with --force-col");
   }
   for (const std::size_t i : force_idx) {
     const UnitInfo u = ResolveUnit(i, Quantity::kForce, options_.force_unit, "--force-unit");
@@ -323,12 +334,21 @@ MeasurementTable Reader::Run() {
     Quantity q;
     const char* channel;
   };
-  const Optional optional[] = {
-      {options_.height_column, "--height-col", {"contact_height", "h_contact", "h_wall", "wall_height"},
-       Quantity::kLength, kContactHeightChannel},
-      {options_.depth_column, "--depth-col", {"flow_depth", "depth"}, Quantity::kLength, "flow_depth_m"},
-      {options_.velocity_column, "--velocity-col", {"velocity", "flow_velocity"}, Quantity::kVelocity,
-       "velocity_m_per_s"}};
+  const Optional optional[] = {{options_.height_column,
+                                "--height-col",
+                                {"contact_height", "h_contact", "h_wall", "wall_height"},
+                                Quantity::kLength,
+                                kContactHeightChannel},
+                               {options_.depth_column,
+                                "--depth-col",
+                                {"flow_depth", "depth"},
+                                Quantity::kLength,
+                                "flow_depth_m"},
+                               {options_.velocity_column,
+                                "--velocity-col",
+                                {"velocity", "flow_velocity"},
+                                Quantity::kVelocity,
+                                "velocity_m_per_s"}};
   for (const Optional& o : optional) {
     std::optional<std::size_t> i;
     if (!o.option_value.empty())
@@ -443,7 +463,8 @@ MeasurementTable Reader::Run() {
   p["time_unit"] = std::string(cols[0].unit.canonical);
   p["force_columns"] = force_names;
   p["force_units"] = force_units;
-  p["load_cells"] = std::string(cells.size() > 1 ? (options_.keep_load_cells ? "summed_and_kept" : "summed") : "single");
+  p["load_cells"] = std::string(
+      cells.size() > 1 ? (options_.keep_load_cells ? "summed_and_kept" : "summed") : "single");
   if (options_.width_m) p["width_m"] = *options_.width_m;
   for (std::size_t k = 1; k < cols.size(); ++k)
     if (cols[k].quantity != Quantity::kForce) {

@@ -90,7 +90,8 @@ void Assign(Meta* m, const std::string& key, const Value& value, const std::stri
     const std::string* s = std::get_if<std::string>(&value);
     const auto src = s != nullptr ? ParseDatasetSource(*s) : std::nullopt;
     if (!src || (*src != DatasetSource::kFlume && *src != DatasetSource::kField))
-      throw InputError(where + ": source = " + (s != nullptr ? "\"" + *s + "\"" : std::string("a number")) +
+      throw InputError(where +
+                       ": source = " + (s != nullptr ? "\"" + *s + "\"" : std::string("a number")) +
                        ": must be \"flume\" or \"field\"");
     m->source = *src;
     return;
@@ -114,8 +115,9 @@ std::vector<std::string> MeasurementMetadata::Validate() const {
   if (!n0 && !bulk_density_kg_per_m3)
     v.push_back("missing n0 (porosity; or bulk_density_kg_per_m3 with rho_s_kg_per_m3)");
   if (bulk_density_kg_per_m3 && !rho_s_kg_per_m3)
-    v.push_back("missing rho_s_kg_per_m3 (grain density, needed with bulk_density_kg_per_m3 "
-                "to give n0)");
+    v.push_back(
+        "missing rho_s_kg_per_m3 (grain density, needed with bulk_density_kg_per_m3 "
+        "to give n0)");
   // The case rules of fit::ImpactCase for the values that are given (valid
   // stand-ins for the missing ones, so only given values are reported).
   fit::ImpactCase c;
@@ -130,8 +132,8 @@ std::vector<std::string> MeasurementMetadata::Validate() const {
   if (bulk_density_kg_per_m3 && rho_s_kg_per_m3 && *rho_s_kg_per_m3 > 0) {
     const double rho = *bulk_density_kg_per_m3, rho_s = *rho_s_kg_per_m3;
     if (!(rho > 0.0 && rho < rho_s)) {
-      v.push_back("bulk_density_kg_per_m3 = " + Num(rho) + ": must be in (0, rho_s_kg_per_m3 = " +
-                  Num(rho_s) + ")");
+      v.push_back("bulk_density_kg_per_m3 = " + Num(rho) +
+                  ": must be in (0, rho_s_kg_per_m3 = " + Num(rho_s) + ")");
     } else if (n0 && std::abs(1.0 - rho / rho_s - *n0) > 0.005) {
       v.push_back("n0 = " + Num(*n0) + ": must agree within 0.005 with 1 - bulk_density/rho_s = " +
                   Num(1.0 - rho / rho_s) + " (give one of them)");
@@ -197,8 +199,9 @@ MeasurementMetadata ParseMetadataJson(std::string_view text, const std::string& 
     } else if (value.is_string()) {
       v = value.get<std::string>();
     } else {
-      throw InputError(where + ": must be a number or text (nested objects, lists and booleans "
-                               "are not metadata)");
+      throw InputError(where +
+                       ": must be a number or text (nested objects, lists and booleans "
+                       "are not metadata)");
     }
     Assign(&m, key, v, name, &seen);
   }
@@ -258,7 +261,8 @@ MeasurementMetadata ParseMetadataToml(std::string_view text, const std::string& 
       std::erase(token, '_');  // TOML allows 1_000
       double d = 0;
       if (ParseNumber(token, &d) != NumberStatus::kOk)
-        throw InputError(where + ": " + std::string(key) + " = " + std::string(Trim(rest.substr(0, hash))) +
+        throw InputError(where + ": " + std::string(key) + " = " +
+                         std::string(Trim(rest.substr(0, hash))) +
                          ": must be a finite number or a quoted string");
       value = d;
     }

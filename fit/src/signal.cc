@@ -21,7 +21,8 @@ std::string Num(double x) {
 
 BaselineStats MeasureBaseline(const std::vector<double>& t_s, const std::vector<double>& x,
                               double window_end_s) {
-  if (t_s.size() != x.size()) throw std::invalid_argument("MeasureBaseline: t and x differ in size");
+  if (t_s.size() != x.size())
+    throw std::invalid_argument("MeasureBaseline: t and x differ in size");
   BaselineStats b;
   double sum = 0;
   for (std::size_t i = 0; i < t_s.size() && t_s[i] < window_end_s; ++i) {

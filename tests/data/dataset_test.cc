@@ -31,7 +31,8 @@ class DatasetTest : public ::testing::Test {
   // Files in the folder other than `keep`.
   std::vector<std::string> Listing() const {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename().string());
     return names;
   }
   fs::path dir_;
@@ -68,9 +69,8 @@ Dataset FullDataset() {
   ds.raw_series = raw;
   ds.deposit = DepositProfile{{-10.0, -5.0, 0.0}, {0.5, 2.0, 4.9}};
   ds.h_res_m = 4.95;
-  ds.packing = InitialPacking{{{-1.0, 0.1, 0.2}, {-2.0, 0.3, 0.4}},
-                              {0.1, 0.12},
-                              {{8.0, 0.0, 0.0}, {8.0, 0.0, 0.0}}};
+  ds.packing = InitialPacking{
+      {{-1.0, 0.1, 0.2}, {-2.0, 0.3, 0.4}}, {0.1, 0.12}, {{8.0, 0.0, 0.0}, {8.0, 0.0, 0.0}}};
   ds.provenance = {{"generate_packing", {{"seed", std::int64_t{42}}, {"porosity", 0.4501}}},
                    {"lowpass", {{"cutoff_Hz", 100.0}, {"order", std::int64_t{4}}}}};
   return ds;
@@ -84,8 +84,8 @@ TEST_F(DatasetTest, RoundTripKeepsEveryAttributeAndArray) {
 
   EXPECT_EQ(back.tool_version, kVersion);
   EXPECT_EQ(back.git_revision, kGitRevision);
-  EXPECT_TRUE(std::regex_match(back.created_utc,
-                               std::regex(R"(\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}Z)")))
+  EXPECT_TRUE(
+      std::regex_match(back.created_utc, std::regex(R"(\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}Z)")))
       << back.created_utc;
   EXPECT_EQ(back.id, "T01");
   EXPECT_EQ(back.source, DatasetSource::kDem);
@@ -160,6 +160,23 @@ TEST_F(DatasetTest, FileWithoutCompletenessMarkIsRejected) {
     EXPECT_THAT(e.what(), HasSubstr("no attribute complete = 1"));
     EXPECT_THAT(e.what(), Not(HasSubstr("\n")));
   }
+}
+
+TEST_F(DatasetTest, CompletenessProbeForResume) {
+  const fs::path path = dir_ / "run.h5";
+  const fs::path copy = dir_ / "crashed.h5";
+  {
+    DatasetWriter w(path);
+    w.Write(FullDataset());
+    fs::copy_file(w.temp_path(), copy);
+    w.Commit();
+  }
+  std::string why;
+  EXPECT_TRUE(IsCompleteDataset(path, &why));
+  EXPECT_FALSE(IsCompleteDataset(copy, &why));
+  EXPECT_THAT(why, HasSubstr("crashed.h5: incomplete dataset"));
+  EXPECT_FALSE(IsCompleteDataset(dir_ / "absent.h5", &why));
+  EXPECT_THAT(why, HasSubstr("absent.h5: cannot open dataset: no such file"));
 }
 
 TEST_F(DatasetTest, ExistingDestinationSurvivesAnAbandonedRewrite) {

@@ -48,10 +48,11 @@ TEST(MetadataTest, JsonWithEveryField) {
 }
 
 TEST(MetadataTest, TomlSubsetReadsTheSameKeys) {
-  const auto m = ParseMetadataToml("# flume 3\nh0_m = 0.08\nu0_m_per_s = 2.1 # PIV\n"
-                                   "alpha0_deg = 90\nn0 = 0.42\nmaterial = \"sand \\\"A\\\"\"\n"
-                                   "source = 'field'\nsampling_rate_Hz = 10_000\n",
-                                   "meta.toml");
+  const auto m = ParseMetadataToml(
+      "# flume 3\nh0_m = 0.08\nu0_m_per_s = 2.1 # PIV\n"
+      "alpha0_deg = 90\nn0 = 0.42\nmaterial = \"sand \\\"A\\\"\"\n"
+      "source = 'field'\nsampling_rate_Hz = 10_000\n",
+      "meta.toml");
   EXPECT_EQ(m.h0_m, 0.08);
   EXPECT_EQ(m.n0, 0.42);
   EXPECT_EQ(m.material, "sand \"A\"");
@@ -184,23 +185,39 @@ TEST(IngestTest, PreprocessingErrors) {
   const MeasurementTable table = ParseMeasurementCsv(LoadCellCsv(), "cell.csv", {});
   PreprocessOptions pre;
   pre.detect_onset = true;
-  EXPECT_THAT([&] { BuildMeasurementDataset(table, FlumeMeta(), pre, "x"); },
-              testing::ThrowsMessage<InputError>(HasSubstr("onset detection needs a baseline window")));
+  EXPECT_THAT(
+      [&] { BuildMeasurementDataset(table, FlumeMeta(), pre, "x"); },
+      testing::ThrowsMessage<InputError>(HasSubstr("onset detection needs a baseline window")));
   pre.baseline_end_s = 0.2;
   pre.onset_k_sigma = 1000;  // threshold 20 kN/m: never reached
   EXPECT_THAT([&] { BuildMeasurementDataset(table, FlumeMeta(), pre, "x"); },
-              testing::ThrowsMessage<InputError>(HasSubstr("no impact onset: the force never stays above")));
+              testing::ThrowsMessage<InputError>(
+                  HasSubstr("no impact onset: the force never stays above")));
   PreprocessOptions lp;
   lp.lowpass_cutoff_Hz = 1500;  // above Nyquist of 2 kHz sampling
   EXPECT_THAT([&] { BuildMeasurementDataset(table, FlumeMeta(), lp, "x"); },
-              testing::ThrowsMessage<InputError>(HasSubstr("lowpass cutoff = 1500 Hz; must be in (0, 1000)")));
+              testing::ThrowsMessage<InputError>(
+                  HasSubstr("lowpass cutoff = 1500 Hz; must be in (0, 1000)")));
+}
+
+TEST(IngestTest, SamplingRateMustMatchTheRecord) {
+  const MeasurementTable table = ParseMeasurementCsv(LoadCellCsv(), "cell.csv", {});  // 2 kHz
+  MeasurementMetadata meta = FlumeMeta();
+  meta.sampling_rate_Hz = 2000;
+  EXPECT_NO_THROW(BuildMeasurementDataset(table, meta, {}, "x"));
+  meta.sampling_rate_Hz = 2;  // as if the ms column had been read as s
+  EXPECT_THAT([&] { BuildMeasurementDataset(table, meta, {}, "x"); },
+              testing::ThrowsMessage<InputError>(
+                  "meta.json: sampling_rate_Hz = 2 but the record's mean step 0.0005 s gives "
+                  "2000 Hz (within 1 % expected); check the time unit"));
 }
 
 class IngestFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("impactfit_ingest_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("impactfit_ingest_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

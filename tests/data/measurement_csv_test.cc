@@ -110,9 +110,10 @@ TEST(MeasurementCsvTest, LoadCellsAreSummedOrKept) {
 TEST(MeasurementCsvTest, OptionalChannelsWithTheirUnits) {
   MeasurementCsvOptions o;
   o.height_column = "h_video";
-  const auto m = Parse("t_s,force_kN_per_m,h_video_mm,flow_depth,velocity_m_per_s\n"
-                       "0,1,0,0.08,2.1\n0.01,2,12.5,0.07,2.0\n",
-                       o);
+  const auto m = Parse(
+      "t_s,force_kN_per_m,h_video_mm,flow_depth,velocity_m_per_s\n"
+      "0,1,0,0.08,2.1\n0.01,2,12.5,0.07,2.0\n",
+      o);
   EXPECT_THAT(m.series.Find(kContactHeightChannel)->values, ElementsAre(0.0, 0.0125));
   EXPECT_EQ(m.series.Find(kContactHeightChannel)->source_unit, "mm");
   EXPECT_THAT(m.series.Find("flow_depth_m")->values, ElementsAre(0.08, 0.07));

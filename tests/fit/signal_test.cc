@@ -130,7 +130,8 @@ TEST(BaselineTest, MeanAndSampleSigmaOfThePreImpactWindow) {
     MeasureBaseline(t, x, 0.5);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("baseline window t < 0.5 s holds 1 samples; must hold at least 2"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("baseline window t < 0.5 s holds 1 samples; must hold at least 2"));
   }
 }
 

@@ -36,9 +36,9 @@ inline constexpr const char* kDatasetSchema = "impactfit.dataset";
 inline constexpr std::int64_t kDatasetSchemaVersion = 1;
 
 // Names of the channels every tool knows (others are allowed).
-inline constexpr const char* kForceChannel = "force_kN_per_m";           // required, kN/m
+inline constexpr const char* kForceChannel = "force_kN_per_m";            // required, kN/m
 inline constexpr const char* kContactHeightChannel = "contact_height_m";  // h(t), m
-inline constexpr const char* kCoordinationChannel = "coordination";      // Z(t), 1
+inline constexpr const char* kCoordinationChannel = "coordination";       // Z(t), 1
 inline constexpr const char* kKineticEnergyChannel = "kinetic_energy_J";  // J
 inline constexpr const char* kEnergyAuditChannel = "energy_audit_error";  // 1 (relative)
 
@@ -70,8 +70,8 @@ struct CaseInputs {
 // One recorded quantity against time: `components` values per sample
 // (1 for scalars, 3 for vectors such as the wall force), row-major.
 struct Channel {
-  std::string name;         // e.g. "force_kN_per_m"
-  std::string unit;         // e.g. "kN/m"; "1" if dimensionless
+  std::string name;  // e.g. "force_kN_per_m"
+  std::string unit;  // e.g. "kN/m"; "1" if dimensionless
   std::size_t components = 1;
   std::vector<double> values;  // size = samples * components
   std::string source_unit;     // unit in the ingested file, empty for DEM data
@@ -103,8 +103,8 @@ struct InitialPacking {
 
 // One processing step applied to the data, in order.
 struct ProvenanceStep {
-  std::string step;       // e.g. "read_csv", "baseline_removal", "lowpass"
-  ConfigMap parameters;   // everything needed to repeat (or undo) it
+  std::string step;      // e.g. "read_csv", "baseline_removal", "lowpass"
+  ConfigMap parameters;  // everything needed to repeat (or undo) it
   bool operator==(const ProvenanceStep&) const = default;
 };
 
@@ -120,7 +120,7 @@ struct Dataset {
   ConfigMap config;         // every input and setting, so the run can be repeated
   CaseInputs inputs;
 
-  TimeSeries series;                    // processed (what every tool reads)
+  TimeSeries series;                     // processed (what every tool reads)
   std::optional<TimeSeries> raw_series;  // as ingested, before pre-processing
   std::optional<DepositProfile> deposit;
   std::optional<double> h_res_m;
@@ -163,6 +163,12 @@ void WriteDataset(const std::filesystem::path& path, const Dataset& dataset);
 // naming the file (and the HDF5 path) for a missing, non-HDF5, corrupt,
 // foreign, incomplete or newer-schema file.
 Dataset ReadDataset(const std::filesystem::path& path);
+
+// Cheap check for resuming campaigns: true if `path` is an ImpactFit
+// dataset of a supported version with the completeness mark, without
+// reading its arrays. Otherwise false, with the reason (the one-line
+// message ReadDataset would give) in *why when given.
+bool IsCompleteDataset(const std::filesystem::path& path, std::string* why = nullptr);
 
 // Current UTC time as ISO 8601 ("YYYY-MM-DDTHH:MM:SSZ").
 std::string NowUtcIso8601();

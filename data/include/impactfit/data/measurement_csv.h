@@ -40,12 +40,12 @@ struct MeasurementCsvOptions {
   std::string time_column;                 // empty: guess
   std::vector<std::string> force_columns;  // empty: guess one; several: load cells
   bool keep_load_cells = false;            // store each cell beside the sum
-  std::string height_column;    // contact height on the wall, m (default unit)
-  std::string depth_column;     // flow depth, m (default unit)
-  std::string velocity_column;  // flow velocity, m/s
-  std::string time_unit;        // "s" | "ms"; empty: from the header
-  std::string force_unit;       // "N" | "kN" | "N/m" | "kN/m"; empty: from the header
-  std::optional<double> width_m;  // channel width; required for total forces
+  std::string height_column;               // contact height on the wall, m (default unit)
+  std::string depth_column;                // flow depth, m (default unit)
+  std::string velocity_column;             // flow velocity, m/s
+  std::string time_unit;                   // "s" | "ms"; empty: from the header
+  std::string force_unit;                  // "N" | "kN" | "N/m" | "kN/m"; empty: from the header
+  std::optional<double> width_m;           // channel width; required for total forces
 
   // "field = value; must be ..." for each bad option (units, width).
   std::vector<std::string> Validate() const;
