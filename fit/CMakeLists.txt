@@ -5,11 +5,8 @@ add_library(impactfit_fit
   src/decay_batch.cc
   src/features.cc
   src/loading_function.cc
-<<<<<<< HEAD
   src/validation.cc
-=======
   src/signal.cc
->>>>>>> dataio
   src/validity.cc)
 target_include_directories(impactfit_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_fit
