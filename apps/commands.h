@@ -11,5 +11,6 @@ using Runner = std::function<int()>;  // returns the process exit code
 
 void AddPredictCommand(CLI::App& app, Runner* runner);
 void AddCheckCommand(CLI::App& app, Runner* runner);
+void AddIngestCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

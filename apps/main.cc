@@ -38,6 +38,7 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::Runner runner;
     impactfit::apps::AddPredictCommand(app, &runner);
     impactfit::apps::AddCheckCommand(app, &runner);
+    impactfit::apps::AddIngestCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
