@@ -110,13 +110,16 @@ DecayFitResult FitDecayCoefficients(const std::vector<double>& t_s,
   DecayFitResult out;
   out.samples = static_cast<int>(t_s.size());
   double p[2] = {options.c1_start, options.c2_start};
-  ceres::Problem problem;
+  std::vector<double> t_star(t_s.size()), f_star(t_s.size());
   for (std::size_t i = 0; i < t_s.size(); ++i) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<DecayCurveResidual, 1, 2>(new DecayCurveResidual{
-            t_s[i] / terms.period_s, f_kN_per_m[i] / scale_kN_per_m, 1.0, &terms}),
-        nullptr, p);
+    t_star[i] = t_s[i] / terms.period_s;
+    f_star[i] = f_kN_per_m[i] / scale_kN_per_m;
   }
+  ceres::Problem problem;
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DecayCurveCost, ceres::DYNAMIC, 2>(
+                               new DecayCurveCost{&t_star, &f_star, 1.0, &terms},
+                               static_cast<int>(t_s.size())),
+                           nullptr, p);
   problem.SetParameterLowerBound(p, 0, options.min_c);
   problem.SetParameterLowerBound(p, 1, options.min_c);
   ceres::Solver::Options so;

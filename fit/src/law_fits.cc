@@ -275,7 +275,11 @@ LawFitResult RunLaw(const LawSetup& setup, const Model& model, const LawFitOptio
     return r;
   };
   if (!setup.law_reason.empty()) return all_not_identifiable(setup.law_reason);
-  if (num_free == 0) return all_not_identifiable(setup.held_reason[0]);
+  if (num_free == 0) {
+    all_not_identifiable(setup.held_reason[0]);
+    for (std::size_t i = 0; i < P_sz; ++i) r.coefficients[i].reason = setup.held_reason[i];
+    return r;
+  }
   if (n <= num_free)
     return all_not_identifiable(std::to_string(n) + " usable cases for " + std::to_string(num_free) +
                                 " coefficients (need more cases than coefficients)");
@@ -540,6 +544,34 @@ LawFitResult FitA1(const std::vector<CaseFeatures>& cases, const CoefficientSet&
   ApplyDistinctRule(&s, [](const std::vector<LawObservation>& obs) {
     return NeedDistinct(obs, &LawObservation::alpha0_deg, "alpha0", 2, "a1 = a1_slope*alpha0 + a1_intercept");
   });
+  if (s.law_reason.empty()) {
+    // Where the start leaves Fr0^2 + a1 <= 0 for some case (the law is then
+    // undefined and Ceres could not evaluate the start), start instead from
+    // the linear least-squares fit of h_res*^2 - Fr0^2 = a1_slope*alpha0 +
+    // a1_intercept, nudged up so every case is defined.
+    bool defined = true;
+    for (const auto& c : s.cases)
+      if (!(HresStarSquared(c.obs.fr0, c.obs.alpha0_deg, s.start[0], s.start[1]) > 0.0)) defined = false;
+    if (!defined) {
+      double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+      for (const auto& c : s.cases) {
+        const double x = c.obs.alpha0_deg, y = c.obs.y * c.obs.y - c.obs.fr0 * c.obs.fr0;
+        sw += 1;
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+      }
+      const double slope = (sw * sxy - sx * sy) / (sw * sxx - sx * sx);
+      double intercept = (sy - slope * sx) / sw;
+      double worst = std::numeric_limits<double>::infinity();
+      for (const auto& c : s.cases)
+        worst = std::min(worst, HresStarSquared(c.obs.fr0, c.obs.alpha0_deg, slope, intercept));
+      if (worst <= 0) intercept += 1e-3 - worst;
+      s.start = {slope, intercept, 0, 0};
+      s.note = "start from linear least squares on h_res*^2 (the given start leaves a case undefined)";
+    }
+  }
   return RunLaw(s, A1Model{}, options);
 }
 

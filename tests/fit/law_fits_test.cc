@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "impactfit/core/error.h"
@@ -283,6 +284,92 @@ TEST(LawFitsTest, FittedSetCarriesValuesAndEnvelope) {
   EXPECT_EQ(set.domain.L_m.hi, 120.0);
   EXPECT_EQ(set.domain.alpha0_deg.lo, 40.0);
   EXPECT_EQ(set.source, "test");
+}
+
+TEST(LawFitsTest, A1StartsFromLinearFitWhereTheStartIsUndefined) {
+  // a1_intercept = -3 leaves Fr0^2 + a1 <= 0 for the slow cases at the start.
+  CoefficientSet bad = Published();
+  bad[Coef::kA1Intercept] = -3.0;
+  LawFitOptions o;
+  o.laws = {"a1"};
+  o.include_outside = true;
+  const FitChainResult r = FitLaws(Synthetic(6), bad, o);
+  ASSERT_TRUE(r.laws[0].converged) << r.laws[0].message;
+  EXPECT_THAT(r.laws[0].note, HasSubstr("start from linear least squares"));
+  const CoefficientEstimate& e = Find(r, Coef::kA1Intercept);
+  ASSERT_EQ(e.status, EstimateStatus::kFitted);
+  EXPECT_LT(std::fabs(*e.value - Published()[Coef::kA1Intercept]), 3 * *e.std_error);
+}
+
+TEST(LawFitsTest, UrNeedsUmPerCaseOrAFallback) {
+  auto features = Synthetic(7);
+  for (auto& f : features) f.u_m_m_per_s = std::numeric_limits<double>::quiet_NaN();
+  LawFitOptions o;
+  o.laws = {"ur"};
+  const FitChainResult none = FitLaws(features, Published(), o);
+  EXPECT_THAT(Find(none, Coef::kUrCoeff).reason, HasSubstr("no case has a usable u_r"));
+  EXPECT_THAT(none.laws[0].excluded[0].reason, HasSubstr("no u_m for this case"));
+  o.u_m_m_per_s = Published().material.u_m_m_per_s;  // the value the synthetic data used
+  const FitChainResult given = FitLaws(features, Published(), o);
+  ASSERT_EQ(Find(given, Coef::kUrCoeff).status, EstimateStatus::kFitted);
+  EXPECT_LT(std::fabs(*Find(given, Coef::kUrCoeff).value - Published()[Coef::kUrCoeff]),
+            3 * *Find(given, Coef::kUrCoeff).std_error);
+}
+
+TEST(LawFitsTest, CaseWeightsActRelativeToEachOther) {
+  auto features = Synthetic(10);
+  LawFitOptions o;
+  o.laws = {"c1"};
+  const FitChainResult base = FitLaws(features, Published(), o);
+  // A common factor changes nothing (sigma^2 = SSR/(n - p) absorbs it).
+  for (auto& f : features) f.weight = 4.0;
+  const FitChainResult scaled = FitLaws(features, Published(), o);
+  for (Coef id : {Coef::kC1Amp, Coef::kA3Slope, Coef::kA3Intercept}) {
+    EXPECT_NEAR(*Find(scaled, id).value, *Find(base, id).value, 1e-9 * (1 + std::fabs(*Find(base, id).value)));
+    EXPECT_NEAR(*Find(scaled, id).std_error, *Find(base, id).std_error, 1e-6 * *Find(base, id).std_error);
+  }
+  // Weight 0 drops a case; a corrupted case (+1, 50 noise sd) with a tiny
+  // weight gives nearly the fit without it.
+  features[0].c1.value += 1.0;
+  features[0].weight = 0;
+  const FitChainResult zero = FitLaws(features, Published(), o);
+  EXPECT_EQ(zero.laws[0].cases_used.size(), base.laws[0].cases_used.size() - 1);
+  features[0].weight = 1e-8;
+  const FitChainResult tiny = FitLaws(features, Published(), o);
+  EXPECT_NEAR(*Find(tiny, Coef::kC1Amp).value, *Find(zero, Coef::kC1Amp).value,
+              0.01 * *Find(zero, Coef::kC1Amp).std_error);
+  features[0].weight = 1;
+  const FitChainResult full = FitLaws(features, Published(), o);
+  EXPECT_GT(std::fabs(*Find(full, Coef::kC1Amp).value - *Find(zero, Coef::kC1Amp).value),
+            *Find(zero, Coef::kC1Amp).std_error);
+  EXPECT_EQ(zero.laws[0].excluded.back().reason, "weight = 0");
+}
+
+TEST(LawFitsTest, KresBreakpointFoundByProfileFromAFarStart) {
+  // Data made with the breakpoint at 0.6 (between the design's Fr0 = 4/sqrt(g 5) =
+  // 0.5711 and 4/sqrt(g 4) = 0.6386); the fit starts from the published 0.41.
+  CoefficientSet truth = Published();
+  truth[Coef::kKresBreak] = 0.6;
+  SyntheticFeatureOptions so;
+  so.seed = 31;
+  const auto features = SyntheticFeatures(Paper80Cases(), truth, so);
+  LawFitOptions o;
+  o.laws = {"kres"};
+  o.include_outside = true;
+  o.bootstrap_resamples = 50;
+  const FitChainResult r = FitLaws(features, Published(), o);
+  EXPECT_THAT(r.laws[0].note, HasSubstr("best interval (0.5711, 0.6386]"));
+  const CoefficientEstimate& e = Find(r, Coef::kKresBreak);
+  ASSERT_EQ(e.status, EstimateStatus::kFitted) << e.reason;
+  EXPECT_LT(std::fabs(*e.value - 0.6), 3 * *e.std_error) << *e.value << " +- " << *e.std_error;
+  EXPECT_EQ(r.laws[0].bootstrap_failures, 0);
+  // Only the plateau and power branches observed: the breakpoint is flat.
+  std::vector<CaseFeatures> fast;
+  for (const auto& f : features)
+    if (f.impact.Froude() > 0.62) fast.push_back(f);
+  const FitChainResult flat = FitLaws(fast, Published(), o);
+  EXPECT_THAT(Find(flat, Coef::kKresBreak).reason, HasSubstr("no case lies below the best breakpoint"));
+  EXPECT_EQ(Find(flat, Coef::kKresExponent).status, EstimateStatus::kFitted);
 }
 
 }  // namespace

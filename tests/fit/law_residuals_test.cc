@@ -146,5 +146,34 @@ TEST(LawResidualsTest, DecayCurveAtTimeZeroWithC1BelowOneIsFinite) {
   }
 }
 
+TEST(LawResidualsTest, WholeCurveCostPassesGradientCheckerFromTimeZero) {
+  // The curve cost the fit uses, over samples from t* = 0 (c1 < 1) past the
+  // peak and into the decay, at alpha0 = 60 and 90.
+  for (double alpha0 : {60.0, 90.0}) {
+    const LoadingTerms<double> terms = ReferenceTerms(alpha0);
+    const std::vector<double> t_star = {0.0, 1e-3, 0.2, 0.55, 1.0, 2.0, 4.0, 9.0};
+    const std::vector<double> f_star(t_star.size(), 2.5);
+    ceres::AutoDiffCostFunction<DecayCurveCost, ceres::DYNAMIC, 2> cost(
+        new DecayCurveCost{&t_star, &f_star, 1.0, &terms}, static_cast<int>(t_star.size()));
+    const ceres::NumericDiffOptions numeric = CheckerOptions();
+    const ceres::GradientChecker checker(&cost, static_cast<const std::vector<const ceres::Manifold*>*>(nullptr),
+                                         numeric);
+    ceres::GradientChecker::ProbeResults results;
+    std::vector<double> p = {0.5, 0.6};
+    const double* blocks[] = {p.data()};
+    EXPECT_TRUE(checker.Probe(blocks, kRelativePrecision, &results)) << results.error_log;
+    ASSERT_TRUE(results.return_value);
+    EXPECT_TRUE(results.jacobians[0].allFinite());
+    EXPECT_GT(results.jacobians[0].cwiseAbs().sum(), 0.0);
+    // Same residuals as the per-sample functor.
+    for (std::size_t i = 0; i < t_star.size(); ++i) {
+      const DecayCurveResidual one{t_star[i], f_star[i], 1.0, &terms};
+      double r = 0;
+      ASSERT_TRUE(one(p.data(), &r));
+      EXPECT_DOUBLE_EQ(r, results.residuals(static_cast<Eigen::Index>(i)));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace impactfit::fit

@@ -25,6 +25,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstddef>
+#include <vector>
 
 #include "impactfit/fit/laws.h"
 #include "impactfit/fit/loading_function.h"
@@ -126,6 +128,31 @@ struct LawResidual {
   }
 };
 
+// The loading terms of a curve with c1 = p[0], c2 = p[1] as the scalar T and
+// every other term held at its measured (double) value.
+template <typename T>
+LoadingTerms<T> DecayTerms(const LoadingTerms<double>& m, const T* p) {
+  LoadingTerms<T> q;
+  q.fr0 = m.fr0;
+  q.fr_um = m.fr_um;
+  q.psi0 = m.psi0;
+  q.u_r_m_per_s = T(m.u_r_m_per_s);
+  q.period_s = T(m.period_s);
+  q.t_bar_star = T(m.t_bar_star);
+  q.c_n = T(m.c_n);
+  q.t_p_star = T(m.t_p_star);
+  q.h_res_star_sq = T(m.h_res_star_sq);
+  q.h_res_star = T(m.h_res_star);
+  q.k_res_star = T(m.k_res_star);
+  q.f_res_star = T(m.f_res_star);
+  q.b = T(m.b);
+  q.c1 = p[0];
+  q.c2 = p[1];
+  q.inertial_prefactor = m.inertial_prefactor;
+  q.shape = m.shape;
+  return q;
+}
+
 // One sample of the per-case Eq. 7 fit: r = factor (f*_measured - f*(t*; c1, c2)),
 // every other term of the loading function held at the case's measured
 // values (`terms`, built once per curve). p = (c1, c2). The t* = 0 sample
@@ -139,25 +166,27 @@ struct DecayCurveResidual {
   template <typename T>
   bool operator()(const T* p, T* residual) const {
     if (!(p[0] > 0.0) || !(p[1] > 0.0)) return false;
-    LoadingTerms<T> q;
-    q.fr0 = terms->fr0;
-    q.fr_um = terms->fr_um;
-    q.psi0 = terms->psi0;
-    q.u_r_m_per_s = T(terms->u_r_m_per_s);
-    q.period_s = T(terms->period_s);
-    q.t_bar_star = T(terms->t_bar_star);
-    q.c_n = T(terms->c_n);
-    q.t_p_star = T(terms->t_p_star);
-    q.h_res_star_sq = T(terms->h_res_star_sq);
-    q.h_res_star = T(terms->h_res_star);
-    q.k_res_star = T(terms->k_res_star);
-    q.f_res_star = T(terms->f_res_star);
-    q.b = T(terms->b);
-    q.c1 = p[0];
-    q.c2 = p[1];
-    q.inertial_prefactor = terms->inertial_prefactor;
-    q.shape = terms->shape;
+    const LoadingTerms<T> q = DecayTerms(*terms, p);
     residual[0] = factor * (f_star - ForceStar(t_star, q));
+    return true;
+  }
+};
+
+// The whole curve in one cost function (ceres::DYNAMIC residuals, one per
+// sample): the same residuals as DecayCurveResidual, with the terms built
+// once per evaluation instead of once per sample.
+struct DecayCurveCost {
+  const std::vector<double>* t_star = nullptr;  // owned by the caller
+  const std::vector<double>* f_star = nullptr;
+  double factor = 1;
+  const LoadingTerms<double>* terms = nullptr;
+
+  template <typename T>
+  bool operator()(const T* p, T* residual) const {
+    if (!(p[0] > 0.0) || !(p[1] > 0.0)) return false;
+    const LoadingTerms<T> q = DecayTerms(*terms, p);
+    for (std::size_t i = 0; i < t_star->size(); ++i)
+      residual[i] = factor * ((*f_star)[i] - ForceStar((*t_star)[i], q));
     return true;
   }
 };
