@@ -5,6 +5,7 @@ add_library(impactfit_data
   src/atomic_file.cc
   src/campaign_file.cc
   src/coefficient_file.cc
+  src/fit_result_file.cc
   src/curve_csv.cc
   src/paths.cc
   src/text_table.cc)

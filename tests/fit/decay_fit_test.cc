@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -33,11 +34,13 @@ struct NoisyCurve {
   double true_c1 = 0, true_c2 = 0;
 };
 
-// Eq. 7 sampled every 1 ms to its settle time, noise sd = noise_fraction * f_max.
+// Eq. 7 sampled every 2 ms to its settle time or 6 s (a DEM record's length;
+// xi has fallen below 1e-3 by 2.5 s in these cases), noise sd =
+// noise_fraction * f_max.
 NoisyCurve MakeCurve(const ImpactCase& c, double noise_fraction, std::uint64_t seed) {
   const LoadingFunction lf(c, Published());
   Curve curve;
-  lf.Sample(lf.SettleTime_s(), 1e-3, &curve);
+  lf.Sample(std::min(lf.SettleTime_s(), 6.0), 2e-3, &curve);
   double f_max = 0;
   for (double f : curve.force_kN_per_m) f_max = std::max(f_max, f);
   std::mt19937_64 rng(seed);

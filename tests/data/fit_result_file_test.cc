@@ -1,0 +1,59 @@
+#include "impactfit/data/fit_result_file.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "impactfit/data/coefficient_file.h"
+#include "impactfit/data/paths.h"
+#include "impactfit/fit/synthetic_features.h"
+
+namespace impactfit::data {
+namespace {
+
+TEST(FitResultFileTest, RoundTripsFittedNotIdentifiableAndNotRequested) {
+  const fit::CoefficientSet published = ReadCoefficientFile(PublishedCoefficientsPath()).set;
+  // One alpha0 (60), 12 cases: a2 not identifiable, b_decay fitted.
+  std::vector<fit::ImpactCase> cases;
+  for (double h0 : {2.0, 3.0, 4.0})
+    for (double u0 : {2.0, 4.0, 8.0, 12.0}) {
+      fit::ImpactCase c;
+      c.h0_m = h0;
+      c.alpha0_deg = 60;
+      c.u0_m_per_s = u0;
+      c.n0 = 0.45;
+      cases.push_back(c);
+    }
+  const auto features = fit::SyntheticFeatures(cases, published);
+  fit::LawFitOptions o;
+  o.laws = {"b"};
+  const fit::FitChainResult r = fit::FitLaws(features, published, o);
+  const fit::CoefficientSet set = fit::FittedCoefficientSet(r, published, features, "test fit");
+  const auto path = std::filesystem::temp_directory_path() / "impactfit_fit_result_file_test.json";
+  WriteFitResultFile(path, r, set);
+  const CoefficientFile back = ReadCoefficientFile(path, /*allow_missing_values=*/true);
+  std::filesystem::remove(path);
+
+  const CoefficientRecord& bd = back.records[fit::Index(fit::Coef::kBDecay)];
+  EXPECT_TRUE(bd.fitted);
+  ASSERT_TRUE(bd.value && bd.std_error && bd.ci95);
+  EXPECT_DOUBLE_EQ(*bd.value, *r.coefficients[fit::Index(fit::Coef::kBDecay)].value);
+  EXPECT_EQ(bd.cases, 12);
+  EXPECT_EQ(bd.termination, "CONVERGENCE");
+  const CoefficientRecord& quad = back.records[fit::Index(fit::Coef::kA2Quad)];
+  EXPECT_FALSE(quad.value.has_value());
+  EXPECT_FALSE(quad.identifiable);
+  EXPECT_EQ(quad.reason, "only 1 distinct alpha0 value (the quadratic a2(alpha0) needs 3)");
+  EXPECT_TRUE(std::isnan(back.set[fit::Coef::kA2Quad]));
+  const CoefficientRecord& a1 = back.records[fit::Index(fit::Coef::kA1Slope)];
+  EXPECT_FALSE(a1.fitted);
+  ASSERT_TRUE(a1.value);
+  EXPECT_DOUBLE_EQ(*a1.value, published[fit::Coef::kA1Slope]);
+  EXPECT_EQ(back.set.source, "test fit");
+  EXPECT_DOUBLE_EQ(back.set.domain.alpha0_deg.lo, 60.0);
+  EXPECT_DOUBLE_EQ(back.set.domain.h0_m.hi, 4.0);
+}
+
+}  // namespace
+}  // namespace impactfit::data
