@@ -782,6 +782,17 @@ void CheckInputs(const std::vector<CaseFeatures>& cases, const CoefficientSet& s
   auto needs = [&laws](const char* law) { return std::find(laws.begin(), laws.end(), law) != laws.end(); };
   if (needs("kres") && !(start.material.k_p > 1.0))
     v.Add("k_p = " + Num(start.material.k_p) + "; must be > 1 (passive thrust coefficient)");
+  if (!options.include_outside) {
+    const ValidityDomain& d = start.domain;
+    const std::pair<const char*, double> limits[] = {{"fr0_max", d.fr0_max},
+                                                     {"alpha0_min_deg", d.alpha0_min_deg},
+                                                     {"l_over_h0_min", d.l_over_h0_min},
+                                                     {"d_over_h0_max", d.d_over_h0_max}};
+    for (const auto& [name, value] : limits)
+      if (!std::isfinite(value))
+        v.Add("start.domain." + std::string(name) + " = " + Num(value) +
+              "; must be finite to check the validity domain (or include_outside)");
+  }
   if (needs("cn") && !std::isfinite(start.material.n_cr))
     v.Add("n_cr = " + Num(start.material.n_cr) + "; must be finite");
   v.ThrowIfAny();

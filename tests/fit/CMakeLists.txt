@@ -4,3 +4,5 @@ impactfit_add_test(law_residuals_test SOURCES law_residuals_test.cc LIBS impactf
 impactfit_add_test(law_fits_test SOURCES law_fits_test.cc LIBS impactfit_fit impactfit_data)
 impactfit_add_test(law_fits_coverage_test SOURCES law_fits_coverage_test.cc LIBS impactfit_fit impactfit_data)
 impactfit_add_test(decay_fit_test SOURCES decay_fit_test.cc LIBS impactfit_fit impactfit_data)
+impactfit_add_test(law_fits_bootstrap_test SOURCES law_fits_bootstrap_test.cc LIBS impactfit_fit impactfit_data
+                   LABELS slow)

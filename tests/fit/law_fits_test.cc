@@ -273,6 +273,14 @@ TEST(LawFitsTest, OptionsAndInputsAreValidated) {
   features[2].weight = -1;
   EXPECT_THAT([&] { FitLaws(features, Published()); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("case S003: weight = -1; must be finite and >= 0")));
+  CoefficientSet no_domain = Published();
+  no_domain.domain = ValidityDomain{};
+  EXPECT_THAT([&] { FitLaws(Synthetic(1), no_domain); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("start.domain.fr0_max = nan; must be finite")));
+  LawFitOptions keep;
+  keep.include_outside = true;
+  keep.laws = {"c2"};
+  EXPECT_EQ(FitLaws(Synthetic(1), no_domain, keep).laws[0].cases_used.size(), 80u);
 }
 
 TEST(LawFitsTest, FittedSetCarriesValuesAndEnvelope) {
