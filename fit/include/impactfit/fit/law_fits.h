@@ -37,16 +37,22 @@
 //   assignment (the bootstrap re-profiles each resample and so also captures
 //   the assignment's uncertainty). break is bounded to (0, 1]: the plateau
 //   [break, 1] must exist. If no case lies below the fitted breakpoint the
-//   breakpoint is not identifiable (the cost is flat there).
+//   breakpoint is not identifiable (the cost is flat there). Caveat: with
+//   only one or two distinct Fr0 below the true breakpoint, the profile can
+//   place the breakpoint just above a plateau case to absorb its noise; the
+//   bootstrap interval then comes out wide and lopsided, which is the honest
+//   signal. The exponent is left unbounded (physics wants it < 0 so that
+//   k_res* -> 1): an active bound would void the Student t interval, and a
+//   positive estimate is itself the message.
 // - cn: cases with alpha0 = 90 are excluded (t_bar = 0, so t_p/t_bar is
 //   undefined) and listed as such.
 // - b/a2: a2 is a quadratic in alpha0 over 40-90 deg, whose monomials
-//   alpha0^2, alpha0, 1 are nearly collinear (the normal equations'
-//   condition number is ~1e9). The fit uses x = (alpha0 - centre)/scale
+//   alpha0^2, alpha0, 1 are nearly collinear (on the 80-case design the
+//   condition number of X^T X is 7e9). The fit uses x = (alpha0 - centre)/scale
 //   (centre = mid-range, scale = half range of the cases' alpha0, so x is in
-//   [-1, 1]) and maps the
-//   result back to the published (a2_quad, a2_lin, a2_const), the covariance
-//   transformed by the (linear) Jacobian of that map. Fewer than 3 distinct
+//   [-1, 1]; condition number 12) and maps the result back to the published
+//   (a2_quad, a2_lin, a2_const), the covariance transformed by the (linear)
+//   Jacobian of that map. Fewer than 3 distinct
 //   alpha0: a2's three coefficients are not identifiable; b_decay still is
 //   (a polynomial of degree k - 1 through k distinct alpha0 is general), so
 //   it is fitted with the quadratic reduced to that degree.
