@@ -768,7 +768,8 @@ LawFitResult FitC2(const std::vector<CaseFeatures>& cases, const CoefficientSet&
 }
 
 void CheckInputs(const std::vector<CaseFeatures>& cases, const CoefficientSet& start,
-                 const LawFitOptions& options, const std::vector<std::string>& laws) {
+                 const LawFitOptions& options, const std::vector<std::string>& laws,
+                 bool check_domain) {
   Violations v;
   for (const auto& m : options.Validate()) v.Add(m);
   for (const auto& c : cases)
@@ -782,7 +783,7 @@ void CheckInputs(const std::vector<CaseFeatures>& cases, const CoefficientSet& s
   auto needs = [&laws](const char* law) { return std::find(laws.begin(), laws.end(), law) != laws.end(); };
   if (needs("kres") && !(start.material.k_p > 1.0))
     v.Add("k_p = " + Num(start.material.k_p) + "; must be > 1 (passive thrust coefficient)");
-  if (!options.include_outside) {
+  if (check_domain && !options.include_outside) {
     const ValidityDomain& d = start.domain;
     const std::pair<const char*, double> limits[] = {{"fr0_max", d.fr0_max},
                                                      {"alpha0_min_deg", d.alpha0_min_deg},
@@ -859,7 +860,7 @@ std::vector<std::string> LawFitOptions::Validate() const {
 
 LawFitResult FitLaw(const std::string& law, const std::vector<CaseFeatures>& cases,
                     const CoefficientSet& start, const LawFitOptions& options) {
-  CheckInputs(cases, start, options, {law});
+  CheckInputs(cases, start, options, {law}, /*check_domain=*/false);
   if (law == "a1") return FitA1(cases, start, options);
   if (law == "kres") return FitKres(cases, start, options);
   if (law == "cn") return FitCn(cases, start, options);
@@ -878,7 +879,7 @@ FitChainResult FitLaws(const std::vector<CaseFeatures>& cases, const Coefficient
                            std::find(options.laws.begin(), options.laws.end(), name) != options.laws.end();
     if (requested) laws.emplace_back(name);
   }
-  CheckInputs(cases, start, options, laws);
+  CheckInputs(cases, start, options, laws, /*check_domain=*/true);
   FitChainResult out;
   out.cases_in = static_cast<int>(cases.size());
   for (const auto& info : CoefficientTable()) out.coefficients.push_back(BlankEstimate(info.id, start));

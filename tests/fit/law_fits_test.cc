@@ -281,6 +281,12 @@ TEST(LawFitsTest, OptionsAndInputsAreValidated) {
   keep.include_outside = true;
   keep.laws = {"c2"};
   EXPECT_EQ(FitLaws(Synthetic(1), no_domain, keep).laws[0].cases_used.size(), 80u);
+  // FitLaw takes cases already partitioned: no domain needed.
+  const LawFitResult cn = FitLaw("cn", Synthetic(1), no_domain);
+  EXPECT_EQ(cn.law, "cn");
+  EXPECT_EQ(cn.cases_used.size(), 64u);  // 80 minus 16 at alpha0 = 90
+  EXPECT_THAT([&] { FitLaw("kres2", Synthetic(1), Published()); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("law = kres2; must be one of a1, kres, cn, b, ur, c1, c2")));
 }
 
 TEST(LawFitsTest, FittedSetCarriesValuesAndEnvelope) {

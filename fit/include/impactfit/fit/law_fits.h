@@ -177,7 +177,8 @@ struct FitChainResult {
 FitChainResult FitLaws(const std::vector<CaseFeatures>& cases, const CoefficientSet& start,
                        const LawFitOptions& options = {});
 
-// One law only (same rules; `cases` already partitioned by validity).
+// One law only (same rules; `cases` already partitioned by validity, so the
+// validity domain is not used).
 LawFitResult FitLaw(const std::string& law, const std::vector<CaseFeatures>& cases,
                     const CoefficientSet& start, const LawFitOptions& options = {});
 
