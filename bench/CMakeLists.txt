@@ -8,3 +8,4 @@ endfunction()
 
 impactfit_add_bench(loading_function_bench SOURCES loading_function_bench.cc
   LIBS impactfit_fit impactfit_data benchmark::benchmark)
+impactfit_add_bench(fit_bench SOURCES fit_bench.cc LIBS impactfit_fit impactfit_data)

@@ -3,3 +3,10 @@ impactfit_add_test(loading_function_test SOURCES loading_function_test.cc
 impactfit_add_test(validity_test SOURCES validity_test.cc LIBS impactfit_fit impactfit_data)
 impactfit_add_test(validation_test SOURCES validation_test.cc LIBS impactfit_fit impactfit_data)
 impactfit_add_test(signal_test SOURCES signal_test.cc LIBS impactfit_fit)
+impactfit_add_test(student_t_test SOURCES student_t_test.cc LIBS impactfit_fit)
+impactfit_add_test(law_residuals_test SOURCES law_residuals_test.cc LIBS impactfit_fit Ceres::ceres)
+impactfit_add_test(law_fits_test SOURCES law_fits_test.cc LIBS impactfit_fit impactfit_data)
+impactfit_add_test(law_fits_coverage_test SOURCES law_fits_coverage_test.cc LIBS impactfit_fit impactfit_data)
+impactfit_add_test(decay_fit_test SOURCES decay_fit_test.cc LIBS impactfit_fit impactfit_data)
+impactfit_add_test(law_fits_bootstrap_test SOURCES law_fits_bootstrap_test.cc LIBS impactfit_fit impactfit_data
+                   LABELS slow)
