@@ -12,5 +12,7 @@ using Runner = std::function<int()>;  // returns the process exit code
 void AddPredictCommand(CLI::App& app, Runner* runner);
 void AddCheckCommand(CLI::App& app, Runner* runner);
 void AddIngestCommand(CLI::App& app, Runner* runner);
+void AddFitCommand(CLI::App& app, Runner* runner);
+void AddSynthesizeCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

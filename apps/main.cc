@@ -39,6 +39,8 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddPredictCommand(app, &runner);
     impactfit::apps::AddCheckCommand(app, &runner);
     impactfit::apps::AddIngestCommand(app, &runner);
+    impactfit::apps::AddFitCommand(app, &runner);
+    impactfit::apps::AddSynthesizeCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -141,3 +141,82 @@ TEST_F(Cli, UsageErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Cli, SynthesizeFitPredictChain) {
+  const std::string features = (dir_ / "syn.csv").string();
+  const std::string coeffs = (dir_ / "fitted.json").string();
+  ASSERT_EQ(Run("synthesize -o " + features + " --seed 5").code, 0);
+  const Result fit = Run("fit " + features + " --bootstrap 20 --include-outside -o " + coeffs);
+  ASSERT_EQ(fit.code, 0) << fit.err;
+  EXPECT_NE(fit.out.find("a2_quad"), std::string::npos);
+  std::ifstream in(coeffs);
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["coefficients"].size(), 18u);
+  for (const auto& c : j["coefficients"]) {
+    for (const char* key : {"name", "law", "published", "value", "std_error", "ci95", "cases",
+                            "identifiable"})
+      EXPECT_TRUE(c.contains(key)) << key;
+    EXPECT_TRUE(c["identifiable"].get<bool>());
+    EXPECT_EQ(c["cases"].get<int>() > 0, true);
+    // Synthetic data from the published laws: the fit lands within 5 standard
+    // errors of the published value (a loose check of the chain's wiring; the
+    // statistical recovery is tested in tests/fit).
+    const double value = c["value"].get<double>(), se = c["std_error"].get<double>();
+    EXPECT_LT(std::abs(value - c["published"].get<double>()), 5 * se) << c["name"];
+  }
+  const Result p = Run("predict --case T01 --json --coeffs " + coeffs);
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_NEAR(nlohmann::json::parse(p.out)["f_res_kN_per_m"].get<double>(), 345.8, 20.0);
+}
+
+TEST_F(Cli, SingleInclinationDesignCannotIdentifyA2) {
+  const std::string features = (dir_ / "syn.csv").string();
+  const std::string coeffs = (dir_ / "b.json").string();
+  ASSERT_EQ(Run("synthesize -o " + features + " --cases T01,T08,T09,T10,T11,T12").code, 0);
+  const Result fit = Run("fit " + features + " --laws b --include-outside -o " + coeffs);
+  std::ifstream in(coeffs);
+  const auto j = nlohmann::json::parse(in);
+  int not_identifiable = 0;
+  for (const auto& c : j["coefficients"]) {
+    const std::string name = c["name"];
+    if (name.rfind("a2_", 0) == 0) {
+      EXPECT_FALSE(c["identifiable"].get<bool>()) << name;
+      EXPECT_TRUE(c["value"].is_null()) << name;
+      EXPECT_FALSE(c.value("reason", std::string()).empty()) << name;
+      ++not_identifiable;
+    }
+  }
+  EXPECT_EQ(not_identifiable, 3);
+  EXPECT_NE(fit.out.find("not identifiable"), std::string::npos) << fit.out;
+  // predict refuses a set without values, naming the coefficient.
+  const Result p = Run("predict --case T01 --coeffs " + coeffs);
+  EXPECT_EQ(p.code, 2);
+  EXPECT_NE(p.err.find("a2_quad"), std::string::npos) << p.err;
+}
+
+TEST_F(Cli, IngestWritesDatasetAndRejectsBadInput) {
+  const fs::path csv = dir_ / "rec.csv";
+  {
+    std::ofstream out(csv);
+    out << "# load cell\nt_ms,force_N\n";
+    for (int i = 0; i < 400; ++i) out << i << ',' << (i < 100 ? 2.0 : 500.0 + i) << '\n';
+  }
+  const fs::path h5 = dir_ / "rec.h5";
+  const std::string inputs = " --h0 0.1 --u0 2 --alpha0 60 --n0 0.45 --width 0.2 -o ";
+  const Result ok = Run("ingest " + csv.string() + inputs + h5.string());
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_TRUE(fs::exists(h5));
+  const fs::path bad = dir_ / "bad.h5";
+  ExpectErrorLines(Run("ingest " + csv.string() + inputs + bad.string() + " --force-col forse"),
+                   "no column \"forse\"");
+  ExpectErrorLines(Run("ingest " + csv.string() +
+                       " --h0 0.1 --u0 2 --alpha0 60 --width -1 -o " + bad.string()),
+                   "missing n0");
+  ExpectErrorLines(Run("ingest " + csv.string() + inputs + bad.string() + " --force-unit lbf"),
+                   "lbf");
+  EXPECT_FALSE(fs::exists(bad));
+}
+
+}  // namespace
