@@ -3,9 +3,10 @@
 add_library(impactfit_fit
   src/coefficients.cc
   src/features.cc
+  src/features_extract.cc
   src/loading_function.cc
   src/validity.cc)
 target_include_directories(impactfit_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_fit
   PUBLIC impactfit_core
-  PRIVATE impactfit_warnings)
+  PRIVATE impactfit_warnings Eigen3::Eigen)

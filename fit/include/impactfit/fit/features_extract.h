@@ -1,0 +1,180 @@
+// Feature extraction: from one force-time record (DEM output, an ingested
+// measurement or a synthetic curve) to the per-case features that the law
+// fits consume (paper §3, DESIGN.md §1 "Quantities derived from a run").
+// No files here: the data layer fills an ImpactRecord.
+//
+// The signals are output-interval averages (DEM: 1 ms) carrying grain-scale
+// noise, correlated over a few samples, and physical oscillations. Every
+// algorithm below is chosen to be insensitive to that noise; each reports a
+// Quality (kGood / kDoubtful / kMissing) with a note, and a standard error
+// where the data give one.
+//
+// Smoothing. A centred, time-weighted box average of width
+//   w = smoothing_transit_fraction * h0/u_m   (default 0.5 h0/u_m),
+// i.e. half the transit time of the compression wave through the flow depth,
+// the shortest physical time scale of the impact. With the published u_r law
+// the period T spans 3-18 h0/u_m over the design, so w is 1/6-1/36 of T:
+// grain noise is averaged (about sqrt(w/dt) times less), the oscillations are
+// kept. The box is computed from the cumulative trapezoidal integral, so it
+// works for non-uniform samples; near the record ends it is one-sided. w is
+// at least 3 median sample spacings.
+//
+// First peak f_p, t_p. Not the global maximum: the first maximum of the
+// smoothed force that (i) exceeds peak_threshold_fraction (0.5) of the
+// smoothed global maximum and (ii) is followed by a fall of
+// peak_drop_fraction (20 %) of its value before the signal climbs above it
+// again. Scanning forward from the first threshold crossing with a running
+// maximum, the first time the signal falls below (1 - drop) * running max the
+// running max is the first peak; noise wiggles and small DEM oscillations
+// on the way up never drop 20 %. Then f_p and t_p come from a least-squares
+// parabola through the RAW samples within +-w of that time (the vertex; no
+// smoothing bias on the height, no noise bias of a raw maximum), with
+// standard errors by the delta method. If the vertex falls outside the
+// window the peak lies at its edge: at the record start (alpha0 = 90 deg, a
+// vertical front hitting all at once, the force is largest at t ~ 0 and falls
+// with the cusp of xi(t*) = exp(-c2 t*^c1), c1 < 1) t_p is the first sample
+// time and f_p the parabola's value there; quality is good at the record
+// start, doubtful elsewhere. No 20 % drop anywhere: the global maximum,
+// doubtful.
+// Caution for the c_n law: the first peak of the signal is where the force is
+// largest, not the phase t_p* T of Eq. 9's cos^2. For low Fr0 (t_bar* >> 1)
+// the loading function itself peaks near the cos^2 maximum that best balances
+// the linear rise of h* against the decay xi, which can be whole periods
+// before t_p* T (tests/fit/features_extract_test.cc shows one).
+//
+// Period T: least-squares fit of the cos^2 term, started by autocorrelation.
+// Eq. 9's cos^2[pi (t* - t_p*)] = (1 + cos 2 pi (t - t_p)/T)/2, modulated by
+// h*(t*) xi(t*) and riding on the trend f_res (1 - xi). We fit to the raw
+// samples of the post-peak window [t_p + T0/4, t_p + T0/4 + cycles*T0]
+// (period_fit_cycles = 3) the model
+//   f = c0 + c1 tau + E (c2 + c3 tau) + E (a0 + a1 tau) cos(w tau)
+//                                      + E (b0 + b1 tau) sin(w tau),
+//   E = exp(-lambda tau),  tau = (t - t_start)/T0,
+// with 10 parameters (Levenberg-Marquardt, analytic Jacobian), T = 2 pi T0/w.
+// Why the fit and not the autocorrelation alone: the oscillation decays by
+// an order of magnitude within 3 cycles, so an autocorrelation peak is broad
+// and shifted by the envelope and by the detrending, and it gives no error
+// bar; the fit uses the known cos^2 shape, absorbs a non-exponential envelope
+// (E times a line) and the rising residual trend, and gives a standard
+// error. Why the autocorrelation at all: the fit needs a start T0 within the
+// basin of the right period. T0 is the first maximum, after its first
+// negative lobe, of the autocorrelation of the derivative of the smoothed
+// force (differencing removes the slow trend), over [t_p + w, t_p + 100 h0/u_m]
+// resampled uniformly; lags up to 50 h0/u_m are searched (covers u_r >=
+// 0.04 u_m; the published law gives u_r >= 0.11 u_m for Fr0 < 3). The first
+// quarter period after the peak is skipped: it carries the impact transient
+// (xi's cusp at t* = 0, the kink of h* at t_bar). Doubtful if the fitted T
+// is more than 30 % from T0 or its relative standard error exceeds 5 %.
+// u_r = 2 h0/T (Eq. 6), error propagated.
+//
+// Standard errors of fits and means. Residuals of DEM signals are serially
+// correlated (output averaging, grain rearrangements, model mismatch), so the
+// textbook sigma^2 = SSR/(n - p) covariance is too optimistic. Every variance
+// is multiplied by the integrated autocorrelation time of the residuals,
+// tau_int = 1 + 2 sum_k rho_k, summed by Geyer's initial positive sequence
+// (pairs rho_2m + rho_2m+1 until one is <= 0), floored at 1 (never credit
+// more than n independent samples) and capped at n/4 lags (then the error is
+// a lower bound and the feature doubtful). The autocorrelation is taken per
+// sample: it assumes near-uniform sampling inside the window.
+//
+// Residual force f_res and height h_res. The at-rest window is
+// [t_rest, t_end] when the producer reports t_rest (the DEM stop rule), else
+// the last rest_window_fraction (20 %) of the record; it needs
+// min_rest_window_samples samples. f_res is the time-weighted mean over the
+// window, its standard error sqrt(var tau_int / n). Doubtful when the
+// producer says the run never came to rest, or when the window is not steady:
+// the least-squares drift over the window exceeds both 3 of its standard
+// errors and rest_drift_tolerance (2 %) of the mean. h_res likewise from
+// h(t); h_res* = h_res/h0; k_res* = f_res / (1/2 rho g h_res^2) (Eq. 3) with
+// rho = rho_s (1 - n0), f_res converted kN/m -> N/m, error by the delta
+// method; the worst quality of its inputs.
+//
+// Arrival time t_bar (Eq. 2 measured): the first time the smoothed h(t)
+// reaches h0, linearly interpolated between samples. Smoothing makes the
+// first crossing robust to grain-scale jitter; the error estimate is the
+// smoothed noise over the local slope. A record whose h starts at or above h0
+// (alpha0 = 90) gives t_bar = t0. Missing without an h(t) channel, or if h
+// never reaches h0 (h_res* < 1: the mass stopped before its front flattened).
+// t_p/t_bar (the c_n sample, Eq. 11 with t_p* = c_n t_bar*) is missing for
+// alpha0 = 90 deg, where t_bar = 0 and the ratio is undefined, and whenever
+// t_bar is within one smoothing width of the record start.
+//
+// Growth rate b (Eq. 17, OUR RECONSTRUCTION, see loading_function.h):
+//   h(t) = H - (H - h0) exp(-beta (t - t_bar)),  t > t_bar,
+// fitted to the raw h samples past the measured t_bar by Levenberg-Marquardt
+// in H (the asymptote) and beta [1/s], so an unfinished approach does not
+// bias b through a low window mean; b = beta T (b is per unit t* = t/T), its
+// error combining those of beta and T. Missing without h(t), without t_bar or
+// T; doubtful if the relative error exceeds 50 % (h_res* near 1: nothing
+// grows).
+//
+// Impulse: trapezoidal integral of f over the whole record [t0, t_end]; it
+// includes f_res (t_end - t_rest), so it depends on the record length, and
+// the note says the window. No standard error (not from a fit).
+//
+// c1 and c2 (Eq. 7 fit) are not set here; they stay kMissing with a note.
+#pragma once
+
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "impactfit/fit/features.h"
+#include "impactfit/fit/loading_function.h"
+
+namespace impactfit::fit {
+
+// One force-time record with its case. Sizes of t_s, f_kN_per_m (and h_m when
+// present) must agree; t_s strictly increasing; all values finite.
+struct ImpactRecord {
+  std::string id;      // dataset or campaign id
+  std::string source;  // "dem", "flume", "field", "synthetic"
+  ImpactCase impact;   // h0, alpha0, u0, n0, ... (validated)
+  double u_m_m_per_s = std::numeric_limits<double>::quiet_NaN();  // for this n0, > 0
+  std::vector<double> t_s;         // sample times [s], uniform or not
+  std::vector<double> f_kN_per_m;  // force per unit width [kN/m]
+  std::vector<double> h_m;         // contact height [m]; empty: no h(t) channel
+  // From the producer's stop rule: true = came to rest, false = stopped
+  // without coming to rest (t_end reached), nullopt = not known (ingested).
+  std::optional<bool> came_to_rest;
+  std::optional<double> t_rest_s;  // time from which the mass was at rest
+};
+
+// Tuning of the extraction; defaults as documented above.
+struct FeatureExtractionOptions {
+  double smoothing_transit_fraction = 0.5;  // w = this * h0/u_m, (0, 10]
+  double peak_threshold_fraction = 0.5;     // of the global max, (0, 1)
+  double peak_drop_fraction = 0.2;          // fall that confirms a peak, (0, 1)
+  double period_fit_cycles = 3.0;           // length of the cos^2 fit window in T0, [1, 20]
+  double rest_window_fraction = 0.2;        // window when t_rest is unknown, (0, 1)
+  int min_rest_window_samples = 20;         // >= 5
+  double rest_drift_tolerance = 0.02;       // relative drift allowed over the window, >= 0
+
+  // "field = value; must be ..." for each violated rule.
+  std::vector<std::string> Validate() const;
+};
+
+// Extracts every feature except c1 and c2. Throws InputError naming the field
+// for an invalid record (empty, sizes differ, time not increasing, NaN,
+// invalid case or u_m) or invalid options; all violations at once.
+CaseFeatures ExtractFeatures(const ImpactRecord& record,
+                             const FeatureExtractionOptions& options = {});
+
+// Mean of serially correlated samples with its standard error
+// sqrt(var * tau_int / n) (tau_int as in the header essay). Exposed for tests
+// and for other fits that need the same correction.
+struct CorrelatedMean {
+  double mean = std::numeric_limits<double>::quiet_NaN();
+  double std_error = std::numeric_limits<double>::quiet_NaN();
+  double tau_int = std::numeric_limits<double>::quiet_NaN();  // >= 1
+  bool tau_capped = false;  // the lag sum hit its cap: std_error is a lower bound
+};
+CorrelatedMean MeanWithCorrelatedError(std::span<const double> x);
+
+// Integrated autocorrelation time of x (about its mean), >= 1; sets *capped
+// when the sum reached n/4 lags.
+double IntegratedAutocorrelationTime(std::span<const double> x, bool* capped = nullptr);
+
+}  // namespace impactfit::fit
