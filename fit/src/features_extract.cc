@@ -384,7 +384,8 @@ Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w,
 // impact) in units of T0, tau = s - s_start. Model, 9 parameters:
 //   y = c0 + E (c2 + c3 tau) + E (1 + gamma tau) (A cos(w tau) + B sin(w tau)),
 //   E = exp(-lambda s^kappa).
-Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, const FeatureExtractionOptions& o) {
+Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink,
+                   const FeatureExtractionOptions& o) {
   const std::vector<double>& t = r.t_s;
   const std::vector<double>& f = r.f_kN_per_m;
   const double t_start = t_p + 0.25 * t0;
@@ -400,25 +401,32 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, const FeatureEx
   for (std::size_t j = lo; j < hi; ++j) yscale = std::max(yscale, std::abs(f[j]));
   if (!(yscale > 0.0)) yscale = 1.0;
   const double s_start = (t_start - t.front()) / t0;
+  // The hinge only where the kink lies inside the window (else the column is
+  // zero or collinear with gamma).
+  const double s_kink = (t_kink - t.front()) / t0;
+  const bool kink = t_kink > t_start + 0.1 * t0 && t_kink < t_stop - 0.1 * t0;
+  const Eigen::Index np = kink ? 11 : 9;
   for (Eigen::Index k = 0; k < m; ++k) {
     const std::size_t j = lo + static_cast<std::size_t>(k);
     sv[k] = (t[j] - t.front()) / t0;
     tau[k] = sv[k] - s_start;
     y[k] = f[j] / yscale;
   }
-  // Parameters: 0 omega, 1 lambda, 2 kappa, 3 gamma, 4 c0, 5 c2, 6 c3, 7 A, 8 B.
-  const auto eval = [&sv, &tau, &y, m](const Eigen::VectorXd& x, Eigen::VectorXd* res,
+  // Parameters: 0 omega, 1 lambda, 2 kappa, 3 gamma, 4 c0, 5 c2, 6 c3, 7 A, 8 B,
+  // 9 gamma_kink, 10 c_kink (only when the kink lies inside the window).
+  const auto eval = [&sv, &tau, &y, m, s_kink, kink, np](const Eigen::VectorXd& x, Eigen::VectorXd* res,
                                         Eigen::MatrixXd* jac) {
     res->resize(m);
-    if (jac) jac->resize(m, 9);
+    if (jac) jac->resize(m, np);
     for (Eigen::Index k = 0; k < m; ++k) {
       const double u = tau[k];
       const double sk = std::pow(sv[k], x[2]);
       const double e = std::exp(-x[1] * sk);
       const double cs = std::cos(x[0] * u), sn = std::sin(x[0] * u);
-      const double mod = 1.0 + x[3] * u;
+      const double hinge = kink ? std::max(0.0, sv[k] - s_kink) : 0.0;
+      const double mod = 1.0 + x[3] * u + (kink ? x[9] * hinge : 0.0);
       const double wave = x[7] * cs + x[8] * sn;
-      const double body = (x[5] + x[6] * u) + mod * wave;  // (y - c0)/E
+      const double body = (x[5] + x[6] * u + (kink ? x[10] * hinge : 0.0)) + mod * wave;  // (y - c0)/E
       (*res)[k] = x[4] + e * body - y[k];
       if (!jac) continue;
       Eigen::MatrixXd& jj = *jac;
@@ -431,11 +439,15 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, const FeatureEx
       jj(k, 6) = e * u;
       jj(k, 7) = e * mod * cs;
       jj(k, 8) = e * mod * sn;
+      if (kink) {
+        jj(k, 9) = e * hinge * wave;
+        jj(k, 10) = e * hinge;
+      }
     }
   };
   // Start: omega = 2 pi (T = T0), lambda = 1, kappa = 1, gamma = 0, linear
   // part solved exactly.
-  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(9);
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(np);
   x0[0] = 2.0 * std::numbers::pi;
   x0[1] = 1.0;
   x0[2] = 1.0;
@@ -443,8 +455,8 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, const FeatureEx
     Eigen::VectorXd res;
     Eigen::MatrixXd jac;
     eval(x0, &res, &jac);
-    const Eigen::MatrixXd lin = jac.rightCols(5);
-    x0.tail(5) = lin.colPivHouseholderQr().solve(y);
+    const Eigen::MatrixXd lin = jac.middleCols(4, 5);
+    x0.segment(4, 5) = lin.colPivHouseholderQr().solve(y);
   }
   const LmOutcome fit = LevenbergMarquardt(eval, x0, 500);
   const std::string how = "least-squares fit of the modulated cos^2 term to " + Num(static_cast<double>(m)) +
@@ -508,7 +520,7 @@ double PeriodGuess_s(const std::vector<double>& t, const std::vector<double>& fs
 
 // Least-squares fit of the modulated cos^2 term (header essay).
 Measured Period(const ImpactRecord& r, const std::vector<double>& fs, const Peak& peak, double w,
-                double dt, const FeatureExtractionOptions& o) {
+                double dt, double t_kink, const FeatureExtractionOptions& o) {
   const std::vector<double>& t = r.t_s;
   const std::vector<double>& f = r.f_kN_per_m;
   if (!peak.t_p.usable()) return Missing("no first peak");
@@ -519,7 +531,7 @@ Measured Period(const ImpactRecord& r, const std::vector<double>& fs, const Peak
   if (!(t0 > 0.0))
     return Missing("no post-peak oscillation found (fewer than two maxima confirmed by a fall of " +
                    Num(delta) + " kN/m)");
-  return FitPeriod(r, peak.t_p.value, t0, o);
+  return FitPeriod(r, peak.t_p.value, t0, t_kink, o);
 }
 
 struct Arrival {
@@ -545,13 +557,59 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
     return a;
   }
   const double frac = (h0 - hs[i - 1]) / (hs[i] - hs[i - 1]);
-  const double tb = t[i - 1] + frac * (t[i] - t[i - 1]);
-  // Error: the smoothed noise over the local slope of the smoothed h.
+  const double t_cross = t[i - 1] + frac * (t[i] - t[i - 1]);
+  a.index = i;
+  // Hinge fit h = h0 + s1 min(t - t_k, 0) + s2 max(t - t_k, 0) to the raw
+  // samples within 2w of the smoothed crossing (the box average crosses late
+  // by up to w/2 at a concave kink; the hinge does not).
+  const std::size_t lo = static_cast<std::size_t>(
+      std::lower_bound(t.begin(), t.end(), t_cross - 2.0 * w) - t.begin());
+  const std::size_t hi = static_cast<std::size_t>(
+      std::upper_bound(t.begin(), t.end(), t_cross + 2.0 * w) - t.begin());
+  const Eigen::Index m = static_cast<Eigen::Index>(hi - lo);
+  const double s1_0 = (h0 - Interpolate(t, hs, t_cross - w)) / std::min(w, t_cross - t.front());
+  const double s2_0 = (Interpolate(t, hs, t_cross + w) - h0) / w;
+  if (m >= 8 && s1_0 > 0.0) {
+    Eigen::VectorXd tt(m), y(m);
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const std::size_t j = lo + static_cast<std::size_t>(k);
+      tt[k] = (t[j] - t_cross) / w;
+      y[k] = r.h_m[j];
+    }
+    // Parameters: 0 (t_k - t_cross)/w, 1 s1 w [m], 2 s2 w [m].
+    const auto eval = [&tt, &y, m, h0](const Eigen::VectorXd& x, Eigen::VectorXd* res,
+                                        Eigen::MatrixXd* jac) {
+      res->resize(m);
+      if (jac) jac->resize(m, 3);
+      for (Eigen::Index k = 0; k < m; ++k) {
+        const double d = tt[k] - x[0];
+        const bool before = d < 0.0;
+        (*res)[k] = h0 + (before ? x[1] : x[2]) * d - y[k];
+        if (jac) {
+          (*jac)(k, 0) = before ? -x[1] : -x[2];
+          (*jac)(k, 1) = before ? d : 0.0;
+          (*jac)(k, 2) = before ? 0.0 : d;
+        }
+      }
+    };
+    Eigen::VectorXd x0(3);
+    x0 << 0.0, s1_0 * w, s2_0 * w;
+    const LmOutcome fit = LevenbergMarquardt(eval, x0, 200);
+    const double tk = t_cross + fit.x[0] * w;
+    if (fit.converged && fit.x[1] > 0.0 && tk > t[lo] && tk < t[hi - 1]) {
+      const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual);
+      a.t_bar = Good(tk, cov ? w * std::sqrt(cov->cov(0, 0)) : kNaN,
+                     how + ": two-slope line through h0 fitted to " + Num(static_cast<double>(m)) +
+                         " raw h samples within 2w of the smoothed crossing at " + Num(t_cross) + " s");
+      if (!cov) MarkDoubtful(&a.t_bar, "rank-deficient hinge fit, no standard error");
+      return a;
+    }
+  }
+  // Fallback: the smoothed crossing, error = smoothed noise / slope.
   const double sigma = NoiseSigma(r.h_m, 0, t.size());
   const double sigma_s = sigma / std::sqrt(std::max(1.0, w / dt));
-  const double slope = (h0 - Interpolate(t, hs, tb - w)) / std::min(w, tb - t.front());
-  const double se = slope > 0.0 ? sigma_s / slope : kNaN;
-  a.t_bar = Good(tb, se, how + "; error = smoothed noise / slope");
+  a.t_bar = Good(t_cross, s1_0 > 0.0 ? sigma_s / s1_0 : kNaN, how + " (smoothed crossing)");
+  MarkDoubtful(&a.t_bar, "the hinge fit failed; the smoothed crossing lags a kink by up to w/2");
   a.index = i;
   return a;
 }
@@ -776,14 +834,6 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
   cf.t_p_s = peak.t_p;
 
   const Window rest = RestWindow(r, o);
-  cf.period_s = Period(r, fs, peak, w, dt, o);
-  if (cf.period_s.usable()) {
-    const double ur = 2.0 * h0 / cf.period_s.value;
-    cf.u_r_m_per_s = {ur, ur * cf.period_s.std_error / cf.period_s.value, cf.period_s.quality,
-                      "2 h0/T (Eq. 6)"};
-  } else {
-    cf.u_r_m_per_s = Missing("no period T");
-  }
 
   bool f_steady = true;
   cf.f_res_kN_per_m = WindowMean(t, f, rest, o, &f_steady);
@@ -821,6 +871,18 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
     cf.t_bar_s = arrival.t_bar;
   } else {
     cf.t_bar_s = Missing(no_h);
+  }
+
+  // The kink of h* (Eq. 17) for the envelope of the cos^2 fit: the measured
+  // t_bar, else Eq. 2 from the case inputs.
+  const double t_kink = cf.t_bar_s.usable() ? cf.t_bar_s.value : t.front() + r.impact.TBar_s();
+  cf.period_s = Period(r, fs, peak, w, dt, t_kink, o);
+  if (cf.period_s.usable()) {
+    const double ur = 2.0 * h0 / cf.period_s.value;
+    cf.u_r_m_per_s = {ur, ur * cf.period_s.std_error / cf.period_s.value, cf.period_s.quality,
+                      "2 h0/T (Eq. 6)"};
+  } else {
+    cf.u_r_m_per_s = Missing("no period T");
   }
 
   if (r.impact.alpha0_deg >= 90.0) {

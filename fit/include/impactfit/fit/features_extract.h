@@ -42,30 +42,35 @@
 // the linear rise of h* against the decay xi, which can be whole periods
 // before t_p* T (tests/fit/features_extract_test.cc shows one).
 //
-// Period T: least-squares fit of the cos^2 term, started by autocorrelation.
-// Eq. 9's cos^2[pi (t* - t_p*)] = (1 + cos 2 pi (t - t_p)/T)/2, modulated by
-// h*(t*) xi(t*) and riding on the trend f_res (1 - xi). We fit to the raw
-// samples of the post-peak window [t_p + T0/4, t_p + T0/4 + cycles*T0]
-// (period_fit_cycles = 3) the model
-//   f = c0 + c1 tau + E (c2 + c3 tau) + E (a0 + a1 tau) cos(w tau)
-//                                      + E (b0 + b1 tau) sin(w tau),
-//   E = exp(-lambda tau),  tau = (t - t_start)/T0,
-// with 10 parameters (Levenberg-Marquardt, analytic Jacobian), T = 2 pi T0/w.
-// Why the fit and not the autocorrelation alone: the oscillation decays by
-// an order of magnitude within 3 cycles, so an autocorrelation peak is broad
-// and shifted by the envelope and by the detrending, and it gives no error
-// bar; the fit uses the known cos^2 shape, absorbs a non-exponential envelope
-// (E times a line) and the rising residual trend, and gives a standard
-// error. Why the autocorrelation at all: the fit needs a start T0 within the
-// basin of the right period. T0 is the first maximum, after its first
-// negative lobe, of the autocorrelation of the derivative of the smoothed
-// force (differencing removes the slow trend), over [t_p + w, t_p + 100 h0/u_m]
-// resampled uniformly; lags up to 50 h0/u_m are searched (covers u_r >=
-// 0.04 u_m; the published law gives u_r >= 0.11 u_m for Fr0 < 3). The first
-// quarter period after the peak is skipped: it carries the impact transient
-// (xi's cusp at t* = 0, the kink of h* at t_bar). Doubtful if the fitted T
-// is more than 30 % from T0 or its relative standard error exceeds 5 %.
-// u_r = 2 h0/T (Eq. 6), error propagated.
+// Period T: least-squares fit of the cos^2 term (chosen over the
+// autocorrelation). Eq. 9's cos^2[pi (t* - t_p*)] = (1 + cos 2 pi (t - t_p)/T)/2
+// is modulated by h*(t*) xi(t*), xi = exp(-c2 t*^c1), and rides on the trend
+// f_res + xi (f_i*/2 - f_res). We fit to the raw samples of the post-peak
+// window [t_p + T0/4, t_p + T0/4 + cycles*T0] (period_fit_cycles = 3) the
+// model with the same structure
+//   f = c0 + E (c2 + c3 tau) + E (1 + gamma tau) (A cos(w tau) + B sin(w tau)),
+//   E = exp(-lambda s^kappa),  s = (t - t_0)/T0,  tau = s - s_start,
+// (9 parameters: w, lambda, kappa, gamma nonlinear; Levenberg-Marquardt with
+// an analytic Jacobian), T = 2 pi T0/w; t_0 is the record start, taken as the
+// impact. Why the fit: the oscillation decays by an order of magnitude
+// within 3 cycles, so an autocorrelation peak is broad, shifted by the
+// envelope and by whatever detrending is used, and has no error bar; where
+// the oscillation is small against f_res (low Fr0) the autocorrelation of a
+// detrended or differenced signal is dominated by noise (we tried: at
+// u0 = 2 m/s it locked onto a noise lag of 0.25 T). The fit uses the known
+// shape, one phase (a free amplitude per quadrature would let a phase drift
+// trade against w) and an envelope of xi's own form, and gives a standard
+// error. Residual bias: the envelope (1 + gamma tau) cannot follow the kink
+// of h* at t_bar; on noiseless curves of the loading function T is off by
+// < 0.2 % (tested). The start T0 is the median spacing of the first (up to
+// 4) maxima of the smoothed force from the first peak on, each confirmed by a
+// fall of delta = max(4 sigma_s, 2 % f_p) on both sides (sigma_s: the noise
+// of the smoothed force, from the raw second differences); maxima more than
+// 50 h0/u_m apart end the search (the published law gives T < 18 h0/u_m for
+// Fr0 < 3). The first quarter period after the peak is skipped: it carries
+// the impact transient (xi's cusp at t* = 0, the linear rise of h*).
+// Doubtful if the fitted T is more than 30 % from T0 or its relative
+// standard error exceeds 5 %. u_r = 2 h0/T (Eq. 6), error propagated.
 //
 // Standard errors of fits and means. Residuals of DEM signals are serially
 // correlated (output averaging, grain rearrangements, model mismatch), so the
@@ -100,13 +105,15 @@
 // t_bar is within one smoothing width of the record start.
 //
 // Growth rate b (Eq. 17, OUR RECONSTRUCTION, see loading_function.h):
-//   h(t) = H - (H - h0) exp(-beta (t - t_bar)),  t > t_bar,
-// fitted to the raw h samples past the measured t_bar by Levenberg-Marquardt
-// in H (the asymptote) and beta [1/s], so an unfinished approach does not
-// bias b through a low window mean; b = beta T (b is per unit t* = t/T), its
-// error combining those of beta and T. Missing without h(t), without t_bar or
-// T; doubtful if the relative error exceeds 50 % (h_res* near 1: nothing
-// grows).
+//   h(t) = H - (H - h0) exp(-beta (t - t_b)),  t > t_bar,
+// fitted by Levenberg-Marquardt to the raw h samples from t_bar + w on (clear
+// of the smoothed kink at t_bar), with the asymptote H, beta [1/s] and the
+// anchor time t_b all free: an unfinished approach does not bias b through a
+// low window mean, and the error of the measured t_bar (a few ms) does not
+// leak into b (anchoring at the measured t_bar biased b by 4 SE in a test).
+// b = beta T (b is per unit t* = t/T), its error combining those of beta and
+// T. Missing without h(t), without t_bar or T, or when h_res - h0 is within
+// 3 noise sigmas (nothing grows); doubtful if the relative error exceeds 50 %.
 //
 // Impulse: trapezoidal integral of f over the whole record [t0, t_end]; it
 // includes f_res (t_end - t_rest), so it depends on the record length, and
