@@ -21,6 +21,8 @@ constexpr double kPeriodMaxDeviation = 0.3;     // |T/T0 - 1| beyond this: doubt
 constexpr double kPeriodMaxRelError = 0.05;     // SE_T/T beyond this: doubtful
 constexpr double kGrowthMaxRelError = 0.5;      // SE_b/b beyond this: doubtful
 constexpr double kDriftSigmas = 3.0;            // drift must exceed this many SE to count
+constexpr double kPeakTopFraction = 0.05;       // the peak parabola spans the top 5 %
+constexpr double kMinEffectiveSamples = 10.0;   // n/tau_int an at-rest window needs
 
 std::string Num(double v) {
   std::ostringstream os;
@@ -119,6 +121,7 @@ struct LmOutcome {
   Eigen::MatrixXd jacobian;
   double ssr = kNaN;
   bool converged = false;
+  int iterations = 0;
 };
 
 // Levenberg-Marquardt with Marquardt's diagonal scaling. eval(x, &r, J) fills
@@ -137,6 +140,7 @@ LmOutcome LevenbergMarquardt(const Eval& eval, Eigen::VectorXd x, int max_iterat
   double mu = 1e-3;
   bool converged = false;
   for (int it = 0; it < max_iterations && !converged; ++it) {
+    out.iterations = it + 1;
     const Eigen::MatrixXd a = jac.transpose() * jac;
     const Eigen::VectorXd g = jac.transpose() * r;
     const double diag_floor = 1e-12 * std::max(a.diagonal().maxCoeff(), 1e-300);
@@ -263,15 +267,22 @@ Measured WindowMean(const std::vector<double>& t, const std::vector<double>& y, 
   const double slope_se = (sxx > 0.0 && dof > 0.0) ? std::sqrt(ssr / dof * tau / sxx) : kNaN;
   const double drift = slope * duration;
   const double drift_se = slope_se * duration;
-  *steady = !(std::abs(drift) > kDriftSigmas * drift_se &&
-              std::abs(drift) > o.rest_drift_tolerance * std::abs(mean));
+  const double n_eff = static_cast<double>(ys.size()) / cm.tau_int;
+  const bool drifting = std::abs(drift) > kDriftSigmas * drift_se &&
+                        std::abs(drift) > o.rest_drift_tolerance * std::abs(mean);
+  const bool too_few = !(n_eff >= kMinEffectiveSamples);
+  *steady = !drifting && !too_few;
 
   Measured m = Good(mean, cm.std_error,
                     w.note + "; time-weighted mean of " + Num(static_cast<double>(ys.size())) +
                         " samples, error with tau_int = " + Num(cm.tau_int));
   if (w.short_window) MarkDoubtful(&m, "short at-rest window");
   if (cm.tau_capped) MarkDoubtful(&m, "autocorrelation sum capped: error is a lower bound");
-  if (!*steady)
+  if (too_few)
+    MarkDoubtful(&m, "not steady: the window holds only " + Num(n_eff) +
+                         " independent samples (n/tau_int; at least " + Num(kMinEffectiveSamples) +
+                         " needed to show rest)");
+  if (drifting)
     MarkDoubtful(&m, "not steady: drift " + Num(drift) + " over the window (" +
                          Num(std::abs(drift) / drift_se) + " standard errors, " +
                          Num(100.0 * std::abs(drift) / std::abs(mean)) + " % of the mean)");
@@ -283,7 +294,7 @@ struct Peak {
   std::size_t index = 0;  // sample nearest the peak
 };
 
-Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w,
+Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w, double dt,
                const FeatureExtractionOptions& o) {
   const std::vector<double>& t = r.t_s;
   const std::vector<double>& f = r.f_kN_per_m;
@@ -311,10 +322,19 @@ Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w,
   if (!confirmed) best = static_cast<std::size_t>(gmax_it - fs.begin());
   p.index = best;
 
-  // Least-squares parabola through the raw samples within +-w of the peak.
+  // Least-squares parabola through the raw samples of the peak's top: where
+  // the smoothed force stays within max(kPeakTopFraction f_p, 3 sigma_s) of
+  // its maximum, at least +-w (a top shallower than the noise is
+  // curvature-starved: the vertex and its delta-method error go wrong).
   const double tc = t[best];
-  std::size_t lo = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), tc - w) - t.begin());
-  std::size_t hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), tc + w) - t.begin());
+  const double sigma_s = NoiseSigma(f, 0, n) / std::sqrt(std::max(1.0, w / dt));
+  const double top = fs[best] - std::max(kPeakTopFraction * fs[best], 3.0 * sigma_s);
+  std::size_t lo = best, hi = best + 1;
+  while (lo > 0 && fs[lo - 1] >= top) --lo;
+  while (hi < n && fs[hi] >= top) ++hi;
+  lo = std::min(lo, static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), tc - w) - t.begin()));
+  hi = std::max(hi, static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), tc + w) - t.begin()));
+  const double half_width = std::max(tc - t[lo], t[hi - 1] - tc);
   while (hi - lo < 5 && (lo > 0 || hi < n)) {
     if (lo > 0) --lo;
     if (hi - lo < 5 && hi < n) ++hi;
@@ -324,7 +344,7 @@ Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w,
   Eigen::VectorXd y(m);
   for (Eigen::Index k = 0; k < m; ++k) {
     const std::size_t j = lo + static_cast<std::size_t>(k);
-    const double u = (t[j] - tc) / w;
+    const double u = (t[j] - tc) / half_width;
     x(k, 0) = 1.0;
     x(k, 1) = u;
     x(k, 2) = u * u;
@@ -333,8 +353,8 @@ Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w,
   const Eigen::Vector3d c = x.colPivHouseholderQr().solve(y);
   const Eigen::VectorXd res = y - x * c;
   const std::optional<FitCovariance> cov = Covariance(x, res);
-  const double u_first = (t[lo] - tc) / w;
-  const double u_last = (t[hi - 1] - tc) / w;
+  const double u_first = (t[lo] - tc) / half_width;
+  const double u_last = (t[hi - 1] - tc) / half_width;
   const std::string how = "first maximum above " + Num(100.0 * o.peak_threshold_fraction) +
                           " % of the global maximum followed by a " +
                           Num(100.0 * o.peak_drop_fraction) +
@@ -348,10 +368,10 @@ Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w,
       const Eigen::Vector3d gf(1.0, -c[1] / (2.0 * c[2]), c[1] * c[1] / (4.0 * c[2] * c[2]));
       const Eigen::Vector3d gt(0.0, -1.0 / (2.0 * c[2]), c[1] / (2.0 * c[2] * c[2]));
       se_f = std::sqrt(gf.dot(cov->cov * gf));
-      se_t = w * std::sqrt(gt.dot(cov->cov * gt));
+      se_t = half_width * std::sqrt(gt.dot(cov->cov * gt));
     }
     p.f_p = Good(fp, se_f, how + " (vertex)");
-    p.t_p = Good(tc + w * u_v, se_t, how + " (vertex)");
+    p.t_p = Good(tc + half_width * u_v, se_t, how + " (vertex)");
   } else {
     const auto parabola = [&c](double u) { return c[0] + c[1] * u + c[2] * u * u; };
     const bool first_end = parabola(u_first) >= parabola(u_last);
@@ -377,6 +397,19 @@ Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w,
     MarkDoubtful(&p.t_p, "no drop of the set fraction after any maximum; global maximum used");
   }
   return p;
+}
+
+// g = (s^k - s0^k)/k and dg/dk, with the series about k = 0 (g -> ln(s/s0)).
+void BoxCoxDifference(double s, double s0, double k, double* g, double* dg) {
+  const double ls = std::log(s), l0 = std::log(s0);
+  if (std::abs(k) < 1e-4) {
+    *g = (ls - l0) + 0.5 * k * (ls * ls - l0 * l0);
+    *dg = 0.5 * (ls * ls - l0 * l0) + k * (ls * ls * ls - l0 * l0 * l0) / 3.0;
+    return;
+  }
+  const double a = std::pow(s, k), b = std::pow(s0, k);
+  *g = (a - b) / k;
+  *dg = ((a * ls - b * l0) * k - (a - b)) / (k * k);
 }
 
 // Least-squares fit of the modulated cos^2 term over [t_p + T0/4, + cycles T0]
@@ -412,30 +445,50 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink,
     tau[k] = sv[k] - s_start;
     y[k] = f[j] / yscale;
   }
-  // Parameters: 0 omega, 1 lambda, 2 kappa, 3 gamma, 4 c0, 5 c2, 6 c3, 7 A, 8 B,
+  // Parameters: 0 omega, 1 lambda, 2 kappa, 3 gamma, 4 c0, 5 d, 6 c3, 7 A, 8 B,
   // 9 gamma_kink, 10 c_kink (only when the kink lies inside the window).
-  const auto eval = [&sv, &tau, &y, m, s_kink, kink, np](const Eigen::VectorXd& x, Eigen::VectorXd* res,
-                                        Eigen::MatrixXd* jac) {
-    res->resize(m);
-    if (jac) jac->resize(m, np);
+  // Trend c0 + d G + E (c3 tau + c_kink q), G = (1 - E)/lambda -> g as
+  // lambda -> 0: a weak decay is not the degenerate c0 = -c2 -> infinity.
+  // One pseudo-residual w_prior ln(kappa) keeps kappa near 1 where the data
+  // cannot fix it (no decay): kappa = 4 or 1/4 costs one noise sample of SSR
+  // (sigma from the raw second differences, not from the start misfit).
+  double w_prior = 0.0;
+  const auto eval = [&sv, &tau, &y, m, s_start, s_kink, kink, np, &w_prior](
+                        const Eigen::VectorXd& x, Eigen::VectorXd* res, Eigen::MatrixXd* jac) {
+    res->resize(m + 1);
+    if (jac) jac->setZero(m + 1, np);
+    const double lambda = x[1];
     for (Eigen::Index k = 0; k < m; ++k) {
       const double u = tau[k];
-      const double sk = std::pow(sv[k], x[2]);
-      const double e = std::exp(-x[1] * sk);
+      // E = exp(-lambda g), normalised to 1 at the window start (lambda
+      // cannot trade against the amplitudes), g in Box-Cox form so that
+      // kappa -> 0 is the power law (s/s_start)^-lambda.
+      double g, dg;
+      BoxCoxDifference(sv[k], s_start, x[2], &g, &dg);
+      const double lg = lambda * g;
+      const double e = std::exp(-lg);
+      double big_g, dbig_g;  // G and dG/dlambda
+      if (std::abs(lg) < 1e-6) {
+        big_g = g * (1.0 - 0.5 * lg);
+        dbig_g = -0.5 * g * g + lambda * g * g * g / 3.0;
+      } else {
+        big_g = -std::expm1(-lg) / lambda;
+        dbig_g = (g * e * lambda + std::expm1(-lg)) / (lambda * lambda);
+      }
       const double cs = std::cos(x[0] * u), sn = std::sin(x[0] * u);
       const double hinge = kink ? std::max(0.0, sv[k] - s_kink) : 0.0;
       const double mod = 1.0 + x[3] * u + (kink ? x[9] * hinge : 0.0);
       const double wave = x[7] * cs + x[8] * sn;
-      const double body = (x[5] + x[6] * u + (kink ? x[10] * hinge : 0.0)) + mod * wave;  // (y - c0)/E
-      (*res)[k] = x[4] + e * body - y[k];
+      const double body = x[6] * u + (kink ? x[10] * hinge : 0.0) + mod * wave;  // times E
+      (*res)[k] = x[4] + x[5] * big_g + e * body - y[k];
       if (!jac) continue;
       Eigen::MatrixXd& jj = *jac;
       jj(k, 0) = e * mod * u * (-x[7] * sn + x[8] * cs);
-      jj(k, 1) = -sk * e * body;
-      jj(k, 2) = -x[1] * sk * std::log(sv[k]) * e * body;
+      jj(k, 1) = x[5] * dbig_g - g * e * body;
+      jj(k, 2) = (x[5] * e - lambda * e * body) * dg;
       jj(k, 3) = e * u * wave;
       jj(k, 4) = 1.0;
-      jj(k, 5) = e;
+      jj(k, 5) = big_g;
       jj(k, 6) = e * u;
       jj(k, 7) = e * mod * cs;
       jj(k, 8) = e * mod * sn;
@@ -444,6 +497,8 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink,
         jj(k, 10) = e * hinge;
       }
     }
+    (*res)[m] = x[2] > 0.0 ? w_prior * std::log(x[2]) : std::numeric_limits<double>::quiet_NaN();
+    if (jac) (*jac)(m, 2) = w_prior / x[2];
   };
   // Start: omega = 2 pi (T = T0), lambda = 1, kappa = 1, gamma = 0, linear
   // part solved exactly.
@@ -455,8 +510,14 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink,
     Eigen::VectorXd res;
     Eigen::MatrixXd jac;
     eval(x0, &res, &jac);
-    const Eigen::MatrixXd lin = jac.middleCols(4, 5);
-    x0.segment(4, 5) = lin.colPivHouseholderQr().solve(y);
+    std::vector<Eigen::Index> cols{4, 5, 6, 7, 8};
+    if (kink) cols.push_back(10);
+    Eigen::MatrixXd lin(m, static_cast<Eigen::Index>(cols.size()));
+    for (std::size_t c = 0; c < cols.size(); ++c)
+      lin.col(static_cast<Eigen::Index>(c)) = jac.col(cols[c]).head(m);
+    const Eigen::VectorXd sol = lin.colPivHouseholderQr().solve(y);
+    for (std::size_t c = 0; c < cols.size(); ++c) x0[cols[c]] = sol[static_cast<Eigen::Index>(c)];
+    w_prior = NoiseSigma(f, lo, hi) / yscale / std::log(4.0);
   }
   const LmOutcome fit = LevenbergMarquardt(eval, x0, 500);
   const std::string how = "least-squares fit of the modulated cos^2 term to " + Num(static_cast<double>(m)) +
@@ -829,7 +890,7 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
   const bool has_h = !r.h_m.empty();
 
   const std::vector<double> fs = BoxSmooth(t, f, w);
-  const Peak peak = FirstPeak(r, fs, w, o);
+  const Peak peak = FirstPeak(r, fs, w, dt, o);
   cf.f_p_kN_per_m = peak.f_p;
   cf.t_p_s = peak.t_p;
 

@@ -48,9 +48,11 @@
 // f_res + xi (f_i*/2 - f_res). We fit to the raw samples of the post-peak
 // window [t_p + T0/4, t_p + T0/4 + cycles*T0] (period_fit_cycles = 3) the
 // model with the same structure
-//   f = c0 + E (c2 + c3 tau) + E (1 + gamma tau) (A cos(w tau) + B sin(w tau)),
+//   f = c0 + E (c2 + c3 tau + c4 q) + E (1 + gamma tau + gamma_k q)
+//          (A cos(w tau) + B sin(w tau)),
 //   E = exp(-lambda s^kappa),  s = (t - t_0)/T0,  tau = s - s_start,
-// (9 parameters: w, lambda, kappa, gamma nonlinear; Levenberg-Marquardt with
+//   q = max(0, s - s_bar) (see below),
+// (11 parameters, w, lambda, kappa, gamma(s) nonlinear; Levenberg-Marquardt with
 // an analytic Jacobian), T = 2 pi T0/w; t_0 is the record start, taken as the
 // impact. Why the fit: the oscillation decays by an order of magnitude
 // within 3 cycles, so an autocorrelation peak is broad, shifted by the
@@ -60,9 +62,11 @@
 // u0 = 2 m/s it locked onto a noise lag of 0.25 T). The fit uses the known
 // shape, one phase (a free amplitude per quadrature would let a phase drift
 // trade against w) and an envelope of xi's own form, and gives a standard
-// error. Residual bias: the envelope (1 + gamma tau) cannot follow the kink
-// of h* at t_bar; on noiseless curves of the loading function T is off by
-// < 0.2 % (tested). The start T0 is the median spacing of the first (up to
+// error. Both the trend and the envelope carry h*(t*), which has a kink at
+// t_bar; when t_bar lies inside the window each gets a hinge term
+// max(0, s - s_bar) (t_bar measured from h(t) if present, else Eq. 2 from the
+// case): without them T was biased by up to 0.3 % on noiseless curves, with
+// them by < 0.01 % (tested). The start T0 is the median spacing of the first (up to
 // 4) maxima of the smoothed force from the first peak on, each confirmed by a
 // fall of delta = max(4 sigma_s, 2 % f_p) on both sides (sigma_s: the noise
 // of the smoothed force, from the raw second differences); maxima more than
@@ -94,10 +98,15 @@
 // rho = rho_s (1 - n0), f_res converted kN/m -> N/m, error by the delta
 // method; the worst quality of its inputs.
 //
-// Arrival time t_bar (Eq. 2 measured): the first time the smoothed h(t)
-// reaches h0, linearly interpolated between samples. Smoothing makes the
-// first crossing robust to grain-scale jitter; the error estimate is the
-// smoothed noise over the local slope. A record whose h starts at or above h0
+// Arrival time t_bar (Eq. 2 measured): the first time h(t) reaches h0.
+// First the crossing of the smoothed h (robust to grain-scale jitter; a
+// first crossing of the raw signal would come early by the noise). But a box
+// average crosses late at a concave kink, by up to w/2 when h stops growing
+// there (4 ms in a test). So t_bar is then refined by a least-squares hinge,
+// h = h0 + s1 min(t - t_k, 0) + s2 max(t - t_k, 0), through the raw samples
+// within 2w of the crossing: t_bar = t_k with its fit error (on noiseless
+// curves of Eq. 17 within 0.1 ms). If the hinge fit fails, the smoothed
+// crossing, doubtful. A record whose smoothed h starts at or above h0
 // (alpha0 = 90) gives t_bar = t0. Missing without an h(t) channel, or if h
 // never reaches h0 (h_res* < 1: the mass stopped before its front flattened).
 // t_p/t_bar (the c_n sample, Eq. 11 with t_p* = c_n t_bar*) is missing for
