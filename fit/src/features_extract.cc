@@ -17,12 +17,12 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t kMinRecordSamples = 8;
 // Longest period searched, in units of h0/u_m (header essay).
 constexpr double kMaxPeriodTransits = 50.0;
-constexpr double kPeriodMaxDeviation = 0.3;     // |T/T0 - 1| beyond this: doubtful
-constexpr double kPeriodMaxRelError = 0.05;     // SE_T/T beyond this: doubtful
-constexpr double kGrowthMaxRelError = 0.5;      // SE_b/b beyond this: doubtful
-constexpr double kDriftSigmas = 3.0;            // drift must exceed this many SE to count
-constexpr double kPeakTopFraction = 0.05;       // the peak parabola spans the top 5 %
-constexpr double kMinEffectiveSamples = 10.0;   // n/tau_int an at-rest window needs
+constexpr double kPeriodMaxDeviation = 0.3;    // |T/T0 - 1| beyond this: doubtful
+constexpr double kPeriodMaxRelError = 0.05;    // SE_T/T beyond this: doubtful
+constexpr double kGrowthMaxRelError = 0.5;     // SE_b/b beyond this: doubtful
+constexpr double kDriftSigmas = 3.0;           // drift must exceed this many SE to count
+constexpr double kPeakTopFraction = 0.05;      // the peak parabola spans the top 5 %
+constexpr double kMinEffectiveSamples = 10.0;  // n/tau_int an at-rest window needs
 
 std::string Num(double v) {
   std::ostringstream os;
@@ -183,7 +183,8 @@ struct FitCovariance {
   Eigen::MatrixXd cov;
   bool tau_capped = false;
 };
-std::optional<FitCovariance> Covariance(const Eigen::MatrixXd& jac, const Eigen::VectorXd& residual) {
+std::optional<FitCovariance> Covariance(const Eigen::MatrixXd& jac,
+                                        const Eigen::VectorXd& residual) {
   const Eigen::Index n = jac.rows();
   const Eigen::Index p = jac.cols();
   if (n <= p) return std::nullopt;
@@ -242,7 +243,8 @@ Measured WindowMean(const std::vector<double>& t, const std::vector<double>& y, 
   const std::span<const double> ys(y.data() + w.begin, n - w.begin);
   CorrelatedMean cm = MeanWithCorrelatedError(ys);
   double integral = 0.0;
-  for (std::size_t i = w.begin + 1; i < n; ++i) integral += 0.5 * (y[i] + y[i - 1]) * (t[i] - t[i - 1]);
+  for (std::size_t i = w.begin + 1; i < n; ++i)
+    integral += 0.5 * (y[i] + y[i - 1]) * (t[i] - t[i - 1]);
   const double duration = t.back() - t[w.begin];
   const double mean = duration > 0.0 ? integral / duration : cm.mean;
 
@@ -332,8 +334,10 @@ Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w, d
   std::size_t lo = best, hi = best + 1;
   while (lo > 0 && fs[lo - 1] >= top) --lo;
   while (hi < n && fs[hi] >= top) ++hi;
-  lo = std::min(lo, static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), tc - w) - t.begin()));
-  hi = std::max(hi, static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), tc + w) - t.begin()));
+  lo = std::min(lo,
+                static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), tc - w) - t.begin()));
+  hi = std::max(hi,
+                static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), tc + w) - t.begin()));
   const double half_width = std::max(tc - t[lo], t[hi - 1] - tc);
   while (hi - lo < 5 && (lo > 0 || hi < n)) {
     if (lo > 0) --lo;
@@ -423,10 +427,13 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink,
   const std::vector<double>& f = r.f_kN_per_m;
   const double t_start = t_p + 0.25 * t0;
   const double t_stop = std::min(t.back(), t_start + o.period_fit_cycles * t0);
-  const std::size_t lo = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t_start) - t.begin());
-  const std::size_t hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_stop) - t.begin());
+  const std::size_t lo =
+      static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t_start) - t.begin());
+  const std::size_t hi =
+      static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_stop) - t.begin());
   if ((t_stop - t_start) < t0 || hi - lo < 20)
-    return Missing("the record holds less than one period after the first peak (T0 = " + Num(t0) + " s)");
+    return Missing("the record holds less than one period after the first peak (T0 = " + Num(t0) +
+                   " s)");
 
   const Eigen::Index m = static_cast<Eigen::Index>(hi - lo);
   Eigen::VectorXd sv(m), tau(m), y(m);
@@ -520,9 +527,10 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink,
     w_prior = NoiseSigma(f, lo, hi) / yscale / std::log(4.0);
   }
   const LmOutcome fit = LevenbergMarquardt(eval, x0, 500);
-  const std::string how = "least-squares fit of the modulated cos^2 term to " + Num(static_cast<double>(m)) +
-                          " raw samples over [" + Num(t_start) + ", " + Num(t_stop) +
-                          "] s, started from the spacing of the first maxima T0 = " + Num(t0) + " s";
+  const std::string how =
+      "least-squares fit of the modulated cos^2 term to " + Num(static_cast<double>(m)) +
+      " raw samples over [" + Num(t_start) + ", " + Num(t_stop) +
+      "] s, started from the spacing of the first maxima T0 = " + Num(t0) + " s";
   if (!fit.converged || !(fit.x[0] > 0.0)) {
     Measured out = Good(t0, kNaN, "spacing of the first maxima");
     MarkDoubtful(&out, "the cos^2 fit did not converge");
@@ -530,10 +538,13 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink,
   }
   const double period = 2.0 * std::numbers::pi * t0 / fit.x[0];
   const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual);
-  const double se = cov ? 2.0 * std::numbers::pi * t0 * std::sqrt(cov->cov(0, 0)) / (fit.x[0] * fit.x[0]) : kNaN;
+  const double se =
+      cov ? 2.0 * std::numbers::pi * t0 * std::sqrt(cov->cov(0, 0)) / (fit.x[0] * fit.x[0]) : kNaN;
   Measured out = Good(period, se, how);
-  if (!cov) MarkDoubtful(&out, "rank-deficient fit, no standard error");
-  else if (cov->tau_capped) MarkDoubtful(&out, "autocorrelation sum capped: error is a lower bound");
+  if (!cov)
+    MarkDoubtful(&out, "rank-deficient fit, no standard error");
+  else if (cov->tau_capped)
+    MarkDoubtful(&out, "autocorrelation sum capped: error is a lower bound");
   if (std::abs(period / t0 - 1.0) > kPeriodMaxDeviation)
     MarkDoubtful(&out, "fitted T far from the start value");
   if (!(se / period <= kPeriodMaxRelError))
@@ -564,7 +575,8 @@ double PeriodGuess_s(const std::vector<double>& t, const std::vector<double>& fs
         double tp = t[ext];
         if (ext > 0 && ext + 1 < t.size()) {  // parabolic refinement
           const double den = fs[ext - 1] - 2.0 * fs[ext] + fs[ext + 1];
-          if (den < 0.0) tp += 0.5 * (fs[ext - 1] - fs[ext + 1]) / den * 0.5 * (t[ext + 1] - t[ext - 1]);
+          if (den < 0.0)
+            tp += 0.5 * (fs[ext - 1] - fs[ext + 1]) / den * 0.5 * (t[ext + 1] - t[ext - 1]);
         }
         if (tp - peaks.back() > max_period_s) break;
         peaks.push_back(tp);
@@ -612,8 +624,8 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
   std::size_t i = 1;
   while (i < t.size() && hs[i] < h0) ++i;
   if (i == t.size()) {
-    a.t_bar = Missing("h(t) never reaches h0 = " + Num(h0) + " m (max of the smoothed h: " +
-                      Num(*std::max_element(hs.begin(), hs.end())) +
+    a.t_bar = Missing("h(t) never reaches h0 = " + Num(h0) +
+                      " m (max of the smoothed h: " + Num(*std::max_element(hs.begin(), hs.end())) +
                       " m): the mass stopped before its front flattened");
     return a;
   }
@@ -623,10 +635,10 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
   // Hinge fit h = h0 + s1 min(t - t_k, 0) + s2 max(t - t_k, 0) to the raw
   // samples within 2w of the smoothed crossing (the box average crosses late
   // by up to w/2 at a concave kink; the hinge does not).
-  const std::size_t lo = static_cast<std::size_t>(
-      std::lower_bound(t.begin(), t.end(), t_cross - 2.0 * w) - t.begin());
-  const std::size_t hi = static_cast<std::size_t>(
-      std::upper_bound(t.begin(), t.end(), t_cross + 2.0 * w) - t.begin());
+  const std::size_t lo =
+      static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t_cross - 2.0 * w) - t.begin());
+  const std::size_t hi =
+      static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_cross + 2.0 * w) - t.begin());
   const Eigen::Index m = static_cast<Eigen::Index>(hi - lo);
   const double s1_0 = (h0 - Interpolate(t, hs, t_cross - w)) / std::min(w, t_cross - t.front());
   const double s2_0 = (Interpolate(t, hs, t_cross + w) - h0) / w;
@@ -639,7 +651,7 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
     }
     // Parameters: 0 (t_k - t_cross)/w, 1 s1 w [m], 2 s2 w [m].
     const auto eval = [&tt, &y, m, h0](const Eigen::VectorXd& x, Eigen::VectorXd* res,
-                                        Eigen::MatrixXd* jac) {
+                                       Eigen::MatrixXd* jac) {
       res->resize(m);
       if (jac) jac->resize(m, 3);
       for (Eigen::Index k = 0; k < m; ++k) {
@@ -659,9 +671,10 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
     const double tk = t_cross + fit.x[0] * w;
     if (fit.converged && fit.x[1] > 0.0 && tk > t[lo] && tk < t[hi - 1]) {
       const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual);
-      a.t_bar = Good(tk, cov ? w * std::sqrt(cov->cov(0, 0)) : kNaN,
-                     how + ": two-slope line through h0 fitted to " + Num(static_cast<double>(m)) +
-                         " raw h samples within 2w of the smoothed crossing at " + Num(t_cross) + " s");
+      a.t_bar =
+          Good(tk, cov ? w * std::sqrt(cov->cov(0, 0)) : kNaN,
+               how + ": two-slope line through h0 fitted to " + Num(static_cast<double>(m)) +
+                   " raw h samples within 2w of the smoothed crossing at " + Num(t_cross) + " s");
       if (!cov) MarkDoubtful(&a.t_bar, "rank-deficient hinge fit, no standard error");
       return a;
     }
@@ -689,8 +702,8 @@ Measured GrowthRate(const ImpactRecord& r, const Arrival& a, const Measured& per
   if (!period.usable()) return Missing("no period T to express b per unit t* = t/T");
   const double t_bar = a.t_bar.value;
   const double t_from = a.index == 0 ? t_bar : t_bar + w;
-  const std::size_t lo = static_cast<std::size_t>(
-      std::upper_bound(t.begin(), t.end(), t_from) - t.begin());
+  const std::size_t lo =
+      static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_from) - t.begin());
   const std::size_t n = t.size();
   if (n - lo < 10) return Missing("fewer than 10 h samples after t_bar");
   const double span = t.back() - t_bar;
@@ -716,7 +729,7 @@ Measured GrowthRate(const ImpactRecord& r, const Arrival& a, const Measured& per
   }
   // Parameters: 0 H [m], 1 beta*span [-], 2 (t_b - t_bar)/span [-].
   const auto eval = [&u, &y, m, h0](const Eigen::VectorXd& x, Eigen::VectorXd* res,
-                                     Eigen::MatrixXd* jac) {
+                                    Eigen::MatrixXd* jac) {
     res->resize(m);
     if (jac) jac->resize(m, 3);
     for (Eigen::Index k = 0; k < m; ++k) {
@@ -741,13 +754,16 @@ Measured GrowthRate(const ImpactRecord& r, const Arrival& a, const Measured& per
   const double rel_beta = cov ? std::sqrt(cov->cov(1, 1)) / fit.x[1] : kNaN;
   const double rel_t = std::isfinite(period.std_error) ? period.std_error / period.value : 0.0;
   const double se = b * std::sqrt(rel_beta * rel_beta + rel_t * rel_t);
-  Measured out = Good(b, se,
-                      "fit of Eq. 17 (reconstructed) h = H - (H - h0) exp(-beta (t - t_b)) to " +
-                          Num(static_cast<double>(m)) + " h samples from t_bar + w; beta = " +
-                          Num(beta) + " 1/s, H = " + Num(fit.x[0]) + " m, t_b = " +
-                          Num(t_bar + fit.x[2] * span) + " s; b = beta T");
-  if (!cov) MarkDoubtful(&out, "rank-deficient fit, no standard error");
-  else if (cov->tau_capped) MarkDoubtful(&out, "autocorrelation sum capped: error is a lower bound");
+  Measured out =
+      Good(b, se,
+           "fit of Eq. 17 (reconstructed) h = H - (H - h0) exp(-beta (t - t_b)) to " +
+               Num(static_cast<double>(m)) + " h samples from t_bar + w; beta = " + Num(beta) +
+               " 1/s, H = " + Num(fit.x[0]) + " m, t_b = " + Num(t_bar + fit.x[2] * span) +
+               " s; b = beta T");
+  if (!cov)
+    MarkDoubtful(&out, "rank-deficient fit, no standard error");
+  else if (cov->tau_capped)
+    MarkDoubtful(&out, "autocorrelation sum capped: error is a lower bound");
   if (!(se / b <= kGrowthMaxRelError))
     MarkDoubtful(&out, "relative standard error above " + Num(100.0 * kGrowthMaxRelError) + " %");
   if (period.quality == Quality::kDoubtful) MarkDoubtful(&out, "T is doubtful");
@@ -790,7 +806,8 @@ void ValidateRecord(const ImpactRecord& r, const FeatureExtractionOptions& o) {
   const auto finite = [&v](const std::vector<double>& x, const char* name) {
     for (std::size_t i = 0; i < x.size(); ++i) {
       if (!std::isfinite(x[i])) {
-        v.Add(std::string(name) + "[" + std::to_string(i) + "] = " + Num(x[i]) + "; must be finite");
+        v.Add(std::string(name) + "[" + std::to_string(i) + "] = " + Num(x[i]) +
+              "; must be finite");
         return;
       }
     }
@@ -809,7 +826,8 @@ void ValidateRecord(const ImpactRecord& r, const FeatureExtractionOptions& o) {
 std::vector<std::string> FeatureExtractionOptions::Validate() const {
   std::vector<std::string> v;
   const auto open01 = [&v](const char* name, double x) {
-    if (!(x > 0.0 && x < 1.0)) v.push_back(std::string(name) + " = " + Num(x) + "; must be in (0, 1)");
+    if (!(x > 0.0 && x < 1.0))
+      v.push_back(std::string(name) + " = " + Num(x) + "; must be in (0, 1)");
   };
   if (!(smoothing_transit_fraction > 0.0 && smoothing_transit_fraction <= 10.0))
     v.push_back("smoothing_transit_fraction = " + Num(smoothing_transit_fraction) +
@@ -820,9 +838,11 @@ std::vector<std::string> FeatureExtractionOptions::Validate() const {
     v.push_back("period_fit_cycles = " + Num(period_fit_cycles) + "; must be in [1, 20]");
   open01("rest_window_fraction", rest_window_fraction);
   if (min_rest_window_samples < 5)
-    v.push_back("min_rest_window_samples = " + std::to_string(min_rest_window_samples) + "; must be >= 5");
+    v.push_back("min_rest_window_samples = " + std::to_string(min_rest_window_samples) +
+                "; must be >= 5");
   if (!(rest_drift_tolerance >= 0.0) || !std::isfinite(rest_drift_tolerance))
-    v.push_back("rest_drift_tolerance = " + Num(rest_drift_tolerance) + "; must be a finite number >= 0");
+    v.push_back("rest_drift_tolerance = " + Num(rest_drift_tolerance) +
+                "; must be a finite number >= 0");
   return v;
 }
 
@@ -910,16 +930,18 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
     cf.h_res_m = WindowMean(t, r.h_m, rest, o, &h_steady);
     if (r.came_to_rest.has_value() && !*r.came_to_rest)
       MarkDoubtful(&cf.h_res_m, "the run never came to rest (producer's stop rule)");
-    cf.h_res_star = {cf.h_res_m.value / h0, cf.h_res_m.std_error / h0, cf.h_res_m.quality, "h_res/h0"};
-    const double scale_N_per_m = 0.5 * r.impact.BulkDensity() * r.impact.g_m_per_s2 *
-                                 cf.h_res_m.value * cf.h_res_m.value;
+    cf.h_res_star = {cf.h_res_m.value / h0, cf.h_res_m.std_error / h0, cf.h_res_m.quality,
+                     "h_res/h0"};
+    const double scale_N_per_m =
+        0.5 * r.impact.BulkDensity() * r.impact.g_m_per_s2 * cf.h_res_m.value * cf.h_res_m.value;
     const double k = cf.f_res_kN_per_m.value * 1000.0 / scale_N_per_m;
     const double rel_f = cf.f_res_kN_per_m.std_error / cf.f_res_kN_per_m.value;
     const double rel_h = cf.h_res_m.std_error / cf.h_res_m.value;
     cf.k_res_star = {k, std::abs(k) * std::sqrt(rel_f * rel_f + 4.0 * rel_h * rel_h),
                      Worst(cf.f_res_kN_per_m.quality, cf.h_res_m.quality),
                      "f_res/(1/2 rho g h_res^2) (Eq. 3), rho = rho_s (1 - n0)"};
-    if (cf.k_res_star.quality == Quality::kDoubtful) cf.k_res_star.note += "; doubtful: f_res or h_res doubtful";
+    if (cf.k_res_star.quality == Quality::kDoubtful)
+      cf.k_res_star.note += "; doubtful: f_res or h_res doubtful";
   } else {
     cf.h_res_m = Missing(no_h);
     cf.h_res_star = Missing(no_h);
@@ -947,20 +969,23 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
   }
 
   if (r.impact.alpha0_deg >= 90.0) {
-    cf.tp_over_tbar = Missing("alpha0 = 90 deg: t_bar = 0, t_p/t_bar undefined (excluded from the c_n law)");
+    cf.tp_over_tbar =
+        Missing("alpha0 = 90 deg: t_bar = 0, t_p/t_bar undefined (excluded from the c_n law)");
   } else if (!cf.t_bar_s.usable()) {
     cf.tp_over_tbar = Missing("no t_bar: " + cf.t_bar_s.note);
   } else if (!cf.t_p_s.usable()) {
     cf.tp_over_tbar = Missing("no first peak");
   } else if (cf.t_bar_s.value - t.front() < w) {
-    cf.tp_over_tbar = Missing("t_bar = " + Num(cf.t_bar_s.value) +
-                              " s is within one smoothing width of the record start: ratio undefined");
+    cf.tp_over_tbar =
+        Missing("t_bar = " + Num(cf.t_bar_s.value) +
+                " s is within one smoothing width of the record start: ratio undefined");
   } else {
     const double ratio = cf.t_p_s.value / cf.t_bar_s.value;
     const double rp = cf.t_p_s.std_error / cf.t_p_s.value;
     const double rb = cf.t_bar_s.std_error / cf.t_bar_s.value;
     cf.tp_over_tbar = {ratio, ratio * std::sqrt(rp * rp + rb * rb),
-                       Worst(cf.t_p_s.quality, cf.t_bar_s.quality), "measured t_p / measured t_bar"};
+                       Worst(cf.t_p_s.quality, cf.t_bar_s.quality),
+                       "measured t_p / measured t_bar"};
   }
 
   cf.b = has_h ? GrowthRate(r, arrival, cf.period_s, cf.h_res_m, hs, w) : Missing(no_h);

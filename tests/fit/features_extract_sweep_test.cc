@@ -35,7 +35,8 @@ int FailuresOf(const std::function<void()>& checks) {
         ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &results);
     checks();
   }
-  for (int q = 0; q < results.size(); ++q) std::printf("  %s\n", results.GetTestPartResult(q).message());
+  for (int q = 0; q < results.size(); ++q)
+    std::printf("  %s\n", results.GetTestPartResult(q).message());
   return results.size();
 }
 
@@ -62,7 +63,8 @@ TEST(FeatureExtractionSweep, FortySeedsPerCase) {
       });
       if (fails > 0) {
         ++failing_seeds;
-        std::printf("  ^ h0 %g alpha0 %g u0 %g seed %u\n", k.c.h0_m, k.c.alpha0_deg, k.c.u0_m_per_s, seed);
+        std::printf("  ^ h0 %g alpha0 %g u0 %g seed %u\n", k.c.h0_m, k.c.alpha0_deg, k.c.u0_m_per_s,
+                    seed);
       }
       if (!k.peak_checked) {
         const FunctionPeak fp = FirstMaxOfFunction(s.lf, s.record.t_s.back());
@@ -73,7 +75,8 @@ TEST(FeatureExtractionSweep, FortySeedsPerCase) {
     }
     std::printf("h0 %g alpha0 %g u0 %g: %d of 40 seeds with a failing check\n", k.c.h0_m,
                 k.c.alpha0_deg, k.c.u0_m_per_s, failing_seeds);
-    EXPECT_LE(failing_seeds, 2) << "h0 " << k.c.h0_m << " alpha0 " << k.c.alpha0_deg << " u0 " << k.c.u0_m_per_s;
+    EXPECT_LE(failing_seeds, 2) << "h0 " << k.c.h0_m << " alpha0 " << k.c.alpha0_deg << " u0 "
+                                << k.c.u0_m_per_s;
     if (!k.peak_checked && k.c.alpha0_deg < 90) {
       std::printf("  t_p within 4 SE in %d of 40 seeds\n", peak_ok);
       EXPECT_GE(peak_ok, 36);

@@ -97,9 +97,9 @@ TEST(FeatureExtraction, LowVelocityU0Is2) {
 // design (alpha0 40-90, u0 2-12, h0 2-5, n0 0.45-0.55). These bound the bias
 // terms of the tolerances above.
 TEST(FeatureExtraction, NoiselessBias) {
-  for (const ImpactCase& c : {Case(3, 60, 8, 0.45), Case(3, 90, 8, 0.45), Case(3, 60, 2, 0.45),
-                              Case(5, 60, 8, 0.45), Case(2, 40, 12, 0.45), Case(4, 80, 4, 0.45),
-                              Case(3, 60, 8, 0.55)}) {
+  for (const ImpactCase& c :
+       {Case(3, 60, 8, 0.45), Case(3, 90, 8, 0.45), Case(3, 60, 2, 0.45), Case(5, 60, 8, 0.45),
+        Case(2, 40, 12, 0.45), Case(4, 80, 4, 0.45), Case(3, 60, 8, 0.55)}) {
     SCOPED_TRACE("h0 " + std::to_string(c.h0_m) + " alpha0 " + std::to_string(c.alpha0_deg) +
                  " u0 " + std::to_string(c.u0_m_per_s) + " n0 " + std::to_string(c.n0));
     const Synthetic s = MakeRecord(c, 0.0, 0.0, 0);
@@ -134,7 +134,8 @@ TEST(FeatureExtraction, PeriodErrorCoverage) {
     for (std::size_t i = 0; i < s.record.t_s.size(); ++i)
       s.record.f_kN_per_m[i] = s.f_clean_kN_per_m[i] + nf(rng);
     const CaseFeatures f = ExtractFeatures(s.record);
-    if (std::abs(f.period_s.value - s.lf.terms().period_s) <= 1.96 * f.period_s.std_error) ++covered;
+    if (std::abs(f.period_s.value - s.lf.terms().period_s) <= 1.96 * f.period_s.std_error)
+      ++covered;
   }
   RecordProperty("covered_of_30", covered);
   EXPECT_GE(covered, 25);
@@ -157,7 +158,8 @@ TEST(FeatureExtraction, NonUniformSampling) {
   const CaseFeatures f = ExtractFeatures(r);
   const LoadingTerms<double>& p = s.lf.terms();
   EXPECT_NEAR(f.period_s.value, p.period_s, 4 * f.period_s.std_error + kPeriodBiasRel * p.period_s);
-  EXPECT_NEAR(f.f_res_kN_per_m.value, s.lf.ResidualForce_kN_per_m(), 4 * f.f_res_kN_per_m.std_error);
+  EXPECT_NEAR(f.f_res_kN_per_m.value, s.lf.ResidualForce_kN_per_m(),
+              4 * f.f_res_kN_per_m.std_error);
   ExpectFirstPeak(s, f);
   ExpectArrivalAndGrowth(s, f);
 }
@@ -166,7 +168,8 @@ TEST(FeatureExtraction, NoHeightChannel) {
   Synthetic s = MakeRecord(Case(3, 60, 8, 0.45), kSigmaF_kN_per_m, kSigmaH_m, 6);
   s.record.h_m.clear();
   const CaseFeatures f = ExtractFeatures(s.record);
-  for (const Measured* m : {&f.h_res_m, &f.h_res_star, &f.k_res_star, &f.t_bar_s, &f.b, &f.tp_over_tbar}) {
+  for (const Measured* m :
+       {&f.h_res_m, &f.h_res_star, &f.k_res_star, &f.t_bar_s, &f.b, &f.tp_over_tbar}) {
     EXPECT_EQ(m->quality, Quality::kMissing);
     EXPECT_THAT(m->note, HasSubstr("no h(t) channel"));
     EXPECT_TRUE(std::isnan(m->value));
@@ -260,7 +263,10 @@ TEST(FeatureExtraction, BadInputNamesTheField) {
 
   ImpactRecord h = r;
   h.h_m = {1.0, 2.0, 3.0};
-  EXPECT_THAT(ErrorOf(h), HasSubstr("h_m holds 3 samples; must be empty (no h(t) channel) or hold as many as t_s (50)"));
+  EXPECT_THAT(
+      ErrorOf(h),
+      HasSubstr(
+          "h_m holds 3 samples; must be empty (no h(t) channel) or hold as many as t_s (50)"));
 
   ImpactRecord hnan = r;
   hnan.h_m.assign(50, 1.0);
@@ -269,7 +275,8 @@ TEST(FeatureExtraction, BadInputNamesTheField) {
 
   ImpactRecord sizes = r;
   sizes.f_kN_per_m.pop_back();
-  EXPECT_THAT(ErrorOf(sizes), HasSubstr("f_kN_per_m holds 49 samples; must hold as many as t_s (50)"));
+  EXPECT_THAT(ErrorOf(sizes),
+              HasSubstr("f_kN_per_m holds 49 samples; must hold as many as t_s (50)"));
 
   // Every violation at once, case and u_m included.
   ImpactRecord several = r;
@@ -334,7 +341,6 @@ TEST(CorrelatedMeanTest, WhiteNoiseAndEdges) {
   IntegratedAutocorrelationTime(ramp, &capped);
   EXPECT_TRUE(capped);
 }
-
 
 }  // namespace
 }  // namespace impactfit::fit

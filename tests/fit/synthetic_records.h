@@ -42,7 +42,8 @@ constexpr double kValueBiasRel = 1e-4;
 constexpr double kPeakValueBiasRel = 3e-4;
 
 inline const CoefficientSet& Published() {
-  static const CoefficientSet set = data::ReadCoefficientFile(data::PublishedCoefficientsPath()).set;
+  static const CoefficientSet set =
+      data::ReadCoefficientFile(data::PublishedCoefficientsPath()).set;
   return set;
 }
 
@@ -75,7 +76,7 @@ inline double RestTime_s(const LoadingFunction& lf) {
 
 // Samples to 1.5x the rest time; t_rest reported as the producer would.
 inline Synthetic MakeRecord(const ImpactCase& c, double sigma_f, double sigma_h, unsigned seed,
-                     double t_end_factor = 1.5) {
+                            double t_end_factor = 1.5) {
   Synthetic s{LoadingFunction(c, Published()), {}, {}};
   const double t_rest = RestTime_s(s.lf);
   Curve curve;
@@ -122,19 +123,21 @@ inline FunctionPeak FirstMaxOfFunction(const LoadingFunction& lf, double t_end_s
 }
 
 inline double Smoothing_s(const ImpactCase& c) {
-  return FeatureExtractionOptions{}.smoothing_transit_fraction * c.h0_m / Published().material.u_m_m_per_s;
+  return FeatureExtractionOptions{}.smoothing_transit_fraction * c.h0_m /
+         Published().material.u_m_m_per_s;
 }
 
 // Checks every feature against the truth of the function; `bias_*` are
 // added to the 4-SE noise tolerance.
 // `max_rel_se_T`: the precision of T the data afford, which scales with the
 // oscillation amplitude over the noise.
-inline void ExpectRecovered(const Synthetic& s, const CaseFeatures& f, double sigma_f, double sigma_h,
-                     double max_rel_se_T) {
+inline void ExpectRecovered(const Synthetic& s, const CaseFeatures& f, double sigma_f,
+                            double sigma_h, double max_rel_se_T) {
   const ImpactCase& c = s.record.impact;
   const LoadingTerms<double>& p = s.lf.terms();
   const std::size_t n_rest = static_cast<std::size_t>(
-      s.record.t_s.end() - std::lower_bound(s.record.t_s.begin(), s.record.t_s.end(), *s.record.t_rest_s));
+      s.record.t_s.end() -
+      std::lower_bound(s.record.t_s.begin(), s.record.t_s.end(), *s.record.t_rest_s));
 
   EXPECT_EQ(f.period_s.quality, Quality::kGood) << f.period_s.note;
   EXPECT_NEAR(f.period_s.value, p.period_s, 4 * f.period_s.std_error + kPeriodBiasRel * p.period_s);
@@ -160,7 +163,8 @@ inline void ExpectRecovered(const Synthetic& s, const CaseFeatures& f, double si
     EXPECT_GT(f.h_res_m.std_error, 0.8 * se_white);
     EXPECT_LT(f.h_res_m.std_error, 1.25 * se_white);
   }
-  EXPECT_NEAR(f.h_res_star.value, p.h_res_star, 4 * f.h_res_star.std_error + kValueBiasRel * p.h_res_star);
+  EXPECT_NEAR(f.h_res_star.value, p.h_res_star,
+              4 * f.h_res_star.std_error + kValueBiasRel * p.h_res_star);
   EXPECT_NEAR(f.k_res_star.value, p.k_res_star,
               4 * f.k_res_star.std_error + 3 * kValueBiasRel * p.k_res_star);
 
@@ -169,8 +173,9 @@ inline void ExpectRecovered(const Synthetic& s, const CaseFeatures& f, double si
   for (std::size_t i = 1; i < t.size(); ++i)
     impulse_clean += 0.5 * (s.f_clean_kN_per_m[i] + s.f_clean_kN_per_m[i - 1]) * (t[i] - t[i - 1]);
   // Sum of n independent noises times dt: sigma dt sqrt(n).
-  EXPECT_NEAR(f.impulse_kNs_per_m.value, impulse_clean,
-              4 * sigma_f * kDt_s * std::sqrt(static_cast<double>(t.size())) + 1e-9 * impulse_clean);
+  EXPECT_NEAR(
+      f.impulse_kNs_per_m.value, impulse_clean,
+      4 * sigma_f * kDt_s * std::sqrt(static_cast<double>(t.size())) + 1e-9 * impulse_clean);
   EXPECT_EQ(f.c1.quality, Quality::kMissing);
   EXPECT_THAT(f.c1.note, HasSubstr("Eq. 7 fit"));
 }

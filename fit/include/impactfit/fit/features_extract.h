@@ -27,15 +27,22 @@
 // maximum, the first time the signal falls below (1 - drop) * running max the
 // running max is the first peak; noise wiggles and small DEM oscillations
 // on the way up never drop 20 %. Then f_p and t_p come from a least-squares
-// parabola through the RAW samples within +-w of that time (the vertex; no
+// parabola through the RAW samples of the peak's top (the vertex: no
 // smoothing bias on the height, no noise bias of a raw maximum), with
-// standard errors by the delta method. If the vertex falls outside the
-// window the peak lies at its edge: at the record start (alpha0 = 90 deg, a
-// vertical front hitting all at once, the force is largest at t ~ 0 and falls
-// with the cusp of xi(t*) = exp(-c2 t*^c1), c1 < 1) t_p is the first sample
-// time and f_p the parabola's value there; quality is good at the record
-// start, doubtful elsewhere. No 20 % drop anywhere: the global maximum,
-// doubtful.
+// standard errors by the delta method. The top is where the smoothed force
+// stays within max(5 % f_p, 3 sigma_s) of its maximum, at least +-w: a
+// narrower top has too little curvature against the noise (at u0 = 2 m/s a
+// +-w window put the vertex 3-14 ms off, beyond 4 SE, in 8 of 40 seeds); a
+// wider one pays the quartic term of the peak (about 1e-4 of f_p, tested). If the vertex
+// falls outside the window the peak lies at its edge: at the record start
+// (alpha0 = 90 deg, a vertical front hitting all at once, the force is
+// largest at t ~ 0 and falls with the cusp of xi(t*) = exp(-c2 t*^c1),
+// c1 < 1) t_p is the first sample time and f_p the parabola's value there
+// (below f(0) by part of the fall over the window: 1.1 % noiseless at
+// T01 geometry); quality good at the record start, doubtful elsewhere. No
+// 20 % drop anywhere: the global maximum, doubtful. At low signal-to-noise
+// (oscillation about 5 noise sigmas, u0 = 2 m/s with 20 kN/m noise) the
+// delta-method error of t_p is optimistic: 38 of 40 seeds within 4 SE.
 // Caution for the c_n law: the first peak of the signal is where the force is
 // largest, not the phase t_p* T of Eq. 9's cos^2. For low Fr0 (t_bar* >> 1)
 // the loading function itself peaks near the cos^2 maximum that best balances
@@ -48,14 +55,24 @@
 // f_res + xi (f_i*/2 - f_res). We fit to the raw samples of the post-peak
 // window [t_p + T0/4, t_p + T0/4 + cycles*T0] (period_fit_cycles = 3) the
 // model with the same structure
-//   f = c0 + E (c2 + c3 tau + c4 q) + E (1 + gamma tau + gamma_k q)
-//          (A cos(w tau) + B sin(w tau)),
-//   E = exp(-lambda s^kappa),  s = (t - t_0)/T0,  tau = s - s_start,
-//   q = max(0, s - s_bar) (see below),
-// (11 parameters, w, lambda, kappa, gamma(s) nonlinear; Levenberg-Marquardt with
-// an analytic Jacobian), T = 2 pi T0/w; t_0 is the record start, taken as the
-// impact. Why the fit: the oscillation decays by an order of magnitude
-// within 3 cycles, so an autocorrelation peak is broad, shifted by the
+//   f = c0 + d G + E (c3 tau + c4 q) + E (1 + gamma tau + gamma_k q)
+//                                        (A cos(w tau) + B sin(w tau)),
+//   E = exp(-lambda g),  g = (s^kappa - s_start^kappa)/kappa,
+//   G = (1 - E)/lambda,  s = (t - t_0)/T0,  tau = s - s_start,
+//   q = max(0, s - s_bar) (the kink, below),
+// 11 parameters (w, lambda, kappa, gamma, gamma_k nonlinear), fitted by
+// Levenberg-Marquardt with an analytic Jacobian; T = 2 pi T0/w; t_0 is the
+// record start, taken as the impact. The parameterisation is chosen so that
+// the fit has no runaway directions, each of which we met on noisy curves:
+// E is 1 at the window start (else lambda trades against the amplitudes), g
+// is in Box-Cox form (kappa -> 0 is a power law, not lambda -> infinity), the
+// trend uses G (a weak decay lambda -> 0 is smooth, not c0 = -c2 ->
+// infinity), and a pseudo-residual sigma/ln 4 * ln(kappa) keeps kappa near 1
+// where the data cannot fix it (kappa = 4 costs one noise sample of SSR;
+// sigma from the raw second differences, so noiseless curves get no prior;
+// with noise, tests/fit/features_extract_sweep_test.cc checks T within 4 SE
+// over 240 seeded runs). Why the fit: the oscillation decays by an order of
+// magnitude within 3 cycles, so an autocorrelation peak is broad, shifted by the
 // envelope and by whatever detrending is used, and has no error bar; where
 // the oscillation is small against f_res (low Fr0) the autocorrelation of a
 // detrended or differenced signal is dominated by noise (we tried: at
@@ -93,8 +110,11 @@
 // window, its standard error sqrt(var tau_int / n). Doubtful when the
 // producer says the run never came to rest, or when the window is not steady:
 // the least-squares drift over the window exceeds both 3 of its standard
-// errors and rest_drift_tolerance (2 %) of the mean. h_res likewise from
-// h(t); h_res* = h_res/h0; k_res* = f_res / (1/2 rho g h_res^2) (Eq. 3) with
+// errors and rest_drift_tolerance (2 %) of the mean, or the window holds
+// fewer than 10 independent samples (n/tau_int; a window on a half period of
+// a still-oscillating signal has tau_int ~ 20 and shows no significant drift,
+// yet proves nothing about rest). h_res likewise from h(t);
+// h_res* = h_res/h0; k_res* = f_res / (1/2 rho g h_res^2) (Eq. 3) with
 // rho = rho_s (1 - n0), f_res converted kN/m -> N/m, error by the delta
 // method; the worst quality of its inputs.
 //
@@ -126,7 +146,8 @@
 //
 // Impulse: trapezoidal integral of f over the whole record [t0, t_end]; it
 // includes f_res (t_end - t_rest), so it depends on the record length, and
-// the note says the window. No standard error (not from a fit).
+// the note says the window (compare with predictions over the same window).
+// No standard error (not from a fit).
 //
 // c1 and c2 (Eq. 7 fit) are not set here; they stay kMissing with a note.
 #pragma once
