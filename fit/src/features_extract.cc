@@ -183,8 +183,11 @@ struct FitCovariance {
   Eigen::MatrixXd cov;
   bool tau_capped = false;
 };
-std::optional<FitCovariance> Covariance(const Eigen::MatrixXd& jac,
-                                        const Eigen::VectorXd& residual) {
+// tau_floor: the channel's tau_int from its long at-rest window; a short fit
+// window (the peak's top, the t_bar hinge: a few dozen residuals) cannot
+// estimate its own correlation, so the larger of the two is used.
+std::optional<FitCovariance> Covariance(const Eigen::MatrixXd& jac, const Eigen::VectorXd& residual,
+                                        double tau_floor) {
   const Eigen::Index n = jac.rows();
   const Eigen::Index p = jac.cols();
   if (n <= p) return std::nullopt;
@@ -198,7 +201,7 @@ std::optional<FitCovariance> Covariance(const Eigen::MatrixXd& jac,
   const Eigen::MatrixXd inv_s = (js.transpose() * js).inverse();
   FitCovariance fc;
   const std::vector<double> res(residual.data(), residual.data() + n);
-  const double tau = IntegratedAutocorrelationTime(res, &fc.tau_capped);
+  const double tau = std::max(tau_floor, IntegratedAutocorrelationTime(res, &fc.tau_capped));
   const double sigma2 = residual.squaredNorm() / static_cast<double>(n - p) * tau;
   fc.cov = sigma2 * scale.cwiseInverse().asDiagonal() * inv_s * scale.cwiseInverse().asDiagonal();
   return fc;
@@ -238,10 +241,11 @@ Window RestWindow(const ImpactRecord& r, const FeatureExtractionOptions& o) {
 // Mean over [begin, end) of y(t) (time-weighted), its correlated error and a
 // steadiness test (least-squares drift over the window).
 Measured WindowMean(const std::vector<double>& t, const std::vector<double>& y, const Window& w,
-                    const FeatureExtractionOptions& o, bool* steady) {
+                    const FeatureExtractionOptions& o, bool* steady, double* tau_int) {
   const std::size_t n = t.size();
   const std::span<const double> ys(y.data() + w.begin, n - w.begin);
   CorrelatedMean cm = MeanWithCorrelatedError(ys);
+  *tau_int = cm.tau_int;
   double integral = 0.0;
   for (std::size_t i = w.begin + 1; i < n; ++i)
     integral += 0.5 * (y[i] + y[i - 1]) * (t[i] - t[i - 1]);
@@ -297,7 +301,7 @@ struct Peak {
 };
 
 Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w, double dt,
-               const FeatureExtractionOptions& o) {
+               double tau_floor, const FeatureExtractionOptions& o) {
   const std::vector<double>& t = r.t_s;
   const std::vector<double>& f = r.f_kN_per_m;
   const std::size_t n = t.size();
@@ -356,7 +360,7 @@ Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w, d
   }
   const Eigen::Vector3d c = x.colPivHouseholderQr().solve(y);
   const Eigen::VectorXd res = y - x * c;
-  const std::optional<FitCovariance> cov = Covariance(x, res);
+  const std::optional<FitCovariance> cov = Covariance(x, res, tau_floor);
   const double u_first = (t[lo] - tc) / half_width;
   const double u_last = (t[hi - 1] - tc) / half_width;
   const std::string how = "first maximum above " + Num(100.0 * o.peak_threshold_fraction) +
@@ -421,7 +425,7 @@ void BoxCoxDifference(double s, double s0, double k, double* g, double* dg) {
 // impact) in units of T0, tau = s - s_start. Model, 9 parameters:
 //   y = c0 + E (c2 + c3 tau) + E (1 + gamma tau) (A cos(w tau) + B sin(w tau)),
 //   E = exp(-lambda s^kappa).
-Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink,
+Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink, double tau_floor,
                    const FeatureExtractionOptions& o) {
   const std::vector<double>& t = r.t_s;
   const std::vector<double>& f = r.f_kN_per_m;
@@ -537,7 +541,7 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink,
     return out;
   }
   const double period = 2.0 * std::numbers::pi * t0 / fit.x[0];
-  const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual);
+  const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual, tau_floor);
   const double se =
       cov ? 2.0 * std::numbers::pi * t0 * std::sqrt(cov->cov(0, 0)) / (fit.x[0] * fit.x[0]) : kNaN;
   Measured out = Good(period, se, how);
@@ -593,7 +597,7 @@ double PeriodGuess_s(const std::vector<double>& t, const std::vector<double>& fs
 
 // Least-squares fit of the modulated cos^2 term (header essay).
 Measured Period(const ImpactRecord& r, const std::vector<double>& fs, const Peak& peak, double w,
-                double dt, double t_kink, const FeatureExtractionOptions& o) {
+                double dt, double t_kink, double tau_floor, const FeatureExtractionOptions& o) {
   const std::vector<double>& t = r.t_s;
   const std::vector<double>& f = r.f_kN_per_m;
   if (!peak.t_p.usable()) return Missing("no first peak");
@@ -604,7 +608,7 @@ Measured Period(const ImpactRecord& r, const std::vector<double>& fs, const Peak
   if (!(t0 > 0.0))
     return Missing("no post-peak oscillation found (fewer than two maxima confirmed by a fall of " +
                    Num(delta) + " kN/m)");
-  return FitPeriod(r, peak.t_p.value, t0, t_kink, o);
+  return FitPeriod(r, peak.t_p.value, t0, t_kink, tau_floor, o);
 }
 
 struct Arrival {
@@ -612,7 +616,8 @@ struct Arrival {
   std::size_t index = 0;  // first sample at or past t_bar
 };
 
-Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double w, double dt) {
+Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double w, double dt,
+                    double tau_floor) {
   const std::vector<double>& t = r.t_s;
   const double h0 = r.impact.h0_m;
   Arrival a;
@@ -665,12 +670,48 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
         }
       }
     };
+    // The SSR has gradient jumps where t_k passes a sample, so local descent
+    // can stick on a sample time: first the global minimum of the profile
+    // SSR(t_k) on a fine grid (for fixed t_k the slopes are closed-form, their
+    // columns having disjoint support), then Levenberg-Marquardt from there
+    // for the error.
+    const auto profile = [&tt, &y, m, h0](double uk, double* s1, double* s2) {
+      double a1 = 0, b1 = 0, a2 = 0, b2 = 0;
+      for (Eigen::Index k = 0; k < m; ++k) {
+        const double d = tt[k] - uk, z = y[k] - h0;
+        (d < 0.0 ? a1 : a2) += d * d;
+        (d < 0.0 ? b1 : b2) += d * z;
+      }
+      *s1 = a1 > 0.0 ? b1 / a1 : 0.0;
+      *s2 = a2 > 0.0 ? b2 / a2 : 0.0;
+      double ssr = 0.0;
+      for (Eigen::Index k = 0; k < m; ++k) {
+        const double d = tt[k] - uk;
+        const double rk = h0 + (d < 0.0 ? *s1 : *s2) * d - y[k];
+        ssr += rk * rk;
+      }
+      return ssr;
+    };
+    constexpr int kGrid = 400;
+    double best_u = 0.0, best_ssr = std::numeric_limits<double>::infinity(), bs1 = s1_0 * w,
+           bs2 = s2_0 * w;
+    for (int g = 0; g <= kGrid; ++g) {
+      const double uk = tt[2] + (tt[m - 3] - tt[2]) * g / kGrid;
+      double s1, s2;
+      const double ssr = profile(uk, &s1, &s2);
+      if (s1 > 0.0 && ssr < best_ssr) {
+        best_ssr = ssr;
+        best_u = uk;
+        bs1 = s1;
+        bs2 = s2;
+      }
+    }
     Eigen::VectorXd x0(3);
-    x0 << 0.0, s1_0 * w, s2_0 * w;
+    x0 << best_u, bs1, bs2;
     const LmOutcome fit = LevenbergMarquardt(eval, x0, 200);
     const double tk = t_cross + fit.x[0] * w;
     if (fit.converged && fit.x[1] > 0.0 && tk > t[lo] && tk < t[hi - 1]) {
-      const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual);
+      const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual, tau_floor);
       a.t_bar =
           Good(tk, cov ? w * std::sqrt(cov->cov(0, 0)) : kNaN,
                how + ": two-slope line through h0 fitted to " + Num(static_cast<double>(m)) +
@@ -694,7 +735,8 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
 // H, beta and the anchor time t_b all free, so that an error of the measured
 // t_bar does not leak into b.
 Measured GrowthRate(const ImpactRecord& r, const Arrival& a, const Measured& period,
-                    const Measured& h_res, const std::vector<double>& hs, double w) {
+                    const Measured& h_res, const std::vector<double>& hs, double w,
+                    double tau_floor) {
   const std::vector<double>& t = r.t_s;
   const std::vector<double>& h = r.h_m;
   const double h0 = r.impact.h0_m;
@@ -750,7 +792,7 @@ Measured GrowthRate(const ImpactRecord& r, const Arrival& a, const Measured& per
     return Missing("the Eq. 17 fit did not converge to a positive growth rate");
   const double beta = fit.x[1] / span;
   const double b = beta * period.value;
-  const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual);
+  const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual, tau_floor);
   const double rel_beta = cov ? std::sqrt(cov->cov(1, 1)) / fit.x[1] : kNaN;
   const double rel_t = std::isfinite(period.std_error) ? period.std_error / period.value : 0.0;
   const double se = b * std::sqrt(rel_beta * rel_beta + rel_t * rel_t);
@@ -909,25 +951,31 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
   const double w = std::max(o.smoothing_transit_fraction * h0 / r.u_m_m_per_s, 3.0 * dt);
   const bool has_h = !r.h_m.empty();
 
-  const std::vector<double> fs = BoxSmooth(t, f, w);
-  const Peak peak = FirstPeak(r, fs, w, dt, o);
-  cf.f_p_kN_per_m = peak.f_p;
-  cf.t_p_s = peak.t_p;
-
+  // The at-rest window first: its noise correlation (when steady) is the
+  // floor of tau_int for the short fit windows of the peak and t_bar.
   const Window rest = RestWindow(r, o);
-
   bool f_steady = true;
-  cf.f_res_kN_per_m = WindowMean(t, f, rest, o, &f_steady);
+  double f_tau = 1.0;
+  cf.f_res_kN_per_m = WindowMean(t, f, rest, o, &f_steady, &f_tau);
   if (r.came_to_rest.has_value() && !*r.came_to_rest)
     MarkDoubtful(&cf.f_res_kN_per_m, "the run never came to rest (producer's stop rule)");
   cf.at_rest = r.came_to_rest.value_or(true) && f_steady;
+  const double f_tau_floor = f_steady ? f_tau : 1.0;
+
+  const std::vector<double> fs = BoxSmooth(t, f, w);
+  const Peak peak = FirstPeak(r, fs, w, dt, f_tau_floor, o);
+  cf.f_p_kN_per_m = peak.f_p;
+  cf.t_p_s = peak.t_p;
 
   const std::string no_h = "no h(t) channel in the record";
   std::vector<double> hs;
+  double h_tau_floor = 1.0;
   if (has_h) {
     hs = BoxSmooth(t, r.h_m, w);
     bool h_steady = true;
-    cf.h_res_m = WindowMean(t, r.h_m, rest, o, &h_steady);
+    double h_tau = 1.0;
+    cf.h_res_m = WindowMean(t, r.h_m, rest, o, &h_steady, &h_tau);
+    if (h_steady) h_tau_floor = h_tau;
     if (r.came_to_rest.has_value() && !*r.came_to_rest)
       MarkDoubtful(&cf.h_res_m, "the run never came to rest (producer's stop rule)");
     cf.h_res_star = {cf.h_res_m.value / h0, cf.h_res_m.std_error / h0, cf.h_res_m.quality,
@@ -950,7 +998,7 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
 
   Arrival arrival;
   if (has_h) {
-    arrival = ArrivalTime(r, hs, w, dt);
+    arrival = ArrivalTime(r, hs, w, dt, h_tau_floor);
     cf.t_bar_s = arrival.t_bar;
   } else {
     cf.t_bar_s = Missing(no_h);
@@ -959,7 +1007,7 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
   // The kink of h* (Eq. 17) for the envelope of the cos^2 fit: the measured
   // t_bar, else Eq. 2 from the case inputs.
   const double t_kink = cf.t_bar_s.usable() ? cf.t_bar_s.value : t.front() + r.impact.TBar_s();
-  cf.period_s = Period(r, fs, peak, w, dt, t_kink, o);
+  cf.period_s = Period(r, fs, peak, w, dt, t_kink, f_tau_floor, o);
   if (cf.period_s.usable()) {
     const double ur = 2.0 * h0 / cf.period_s.value;
     cf.u_r_m_per_s = {ur, ur * cf.period_s.std_error / cf.period_s.value, cf.period_s.quality,
@@ -988,7 +1036,8 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
                        "measured t_p / measured t_bar"};
   }
 
-  cf.b = has_h ? GrowthRate(r, arrival, cf.period_s, cf.h_res_m, hs, w) : Missing(no_h);
+  cf.b =
+      has_h ? GrowthRate(r, arrival, cf.period_s, cf.h_res_m, hs, w, h_tau_floor) : Missing(no_h);
 
   const std::string eq7 = "not measured by ExtractFeatures: set by the Eq. 7 fit";
   cf.c1 = Missing(eq7);

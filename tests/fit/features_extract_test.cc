@@ -164,6 +164,43 @@ TEST(FeatureExtraction, NonUniformSampling) {
   ExpectArrivalAndGrowth(s, f);
 }
 
+// DEM-like serially correlated noise: AR(1), x_i = phi x_{i-1} + e_i with
+// phi = 0.7 and stationary sigma = 20 kN/m (sigma_h = 0.05 m likewise), so
+// tau_int = (1 + phi)/(1 - phi) = 5.67. The reported f_res error must carry
+// that factor (sqrt(5.67) = 2.4 times the white-noise error, here within
+// 0.75-1.33 of sigma sqrt(tau_int/n)); estimates within 4 SE as before.
+TEST(FeatureExtraction, CorrelatedNoise) {
+  const ImpactCase c = Case(3, 60, 8, 0.45);
+  Synthetic s = MakeRecord(c, 0.0, 0.0, 0);
+  const double phi = 0.7;
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> e(0.0, std::sqrt(1 - phi * phi));
+  double xf = 0, xh = 0;
+  ImpactRecord& r = s.record;
+  for (std::size_t i = 0; i < r.t_s.size(); ++i) {
+    xf = phi * xf + e(rng);
+    xh = phi * xh + e(rng);
+    r.f_kN_per_m[i] += kSigmaF_kN_per_m * xf;
+    r.h_m[i] += kSigmaH_m * xh;
+  }
+  const CaseFeatures f = ExtractFeatures(r);
+  const LoadingTerms<double>& p = s.lf.terms();
+  const double n_rest =
+      static_cast<double>(r.t_s.end() - std::lower_bound(r.t_s.begin(), r.t_s.end(), *r.t_rest_s));
+  const double tau = (1 + phi) / (1 - phi);
+  const double se_ar1 = kSigmaF_kN_per_m * std::sqrt(tau / n_rest);
+  EXPECT_EQ(f.f_res_kN_per_m.quality, Quality::kGood) << f.f_res_kN_per_m.note;
+  EXPECT_GT(f.f_res_kN_per_m.std_error, 0.75 * se_ar1);
+  EXPECT_LT(f.f_res_kN_per_m.std_error, 1.33 * se_ar1);
+  EXPECT_NEAR(f.f_res_kN_per_m.value, s.lf.ResidualForce_kN_per_m(),
+              4 * f.f_res_kN_per_m.std_error + kValueBiasRel * s.lf.ResidualForce_kN_per_m());
+  EXPECT_NEAR(f.h_res_m.value, p.h_res_star * c.h0_m, 4 * f.h_res_m.std_error);
+  EXPECT_EQ(f.period_s.quality, Quality::kGood) << f.period_s.note;
+  EXPECT_NEAR(f.period_s.value, p.period_s, 4 * f.period_s.std_error + kPeriodBiasRel * p.period_s);
+  ExpectFirstPeak(s, f);
+  ExpectArrivalAndGrowth(s, f);
+}
+
 TEST(FeatureExtraction, NoHeightChannel) {
   Synthetic s = MakeRecord(Case(3, 60, 8, 0.45), kSigmaF_kN_per_m, kSigmaH_m, 6);
   s.record.h_m.clear();

@@ -42,7 +42,7 @@
 // T01 geometry); quality good at the record start, doubtful elsewhere. No
 // 20 % drop anywhere: the global maximum, doubtful. At low signal-to-noise
 // (oscillation about 5 noise sigmas, u0 = 2 m/s with 20 kN/m noise) the
-// delta-method error of t_p is optimistic: 38 of 40 seeds within 4 SE.
+// delta-method error of t_p is optimistic: 39 of 40 seeds within 4 SE.
 // Caution for the c_n law: the first peak of the signal is where the force is
 // largest, not the phase t_p* T of Eq. 9's cos^2. For low Fr0 (t_bar* >> 1)
 // the loading function itself peaks near the cos^2 maximum that best balances
@@ -101,7 +101,12 @@
 // (pairs rho_2m + rho_2m+1 until one is <= 0), floored at 1 (never credit
 // more than n independent samples) and capped at n/4 lags (then the error is
 // a lower bound and the feature doubtful). The autocorrelation is taken per
-// sample: it assumes near-uniform sampling inside the window.
+// sample: it assumes near-uniform sampling inside the window. Short fit
+// windows (the peak's top, the t_bar hinge: a few dozen residuals) cannot
+// estimate their own tau_int (with AR(1) noise, tau_int = 5.7, they found
+// ~1 and reported t_bar 5 SE off); every fit uses the larger of its own
+// tau_int and that of its channel's at-rest window, when that window is
+// steady (the same noise process, thousands of samples).
 //
 // Residual force f_res and height h_res. The at-rest window is
 // [t_rest, t_end] when the producer reports t_rest (the DEM stop rule), else
