@@ -17,12 +17,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t kMinRecordSamples = 8;
 // Longest period searched, in units of h0/u_m (header essay).
 constexpr double kMaxPeriodTransits = 50.0;
-constexpr double kPeriodMaxDeviation = 0.3;    // |T/T0 - 1| beyond this: doubtful
-constexpr double kPeriodMaxRelError = 0.05;    // SE_T/T beyond this: doubtful
-constexpr double kGrowthMaxRelError = 0.5;     // SE_b/b beyond this: doubtful
-constexpr double kDriftSigmas = 3.0;           // drift must exceed this many SE to count
-constexpr double kPeakTopFraction = 0.05;      // the peak parabola spans the top 5 %
-constexpr double kMinEffectiveSamples = 10.0;  // n/tau_int an at-rest window needs
+constexpr double kPeriodMaxDeviation = 0.3;  // |T/T0 - 1| beyond this: doubtful
+constexpr double kPeriodMaxRelError = 0.05;  // SE_T/T beyond this: doubtful
+constexpr double kGrowthMaxRelError = 0.5;   // SE_b/b beyond this: doubtful
+constexpr double kDriftSigmas = 3.0;         // drift must exceed this many SE to count
+constexpr double kPeakTopFraction = 0.05;    // the peak parabola spans the top 5 %
+constexpr double kMinEffectiveSamples = 10.0;
+constexpr std::size_t kMaxLags =
+    2000;  // cap of the tau_int lag sum  // n/tau_int an at-rest window needs
 
 std::string Num(double v) {
   std::ostringstream os;
@@ -903,7 +905,10 @@ double IntegratedAutocorrelationTime(std::span<const double> x, bool* capped) {
   const double c0 = autocov(0);
   if (!(c0 > 0.0)) return 1.0;
   // Geyer's initial positive sequence: Gamma_m = rho_2m + rho_2m+1 while > 0.
-  const std::size_t max_lag = n / 4;
+  // At most n/4 lags (beyond, the estimate is noise) and kMaxLags (cost
+  // O(n * lags); a correlation time of thousands of samples is a drift, not
+  // noise).
+  const std::size_t max_lag = std::min(n / 4, kMaxLags);
   double sum = 0.0;  // sum of Gamma_m
   std::size_t lag = 0;
   bool hit_cap = true;

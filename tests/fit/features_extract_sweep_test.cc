@@ -13,8 +13,7 @@
 // Exception, stated: at u0 = 2 m/s the oscillation is only about 5 noise
 // sigmas, the peak's parabola is curvature-poor and the delta-method error
 // of the vertex time is optimistic; t_p is checked there separately, in at
-// least 36 of 40 seeds (measured 39; the others 4.3 SE off or flagged
-// doubtful by the extractor).
+// least 36 of 40 seeds (measured 39).
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 

@@ -99,7 +99,7 @@
 // is multiplied by the integrated autocorrelation time of the residuals,
 // tau_int = 1 + 2 sum_k rho_k, summed by Geyer's initial positive sequence
 // (pairs rho_2m + rho_2m+1 until one is <= 0), floored at 1 (never credit
-// more than n independent samples) and capped at n/4 lags (then the error is
+// more than n independent samples) and capped at min(n/4, 2000) lags (then the error is
 // a lower bound and the feature doubtful). The autocorrelation is taken per
 // sample: it assumes near-uniform sampling inside the window. Short fit
 // windows (the peak's top, the t_bar hinge: a few dozen residuals) cannot
@@ -216,7 +216,7 @@ struct CorrelatedMean {
 CorrelatedMean MeanWithCorrelatedError(std::span<const double> x);
 
 // Integrated autocorrelation time of x (about its mean), >= 1; sets *capped
-// when the sum reached n/4 lags.
+// when the sum reached min(n/4, 2000) lags.
 double IntegratedAutocorrelationTime(std::span<const double> x, bool* capped = nullptr);
 
 }  // namespace impactfit::fit
