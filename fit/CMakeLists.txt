@@ -6,6 +6,7 @@ add_library(impactfit_fit
   src/decay_batch.cc
   src/decay_fit.cc
   src/features.cc
+  src/features_extract.cc
   src/fit_report.cc
   src/law_fits.cc
   src/loading_function.cc
@@ -17,7 +18,7 @@ add_library(impactfit_fit
 target_include_directories(impactfit_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_fit
   PUBLIC impactfit_core
-  PRIVATE impactfit_warnings Ceres::ceres)
+  PRIVATE impactfit_warnings Ceres::ceres Eigen3::Eigen)
 
 # glibc's libmvec (vector exp/log) for the sampled-curve hot path, x86-64 only.
 find_library(IMPACTFIT_LIBMVEC NAMES mvec)

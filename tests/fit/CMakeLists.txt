@@ -10,3 +10,10 @@ impactfit_add_test(law_fits_coverage_test SOURCES law_fits_coverage_test.cc LIBS
 impactfit_add_test(decay_fit_test SOURCES decay_fit_test.cc LIBS impactfit_fit impactfit_data)
 impactfit_add_test(law_fits_bootstrap_test SOURCES law_fits_bootstrap_test.cc LIBS impactfit_fit impactfit_data
                    LABELS slow)
+impactfit_add_test(features_extract_test
+  SOURCES features_extract_test.cc
+  LIBS impactfit_fit impactfit_data)
+impactfit_add_test(features_extract_sweep_test
+  SOURCES features_extract_sweep_test.cc
+  LIBS impactfit_fit impactfit_data
+  LABELS slow)
