@@ -8,3 +8,5 @@ endfunction()
 
 impactfit_add_bench(loading_function_bench SOURCES loading_function_bench.cc
   LIBS impactfit_fit impactfit_data benchmark::benchmark)
+
+impactfit_add_bench(packing_bench SOURCES packing_bench.cc LIBS impactfit_scene)

@@ -1,0 +1,101 @@
+// Contact-free polydisperse packing of the prism (DESIGN.md §1, paper §2 (i)).
+//
+// Goal: N grains with diameters uniform by number on [Dmin, Dmax], centres
+// inside the prism P (geometry.h), no two grains overlapping and no grain
+// crossing any of P's six boundary planes (every gap >= 0), at the target
+// porosity n0 = 1 - (solid volume)/V(P) exactly, reproducibly for a seed.
+//
+// Why not random sequential addition: RSA never moves a placed grain, so it
+// jams at solid fractions 0.38-0.42 (n0 ~ 0.6), far from the paper's
+// n0 = 0.40-0.55. We instead place all grains at once, overlapping, and move
+// them apart:
+//
+// 1. Sizes. N = round((1 - n0) V / E[pi d^3 / 6]) for d uniform on
+//    [Dmin, Dmax]. Diameters are drawn stratified (one uniform draw in each of
+//    N equal sub-intervals, then shuffled), which keeps the sample moments at
+//    the distribution's to O(N^-3/2), on the range shrunk by 1/N; all are then
+//    scaled by s = cbrt(target / sum) so the solid volume is exactly
+//    (1 - n0) V. |s - 1| <= ~1/(6N) stays inside the 1/N margin, so every
+//    diameter lies in [Dmin, Dmax] (checked; a violation is a logic error).
+// 2. Insertion. Each centre is drawn uniformly in the part of P at distance
+//    >= r from every boundary plane (rejection sampling). Grains overlap.
+// 3. Overlap removal. With radii inflated by the factor (1 + inflation), we
+//    minimise the soft energy
+//        E = sum_pairs 1/2 (a_i + a_j - |x_i - x_j|)_+^2
+//          + sum_grains sum_planes 1/2 (a_i - dist_plane(x_i))_+^2
+//    with FIRE (Bitzek et al. 2006, PRL 97 170201; the semi-implicit Euler
+//    variant of Guenole et al. 2020, Comp. Mat. Sci. 175 109584), unit masses
+//    and unit stiffness, a Verlet neighbour list (skin 0.1 D, rebuilt from a
+//    cell list whenever a grain has moved more than half the skin). Below the
+//    jamming density the minimum is E = 0 on a set with non-empty interior,
+//    so the iteration stops at the first state where no inflated pair or
+//    plane overlaps at all: there, every true gap is >= inflation * r > 0.
+//    The boundary planes are part of E (a penalty), not a projection, so the
+//    walls and grains are treated alike.
+// 4. Exact check. CheckGaps() recomputes, with the true radii and an
+//    independent cell list, the smallest grain-grain and grain-plane gap; the
+//    generator throws std::logic_error if either is negative.
+//
+// Reachable density. Energy minimisation from a random start jams near the
+// random-close-packing fraction of the polydisperse mixture, reduced by the
+// loose layers along the six planes (b = 8 D is narrow). The bound
+// kMinPorosity (scene_config.h) was measured with packing_bench (see the
+// README in bench/ and the report of this change): below it the iteration
+// count grows without bound and requests are refused by Validate().
+//
+// Determinism: one thread, std::mt19937_64 (its output sequence is fixed by
+// the C++ standard) turned into doubles by our own code, a fixed operation
+// order: the same seed gives bitwise the same packing on the same build.
+// The grains are returned sorted by a cell index (x-major), which keeps
+// neighbours close in memory for the DEM engine.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "impactfit/scene/geometry.h"
+#include "impactfit/scene/scene_config.h"
+
+namespace impactfit::scene {
+
+struct PackingOptions {
+  // Relative radius inflation during overlap removal; the final gaps are
+  // >= inflation * r (so the engine starts with no contact at all).
+  double inflation = 1e-4;
+  // FIRE iterations before giving up (std::runtime_error).
+  std::int64_t max_iterations = 400'000;
+  std::vector<std::string> Validate() const;
+};
+
+// Grains as structure of arrays; index i is one grain.
+struct Packing {
+  std::vector<double> x_m, y_m, z_m, radius_m;
+  double prism_volume_m3 = 0;
+  double solid_volume_m3 = 0;
+  double porosity = 0;        // 1 - solid/prism volume
+  double min_gap_m = 0;       // smallest true gap, grain-grain or grain-plane (>= 0)
+  std::int64_t iterations = 0;          // FIRE iterations used
+  std::int64_t neighbour_rebuilds = 0;  // Verlet-list rebuilds
+  std::size_t size() const { return radius_m.size(); }
+};
+
+// Result of the exact gap check.
+struct GapReport {
+  double min_pair_gap_m = 0;   // min over pairs of |xi - xj| - ri - rj (+inf if < 2 grains)
+  double min_plane_gap_m = 0;  // min over grains and planes of dist - r
+  std::int64_t overlapping_pairs = 0;   // pairs with a negative gap
+  std::int64_t plane_violations = 0;    // (grain, plane) with a negative gap
+  std::int64_t close_pairs = 0;         // pairs examined by the cell list within one cell
+};
+
+// Exact check with a cell list (cell size >= the largest diameter, so every
+// pair that could overlap is examined). Independent of the generator's lists.
+GapReport CheckGaps(const Packing& packing, const std::vector<Plane>& planes);
+
+// Generates the packing for a feasible config; throws InputError naming
+// every violated rule of config and options.
+Packing GeneratePacking(const SceneConfig& config, const PackingOptions& options = {});
+
+}  // namespace impactfit::scene

@@ -1,0 +1,411 @@
+#include "impactfit/scene/packing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include "cell_grid.h"
+#include "impactfit/core/error.h"
+
+namespace impactfit::scene {
+namespace {
+
+using internal::CellGrid;
+
+// Doubles in [0, 1) from the top 53 bits (std::uniform_real_distribution is
+// implementation-defined; this is not).
+class Random {
+ public:
+  explicit Random(std::uint64_t seed) : engine_(seed) {}
+  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+  // Integer in [0, n) by rejection (unbiased, deterministic).
+  std::uint64_t Below(std::uint64_t n) {
+    const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() -
+                                std::numeric_limits<std::uint64_t>::max() % n;
+    for (;;) {
+      const std::uint64_t r = engine_();
+      if (r < limit) return r % n;
+    }
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+// The six boundary planes in a form the inner loop evaluates cheaply:
+// dist = nx x + ny y + nz z + c (inward normals).
+struct FlatPlane {
+  double nx, ny, nz, c;
+};
+
+std::vector<FlatPlane> Flatten(const std::vector<Plane>& planes) {
+  std::vector<FlatPlane> out;
+  for (const auto& p : planes)
+    out.push_back({p.normal.x, p.normal.y, p.normal.z, -Dot(p.normal, p.point)});
+  return out;
+}
+
+// Stratified uniform diameters, shuffled, scaled to the exact solid volume.
+std::vector<double> DrawDiameters(const SceneConfig& cfg, std::size_t n, double solid_volume_m3,
+                                  Random& rng) {
+  const double dmin = cfg.MinDiameter_m();
+  const double dmax = cfg.MaxDiameter_m();
+  const double margin = 1.0 / static_cast<double>(n);
+  const double lo = dmin * (1.0 + margin);
+  const double hi = dmax * (1.0 - margin);
+  std::vector<double> d(n);
+  double sum_d3 = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double u = (static_cast<double>(k) + rng.Uniform()) / static_cast<double>(n);
+    d[k] = hi > lo ? lo + (hi - lo) * u : 0.5 * (dmin + dmax);
+    sum_d3 += d[k] * d[k] * d[k];
+  }
+  for (std::size_t k = n; k > 1; --k) std::swap(d[k - 1], d[rng.Below(k)]);
+  const double s = std::cbrt(solid_volume_m3 / (std::numbers::pi / 6.0 * sum_d3));
+  for (double& v : d) {
+    v *= s;
+    if (v < dmin * (1 - 1e-12) || v > dmax * (1 + 1e-12))
+      throw std::logic_error("packing: a scaled diameter " + FormatNumber(v) +
+                             " m left [Dmin, Dmax] (scale " + FormatNumber(s) + ")");
+  }
+  return d;
+}
+
+class OverlapRemover {
+ public:
+  OverlapRemover(const PrismGeometry& g, const std::vector<FlatPlane>& planes, double skin_m,
+                 Packing* p, const std::vector<double>& inflated_radius_m)
+      : planes_(planes), skin_m_(skin_m), p_(*p), a_(inflated_radius_m) {
+    const double amax = *std::max_element(a_.begin(), a_.end());
+    const double lo[3] = {-g.L_m, 0.0, 0.0};
+    const double ext[3] = {g.L_m, g.b_m, g.h0_m};
+    grid_.emplace_back(lo, ext, 2.0 * amax + skin_m_);
+    const std::size_t n = a_.size();
+    vx_.assign(n, 0.0);
+    vy_.assign(n, 0.0);
+    vz_.assign(n, 0.0);
+    fx_.assign(n, 0.0);
+    fy_.assign(n, 0.0);
+    fz_.assign(n, 0.0);
+  }
+
+  // FIRE until no inflated overlap is left; returns false at the budget.
+  // tolerance_m: the largest inflated overlap accepted as "none".
+  bool Run(std::int64_t max_iterations, double tolerance_m) {
+    constexpr double kDtStart = 0.05, kDtMax = 0.25, kDtMin = 1e-4;
+    constexpr double kAlphaStart = 0.1, kFAlpha = 0.99, kFInc = 1.1, kFDec = 0.5;
+    constexpr int kNDelay = 5;
+    double dt = kDtStart, alpha = kAlphaStart;
+    int n_positive = 0;
+    const std::size_t n = a_.size();
+    RebuildNeighbours();
+    for (iterations_ = 0; iterations_ < max_iterations; ++iterations_) {
+      if (MaxDisplacementSquared() > 0.25 * skin_m_ * skin_m_) RebuildNeighbours();
+      const double max_overlap = ComputeForces();
+      if (max_overlap <= tolerance_m) return true;
+      double power = 0, v2 = 0, f2 = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        power += fx_[i] * vx_[i] + fy_[i] * vy_[i] + fz_[i] * vz_[i];
+        v2 += vx_[i] * vx_[i] + vy_[i] * vy_[i] + vz_[i] * vz_[i];
+        f2 += fx_[i] * fx_[i] + fy_[i] * fy_[i] + fz_[i] * fz_[i];
+      }
+      if (power > 0.0) {
+        if (++n_positive > kNDelay) {
+          dt = std::min(dt * kFInc, kDtMax);
+          alpha *= kFAlpha;
+        }
+      } else {
+        n_positive = 0;
+        dt = std::max(dt * kFDec, kDtMin);
+        alpha = kAlphaStart;
+        // FIRE 2.0: step back half a step and stop.
+        for (std::size_t i = 0; i < n; ++i) {
+          p_.x_m[i] -= 0.5 * dt * vx_[i];
+          p_.y_m[i] -= 0.5 * dt * vy_[i];
+          p_.z_m[i] -= 0.5 * dt * vz_[i];
+          vx_[i] = vy_[i] = vz_[i] = 0.0;
+        }
+        v2 = 0;
+      }
+      // Semi-implicit Euler with FIRE mixing of v towards F.
+      for (std::size_t i = 0; i < n; ++i) {
+        vx_[i] += dt * fx_[i];
+        vy_[i] += dt * fy_[i];
+        vz_[i] += dt * fz_[i];
+      }
+      if (power > 0.0 && f2 > 0.0) {
+        v2 = 0;
+        for (std::size_t i = 0; i < n; ++i)
+          v2 += vx_[i] * vx_[i] + vy_[i] * vy_[i] + vz_[i] * vz_[i];
+        const double mix = alpha * std::sqrt(v2 / f2);
+        for (std::size_t i = 0; i < n; ++i) {
+          vx_[i] = (1.0 - alpha) * vx_[i] + mix * fx_[i];
+          vy_[i] = (1.0 - alpha) * vy_[i] + mix * fy_[i];
+          vz_[i] = (1.0 - alpha) * vz_[i] + mix * fz_[i];
+        }
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        p_.x_m[i] += dt * vx_[i];
+        p_.y_m[i] += dt * vy_[i];
+        p_.z_m[i] += dt * vz_[i];
+      }
+    }
+    return false;
+  }
+
+  std::int64_t iterations() const { return iterations_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+  double last_max_overlap_m() const { return last_max_overlap_m_; }
+
+ private:
+  void RebuildNeighbours() {
+    ++rebuilds_;
+    const std::size_t n = a_.size();
+    CellGrid& grid = grid_.front();
+    grid.Bin(p_.x_m, p_.y_m, p_.z_m);
+    nbr_start_.assign(n + 1, 0);
+    nbr_.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double xi = p_.x_m[i], yi = p_.y_m[i], zi = p_.z_m[i];
+      const double ai = a_[i] + skin_m_;
+      grid.ForEachNear(i, [&](std::size_t j) {
+        if (j <= i) return;
+        const double dx = xi - p_.x_m[j], dy = yi - p_.y_m[j], dz = zi - p_.z_m[j];
+        const double cut = ai + a_[j];
+        if (dx * dx + dy * dy + dz * dz < cut * cut) nbr_.push_back(static_cast<std::uint32_t>(j));
+      });
+      // Sorted neighbour indices: memory order, and an order independent of
+      // the cell traversal.
+      std::sort(nbr_.begin() + static_cast<std::ptrdiff_t>(nbr_start_[i]), nbr_.end());
+      nbr_start_[i + 1] = nbr_.size();
+    }
+    ref_x_ = p_.x_m;
+    ref_y_ = p_.y_m;
+    ref_z_ = p_.z_m;
+  }
+
+  double MaxDisplacementSquared() const {
+    double m = 0;
+    for (std::size_t i = 0; i < a_.size(); ++i) {
+      const double dx = p_.x_m[i] - ref_x_[i], dy = p_.y_m[i] - ref_y_[i],
+                   dz = p_.z_m[i] - ref_z_[i];
+      m = std::max(m, dx * dx + dy * dy + dz * dz);
+    }
+    return m;
+  }
+
+  // Forces -grad E; returns the largest inflated overlap (<= 0: none).
+  double ComputeForces() {
+    const std::size_t n = a_.size();
+    std::fill(fx_.begin(), fx_.end(), 0.0);
+    std::fill(fy_.begin(), fy_.end(), 0.0);
+    std::fill(fz_.begin(), fz_.end(), 0.0);
+    double max_overlap = 0;
+    const double* x = p_.x_m.data();
+    const double* y = p_.y_m.data();
+    const double* z = p_.z_m.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double xi = x[i], yi = y[i], zi = z[i], ai = a_[i];
+      double fxi = 0, fyi = 0, fzi = 0;
+      for (const auto& pl : planes_) {
+        const double ov = ai - (pl.nx * xi + pl.ny * yi + pl.nz * zi + pl.c);
+        if (ov > 0.0) {
+          max_overlap = std::max(max_overlap, ov);
+          fxi += ov * pl.nx;
+          fyi += ov * pl.ny;
+          fzi += ov * pl.nz;
+        }
+      }
+      for (std::size_t k = nbr_start_[i]; k < nbr_start_[i + 1]; ++k) {
+        const std::size_t j = nbr_[k];
+        const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        const double s = ai + a_[j];
+        if (d2 >= s * s) continue;
+        double ux, uy, uz, ov;
+        if (d2 > 0.0) {
+          const double d = std::sqrt(d2);
+          ov = s - d;
+          ux = dx / d;
+          uy = dy / d;
+          uz = dz / d;
+        } else {  // coincident centres: separate along x
+          ov = s;
+          ux = 1.0;
+          uy = uz = 0.0;
+        }
+        max_overlap = std::max(max_overlap, ov);
+        fxi += ov * ux;
+        fyi += ov * uy;
+        fzi += ov * uz;
+        fx_[j] -= ov * ux;
+        fy_[j] -= ov * uy;
+        fz_[j] -= ov * uz;
+      }
+      fx_[i] += fxi;
+      fy_[i] += fyi;
+      fz_[i] += fzi;
+    }
+    last_max_overlap_m_ = max_overlap;
+    return max_overlap;
+  }
+
+  const std::vector<FlatPlane>& planes_;
+  double skin_m_;
+  Packing& p_;
+  const std::vector<double>& a_;
+  std::vector<CellGrid> grid_;  // one element (CellGrid has no default constructor)
+  std::vector<double> vx_, vy_, vz_, fx_, fy_, fz_, ref_x_, ref_y_, ref_z_;
+  std::vector<std::size_t> nbr_start_;
+  std::vector<std::uint32_t> nbr_;
+  std::int64_t iterations_ = 0;
+  std::int64_t rebuilds_ = 0;
+  double last_max_overlap_m_ = 0;
+};
+
+// Permutes the grains into x-major cell order.
+void SortByCell(const PrismGeometry& g, double cell_m, Packing* p) {
+  const double lo[3] = {-g.L_m, 0.0, 0.0};
+  const double ext[3] = {g.L_m, g.b_m, g.h0_m};
+  CellGrid grid(lo, ext, cell_m);
+  grid.Bin(p->x_m, p->y_m, p->z_m);
+  const auto& order = grid.order();
+  auto permute = [&order](std::vector<double>& v) {
+    std::vector<double> out(v.size());
+    for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[order[k]];
+    v.swap(out);
+  };
+  permute(p->x_m);
+  permute(p->y_m);
+  permute(p->z_m);
+  permute(p->radius_m);
+}
+
+}  // namespace
+
+std::vector<std::string> PackingOptions::Validate() const {
+  std::vector<std::string> v;
+  if (!(std::isfinite(inflation) && inflation >= 1e-8 && inflation <= 0.01))
+    v.push_back("inflation = " + FormatNumber(inflation) + "; must be in [1e-8, 0.01]");
+  if (max_iterations < 1)
+    v.push_back("max_iterations = " + std::to_string(max_iterations) + "; must be >= 1");
+  return v;
+}
+
+GapReport CheckGaps(const Packing& p, const std::vector<Plane>& planes) {
+  GapReport r;
+  r.min_pair_gap_m = std::numeric_limits<double>::infinity();
+  r.min_plane_gap_m = std::numeric_limits<double>::infinity();
+  const std::size_t n = p.size();
+  if (n == 0) return r;
+  double lo[3] = {p.x_m[0], p.y_m[0], p.z_m[0]};
+  double hi[3] = {lo[0], lo[1], lo[2]};
+  double rmax = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double c[3] = {p.x_m[i], p.y_m[i], p.z_m[i]};
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], c[a]);
+      hi[a] = std::max(hi[a], c[a]);
+    }
+    rmax = std::max(rmax, p.radius_m[i]);
+    for (const auto& pl : planes) {
+      const double gap = pl.SignedDistance_m({c[0], c[1], c[2]}) - p.radius_m[i];
+      r.min_plane_gap_m = std::min(r.min_plane_gap_m, gap);
+      if (gap < 0.0) ++r.plane_violations;
+    }
+  }
+  const double cell_m = std::max(2.0 * rmax, 1e-300);
+  double ext[3];
+  for (int a = 0; a < 3; ++a) ext[a] = std::max(hi[a] - lo[a], cell_m);
+  CellGrid grid(lo, ext, cell_m);
+  grid.Bin(p.x_m, p.y_m, p.z_m);
+  for (std::size_t i = 0; i < n; ++i) {
+    grid.ForEachNear(i, [&](std::size_t j) {
+      if (j <= i) return;
+      ++r.close_pairs;
+      const double dx = p.x_m[i] - p.x_m[j], dy = p.y_m[i] - p.y_m[j], dz = p.z_m[i] - p.z_m[j];
+      const double gap = std::sqrt(dx * dx + dy * dy + dz * dz) - p.radius_m[i] - p.radius_m[j];
+      r.min_pair_gap_m = std::min(r.min_pair_gap_m, gap);
+      if (gap < 0.0) ++r.overlapping_pairs;
+    });
+  }
+  return r;
+}
+
+Packing GeneratePacking(const SceneConfig& cfg, const PackingOptions& options) {
+  Violations violations;
+  for (auto& m : cfg.Validate()) violations.Add(std::move(m));
+  for (auto& m : options.Validate()) violations.Add(std::move(m));
+  violations.ThrowIfAny();
+
+  const PrismGeometry g = cfg.Geometry();
+  const std::vector<Plane> planes = g.BoundaryPlanes();
+  Packing p;
+  p.prism_volume_m3 = g.Volume_m3();
+  const double target_solid_m3 = (1.0 - cfg.n0) * p.prism_volume_m3;
+  const auto n = static_cast<std::size_t>(std::max(1.0, cfg.ExpectedParticleCount()));
+
+  Random rng(cfg.seed);
+  const std::vector<double> diameters = DrawDiameters(cfg, n, target_solid_m3, rng);
+  p.x_m.resize(n);
+  p.y_m.resize(n);
+  p.z_m.resize(n);
+  p.radius_m.resize(n);
+  const double sin_a = g.SinAlpha(), cos_a = g.CosAlpha();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = 0.5 * diameters[i];
+    p.radius_m[i] = r;
+    // Rejection sampling in the box, keeping centres >= r from the front.
+    for (;;) {
+      const double x = rng.Uniform(-g.L_m + r, -r * sin_a);
+      const double y = rng.Uniform(r, g.b_m - r);
+      const double z = rng.Uniform(r, g.h0_m - r);
+      if (-(x * sin_a + z * cos_a) >= r) {
+        p.x_m[i] = x;
+        p.y_m[i] = y;
+        p.z_m[i] = z;
+        break;
+      }
+    }
+  }
+  SortByCell(g, cfg.MaxDiameter_m(), &p);
+
+  std::vector<double> inflated(n);
+  for (std::size_t i = 0; i < n; ++i) inflated[i] = p.radius_m[i] * (1.0 + options.inflation);
+  const std::vector<FlatPlane> flat = Flatten(planes);
+  OverlapRemover remover(g, flat, 0.1 * cfg.D_m, &p, inflated);
+  // Overlaps of the inflated grains below 1 % of the inflation margin are
+  // accepted: they leave true gaps >= 0.99 inflation r > 0, and positions
+  // cannot resolve much less (one ulp of x is ~1e-16 L, and FIRE stalls on
+  // the last 1e-16 D of an overlap).
+  const double tolerance_m = 0.01 * options.inflation * 0.5 * cfg.MinDiameter_m();
+  const bool converged = remover.Run(options.max_iterations, tolerance_m);
+  p.iterations = remover.iterations();
+  p.neighbour_rebuilds = remover.rebuilds();
+  if (!converged)
+    throw std::runtime_error(
+        "packing: overlaps remain at n0 = " + FormatNumber(cfg.n0) + " after " +
+        std::to_string(p.iterations) + " iterations (largest overlap " +
+        FormatNumber(remover.last_max_overlap_m() / cfg.D_m) +
+        " D); the grains jam: raise n0 or max_iterations");
+  SortByCell(g, cfg.MaxDiameter_m(), &p);
+
+  double solid = 0;
+  for (const double r : p.radius_m) solid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  p.solid_volume_m3 = solid;
+  p.porosity = 1.0 - solid / p.prism_volume_m3;
+
+  const GapReport check = CheckGaps(p, planes);
+  p.min_gap_m = std::min(check.min_pair_gap_m, check.min_plane_gap_m);
+  if (check.overlapping_pairs > 0 || check.plane_violations > 0)
+    throw std::logic_error("packing: exact check found " + std::to_string(check.overlapping_pairs) +
+                           " overlapping pairs and " + std::to_string(check.plane_violations) +
+                           " plane violations (min gap " + FormatNumber(p.min_gap_m) + " m)");
+  return p;
+}
+
+}  // namespace impactfit::scene
