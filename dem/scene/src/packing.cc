@@ -78,8 +78,8 @@ std::vector<double> DrawDiameters(const SceneConfig& cfg, std::size_t n, double 
 class OverlapRemover {
  public:
   OverlapRemover(const PrismGeometry& g, const std::vector<FlatPlane>& planes, double skin_m,
-                 Packing* p, const std::vector<double>& inflated_radius_m)
-      : planes_(planes), skin_m_(skin_m), p_(*p), a_(inflated_radius_m) {
+                 Packing* p, std::vector<double> inflated_radius_m)
+      : planes_(planes), skin_m_(skin_m), p_(*p), a_(std::move(inflated_radius_m)) {
     const double amax = *std::max_element(a_.begin(), a_.end());
     const double lo[3] = {-g.L_m, 0.0, 0.0};
     const double ext[3] = {g.L_m, g.b_m, g.h0_m};
@@ -103,7 +103,7 @@ class OverlapRemover {
     int n_positive = 0;
     const std::size_t n = a_.size();
     RebuildNeighbours();
-    for (iterations_ = 0; iterations_ < max_iterations; ++iterations_) {
+    for (std::int64_t it = 0; it < max_iterations; ++it, ++iterations_) {
       if (MaxDisplacementSquared() > 0.25 * skin_m_ * skin_m_) RebuildNeighbours();
       const double max_overlap = ComputeForces();
       if (max_overlap <= tolerance_m) return true;
@@ -157,32 +157,69 @@ class OverlapRemover {
     return false;
   }
 
+  // Scales every radius by factor relative to the radii given at construction.
+  void SetScale(double factor) {
+    if (base_a_.empty()) base_a_ = a_;
+    for (std::size_t i = 0; i < a_.size(); ++i) a_[i] = base_a_[i] * factor;
+    std::fill(vx_.begin(), vx_.end(), 0.0);
+    std::fill(vy_.begin(), vy_.end(), 0.0);
+    std::fill(vz_.begin(), vz_.end(), 0.0);
+  }
   std::int64_t iterations() const { return iterations_; }
   std::int64_t rebuilds() const { return rebuilds_; }
   double last_max_overlap_m() const { return last_max_overlap_m_; }
 
  private:
+  // Verlet pair list: every pair closer than a_i + a_j + skin, found with a
+  // half stencil (own cell + 13 forward neighbours) on cell-sorted copies.
   void RebuildNeighbours() {
     ++rebuilds_;
-    const std::size_t n = a_.size();
     CellGrid& grid = grid_.front();
     grid.Bin(p_.x_m, p_.y_m, p_.z_m);
-    nbr_start_.assign(n + 1, 0);
-    nbr_.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double xi = p_.x_m[i], yi = p_.y_m[i], zi = p_.z_m[i];
-      const double ai = a_[i] + skin_m_;
-      grid.ForEachNear(i, [&](std::size_t j) {
-        if (j <= i) return;
-        const double dx = xi - p_.x_m[j], dy = yi - p_.y_m[j], dz = zi - p_.z_m[j];
-        const double cut = ai + a_[j];
-        if (dx * dx + dy * dy + dz * dz < cut * cut) nbr_.push_back(static_cast<std::uint32_t>(j));
-      });
-      // Sorted neighbour indices: memory order, and an order independent of
-      // the cell traversal.
-      std::sort(nbr_.begin() + static_cast<std::ptrdiff_t>(nbr_start_[i]), nbr_.end());
-      nbr_start_[i + 1] = nbr_.size();
+    const auto& order = grid.order();
+    const auto& start = grid.start();
+    const std::size_t n = a_.size();
+    sx_.resize(n);
+    sy_.resize(n);
+    sz_.resize(n);
+    sa_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = order[k];
+      sx_[k] = p_.x_m[i];
+      sy_[k] = p_.y_m[i];
+      sz_[k] = p_.z_m[i];
+      sa_[k] = a_[i] + skin_m_;
     }
+    pair_i_.clear();
+    pair_j_.clear();
+    const std::int64_t nx = grid.n(0), ny = grid.n(1), nz = grid.n(2);
+    auto scan = [&](std::size_t k0, std::size_t k1, std::size_t l0, std::size_t l1, bool same) {
+      for (std::size_t k = k0; k < k1; ++k) {
+        const double xk = sx_[k], yk = sy_[k], zk = sz_[k], ak = sa_[k];
+        for (std::size_t l = same ? k + 1 : l0; l < l1; ++l) {
+          const double dx = xk - sx_[l], dy = yk - sy_[l], dz = zk - sz_[l];
+          const double cut = ak + sa_[l] - skin_m_;
+          if (dx * dx + dy * dy + dz * dz < cut * cut) {
+            pair_i_.push_back(static_cast<std::uint32_t>(order[k]));
+            pair_j_.push_back(static_cast<std::uint32_t>(order[l]));
+          }
+        }
+      }
+    };
+    for (std::int64_t ix = 0; ix < nx; ++ix)
+      for (std::int64_t iy = 0; iy < ny; ++iy)
+        for (std::int64_t iz = 0; iz < nz; ++iz) {
+          const auto c = static_cast<std::size_t>(grid.Index(ix, iy, iz));
+          scan(start[c], start[c + 1], start[c], start[c + 1], true);
+          for (std::int64_t dx = 0; dx <= 1; ++dx)
+            for (std::int64_t dy = (dx == 0 ? 0 : -1); dy <= 1; ++dy)
+              for (std::int64_t dz = (dx == 0 && dy == 0 ? 1 : -1); dz <= 1; ++dz) {
+                const std::int64_t jx = ix + dx, jy = iy + dy, jz = iz + dz;
+                if (jx >= nx || jy < 0 || jy >= ny || jz < 0 || jz >= nz) continue;
+                const auto cc = static_cast<std::size_t>(grid.Index(jx, jy, jz));
+                scan(start[c], start[c + 1], start[cc], start[cc + 1], false);
+              }
+        }
     ref_x_ = p_.x_m;
     ref_y_ = p_.y_m;
     ref_z_ = p_.z_m;
@@ -220,35 +257,36 @@ class OverlapRemover {
           fzi += ov * pl.nz;
         }
       }
-      for (std::size_t k = nbr_start_[i]; k < nbr_start_[i + 1]; ++k) {
-        const std::size_t j = nbr_[k];
-        const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        const double s = ai + a_[j];
-        if (d2 >= s * s) continue;
-        double ux, uy, uz, ov;
-        if (d2 > 0.0) {
-          const double d = std::sqrt(d2);
-          ov = s - d;
-          ux = dx / d;
-          uy = dy / d;
-          uz = dz / d;
-        } else {  // coincident centres: separate along x
-          ov = s;
-          ux = 1.0;
-          uy = uz = 0.0;
-        }
-        max_overlap = std::max(max_overlap, ov);
-        fxi += ov * ux;
-        fyi += ov * uy;
-        fzi += ov * uz;
-        fx_[j] -= ov * ux;
-        fy_[j] -= ov * uy;
-        fz_[j] -= ov * uz;
-      }
       fx_[i] += fxi;
       fy_[i] += fyi;
       fz_[i] += fzi;
+    }
+    const std::size_t np = pair_i_.size();
+    for (std::size_t k = 0; k < np; ++k) {
+      const std::size_t i = pair_i_[k], j = pair_j_[k];
+      const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      const double s = a_[i] + a_[j];
+      if (d2 >= s * s) continue;
+      double ux, uy, uz, ov;
+      if (d2 > 0.0) {
+        const double d = std::sqrt(d2);
+        ov = s - d;
+        ux = dx / d;
+        uy = dy / d;
+        uz = dz / d;
+      } else {  // coincident centres: separate along x
+        ov = s;
+        ux = 1.0;
+        uy = uz = 0.0;
+      }
+      max_overlap = std::max(max_overlap, ov);
+      fx_[i] += ov * ux;
+      fy_[i] += ov * uy;
+      fz_[i] += ov * uz;
+      fx_[j] -= ov * ux;
+      fy_[j] -= ov * uy;
+      fz_[j] -= ov * uz;
     }
     last_max_overlap_m_ = max_overlap;
     return max_overlap;
@@ -257,11 +295,12 @@ class OverlapRemover {
   const std::vector<FlatPlane>& planes_;
   double skin_m_;
   Packing& p_;
-  const std::vector<double>& a_;
+  std::vector<double> a_;
   std::vector<CellGrid> grid_;  // one element (CellGrid has no default constructor)
+  std::vector<double> base_a_;
   std::vector<double> vx_, vy_, vz_, fx_, fy_, fz_, ref_x_, ref_y_, ref_z_;
-  std::vector<std::size_t> nbr_start_;
-  std::vector<std::uint32_t> nbr_;
+  std::vector<double> sx_, sy_, sz_, sa_;  // cell-sorted copies (rebuild only)
+  std::vector<std::uint32_t> pair_i_, pair_j_;
   std::int64_t iterations_ = 0;
   std::int64_t rebuilds_ = 0;
   double last_max_overlap_m_ = 0;
@@ -377,13 +416,18 @@ Packing GeneratePacking(const SceneConfig& cfg, const PackingOptions& options) {
   std::vector<double> inflated(n);
   for (std::size_t i = 0; i < n; ++i) inflated[i] = p.radius_m[i] * (1.0 + options.inflation);
   const std::vector<FlatPlane> flat = Flatten(planes);
-  OverlapRemover remover(g, flat, 0.1 * cfg.D_m, &p, inflated);
+  OverlapRemover remover(g, flat, 0.1 * cfg.D_m, &p, std::move(inflated));
   // Overlaps of the inflated grains below 1 % of the inflation margin are
   // accepted: they leave true gaps >= 0.99 inflation r > 0, and positions
   // cannot resolve much less (one ulp of x is ~1e-16 L, and FIRE stalls on
   // the last 1e-16 D of an overlap).
   const double tolerance_m = 0.01 * options.inflation * 0.5 * cfg.MinDiameter_m();
-  const bool converged = remover.Run(options.max_iterations, tolerance_m);
+  bool converged = true;
+  for (const double stage : options.growth_stages) {
+    remover.SetScale(stage);
+    converged = remover.Run(options.max_iterations, stage < 1.0 ? 1e-3 * cfg.D_m : tolerance_m);
+    if (!converged) break;
+  }
   p.iterations = remover.iterations();
   p.neighbour_rebuilds = remover.rebuilds();
   if (!converged)

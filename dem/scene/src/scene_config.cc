@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace impactfit::scene {
@@ -20,6 +21,10 @@ PrismGeometry SceneConfig::Geometry() const {
   g.b_m = ChannelWidth_m();
   g.H_m = obstacle_height_m;
   return g;
+}
+
+double SceneConfig::MinReachablePorosity() const {
+  return kBulkMinPorosity + kWallLayerCoeff * D_m * (1.0 / h0_m + 1.0 / L_m + 1.0 / ChannelWidth_m());
 }
 
 double SceneConfig::ExpectedParticleCount() const {
@@ -48,11 +53,8 @@ std::vector<std::string> SceneConfig::Validate() const {
   if (!alpha_ok) add("alpha0", alpha0_deg, "in (0, 90] (front inclination from the horizontal, deg)");
   const bool L_ok = std::isfinite(L_m) && L_m > 0.0;
   if (!L_ok) add("L", L_m, "> 0 (mass base length, m)");
-  if (!(std::isfinite(n0) && n0 >= kMinPorosity && n0 <= kMaxPorosity))
-    add("n0", n0,
-        "in [" + FormatNumber(kMinPorosity) + ", " + FormatNumber(kMaxPorosity) +
-            "] (porosity; " + FormatNumber(kMinPorosity) +
-            " is the lowest a contact-free packing reliably reaches here)");
+  if (!(std::isfinite(n0) && n0 > 0.0 && n0 <= kMaxPorosity))
+    add("n0", n0, "in (0, " + FormatNumber(kMaxPorosity) + "] (porosity)");
   const bool ratio_ok = std::isfinite(diameter_ratio) && diameter_ratio >= 1.0 && diameter_ratio <= 3.0;
   if (!ratio_ok) add("diameter_ratio", diameter_ratio, "in [1, 3] (Dmax/Dmin)");
   const bool width_ok = std::isfinite(width_factor) && width_factor >= 3.0;
@@ -67,6 +69,18 @@ std::vector<std::string> SceneConfig::Validate() const {
     add("D", D_m, "<= h0/3 = " + FormatNumber(h0_m / 3.0) + " m (at least three grains over the height)");
   if (confined && alpha_ok && alpha0_deg != 90.0)
     add("alpha0", alpha0_deg, "90 when confined = true (the confined test has a vertical front)");
+  if (h0_ok && L_ok && width_ok && std::isfinite(n0) && n0 > 0.0 && n0 <= kMaxPorosity) {
+    const double n_min = MinReachablePorosity();
+    if (n0 < n_min) {
+      char buf[16];
+      std::snprintf(buf, sizeof(buf), "%.3f", n_min);
+      add("n0", n0,
+          std::string(">= ") + buf +
+              " here: the lowest porosity a contact-free packing reliably reaches, " +
+              FormatNumber(kBulkMinPorosity) + " + " + FormatNumber(kWallLayerCoeff) +
+              " D (1/h0 + 1/L + 1/b); refine D or raise n0");
+    }
+  }
   if (h0_ok && alpha_ok && L_ok && ratio_ok) {
     const PrismGeometry g = Geometry();
     // The top face runs from x = -L to the front at z = h0; it must hold a grain.

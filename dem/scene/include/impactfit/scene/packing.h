@@ -37,11 +37,12 @@
 //    generator throws std::logic_error if either is negative.
 //
 // Reachable density. Energy minimisation from a random start jams near the
-// random-close-packing fraction of the polydisperse mixture, reduced by the
-// loose layers along the six planes (b = 8 D is narrow). The bound
-// kMinPorosity (scene_config.h) was measured with packing_bench (see the
-// README in bench/ and the report of this change): below it the iteration
-// count grows without bound and requests are refused by Validate().
+// random-close-packing fraction of the polydisperse mixture (solid fraction
+// ~0.65), reduced by the loose layers along the six planes (b = 8 D is
+// narrow). Near that point the FIRE iteration count grows without bound, so
+// SceneConfig::MinReachablePorosity() (scene_config.h, with the measured
+// jamming points) refuses requests within ~0.01 of it. Staged growth (first
+// minimising at radii scaled by 0.8-0.95) was tried and jammed no later.
 //
 // Determinism: one thread, std::mt19937_64 (its output sequence is fixed by
 // the C++ standard) turned into doubles by our own code, a fixed operation
@@ -66,6 +67,8 @@ struct PackingOptions {
   double inflation = 1e-4;
   // FIRE iterations before giving up (std::runtime_error).
   std::int64_t max_iterations = 400'000;
+  // Radius scale factors of successive minimisations (the last must be 1).
+  std::vector<double> growth_stages = {1.0};
   std::vector<std::string> Validate() const;
 };
 

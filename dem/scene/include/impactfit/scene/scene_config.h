@@ -6,10 +6,17 @@
 // Channel width b = width_factor * D (8 D in the paper); obstacle height H.
 //
 // Feasibility (Validate() reports every violated rule at once):
-// - n0 >= kMinPorosity: the contact-free generator (packing.h) reliably
-//   reaches solid fractions up to 1 - kMinPorosity in this walled channel; a
-//   lower porosity is refused rather than attempted (see packing.h for the
-//   measurement behind the bound).
+// - n0 >= MinReachablePorosity(): the lowest porosity the contact-free
+//   generator (packing.h) reliably reaches in this prism. Each pair of
+//   parallel planes a distance S apart adds a loose boundary layer, which
+//   raises the jamming porosity by about c D/S:
+//       n_min = kBulkMinPorosity + c (D/h0 + D/L + D/b),  c = kWallLayerCoeff,
+//   = 0.37 + 0.3 (D/h0 + D/L) at b = 8 D. Measured jamming points (seed 1,
+//   alpha0 60, packing_bench): h0/D = 5, L/D = 15: jams at 0.42, converges at
+//   0.44 (bound 0.45); h0/D = 10, L/D = 30: jams at 0.39, 0.40 converges in
+//   45k iterations (bound 0.41); h0/D = 15, L/D = 45: 0.39 converges in 32k
+//   iterations (bound 0.397). T01 (h0 3, L 60, D 0.2): bound 0.391.
+//   A lower porosity is refused rather than attempted.
 // - at most kMaxParticles grains (memory: about 200 bytes per grain during
 //   generation, so the cap is ~0.4 GB).
 #pragma once
@@ -22,8 +29,11 @@
 
 namespace impactfit::scene {
 
-// Lowest porosity the generator is allowed to attempt (measured, packing.h).
-inline constexpr double kMinPorosity = 0.37;
+// Lowest porosity attempted in an unbounded mixture, and the boundary-layer
+// coefficient (see the essay above; both fitted to the measured jamming points
+// with a margin of >= 0.01 in porosity).
+inline constexpr double kBulkMinPorosity = 0.3325;
+inline constexpr double kWallLayerCoeff = 0.3;
 // Largest porosity accepted: above it the "mass" is a loose cloud of grains.
 inline constexpr double kMaxPorosity = 0.90;
 // Most grains a scene may hold.
@@ -46,6 +56,8 @@ struct SceneConfig {
   double MaxDiameter_m() const { return 2.0 * diameter_ratio * D_m / (1.0 + diameter_ratio); }
   double ChannelWidth_m() const { return width_factor * D_m; }
   PrismGeometry Geometry() const;
+  // n_min = kBulkMinPorosity + kWallLayerCoeff D (1/h0 + 1/L + 1/b).
+  double MinReachablePorosity() const;
   // Number of grains the packing will hold: round((1 - n0) V / E[pi d^3/6]).
   // Meaningful only for a config whose geometry fields are valid.
   double ExpectedParticleCount() const;
