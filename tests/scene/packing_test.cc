@@ -97,9 +97,9 @@ INSTANTIATE_TEST_SUITE_P(
                       PorosityCase{90, 0.55, 0.1, 3},
                       // n0 = 0.40 needs h0/D >= 15 (the paper's D/h0 <= 0.067).
                       PorosityCase{60, 0.40, 0.065, 2}, PorosityCase{90, 0.40, 0.065, 2}),
-    [](const ::testing::TestParamInfo<PorosityCase>& info) {
-      return "alpha" + std::to_string(static_cast<int>(info.param.alpha0)) + "_n0_" +
-             std::to_string(static_cast<int>(std::lround(info.param.n0 * 100)));
+    [](const ::testing::TestParamInfo<PorosityCase>& param_info) {
+      return "alpha" + std::to_string(static_cast<int>(param_info.param.alpha0)) + "_n0_" +
+             std::to_string(static_cast<int>(std::lround(param_info.param.n0 * 100)));
     });
 
 TEST(Packing, DiametersUniformOnTheRange) {

@@ -96,7 +96,7 @@ class OverlapRemover {
   // FIRE until no inflated overlap is left; returns false at the budget.
   // tolerance_m: the largest inflated overlap accepted as "none".
   bool Run(std::int64_t max_iterations, double tolerance_m) {
-    constexpr double kDtStart = 0.05, kDtMax = 0.25, kDtMin = 1e-4;
+    constexpr double kDtStart = 0.05, kDtMax = 0.5, kDtMin = 1e-4;
     constexpr double kAlphaStart = 0.1, kFAlpha = 0.99, kFInc = 1.1, kFDec = 0.5;
     constexpr int kNDelay = 5;
     double dt = kDtStart, alpha = kAlphaStart;
