@@ -64,8 +64,13 @@ int main(int argc, char** argv) noexcept {
     }
     // ~50,000 grains: h0 3, D 0.2 (b = 1.6 m), L = 95 m.
     Run("50k alpha60 n0=0.45", Make(3, 60, 95, 0.45, 0.2));
-    Run("50k alpha60 n0=0.40", Make(3, 60, 95, 0.40, 0.2));
-    Run("T01 h0 3 a60 L60 D0.2 n.45", Make(3, 60, 60, 0.45, 0.2));
+    Run("50k alpha60 n0=0.40", Make(3, 60, 86, 0.40, 0.2));
+    // T01 (h0 3, alpha0 60, L 60) at the paper's resolution D/h0 = 1/15.
+    Run("T01 D0.2 n0=0.45", Make(3, 60, 60, 0.45, 0.2));
+    Run("T01 D0.2 n0=0.40", Make(3, 60, 60, 0.40, 0.2));
+    Run("T01 D0.2 n0=0.55", Make(3, 60, 60, 0.55, 0.2));
+    // The lowest porosity allowed for T01 (SceneConfig::MinReachablePorosity).
+    Run("T01 D0.2 n0=0.392", Make(3, 60, 60, 0.392, 0.2));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -3,6 +3,7 @@
 add_library(impactfit_scene
   src/geometry.cc
   src/packing.cc
+  src/scene.cc
   src/scene_config.cc)
 target_include_directories(impactfit_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_scene

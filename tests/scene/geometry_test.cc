@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 namespace impactfit::scene {
 namespace {
@@ -22,7 +23,7 @@ TEST(PrismGeometry, VolumeIsExact) {
   EXPECT_DOUBLE_EQ(Prism(90).Volume_m3(), 0.8 * 3.0);
   EXPECT_NEAR(Prism(45).Volume_m3(), 0.8 * 2.5, 1e-15);
   EXPECT_NEAR(Prism(60).Volume_m3(), 0.8 * (3.0 - 0.5 / std::sqrt(3.0)), 1e-15);
-  EXPECT_NEAR(Prism(40).Volume_m3(), 0.8 * (3.0 - 0.5 / std::tan(40.0 * M_PI / 180.0)), 1e-15);
+  EXPECT_NEAR(Prism(40).Volume_m3(), 0.8 * (3.0 - 0.5 / std::tan(40.0 * std::numbers::pi / 180.0)), 1e-15);
 }
 
 TEST(PrismGeometry, VerticalFrontHasExactlyZeroCosine) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <cstring>
 #include <limits>
 #include <numeric>
@@ -33,7 +34,7 @@ struct BruteGaps {
 
 BruteGaps Brute(const Packing& p, const SceneConfig& c) {
   BruteGaps g;
-  const double a = c.alpha0_deg * M_PI / 180.0;
+  const double a = c.alpha0_deg * std::numbers::pi / 180.0;
   const double s = c.alpha0_deg == 90 ? 1.0 : std::sin(a);
   const double co = c.alpha0_deg == 90 ? 0.0 : std::cos(a);
   const double b = c.width_factor * c.D_m;
@@ -51,7 +52,7 @@ BruteGaps Brute(const Packing& p, const SceneConfig& c) {
 
 double SolidVolume(const Packing& p) {
   double v = 0;
-  for (const double r : p.radius_m) v += 4.0 / 3.0 * M_PI * r * r * r;
+  for (const double r : p.radius_m) v += 4.0 / 3.0 * std::numbers::pi * r * r * r;
   return v;
 }
 
@@ -67,7 +68,7 @@ TEST_P(PackingPorosity, ReachesTargetWithoutAnyOverlap) {
   const Packing p = GeneratePacking(c);
   ASSERT_EQ(static_cast<double>(p.size()), c.ExpectedParticleCount());
   // Porosity from our own sum and the exact prism volume.
-  const double t = std::tan(pc.alpha0 * M_PI / 180.0);
+  const double t = std::tan(pc.alpha0 * std::numbers::pi / 180.0);
   const double volume = c.width_factor * c.D_m * (c.L_m * c.h0_m - (pc.alpha0 == 90 ? 0 : 0.5 * c.h0_m * c.h0_m / t));
   const double porosity = 1.0 - SolidVolume(p) / volume;
   EXPECT_NEAR(porosity, pc.n0, 0.003);
@@ -130,7 +131,7 @@ TEST(Packing, DiametersUniformOnTheRange) {
 TEST(Packing, CentresInsideThePrism) {
   const SceneConfig c = Case(40, 0.45);
   const Packing p = GeneratePacking(c);
-  const double t = std::tan(40 * M_PI / 180.0);
+  const double t = std::tan(40 * std::numbers::pi / 180.0);
   for (std::size_t i = 0; i < p.size(); ++i) {
     EXPECT_GE(p.x_m[i], -c.L_m);
     EXPECT_LE(p.x_m[i], -p.z_m[i] / t);
@@ -213,6 +214,26 @@ TEST(Packing, GivesUpWithAClearErrorWhenJammed) {
               std::string::npos)
         << e.what();
   }
+}
+
+}  // namespace
+}  // namespace impactfit::scene
+
+namespace impactfit::scene {
+namespace {
+
+TEST(CheckGaps, SparseCloudUsesABoundedGridAndStaysExact) {
+  // Three grains spread over a kilometre: the grid is capped, the pair
+  // (0, 1) that overlaps by 0.05 m is still found.
+  Packing p;
+  p.x_m = {0.0, 0.15, 1000.0};
+  p.y_m = {0.0, 0.0, 500.0};
+  p.z_m = {0.0, 0.0, 800.0};
+  p.radius_m = {0.1, 0.1, 0.1};
+  const GapReport r = CheckGaps(p, {});
+  EXPECT_EQ(r.overlapping_pairs, 1);
+  EXPECT_NEAR(r.min_pair_gap_m, -0.05, 1e-15);
+  EXPECT_EQ(r.plane_violations, 0);
 }
 
 }  // namespace

@@ -44,7 +44,7 @@ TEST(SceneConfig, ExpectedParticleCount) {
   // E[d^3] = (Dmax^4 - Dmin^4)/(4 (Dmax - Dmin)) for d uniform; V = 0.8 (3 - 0.5/sqrt 3).
   const SceneConfig c = Small();
   const double dmin = 2 * 0.1 / 3.4, dmax = 4.8 * 0.1 / 3.4;
-  const double mean_v = M_PI / 6 * (std::pow(dmax, 4) - std::pow(dmin, 4)) / (4 * (dmax - dmin));
+  const double mean_v = std::numbers::pi / 6 * (std::pow(dmax, 4) - std::pow(dmin, 4)) / (4 * (dmax - dmin));
   const double v = 0.8 * (3.0 - 0.5 / std::sqrt(3.0));
   EXPECT_EQ(c.ExpectedParticleCount(), std::round(0.55 * v / mean_v));
   EXPECT_EQ(c.ExpectedParticleCount(), 1948.0);

@@ -14,13 +14,23 @@ namespace impactfit::scene::internal {
 
 class CellGrid {
  public:
-  // Box [lo, lo + extent] per axis; cells at least min_cell_m wide.
-  CellGrid(const double lo[3], const double extent_m[3], double min_cell_m) {
-    for (int a = 0; a < 3; ++a) {
-      lo_[a] = lo[a];
-      const double n = std::floor(extent_m[a] / min_cell_m);
-      n_[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(n, 1e6)));
-      inv_cell_[a] = static_cast<double>(n_[a]) / extent_m[a];
+  // Box [lo, lo + extent] per axis; cells at least min_cell_m wide, and
+  // wider if needed to keep the count <= max_cells (a sparse cloud of points
+  // must not allocate a huge grid).
+  CellGrid(const double lo[3], const double extent_m[3], double min_cell_m,
+           std::int64_t max_cells) {
+    double cell_m = min_cell_m;
+    for (;;) {
+      double count = 1;
+      for (int a = 0; a < 3; ++a) {
+        lo_[a] = lo[a];
+        const double n = std::floor(extent_m[a] / cell_m);
+        n_[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(n, 1e9)));
+        inv_cell_[a] = static_cast<double>(n_[a]) / extent_m[a];
+        count *= static_cast<double>(n_[a]);
+      }
+      if (count <= static_cast<double>(std::max<std::int64_t>(1, max_cells))) break;
+      cell_m *= 1.25;
     }
   }
 

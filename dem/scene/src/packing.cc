@@ -36,6 +36,9 @@ class Random {
   std::mt19937_64 engine_;
 };
 
+// Grid size cap: a few cells per grain.
+std::int64_t MaxCells(std::size_t n) { return 4 * static_cast<std::int64_t>(n) + 64; }
+
 // The six boundary planes in a form the inner loop evaluates cheaply:
 // dist = nx x + ny y + nz z + c (inward normals).
 struct FlatPlane {
@@ -83,7 +86,7 @@ class OverlapRemover {
     const double amax = *std::max_element(a_.begin(), a_.end());
     const double lo[3] = {-g.L_m, 0.0, 0.0};
     const double ext[3] = {g.L_m, g.b_m, g.h0_m};
-    grid_.emplace_back(lo, ext, 2.0 * amax + skin_m_);
+    grid_.emplace_back(lo, ext, 2.0 * amax + skin_m_, MaxCells(a_.size()));
     const std::size_t n = a_.size();
     vx_.assign(n, 0.0);
     vy_.assign(n, 0.0);
@@ -310,7 +313,7 @@ class OverlapRemover {
 void SortByCell(const PrismGeometry& g, double cell_m, Packing* p) {
   const double lo[3] = {-g.L_m, 0.0, 0.0};
   const double ext[3] = {g.L_m, g.b_m, g.h0_m};
-  CellGrid grid(lo, ext, cell_m);
+  CellGrid grid(lo, ext, cell_m, MaxCells(p->size()));
   grid.Bin(p->x_m, p->y_m, p->z_m);
   const auto& order = grid.order();
   auto permute = [&order](std::vector<double>& v) {
@@ -360,7 +363,7 @@ GapReport CheckGaps(const Packing& p, const std::vector<Plane>& planes) {
   const double cell_m = std::max(2.0 * rmax, 1e-300);
   double ext[3];
   for (int a = 0; a < 3; ++a) ext[a] = std::max(hi[a] - lo[a], cell_m);
-  CellGrid grid(lo, ext, cell_m);
+  CellGrid grid(lo, ext, cell_m, MaxCells(n));
   grid.Bin(p.x_m, p.y_m, p.z_m);
   for (std::size_t i = 0; i < n; ++i) {
     grid.ForEachNear(i, [&](std::size_t j) {
