@@ -1,11 +1,13 @@
 // Packing generator speed and quality: particles, porosity reached, largest
 // overlap (the exact check's smallest gap, as overlap = max(0, -gap)),
-// FIRE iterations and wall seconds, one line per case.
+// FIRE iterations, wall seconds and CPU seconds (the machine may be shared),
+// one line per case, on one thread.
 //
 // Usage: packing_bench                      (the standard table)
 //        packing_bench h0 alpha0 L n0 D [seed] [confined 0|1]
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <exception>
 #include <string>
@@ -21,13 +23,15 @@ impactfit::scene::PackingOptions g_options;
 
 void Run(const std::string& label, const SceneConfig& cfg) {
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   const impactfit::scene::Packing p = impactfit::scene::GeneratePacking(cfg, g_options);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const auto check = impactfit::scene::CheckGaps(p, cfg.Geometry().BoundaryPlanes());
   const double min_gap = std::min(check.min_pair_gap_m, check.min_plane_gap_m);
-  std::printf("%-28s %9zu %8.4f %8.4f %12.3e %12.3e %9lld %8lld %8.2f\n", label.c_str(), p.size(),
+  std::printf("%-28s %9zu %8.4f %8.4f %12.3e %12.3e %9lld %8lld %8.2f %8.2f\n", label.c_str(), p.size(),
               cfg.n0, p.porosity, min_gap < 0 ? -min_gap : 0.0, min_gap,
-              static_cast<long long>(p.iterations), static_cast<long long>(p.neighbour_rebuilds), s);
+              static_cast<long long>(p.iterations), static_cast<long long>(p.neighbour_rebuilds), s, cpu_s);
   std::fflush(stdout);
 }
 
@@ -45,8 +49,8 @@ SceneConfig Make(double h0, double alpha0, double L, double n0, double D) {
 
 int main(int argc, char** argv) noexcept {
   try {
-    std::printf("%-28s %9s %8s %8s %12s %12s %9s %8s %8s\n", "case", "particles", "n0", "reached",
-                "max_overlap", "min_gap_m", "iters", "rebuilds", "seconds");
+    std::printf("%-28s %9s %8s %8s %12s %12s %9s %8s %8s %8s\n", "case", "particles", "n0", "reached",
+                "max_overlap", "min_gap_m", "iters", "rebuilds", "seconds", "cpu_s");
     if (const char* st = std::getenv("PACKING_STAGES")) {  // e.g. "0.9,1"
       g_options.growth_stages.clear();
       for (char* q = const_cast<char*>(st); *q;) {

@@ -106,8 +106,9 @@ class OverlapRemover {
     int n_positive = 0;
     const std::size_t n = a_.size();
     RebuildNeighbours();
+    double max_disp2 = 0;
     for (std::int64_t it = 0; it < max_iterations; ++it, ++iterations_) {
-      if (MaxDisplacementSquared() > 0.25 * skin_m_ * skin_m_) RebuildNeighbours();
+      if (max_disp2 > 0.25 * skin_m_ * skin_m_) RebuildNeighbours();
       const double max_overlap = ComputeForces();
       if (max_overlap <= tolerance_m) return true;
       double power = 0, v2 = 0, f2 = 0;
@@ -122,39 +123,36 @@ class OverlapRemover {
           alpha *= kFAlpha;
         }
       } else {
-        n_positive = 0;
-        dt = std::max(dt * kFDec, kDtMin);
-        alpha = kAlphaStart;
-        // FIRE 2.0: step back half a step and stop.
+        // FIRE 2.0: step back half of the last step, stop, shorten the step.
         for (std::size_t i = 0; i < n; ++i) {
           p_.x_m[i] -= 0.5 * dt * vx_[i];
           p_.y_m[i] -= 0.5 * dt * vy_[i];
           p_.z_m[i] -= 0.5 * dt * vz_[i];
           vx_[i] = vy_[i] = vz_[i] = 0.0;
         }
-        v2 = 0;
+        n_positive = 0;
+        dt = std::max(dt * kFDec, kDtMin);
+        alpha = kAlphaStart;
+        v2 = power = 0;
       }
-      // Semi-implicit Euler with FIRE mixing of v towards F.
+      // Semi-implicit Euler v' = v + dt F, mixed towards F (FIRE):
+      // v'' = (1 - alpha) v' + alpha |v'| F/|F|, |v'|^2 = v2 + 2 dt P + dt^2 f2.
+      const bool mixing = power > 0.0 && f2 > 0.0;
+      const double keep = mixing ? 1.0 - alpha : 1.0;
+      const double mix =
+          mixing ? alpha * std::sqrt((v2 + 2.0 * dt * power + dt * dt * f2) / f2) : 0.0;
+      const double kdt = keep * dt;
+      max_disp2 = 0;
       for (std::size_t i = 0; i < n; ++i) {
-        vx_[i] += dt * fx_[i];
-        vy_[i] += dt * fy_[i];
-        vz_[i] += dt * fz_[i];
-      }
-      if (power > 0.0 && f2 > 0.0) {
-        v2 = 0;
-        for (std::size_t i = 0; i < n; ++i)
-          v2 += vx_[i] * vx_[i] + vy_[i] * vy_[i] + vz_[i] * vz_[i];
-        const double mix = alpha * std::sqrt(v2 / f2);
-        for (std::size_t i = 0; i < n; ++i) {
-          vx_[i] = (1.0 - alpha) * vx_[i] + mix * fx_[i];
-          vy_[i] = (1.0 - alpha) * vy_[i] + mix * fy_[i];
-          vz_[i] = (1.0 - alpha) * vz_[i] + mix * fz_[i];
-        }
-      }
-      for (std::size_t i = 0; i < n; ++i) {
+        vx_[i] = keep * vx_[i] + (kdt + mix) * fx_[i];
+        vy_[i] = keep * vy_[i] + (kdt + mix) * fy_[i];
+        vz_[i] = keep * vz_[i] + (kdt + mix) * fz_[i];
         p_.x_m[i] += dt * vx_[i];
         p_.y_m[i] += dt * vy_[i];
         p_.z_m[i] += dt * vz_[i];
+        const double dx = p_.x_m[i] - ref_x_[i], dy = p_.y_m[i] - ref_y_[i],
+                     dz = p_.z_m[i] - ref_z_[i];
+        max_disp2 = std::max(max_disp2, dx * dx + dy * dy + dz * dz);
       }
     }
     return false;
@@ -223,24 +221,24 @@ class OverlapRemover {
                 scan(start[c], start[c + 1], start[cc], start[cc + 1], false);
               }
         }
+    // (grain, plane) candidates: closer than a_i + skin to the plane.
+    near_grain_.clear();
+    near_plane_.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t q = 0; q < planes_.size(); ++q) {
+        const FlatPlane& pl = planes_[q];
+        if (pl.nx * p_.x_m[i] + pl.ny * p_.y_m[i] + pl.nz * p_.z_m[i] + pl.c < a_[i] + skin_m_) {
+          near_grain_.push_back(static_cast<std::uint32_t>(i));
+          near_plane_.push_back(static_cast<std::uint8_t>(q));
+        }
+      }
     ref_x_ = p_.x_m;
     ref_y_ = p_.y_m;
     ref_z_ = p_.z_m;
   }
 
-  double MaxDisplacementSquared() const {
-    double m = 0;
-    for (std::size_t i = 0; i < a_.size(); ++i) {
-      const double dx = p_.x_m[i] - ref_x_[i], dy = p_.y_m[i] - ref_y_[i],
-                   dz = p_.z_m[i] - ref_z_[i];
-      m = std::max(m, dx * dx + dy * dy + dz * dz);
-    }
-    return m;
-  }
-
   // Forces -grad E; returns the largest inflated overlap (<= 0: none).
   double ComputeForces() {
-    const std::size_t n = a_.size();
     std::fill(fx_.begin(), fx_.end(), 0.0);
     std::fill(fy_.begin(), fy_.end(), 0.0);
     std::fill(fz_.begin(), fz_.end(), 0.0);
@@ -248,21 +246,16 @@ class OverlapRemover {
     const double* x = p_.x_m.data();
     const double* y = p_.y_m.data();
     const double* z = p_.z_m.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      const double xi = x[i], yi = y[i], zi = z[i], ai = a_[i];
-      double fxi = 0, fyi = 0, fzi = 0;
-      for (const auto& pl : planes_) {
-        const double ov = ai - (pl.nx * xi + pl.ny * yi + pl.nz * zi + pl.c);
-        if (ov > 0.0) {
-          max_overlap = std::max(max_overlap, ov);
-          fxi += ov * pl.nx;
-          fyi += ov * pl.ny;
-          fzi += ov * pl.nz;
-        }
+    for (std::size_t k = 0; k < near_grain_.size(); ++k) {
+      const std::size_t i = near_grain_[k];
+      const FlatPlane& pl = planes_[near_plane_[k]];
+      const double ov = a_[i] - (pl.nx * x[i] + pl.ny * y[i] + pl.nz * z[i] + pl.c);
+      if (ov > 0.0) {
+        max_overlap = std::max(max_overlap, ov);
+        fx_[i] += ov * pl.nx;
+        fy_[i] += ov * pl.ny;
+        fz_[i] += ov * pl.nz;
       }
-      fx_[i] += fxi;
-      fy_[i] += fyi;
-      fz_[i] += fzi;
     }
     const std::size_t np = pair_i_.size();
     for (std::size_t k = 0; k < np; ++k) {
@@ -304,6 +297,8 @@ class OverlapRemover {
   std::vector<double> vx_, vy_, vz_, fx_, fy_, fz_, ref_x_, ref_y_, ref_z_;
   std::vector<double> sx_, sy_, sz_, sa_;  // cell-sorted copies (rebuild only)
   std::vector<std::uint32_t> pair_i_, pair_j_;
+  std::vector<std::uint32_t> near_grain_;
+  std::vector<std::uint8_t> near_plane_;
   std::int64_t iterations_ = 0;
   std::int64_t rebuilds_ = 0;
   double last_max_overlap_m_ = 0;
