@@ -4,7 +4,7 @@
 // one line per case, on one thread.
 //
 // Usage: packing_bench                      (the standard table)
-//        packing_bench h0 alpha0 L n0 D [seed] [confined 0|1]
+//        packing_bench h0 alpha0 L n0 D [seed] [confined 0|1] [Dmax/Dmin] [b/D]
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -63,6 +63,8 @@ int main(int argc, char** argv) noexcept {
                            std::atof(argv[4]), std::atof(argv[5]));
       if (argc >= 7) c.seed = std::strtoull(argv[6], nullptr, 10);
       if (argc >= 8) c.confined = std::atoi(argv[7]) != 0;
+      if (argc >= 9) c.diameter_ratio = std::atof(argv[8]);
+      if (argc >= 10) c.width_factor = std::atof(argv[9]);
       Run("custom", c);
       return 0;
     }

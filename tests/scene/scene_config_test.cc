@@ -89,7 +89,7 @@ TEST(SceneConfig, PorosityBelowWhatAContactFreePackingReaches) {
   c.n0 = 0.40;
   EXPECT_THAT(ErrorOf(c), HasSubstr("n0 = 0.4; must be >= 0.410 here: the lowest porosity a "
                                     "contact-free packing reliably reaches, 0.3325 + 0.3 D (1/h0 + "
-                                    "1/L + 1/b)"));
+                                    "1/L + 1/min(b, 8 D))"));
   c.n0 = 0.30;
   EXPECT_THAT(ErrorOf(c), HasSubstr("n0 = 0.3; must be >= 0.410"));
   c.n0 = 0.411;
@@ -103,6 +103,17 @@ TEST(SceneConfig, PorosityBelowWhatAContactFreePackingReaches) {
   EXPECT_TRUE(c.Validate().empty());
   c.n0 = 0.95;
   EXPECT_THAT(ErrorOf(c), HasSubstr("n0 = 0.95; must be in (0, 0.9]"));
+  // The printed bound is rounded up, so that it is itself accepted.
+  c = Small();
+  c.D_m = 0.0667;
+  c.width_factor = 4;  // 0.3325 + 0.3 (0.0667 + 0.0667/3) + 0.3/4 = 0.43417
+  c.n0 = 0.434;
+  EXPECT_THAT(ErrorOf(c), HasSubstr("n0 = 0.434; must be >= 0.435 here"));
+  c.n0 = 0.435;
+  EXPECT_TRUE(c.Validate().empty());
+  // A channel wider than 8 D counts as 8 D.
+  c.width_factor = 16;
+  EXPECT_NEAR(c.MinReachablePorosity(), 0.3325 + 0.3 * (0.0667 + 0.0667 / 3) + 0.3 / 8, 1e-12);
 }
 
 TEST(SceneConfig, TooManyParticles) {
@@ -122,6 +133,14 @@ TEST(SceneConfig, PrismTopTooShortAndGrainsTooLarge) {
   c = Small();
   c.D_m = 0.5;
   EXPECT_THAT(ErrorOf(c), HasSubstr("D = 0.5; must be <= h0/3 = 0.33"));
+}
+
+TEST(SceneConfig, DiameterRatioOutsideTheMeasuredRange) {
+  SceneConfig c = Small();
+  c.diameter_ratio = 1.0;
+  EXPECT_THAT(ErrorOf(c), HasSubstr("diameter_ratio = 1; must be in [2, 3] (Dmax/Dmin"));
+  c.diameter_ratio = 3.5;
+  EXPECT_THAT(ErrorOf(c), HasSubstr("diameter_ratio = 3.5; must be in [2, 3]"));
 }
 
 TEST(SceneConfig, ConfinedNeedsAVerticalFront) {

@@ -1,6 +1,7 @@
 #include "impactfit/scene/scene_config.h"
 
 #include <charconv>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -24,7 +25,10 @@ PrismGeometry SceneConfig::Geometry() const {
 }
 
 double SceneConfig::MinReachablePorosity() const {
-  return kBulkMinPorosity + kWallLayerCoeff * D_m * (1.0 / h0_m + 1.0 / L_m + 1.0 / ChannelWidth_m());
+  // Channels wider than 8 D count as 8 D: the formula was checked up to 8 D
+  // and a wider channel only lowers the true bound (fewer wall layers).
+  const double b_m = std::min(ChannelWidth_m(), 8.0 * D_m);
+  return kBulkMinPorosity + kWallLayerCoeff * D_m * (1.0 / h0_m + 1.0 / L_m + 1.0 / b_m);
 }
 
 double SceneConfig::ExpectedParticleCount() const {
@@ -55,8 +59,11 @@ std::vector<std::string> SceneConfig::Validate() const {
   if (!L_ok) add("L", L_m, "> 0 (mass base length, m)");
   if (!(std::isfinite(n0) && n0 > 0.0 && n0 <= kMaxPorosity))
     add("n0", n0, "in (0, " + FormatNumber(kMaxPorosity) + "] (porosity)");
-  const bool ratio_ok = std::isfinite(diameter_ratio) && diameter_ratio >= 1.0 && diameter_ratio <= 3.0;
-  if (!ratio_ok) add("diameter_ratio", diameter_ratio, "in [1, 3] (Dmax/Dmin)");
+  const bool ratio_ok = std::isfinite(diameter_ratio) && diameter_ratio >= 2.0 && diameter_ratio <= 3.0;
+  if (!ratio_ok)
+    add("diameter_ratio", diameter_ratio,
+        "in [2, 3] (Dmax/Dmin; narrower size ranges jam at a higher porosity than the bound on n0 "
+        "assumes)");
   const bool width_ok = std::isfinite(width_factor) && width_factor >= 3.0;
   if (!width_ok) add("width_factor", width_factor, ">= 3 (channel width b in mean diameters)");
   if (!(std::isfinite(rho_s_kg_per_m3) && rho_s_kg_per_m3 > 0.0))
@@ -73,12 +80,13 @@ std::vector<std::string> SceneConfig::Validate() const {
     const double n_min = MinReachablePorosity();
     if (n0 < n_min) {
       char buf[16];
-      std::snprintf(buf, sizeof(buf), "%.3f", n_min);
+      // Rounded up, so that the printed value itself is accepted.
+      std::snprintf(buf, sizeof(buf), "%.3f", std::ceil(n_min * 1000.0 - 1e-9) / 1000.0);
       add("n0", n0,
           std::string(">= ") + buf +
               " here: the lowest porosity a contact-free packing reliably reaches, " +
               FormatNumber(kBulkMinPorosity) + " + " + FormatNumber(kWallLayerCoeff) +
-              " D (1/h0 + 1/L + 1/b); refine D or raise n0");
+              " D (1/h0 + 1/L + 1/min(b, 8 D)); refine D or raise n0");
     }
   }
   if (h0_ok && alpha_ok && L_ok && ratio_ok) {

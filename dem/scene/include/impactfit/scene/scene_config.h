@@ -10,15 +10,22 @@
 //   generator (packing.h) reliably reaches in this prism. Each pair of
 //   parallel planes a distance S apart adds a loose boundary layer, which
 //   raises the jamming porosity by about c D/S:
-//       n_min = kBulkMinPorosity + c (D/h0 + D/L + D/b),  c = kWallLayerCoeff,
-//   = 0.37 + 0.3 (D/h0 + D/L) at b = 8 D. Measured jamming points (seed 1,
-//   alpha0 60, packing_bench): h0/D = 5, L/D = 15: jams at 0.42, converges at
-//   0.44 (bound 0.45); h0/D = 10, L/D = 30: jams at 0.39, 0.40 converges in
-//   45k iterations (bound 0.41); h0/D = 15, L/D = 45: 0.39 converges in 32k
-//   iterations (bound 0.397). T01 (h0 3, L 60, D 0.2): bound 0.391.
-//   A lower porosity is refused rather than attempted.
-// - at most kMaxParticles grains (memory: about 200 bytes per grain during
-//   generation, so the cap is ~0.4 GB).
+//       n_min = kBulkMinPorosity + c (D/h0 + D/L + D/min(b, 8 D)),
+//   c = kWallLayerCoeff, i.e. 0.37 + 0.3 (D/h0 + D/L) at b = 8 D.
+//   Measured jamming points (seed 1, alpha0 60, packing_bench h0 alpha0 L n0
+//   D seed): h0/D = 5, L/D = 15: jams at 0.42, converges at 0.44 (bound
+//   0.45); h0/D = 10, L/D = 30: jams at 0.39 (bound 0.41); h0/D = 15, L/D = 45:
+//   0.39 converges, 0.38 jams (bound 0.397). At the bound itself, 39 runs
+//   (h0/D 5-30, L/D 15-60, alpha0 40/60/90, b 4-16 D, seeds 1-3) all
+//   converged, in 965-10,153 FIRE iterations (one at b = 16 D before the
+//   min(b, 8 D) rule: 49,104). T01 (h0 3, L 60, D 0.2): bound 0.391; 0.392
+//   reached in 9,591 iterations (35,227 grains, 15 s of CPU).
+//   Diameter ratios below 2 jam much earlier (1.5: 120k-360k iterations at
+//   h0/D = 15, n0 = 0.397; 1.0 did not converge), so diameter_ratio must be
+//   in [2, 3]. A porosity below the bound is refused rather than attempted.
+// - at most kMaxParticles grains (memory: about 300 bytes per grain during
+//   generation, measured as 15 MB peak for 50,000 grains, so ~0.6 GB at the
+//   cap; 50,000 grains at n0 = 0.40 take ~11 s of CPU, ~0.2 ms per grain).
 #pragma once
 
 #include <cstdint>
@@ -56,7 +63,7 @@ struct SceneConfig {
   double MaxDiameter_m() const { return 2.0 * diameter_ratio * D_m / (1.0 + diameter_ratio); }
   double ChannelWidth_m() const { return width_factor * D_m; }
   PrismGeometry Geometry() const;
-  // n_min = kBulkMinPorosity + kWallLayerCoeff D (1/h0 + 1/L + 1/b).
+  // n_min = kBulkMinPorosity + kWallLayerCoeff D (1/h0 + 1/L + 1/min(b, 8 D)).
   double MinReachablePorosity() const;
   // Number of grains the packing will hold: round((1 - n0) V / E[pi d^3/6]).
   // Meaningful only for a config whose geometry fields are valid.
