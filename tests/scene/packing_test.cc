@@ -238,3 +238,49 @@ TEST(CheckGaps, SparseCloudUsesABoundedGridAndStaysExact) {
 
 }  // namespace
 }  // namespace impactfit::scene
+
+namespace impactfit::scene {
+namespace {
+
+// Solid fraction of the grains whose centres lie in x in [x0, x1) (whole
+// grain volumes, so the edges add noise of order D/(x1 - x0)).
+double SlabPorosity(const Packing& p, double x0, double x1, double cross_section_m2) {
+  double v = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.x_m[i] >= x0 && p.x_m[i] < x1)
+      v += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius_m[i], 3);
+  return 1.0 - v / ((x1 - x0) * cross_section_m2);
+}
+
+TEST(Packing, PorosityIsUniformAlongTheMassApartFromWallLayers) {
+  // Vertical front, L = 3 m: three 1 m slabs. The end slabs each hold the
+  // loose layer along one boundary plane (back x = -L, front x = 0), so they
+  // are looser than the interior slab but alike. Measured (seed 1): 0.459,
+  // 0.430, 0.461. The prism average is n0 by construction, so the interior
+  // of a small prism is denser than n0 (see the report: n0 is the prism
+  // average, as DESIGN.md defines it).
+  SceneConfig c;
+  c.h0_m = 1;
+  c.alpha0_deg = 90;
+  c.L_m = 3;
+  c.n0 = 0.45;
+  c.D_m = 0.1;
+  const Packing p = GeneratePacking(c);
+  const double area = 1.0 * 0.8;
+  const double back = SlabPorosity(p, -3, -2, area);
+  const double middle = SlabPorosity(p, -2, -1, area);
+  const double front = SlabPorosity(p, -1, 0, area);
+  EXPECT_NEAR(back, front, 0.015);
+  EXPECT_LT(middle, std::min(back, front));
+  EXPECT_GT(middle, std::max(back, front) - 0.05);
+  // The three slabs average back to the target (whole prism, exact).
+  EXPECT_NEAR((back + middle + front) / 3, 0.45, 1e-12);
+  // Lower and upper halves by centre height.
+  double lower = 0, upper = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    (p.z_m[i] < 0.5 ? lower : upper) += std::pow(p.radius_m[i], 3);
+  EXPECT_NEAR(lower / upper, 1.0, 0.05);
+}
+
+}  // namespace
+}  // namespace impactfit::scene

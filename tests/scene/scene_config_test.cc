@@ -169,12 +169,14 @@ TEST(PackingOptions, BadOptionsAreInputErrors) {
   PackingOptions o;
   o.inflation = 0;
   o.max_iterations = 0;
+  o.insertion_margin = 1.5;
   try {
     GeneratePacking(Small(), o);
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("inflation = 0; must be in [1e-8, 0.01]"));
     EXPECT_THAT(e.what(), HasSubstr("max_iterations = 0; must be >= 1"));
+    EXPECT_THAT(e.what(), HasSubstr("insertion_margin = 1.5; must be in [0, 1]"));
   }
 }
 

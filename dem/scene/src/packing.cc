@@ -328,6 +328,8 @@ std::vector<std::string> PackingOptions::Validate() const {
   std::vector<std::string> v;
   if (!(std::isfinite(inflation) && inflation >= 1e-8 && inflation <= 0.01))
     v.push_back("inflation = " + FormatNumber(inflation) + "; must be in [1e-8, 0.01]");
+  if (!(std::isfinite(insertion_margin) && insertion_margin >= 0.0 && insertion_margin <= 1.0))
+    v.push_back("insertion_margin = " + FormatNumber(insertion_margin) + "; must be in [0, 1]");
   if (max_iterations < 1)
     v.push_back("max_iterations = " + std::to_string(max_iterations) + "; must be >= 1");
   return v;
@@ -396,12 +398,13 @@ Packing GeneratePacking(const SceneConfig& cfg, const PackingOptions& options) {
   for (std::size_t i = 0; i < n; ++i) {
     const double r = 0.5 * diameters[i];
     p.radius_m[i] = r;
-    // Rejection sampling in the box, keeping centres >= r from the front.
+    // Rejection sampling in the box, keeping centres >= m from the front.
+    const double m = options.insertion_margin * r;
     for (;;) {
-      const double x = rng.Uniform(-g.L_m + r, -r * sin_a);
-      const double y = rng.Uniform(r, g.b_m - r);
-      const double z = rng.Uniform(r, g.h0_m - r);
-      if (-(x * sin_a + z * cos_a) >= r) {
+      const double x = rng.Uniform(-g.L_m + m, -m * sin_a);
+      const double y = rng.Uniform(m, g.b_m - m);
+      const double z = rng.Uniform(m, g.h0_m - m);
+      if (-(x * sin_a + z * cos_a) >= m) {
         p.x_m[i] = x;
         p.y_m[i] = y;
         p.z_m[i] = z;

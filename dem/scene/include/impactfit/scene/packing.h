@@ -18,7 +18,14 @@
 //    (1 - n0) V. |s - 1| <= ~1/(6N) stays inside the 1/N margin, so every
 //    diameter lies in [Dmin, Dmax] (checked; a violation is a logic error).
 // 2. Insertion. Each centre is drawn uniformly in the part of P at distance
-//    >= r from every boundary plane (rejection sampling). Grains overlap.
+//    >= insertion_margin * r from every boundary plane (rejection sampling);
+//    grains overlap each other and, with the default margin 0, the planes.
+//    Margin 0 lets the plane penalty press grains against the planes, which
+//    fills the loose layers along them better: in T01 (n0 = 0.45) the core
+//    (x in [-40, -20] m, > 2 D from the y and z planes) has porosity 0.421
+//    with margin 0 and 0.396 with margin 1. Flat walls always leave a loose
+//    layer (porosity ~0.6 within D/2 of a wall), so the core of a narrow
+//    channel (b = 8 D) is denser than the prism average n0.
 // 3. Overlap removal. With radii inflated by the factor (1 + inflation), we
 //    minimise the soft energy
 //        E = sum_pairs 1/2 (a_i + a_j - |x_i - x_j|)_+^2
@@ -65,6 +72,8 @@ struct PackingOptions {
   // Relative radius inflation during overlap removal; the final gaps are
   // >= inflation * r (so the engine starts with no contact at all).
   double inflation = 1e-4;
+  // Inserted centres keep at least insertion_margin * r from every plane.
+  double insertion_margin = 0.0;
   // FIRE iterations before giving up (std::runtime_error).
   std::int64_t max_iterations = 400'000;
   // Radius scale factors of successive minimisations (the last must be 1).
