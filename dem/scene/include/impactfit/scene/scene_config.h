@@ -12,14 +12,15 @@
 //   raises the jamming porosity by about c D/S:
 //       n_min = kBulkMinPorosity + c (D/h0 + D/L + D/min(b, 8 D)),
 //   c = kWallLayerCoeff, i.e. 0.37 + 0.3 (D/h0 + D/L) at b = 8 D.
-//   Measured jamming points (seed 1, alpha0 60, packing_bench h0 alpha0 L n0
-//   D seed): h0/D = 5, L/D = 15: jams at 0.42, converges at 0.44 (bound
-//   0.45); h0/D = 10, L/D = 30: jams at 0.39 (bound 0.41); h0/D = 15, L/D = 45:
-//   0.39 converges, 0.38 jams (bound 0.397). At the bound itself, 39 runs
-//   (h0/D 5-30, L/D 15-60, alpha0 40/60/90, b 4-16 D, seeds 1-3) all
-//   converged, in 965-10,153 FIRE iterations (one at b = 16 D before the
-//   min(b, 8 D) rule: 49,104). T01 (h0 3, L 60, D 0.2): bound 0.391; 0.392
-//   reached in 9,591 iterations (35,227 grains, 15 s of CPU).
+//   Measured jamming points (seed 1, alpha0 60, insertion margin 1,
+//   packing_bench h0 alpha0 L n0 D seed): h0/D = 5, L/D = 15: jams at 0.42,
+//   converges at 0.44 (bound 0.45); h0/D = 10, L/D = 30: jams at 0.39 (bound
+//   0.41); h0/D = 15, L/D = 45: 0.39 converges, 0.38 jams (bound 0.397).
+//   At the bound itself, with the default options, all 30 runs of h0/D 5-30,
+//   L/D 15-60, alpha0 40/60/90 and seeds 1-3 converged, in 811-19,450 FIRE
+//   iterations (the most at h0/D = 30); b = 4 D and 5 D at their bounds took
+//   < 1,500; b = 16 D with its own 1/b term (before the min(b, 8 D) rule)
+//   took 49,104. T01 (h0 3, L 60, D 0.2): bound 0.391.
 //   Diameter ratios below 2 jam much earlier (1.5: 120k-360k iterations at
 //   h0/D = 15, n0 = 0.397; 1.0 did not converge), so diameter_ratio must be
 //   in [2, 3]. A porosity below the bound is refused rather than attempted.
