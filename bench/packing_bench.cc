@@ -19,12 +19,10 @@ namespace {
 
 using impactfit::scene::SceneConfig;
 
-impactfit::scene::PackingOptions g_options;
-
 void Run(const std::string& label, const SceneConfig& cfg) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
-  const impactfit::scene::Packing p = impactfit::scene::GeneratePacking(cfg, g_options);
+  const impactfit::scene::Packing p = impactfit::scene::GeneratePacking(cfg);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const auto check = impactfit::scene::CheckGaps(p, cfg.Geometry().BoundaryPlanes());
@@ -51,13 +49,6 @@ int main(int argc, char** argv) noexcept {
   try {
     std::printf("%-28s %9s %8s %8s %12s %12s %9s %8s %8s %8s\n", "case", "particles", "n0", "reached",
                 "max_overlap", "min_gap_m", "iters", "rebuilds", "seconds", "cpu_s");
-    if (const char* st = std::getenv("PACKING_STAGES")) {  // e.g. "0.9,1"
-      g_options.growth_stages.clear();
-      for (char* q = const_cast<char*>(st); *q;) {
-        g_options.growth_stages.push_back(std::strtod(q, &q));
-        if (*q == ',') ++q;
-      }
-    }
     if (argc >= 6) {
       SceneConfig c = Make(std::atof(argv[1]), std::atof(argv[2]), std::atof(argv[3]),
                            std::atof(argv[4]), std::atof(argv[5]));

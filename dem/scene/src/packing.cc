@@ -107,7 +107,7 @@ class OverlapRemover {
     const std::size_t n = a_.size();
     RebuildNeighbours();
     double max_disp2 = 0;
-    for (std::int64_t it = 0; it < max_iterations; ++it, ++iterations_) {
+    for (iterations_ = 0; iterations_ < max_iterations; ++iterations_) {
       if (max_disp2 > 0.25 * skin_m_ * skin_m_) RebuildNeighbours();
       const double max_overlap = ComputeForces();
       if (max_overlap <= tolerance_m) return true;
@@ -158,14 +158,6 @@ class OverlapRemover {
     return false;
   }
 
-  // Scales every radius by factor relative to the radii given at construction.
-  void SetScale(double factor) {
-    if (base_a_.empty()) base_a_ = a_;
-    for (std::size_t i = 0; i < a_.size(); ++i) a_[i] = base_a_[i] * factor;
-    std::fill(vx_.begin(), vx_.end(), 0.0);
-    std::fill(vy_.begin(), vy_.end(), 0.0);
-    std::fill(vz_.begin(), vz_.end(), 0.0);
-  }
   std::int64_t iterations() const { return iterations_; }
   std::int64_t rebuilds() const { return rebuilds_; }
   double last_max_overlap_m() const { return last_max_overlap_m_; }
@@ -293,7 +285,6 @@ class OverlapRemover {
   Packing& p_;
   std::vector<double> a_;
   std::vector<CellGrid> grid_;  // one element (CellGrid has no default constructor)
-  std::vector<double> base_a_;
   std::vector<double> vx_, vy_, vz_, fx_, fy_, fz_, ref_x_, ref_y_, ref_z_;
   std::vector<double> sx_, sy_, sz_, sa_;  // cell-sorted copies (rebuild only)
   std::vector<std::uint32_t> pair_i_, pair_j_;
@@ -423,12 +414,7 @@ Packing GeneratePacking(const SceneConfig& cfg, const PackingOptions& options) {
   // cannot resolve much less (one ulp of x is ~1e-16 L, and FIRE stalls on
   // the last 1e-16 D of an overlap).
   const double tolerance_m = 0.01 * options.inflation * 0.5 * cfg.MinDiameter_m();
-  bool converged = true;
-  for (const double stage : options.growth_stages) {
-    remover.SetScale(stage);
-    converged = remover.Run(options.max_iterations, stage < 1.0 ? 1e-3 * cfg.D_m : tolerance_m);
-    if (!converged) break;
-  }
+  const bool converged = remover.Run(options.max_iterations, tolerance_m);
   p.iterations = remover.iterations();
   p.neighbour_rebuilds = remover.rebuilds();
   if (!converged)

@@ -51,6 +51,14 @@
 // jamming points) refuses requests within ~0.01 of it. Staged growth (first
 // minimising at radii scaled by 0.8-0.95) was tried and jammed no later.
 //
+// Speed (packing_bench, one thread, CPU seconds; Debian 12, GCC 12, -O2):
+// 50,727 grains at n0 = 0.45 in 1.4 s (438 iterations); 50,048 at n0 = 0.40
+// in 9.7 s (4,406 iterations); T01 (h0 3, alpha0 60, L 60, D 0.2, D/h0 =
+// 0.067): 31,866 grains at 0.45 in 0.8 s, 34,763 at 0.40 in 8.4 s, 35,227 at
+// 0.392 (just above its bound) in 12 s. Peak memory ~300 bytes per grain.
+// FIRE settings: dt 0.05 -> at most 0.5 (1.0 diverges), alpha 0.1, f_alpha
+// 0.99, f_inc 1.1, f_dec 0.5, N_delay 5.
+//
 // Determinism: one thread, std::mt19937_64 (its output sequence is fixed by
 // the C++ standard) turned into doubles by our own code, a fixed operation
 // order: the same seed gives bitwise the same packing on the same build.
@@ -76,8 +84,6 @@ struct PackingOptions {
   double insertion_margin = 0.0;
   // FIRE iterations before giving up (std::runtime_error).
   std::int64_t max_iterations = 400'000;
-  // Radius scale factors of successive minimisations (the last must be 1).
-  std::vector<double> growth_stages = {1.0};
   std::vector<std::string> Validate() const;
 };
 
