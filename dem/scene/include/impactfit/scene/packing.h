@@ -51,7 +51,7 @@
 // jamming points) refuses requests within ~0.01 of it. Staged growth (first
 // minimising at radii scaled by 0.8-0.95) was tried and jammed no later.
 //
-// Speed (packing_bench, one thread, CPU seconds; Debian 12, GCC 12, -O2):
+// Speed (packing_bench, one thread, CPU seconds; GCC 12, Release -O3):
 // 50,727 grains at n0 = 0.45 in 1.4 s (438 iterations); 50,048 at n0 = 0.40
 // in 9.7 s (4,406 iterations); T01 (h0 3, alpha0 60, L 60, D 0.2, D/h0 =
 // 0.067): 31,866 grains at 0.45 in 0.8 s, 34,763 at 0.40 in 8.4 s, 35,227 at
