@@ -14,5 +14,6 @@ void AddCheckCommand(CLI::App& app, Runner* runner);
 void AddIngestCommand(CLI::App& app, Runner* runner);
 void AddFitCommand(CLI::App& app, Runner* runner);
 void AddSynthesizeCommand(CLI::App& app, Runner* runner);
+void AddExtractCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

@@ -3,7 +3,9 @@
 #include <algorithm>
 
 #include "impactfit/core/error.h"
+#include "impactfit/data/dataset.h"
 #include "impactfit/data/features_csv.h"
+#include "impactfit/fit/extract_case.h"
 
 namespace impactfit::apps {
 namespace fs = std::filesystem;
@@ -34,15 +36,45 @@ std::vector<fs::path> ExpandInputs(const std::vector<std::string>& inputs) {
   return files;
 }
 
-std::vector<fit::CaseFeatures> LoadFeatures(const std::vector<fs::path>& files) {
+fit::CaseFeatures ExtractDatasetFeatures(const fs::path& h5, const ExtractionSettings& settings) {
+  const data::Dataset ds = data::ReadDataset(h5);
+  fit::ImpactRecord rec;
+  rec.id = ds.id.empty() ? h5.stem().string() : ds.id;
+  rec.source = data::ToString(ds.source);
+  rec.impact = ds.inputs.ToImpactCase();
+  rec.t_s = ds.series.t_s;
+  const data::Channel* force = ds.series.Find(data::kForceChannel);
+  if (force == nullptr || force->components != 1)
+    throw InputError(h5.string() + ": /time_series has no scalar channel " + data::kForceChannel);
+  rec.f_kN_per_m = force->values;
+  if (const data::Channel* h = ds.series.Find(data::kContactHeightChannel);
+      h != nullptr && h->components == 1)
+    rec.h_m = h->values;
+  if (ds.stop_reason == "at rest") rec.came_to_rest = true;
+  else if (ds.stop_reason == "time limit") rec.came_to_rest = false;
+  if (auto it = ds.config.find("t_rest_s"); it != ds.config.end())
+    if (const double* v = std::get_if<double>(&it->second)) rec.t_rest_s = *v;
+  rec.u_m_m_per_s = settings.default_u_m_m_per_s;
+  if (auto it = ds.config.find("u_m_m_per_s"); it != ds.config.end())
+    if (const double* v = std::get_if<double>(&it->second)) rec.u_m_m_per_s = *v;
+  try {
+    fit::CaseFeatures f = fit::ExtractCaseFeatures(rec);
+    f.u_m_m_per_s = rec.u_m_m_per_s;
+    return f;
+  } catch (const InputError& e) {
+    throw InputError(h5.string() + ": " + e.what());
+  }
+}
+
+std::vector<fit::CaseFeatures> LoadFeatures(const std::vector<fs::path>& files,
+                                            const ExtractionSettings& settings) {
   std::vector<fit::CaseFeatures> all;
   for (const auto& f : files) {
     if (f.extension() == ".csv") {
       auto rows = data::ReadFeaturesCsv(f);
       all.insert(all.end(), rows.begin(), rows.end());
     } else {
-      throw InputError(f.string() +
-                       ": not a feature table (.csv); datasets (.h5) need `impactfit extract`");
+      all.push_back(ExtractDatasetFeatures(f, settings));
     }
   }
   return all;

@@ -66,14 +66,15 @@ int RunFit(const FitConfig& cfg) {
   for (auto& m : opt.Validate()) v.Add(std::move(m));
   v.ThrowIfAny();
 
-  const auto files = ExpandInputs(cfg.inputs);
-  std::vector<fit::CaseFeatures> cases = LoadFeatures(files);
-  for (auto& c : cases)
-    if (auto it = weight_of.find(c.source); it != weight_of.end()) c.weight *= it->second;
-
   const std::filesystem::path start_path =
       cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs);
   const fit::CoefficientSet start = data::ReadCoefficientFile(start_path).set;
+  const auto files = ExpandInputs(cfg.inputs);
+  ExtractionSettings settings;
+  settings.default_u_m_m_per_s = opt.u_m_m_per_s.value_or(start.material.u_m_m_per_s);
+  std::vector<fit::CaseFeatures> cases = LoadFeatures(files, settings);
+  for (auto& c : cases)
+    if (auto it = weight_of.find(c.source); it != weight_of.end()) c.weight *= it->second;
   const fit::FitChainResult result = fit::FitLaws(cases, start, opt);
 
   std::printf("fit of %d cases from %zu file(s); start and published values: %s\n",
@@ -105,7 +106,7 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   CLI::App* cmd = app.add_subcommand(
       "fit", "Re-derive the 18 coefficients from per-case features (Ceres), with uncertainty");
   cmd->add_option("inputs", cfg->inputs,
-                  "Feature tables (.csv from `impactfit extract`) or folders of them")
+                  "Datasets (.h5), feature tables (.csv from `impactfit extract`), or folders of them")
       ->required();
   cmd->add_option("-o,--output", cfg->output, "Coefficient file to write (JSON; predict --coeffs)");
   cmd->add_option("--laws", cfg->laws, "Laws to fit (default all): a1,kres,cn,b,ur,c1,c2")

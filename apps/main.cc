@@ -41,6 +41,7 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddIngestCommand(app, &runner);
     impactfit::apps::AddFitCommand(app, &runner);
     impactfit::apps::AddSynthesizeCommand(app, &runner);
+    impactfit::apps::AddExtractCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -6,6 +6,7 @@ add_library(impactfit_fit
   src/decay_batch.cc
   src/decay_fit.cc
   src/features.cc
+  src/extract_case.cc
   src/features_extract.cc
   src/fit_report.cc
   src/law_fits.cc

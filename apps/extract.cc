@@ -1,0 +1,81 @@
+// `impactfit extract`: per-case features of datasets (DEM runs or ingested
+// measurements) into a feature table (CSV) for `impactfit fit`.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "case_options.h"
+#include "commands.h"
+#include "feature_sources.h"
+#include "impactfit/core/error.h"
+#include "impactfit/data/coefficient_file.h"
+#include "impactfit/data/features_csv.h"
+#include "impactfit/data/paths.h"
+
+namespace impactfit::apps {
+namespace {
+
+struct ExtractConfig {
+  std::vector<std::string> inputs;
+  std::string output, um, coeffs;
+};
+
+std::string Show(const fit::Measured& m) {
+  if (!m.usable()) return "-";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.4g%s", m.value, m.quality == fit::Quality::kDoubtful ? "?" : "");
+  return buf;
+}
+
+int RunExtract(const ExtractConfig& cfg) {
+  ExtractionSettings settings;
+  if (!cfg.um.empty()) {
+    settings.default_u_m_m_per_s = ParseNumberOption("--um", cfg.um);
+    if (!(settings.default_u_m_m_per_s > 0))
+      throw InputError("--um = " + cfg.um + ": must be > 0 (m/s)");
+  } else {
+    const auto path =
+        cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs);
+    settings.default_u_m_m_per_s = data::ReadCoefficientFile(path).set.material.u_m_m_per_s;
+  }
+  const auto files = ExpandInputs(cfg.inputs);
+  std::vector<fit::CaseFeatures> features;
+  std::printf("%-12s %-7s %7s %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", "id", "source", "Fr0",
+              "f_p", "t_p", "T", "f_res", "h_res", "k_res*", "t_bar", "b", "c1", "c2");
+  std::printf("%-12s %-7s %7s %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", "", "", "-", "kN/m", "s",
+              "s", "kN/m", "m", "-", "s", "-", "-", "-");
+  for (const auto& f : files) {
+    if (f.extension() == ".csv")
+      throw InputError(f.string() + ": extract reads datasets (.h5), not feature tables");
+    features.push_back(ExtractDatasetFeatures(f, settings));
+    const auto& c = features.back();
+    std::printf("%-12s %-7s %7.3f %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", c.id.c_str(),
+                c.source.c_str(), c.impact.Froude(), Show(c.f_p_kN_per_m).c_str(),
+                Show(c.t_p_s).c_str(), Show(c.period_s).c_str(), Show(c.f_res_kN_per_m).c_str(),
+                Show(c.h_res_m).c_str(), Show(c.k_res_star).c_str(), Show(c.t_bar_s).c_str(),
+                Show(c.b).c_str(), Show(c.c1).c_str(), Show(c.c2).c_str());
+  }
+  std::printf("(- missing, ? doubtful; notes per feature: see the quality columns of %s)\n",
+              cfg.output.c_str());
+  data::WriteFeaturesCsv(cfg.output, features);
+  std::printf("wrote %zu cases to %s\n", features.size(), cfg.output.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddExtractCommand(CLI::App& app, Runner* runner) {
+  auto cfg = std::make_shared<ExtractConfig>();
+  CLI::App* cmd =
+      app.add_subcommand("extract", "Per-case features (f_p, t_p, T, f_res, h_res, k_res*, t_bar, "
+                                    "b, c1, c2, impulse) of datasets into a CSV table");
+  cmd->add_option("inputs", cfg->inputs, "Datasets (.h5) or folders of them")->required();
+  cmd->add_option("-o,--output", cfg->output, "Feature table to write (.csv)")->required();
+  cmd->add_option("--um", cfg->um,
+                  "u_m [m/s] for datasets that do not record one (default: the coefficient "
+                  "file's, 160)");
+  cmd->add_option("--coeffs", cfg->coeffs, "Coefficient file whose u_m is the default");
+  cmd->callback([cfg, runner] { *runner = [cfg] { return RunExtract(*cfg); }; });
+}
+
+}  // namespace impactfit::apps
