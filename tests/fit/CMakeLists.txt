@@ -17,3 +17,4 @@ impactfit_add_test(features_extract_sweep_test
   SOURCES features_extract_sweep_test.cc
   LIBS impactfit_fit impactfit_data
   LABELS slow)
+impactfit_add_test(extract_case_test SOURCES extract_case_test.cc LIBS impactfit_fit impactfit_data)
