@@ -15,5 +15,6 @@ void AddIngestCommand(CLI::App& app, Runner* runner);
 void AddFitCommand(CLI::App& app, Runner* runner);
 void AddSynthesizeCommand(CLI::App& app, Runner* runner);
 void AddExtractCommand(CLI::App& app, Runner* runner);
+void AddValidateCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

@@ -42,6 +42,7 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddFitCommand(app, &runner);
     impactfit::apps::AddSynthesizeCommand(app, &runner);
     impactfit::apps::AddExtractCommand(app, &runner);
+    impactfit::apps::AddValidateCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -220,3 +220,31 @@ TEST_F(Cli, IngestWritesDatasetAndRejectsBadInput) {
 }
 
 }  // namespace
+
+namespace {
+
+// predict -> CSV -> ingest -> validate: a record that is the loading function
+// itself validates with (near) zero errors; its validity flags are reported.
+TEST_F(Cli, ValidateOnTheFunctionsOwnCurve) {
+  const std::string csv = (dir_ / "curve.csv").string(), h5 = (dir_ / "curve.h5").string();
+  const std::string json = (dir_ / "val.json").string();
+  ASSERT_EQ(Run("predict --h0 3 --alpha0 60 --u0 8 --n0 0.45 --t-end 6 -o " + csv).code, 0);
+  const Result ing =
+      Run("ingest " + csv + " --h0 3 --alpha0 60 --u0 8 --n0 0.45 --L 60 --source field -o " + h5);
+  ASSERT_EQ(ing.code, 0) << ing.err;
+  const Result val = Run("validate " + h5 + " -o " + json);
+  ASSERT_EQ(val.code, 0) << val.err;
+  std::ifstream in(json);
+  const auto j = nlohmann::json::parse(in)["datasets"].at(0);
+  EXPECT_LT(j["nrmse"].get<double>(), 1e-6);
+  EXPECT_NEAR(j["peak_error"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(j["impulse_error"].get<double>(), 0.0, 1e-6);
+  // The measured residual is the mean over the last part of the record,
+  // where the curve is within 1e-3 of f_res.
+  EXPECT_NEAR(j["residual_error"].get<double>(), 0.0, 5e-3);
+  EXPECT_FALSE(j["validity"]["any_fail"].get<bool>());
+  const Result bad = Run("validate " + (dir_ / "none.h5").string());
+  ExpectErrorLines(bad, "no such file");
+}
+
+}  // namespace

@@ -1,0 +1,122 @@
+// `impactfit validate`: the loading function (published or refitted) against
+// measured or simulated datasets: NRMSE of f(t), signed relative errors on the
+// peak force, impulse and residual force, and every validity condition.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "case_options.h"
+#include "commands.h"
+#include "feature_sources.h"
+#include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
+#include "impactfit/data/coefficient_file.h"
+#include "impactfit/data/dataset.h"
+#include "impactfit/data/paths.h"
+#include "impactfit/fit/validation.h"
+#include "impactfit/fit/validity.h"
+#include "report.h"
+
+namespace impactfit::apps {
+namespace {
+
+struct ValidateConfig {
+  std::vector<std::string> inputs;
+  std::string coeffs, output, um;
+};
+
+nlohmann::json OptionalNumber(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+
+int RunValidate(const ValidateConfig& cfg) {
+  const std::filesystem::path coeffs_path =
+      cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs);
+  fit::CoefficientSet set = data::ReadCoefficientFile(coeffs_path).set;
+  if (!cfg.um.empty()) {
+    set.material.u_m_m_per_s = ParseNumberOption("--um", cfg.um);
+    if (!(set.material.u_m_m_per_s > 0)) throw InputError("--um = " + cfg.um + ": must be > 0 (m/s)");
+  }
+  const auto files = ExpandInputs(cfg.inputs);
+  ExtractionSettings settings;
+  settings.default_u_m_m_per_s = set.material.u_m_m_per_s;
+  nlohmann::json out = nlohmann::json::array();
+  std::printf("coefficients: %s\n", coeffs_path.string().c_str());
+  std::printf("%-16s %-7s %7s %8s %8s %8s %8s %9s  %s\n", "dataset", "source", "Fr0", "nrmse",
+              "peak", "impulse", "residual", "validity", "failed conditions");
+  for (const auto& file : files) {
+    if (file.extension() != ".h5")
+      throw InputError(file.string() + ": validate reads datasets (.h5)");
+    const data::Dataset ds = data::ReadDataset(file);
+    const data::Channel* force = ds.series.Find(data::kForceChannel);
+    if (force == nullptr || force->components != 1)
+      throw InputError(file.string() + ": /time_series has no scalar channel force_kN_per_m");
+    const fit::ImpactCase impact = ds.inputs.ToImpactCase();
+    // Measured residual force from the features (mean over the at-rest window).
+    const fit::CaseFeatures features = ExtractDatasetFeatures(file, settings);
+    fit::CoefficientSet case_set = set;
+    if (cfg.um.empty())
+      if (auto it = ds.config.find("u_m_m_per_s"); it != ds.config.end())
+        if (const double* v = std::get_if<double>(&it->second)) case_set.material.u_m_m_per_s = *v;
+    const fit::LoadingFunction lf(impact, case_set);
+    std::optional<double> f_res;
+    if (features.f_res_kN_per_m.usable()) f_res = features.f_res_kN_per_m.value;
+    const fit::CurveComparison c =
+        fit::CompareWithRecord(lf, ds.series.t_s, force->values, f_res);
+    const fit::ValidityReport validity = fit::CheckValidity(impact, set.domain);
+    std::string failed;
+    for (const auto& cond : validity.conditions)
+      if (cond.status == fit::ConditionStatus::kFail)
+        failed += (failed.empty() ? "" : ", ") + cond.name;
+    char residual[32] = "-";
+    if (c.residual_error) std::snprintf(residual, sizeof residual, "%+.3f", *c.residual_error);
+    std::printf("%-16s %-7s %7.3f %8.3f %+8.3f %+8.3f %8s %9s  %s\n", ds.id.c_str(),
+                data::ToString(ds.source), impact.Froude(), c.nrmse, c.peak_error,
+                c.impulse_error, residual,
+                validity.AnyFail() ? "outside" : (validity.AnyUnknown() ? "partial" : "inside"),
+                failed.c_str());
+    out.push_back({{"dataset", file.string()},
+                   {"id", ds.id},
+                   {"source", data::ToString(ds.source)},
+                   {"Fr0", impact.Froude()},
+                   {"nrmse", c.nrmse},
+                   {"peak_error", c.peak_error},
+                   {"impulse_error", c.impulse_error},
+                   {"residual_error", OptionalNumber(c.residual_error)},
+                   {"measured_peak_kN_per_m", c.measured_peak_kN_per_m},
+                   {"predicted_peak_kN_per_m", c.predicted_peak_kN_per_m},
+                   {"measured_impulse_kNs_per_m", c.measured_impulse_kNs_per_m},
+                   {"predicted_impulse_kNs_per_m", c.predicted_impulse_kNs_per_m},
+                   {"measured_f_res_kN_per_m", OptionalNumber(f_res)},
+                   {"predicted_f_res_kN_per_m", lf.ResidualForce_kN_per_m()},
+                   {"samples", c.samples},
+                   {"validity", ValidityJson(validity)}});
+  }
+  std::printf("errors are signed and relative: predicted/measured - 1; nrmse = RMS(f_pred - "
+              "f_meas)/max f_meas\n");
+  if (!cfg.output.empty()) {
+    data::AtomicTextFile file(cfg.output);
+    file.stream() << nlohmann::json{{"coefficients", coeffs_path.string()}, {"datasets", out}}.dump(2)
+                  << '\n';
+    file.Commit();
+    std::printf("wrote %s\n", cfg.output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddValidateCommand(CLI::App& app, Runner* runner) {
+  auto cfg = std::make_shared<ValidateConfig>();
+  CLI::App* cmd = app.add_subcommand(
+      "validate", "The loading function against measured or simulated datasets");
+  cmd->add_option("inputs", cfg->inputs, "Datasets (.h5) or folders of them")->required();
+  cmd->add_option("--coeffs", cfg->coeffs, "Coefficient file (default published)");
+  cmd->add_option("--um", cfg->um, "u_m [m/s] for every dataset (default: the dataset's or the "
+                                   "coefficient file's)");
+  cmd->add_option("-o,--output", cfg->output, "Write the comparison as JSON");
+  cmd->callback([cfg, runner] { *runner = [cfg] { return RunValidate(*cfg); }; });
+}
+
+}  // namespace impactfit::apps
