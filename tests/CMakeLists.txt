@@ -10,6 +10,7 @@ function(impactfit_add_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(dem)
 add_subdirectory(fit)
 add_subdirectory(data)
 add_subdirectory(apps)

@@ -1,0 +1,165 @@
+// dem_bench: speed of the DEM engine on a polydisperse block hitting a wall.
+//
+// About 30,000 grains (D = 0.2 m mean, uniform diameters, Dmax/Dmin = 2.4,
+// porosity 0.45, contact-free packing from dem::PackBox) fill a prism
+// 28 m long, 6 m high in a channel 8D = 1.6 m wide with smooth lateral walls,
+// a base (mu 0.3) and the obstacle x = 0, 0 <= z <= 9 m (mu 0.6). The front
+// touches the obstacle at t = 0; every grain moves at 8 m/s towards it, with
+// gravity. The program runs the same steps from the same state with each
+// thread count and prints ns per particle-step (wall time / (grains x steps)),
+// contacts per grain, bytes per grain, and whether the final states agree
+// bit for bit.
+//
+// Usage: dem_bench [--steps S] [--warmup W] [--threads 1,2] [--length L_m]
+#include <time.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "impactfit/dem/engine.h"
+#include "impactfit/dem/packing.h"
+
+namespace {
+
+using impactfit::dem::Engine;
+using impactfit::dem::EngineConfig;
+using impactfit::dem::ParticleInit;
+using impactfit::dem::Vec3;
+using impactfit::dem::Wall;
+
+struct Options {
+  long steps = 1000;
+  long warmup = 200;
+  std::vector<int> threads{1, 2};
+  double length_m = 28.0;
+};
+
+Options Parse(int argc, char** argv) {
+  Options o;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto next = [&]() -> const char* {
+      if (k + 1 >= argc) throw std::runtime_error("missing value after " + a);
+      return argv[++k];
+    };
+    if (a == "--steps") {
+      o.steps = std::atol(next());
+    } else if (a == "--warmup") {
+      o.warmup = std::atol(next());
+    } else if (a == "--length") {
+      o.length_m = std::atof(next());
+    } else if (a == "--threads") {
+      o.threads.clear();
+      std::string list = next();
+      std::size_t pos = 0;
+      while (pos < list.size()) {
+        const std::size_t comma = list.find(',', pos);
+        o.threads.push_back(std::atoi(list.substr(pos, comma - pos).c_str()));
+        if (comma == std::string::npos) break;
+        pos = comma + 1;
+      }
+    } else {
+      throw std::runtime_error("unknown option " + a +
+                               " (usage: dem_bench [--steps S] [--warmup W] [--threads 1,2] "
+                               "[--length L_m])");
+    }
+  }
+  if (o.steps < 1 || o.warmup < 0 || o.threads.empty() || !(o.length_m > 1.0)) {
+    throw std::runtime_error("--steps must be >= 1, --warmup >= 0, --length > 1 m");
+  }
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) noexcept {
+  try {
+    const Options opt = Parse(argc, argv);
+    const double d_mean = 0.2, width = 8.0 * d_mean, height = 6.0, obstacle_height = 9.0;
+    impactfit::dem::BoxPackingConfig pc;
+    pc.min_corner_m = {-opt.length_m, 0.0, 0.0};
+    pc.max_corner_m = {-1e-3, width, height};
+    pc.min_diameter_m = 2.0 * d_mean / 3.4;
+    pc.max_diameter_m = 4.8 * d_mean / 3.4;
+    pc.porosity = 0.45;
+    pc.seed = 20260101;
+    const auto t0 = std::chrono::steady_clock::now();
+    const impactfit::dem::Packing packing = impactfit::dem::PackBox(pc);
+    const double pack_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<ParticleInit> grains(packing.radii_m.size());
+    for (std::size_t i = 0; i < grains.size(); ++i) {
+      grains[i].position_m = packing.centres_m[i];
+      grains[i].radius_m = packing.radii_m[i];
+      grains[i].velocity_m_per_s = {8.0, 0.0, 0.0};
+    }
+    const std::vector<Wall> walls = {
+        impactfit::dem::PlaneWall("base", {0, 0, 0}, {0, 0, 1}, 0.3),
+        impactfit::dem::PlaneWall("side_y0", {0, 0, 0}, {0, 1, 0}, 0.0),
+        impactfit::dem::PlaneWall("side_yb", {0, width, 0}, {0, -1, 0}, 0.0),
+        impactfit::dem::RectangleWall("obstacle", {0, 0, 0}, {-1, 0, 0}, {0, 0, 1}, 0.0,
+                                      obstacle_height, 0.0, width, 0.6)};
+    std::printf("packing: %zu grains, porosity %.4f, %d sweeps, %.2f s, min gap %.3g m\n",
+                grains.size(), packing.porosity, packing.sweeps, pack_s, packing.min_gap_m);
+    std::printf("command: dem_bench --steps %ld --warmup %ld --length %g\n\n", opt.steps,
+                opt.warmup, opt.length_m);
+    std::printf("| threads | steps | wall s | cpu s | ns/particle-step | speed-up | contacts/grain | "
+                "coordination | bytes/grain | rebuilds | steps/contact |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    double base_ns = 0.0;
+    std::vector<Vec3> reference;
+    bool identical = true;
+    for (int threads : opt.threads) {
+      EngineConfig cfg;
+      cfg.threads = threads;
+      cfg.time_step_safety = 0.2;
+      cfg.skin_m = 0.1 * d_mean;
+      Engine engine(cfg, grains, walls);
+      auto status = engine.Advance(opt.warmup);
+      if (!status.ok) throw std::runtime_error(status.message);
+      const long rebuilds0 = static_cast<long>(engine.neighbour_rebuilds());
+      double contacts = 0.0;
+      double coordination = 0.0;
+      timespec cpu0{}, cpu1{};
+      clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
+      const auto start = std::chrono::steady_clock::now();
+      for (long s = 0; s < opt.steps; ++s) {
+        status = engine.Advance(1);
+        if (!status.ok) throw std::runtime_error(status.message);
+        contacts += engine.contacts_per_particle();
+      }
+      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
+      const double cpu_s = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) +
+                           1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
+      const double n = static_cast<double>(engine.size());
+      const double ns = wall_s * 1e9 / (n * static_cast<double>(opt.steps));
+      if (base_ns == 0.0) base_ns = ns;
+      contacts /= static_cast<double>(opt.steps);
+      (void)coordination;
+      std::printf("| %d | %ld | %.3f | %.3f | %.1f | %.2f | %.2f | %.2f | %.0f | %ld | %.1f |\n", threads,
+                  opt.steps, wall_s, cpu_s, ns, base_ns / ns, contacts, 2.0 * contacts, engine.bytes_per_particle(),
+                  static_cast<long>(engine.neighbour_rebuilds()) - rebuilds0, engine.steps_per_contact());
+      std::vector<Vec3> final_pos(engine.size());
+      for (std::size_t i = 0; i < engine.size(); ++i) final_pos[i] = engine.position(i);
+      if (reference.empty()) {
+        reference = final_pos;
+      } else {
+        for (std::size_t i = 0; i < final_pos.size(); ++i) {
+          if (std::memcmp(&final_pos[i], &reference[i], sizeof(Vec3)) != 0) identical = false;
+        }
+      }
+    }
+    std::printf("\nfinal positions bitwise identical across thread counts: %s\n",
+                identical ? "yes" : "NO");
+    std::printf("(coordination = 2 x contacts/grain, approximate: grain-wall contacts count once)\n");
+    return identical ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,220 @@
+// The DEM engine: translating spheres (rotations inhibited), the linear
+// contact law of contact_law.h, fixed walls, gravity, velocity Verlet.
+//
+// Time stepping. Velocity Verlet with the final half kick of step n fused
+// with the first half kick of step n+1 (kick-drift-kick written as leapfrog):
+// between steps the state is (x_{n+1}, v_{n+1/2}). A step computes the forces
+// F_n at x_n with the half-step velocities v_{n-1/2} (so that the tangential
+// displacement increment v_t·dt is exactly the relative motion of the last
+// drift, as in LAMMPS), then per grain v_n = v_{n-1/2} + dt/2·a_n (where the
+// probes and the energy audit are measured), v_{n+1/2} = v_n + dt/2·a_n and
+// x_{n+1} = x_n + dt·v_{n+1/2}. dt = safety·sqrt(m_min/k_max).
+//
+// Neighbour search. A cell list (cells at least as wide as the largest
+// cut-off 2·r_max + skin) builds a half Verlet list: for each grain i the
+// grains j > i closer than r_i + r_j + skin, in a fixed order; grain-wall
+// candidates likewise. The lists are rebuilt when a grain has moved more than
+// skin/2 since the last build; every `reorder_every_rebuilds` rebuilds the
+// grains are first sorted by cell (a stable counting sort), so that
+// neighbours are near in memory. The contact history (tangential spring) of
+// every pair in contact is carried over through rebuilds and reorders (looked
+// up by the pair's previous indices).
+//
+// Determinism. Results are bitwise identical for any number of threads: the
+// grains are split into fixed blocks of kBlockSize (independent of the thread
+// count); each pair force is computed once, by the block of its lower index,
+// and stored per pair; each grain then gathers its pair forces in a fixed
+// order (its own list, then the pairs where it is the second grain in list
+// order); every reduction (energies, wall forces, probes) is summed per block
+// and the block sums are added in block order. Threads only decide which
+// block runs where, never the order of any floating-point sum.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "impactfit/dem/config.h"
+#include "impactfit/dem/record_sink.h"
+#include "impactfit/dem/vec3.h"
+#include "impactfit/dem/wall.h"
+
+namespace impactfit::dem {
+
+struct ParticleInit {
+  Vec3 position_m;
+  Vec3 velocity_m_per_s;
+  double radius_m = 0.0;
+};
+
+enum class StopReason { kTimeLimit, kAtRest, kBlowUp };
+std::string_view ToString(StopReason reason);
+
+struct RunSummary {
+  StopReason reason = StopReason::kTimeLimit;
+  std::string message;  // one line; for kBlowUp names step, particle, cause
+  bool at_rest = false;
+  std::int64_t steps = 0;
+  double time_s = 0.0;
+  double time_step_s = 0.0;
+  double steps_per_contact = 0.0;
+  std::int64_t neighbour_rebuilds = 0;
+  std::int64_t reorders = 0;
+  std::int64_t samples = 0;
+};
+
+// Result of Advance(): ok, or the guard-rail message.
+struct StepStatus {
+  bool ok = true;
+  std::string message;
+};
+
+class Engine {
+ public:
+  static constexpr std::size_t kBlockSize = 128;
+
+  // Throws impactfit::InputError listing every violation of the config, the
+  // particles (finite, positive radii) and the walls (names unique, normals
+  // non-zero, probe walls exist). Excessive initial overlaps trip the guard
+  // rail at step 0.
+  Engine(const EngineConfig& config, const std::vector<ParticleInit>& particles,
+         const std::vector<Wall>& walls);
+
+  // Steps until a stop rule fires or the guard rails trip; samples go to
+  // `sink` (may be null). Failure is a result (reason kBlowUp), not a throw.
+  RunSummary Run(const StopRules& rules, RecordSink* sink);
+  // Advances `steps` steps without sampling (for tests and benchmarks).
+  StepStatus Advance(std::int64_t steps);
+
+  double time_step_s() const { return dt_; }
+  // Shortest normal contact duration pi·sqrt(m_eff/k_n) over the extreme
+  // pairs (smallest/largest grains, and grains on a wall), and its ratio to dt.
+  double shortest_contact_duration_s() const { return shortest_contact_s_; }
+  double steps_per_contact() const { return shortest_contact_s_ / dt_; }
+  double mean_diameter_m() const { return mean_diameter_m_; }
+  double time_s() const { return static_cast<double>(step_) * dt_; }
+  std::int64_t step() const { return step_; }
+  std::size_t size() const { return n_; }
+
+  // State by the particle's index in the constructor's input. The position
+  // is at time_s(); the velocity is the leapfrog half-step velocity, at
+  // time_s() - dt/2 (exact in free flight).
+  Vec3 position(std::size_t id) const { return pos_[slot_of_id_[id]]; }
+  Vec3 velocity(std::size_t id) const { return vel_[slot_of_id_[id]]; }
+  // Total force (contacts and gravity) on the particle at the last step.
+  Vec3 force(std::size_t id) const { return force_[slot_of_id_[id]]; }
+  // Values at the last completed step (time_s() - dt).
+  const EnergyAudit& energy() const { return energy_; }
+  Vec3 wall_force_N(std::size_t wall) const { return wall_force_now_[wall]; }
+  std::int64_t contacts() const { return contacts_now_; }
+  double contacts_per_particle() const {
+    return static_cast<double>(contacts_now_) / static_cast<double>(n_);
+  }
+  std::size_t neighbour_pairs() const { return nbr_j_.size(); }
+  std::int64_t neighbour_rebuilds() const { return rebuilds_; }
+  std::int64_t reorders() const { return reorders_; }
+  // Heap bytes held by the engine (vector capacities), per particle.
+  double bytes_per_particle() const;
+
+ private:
+  struct WallGeometry {
+    Vec3 point, normal, u, v;
+    double u_min, u_max, v_min, v_max;
+    bool bounded;
+    double friction;
+  };
+  struct BlockSums {
+    double kinetic = 0, gravitational = 0, elastic = 0, friction = 0, damping = 0;
+    double max_disp2 = 0;
+    std::int64_t contacts = 0;
+    // First guard trip in the block (pair list index or wall list index).
+    bool tripped = false;
+    std::uint32_t trip_a = 0, trip_b = 0;  // particle slots; trip_b = a wall index if trip_wall
+    bool trip_wall = false;
+    double trip_ratio = 0;
+  };
+
+  void Rebuild();
+  void Reorder();
+  void ComputePairForces();
+  void GatherIntegrate(bool first);
+  bool CheckGuards(std::string* message);
+  void Measure();
+  bool WallContact(const WallGeometry& w, const Vec3& x, double r, Vec3* normal,
+                   double* dist) const;
+  std::size_t num_blocks() const { return (n_ + kBlockSize - 1) / kBlockSize; }
+  StepStatus StepOnce();
+
+  EngineConfig config_;
+  std::size_t n_ = 0;
+  int threads_ = 1;
+  double dt_ = 0.0;
+  double shortest_contact_s_ = 0.0;
+  double mean_diameter_m_ = 0.0;
+  double max_radius_m_ = 0.0;
+  StiffnessCoefficients kn_rule_, kt_rule_;
+  double zeta_n_ = 0.0, zeta_t_ = 0.0;
+  bool damping_ = false;
+  std::int64_t step_ = 0;
+  bool first_step_ = true;
+  std::int64_t rebuilds_ = 0, reorders_ = 0;
+
+  // Particles (structure of arrays), in slot order.
+  std::vector<Vec3> pos_, vel_, force_, ref_pos_;
+  std::vector<double> radius_, inv_mass_;
+  std::vector<std::uint32_t> id_;          // input index of the particle in each slot
+  std::vector<std::uint32_t> slot_of_id_;  // inverse of id_
+  std::vector<std::uint8_t> grain_contacts_;  // grain-grain contacts, saturating at 255
+
+  // Half neighbour list (CSR by the lower slot) with per-pair state.
+  std::vector<std::uint32_t> nbr_offset_, nbr_j_;
+  std::vector<std::uint8_t> pair_contact_;
+  std::vector<Vec3> pair_spring_, pair_force_;
+  // Pairs where a slot is the second grain, in pair-list order.
+  std::vector<std::uint32_t> rev_offset_, rev_pair_;
+  // Previous lists, kept for the history hand-over at rebuilds.
+  std::vector<std::uint32_t> old_nbr_offset_, old_nbr_j_;
+  std::vector<std::uint8_t> old_pair_contact_;
+  std::vector<Vec3> old_pair_spring_;
+
+  // Grain-wall candidate list (CSR by slot) with per-contact state.
+  std::vector<WallGeometry> walls_;
+  std::vector<std::string> wall_names_;
+  std::vector<std::uint32_t> wall_offset_, old_wall_offset_;
+  std::vector<std::uint16_t> wall_id_, old_wall_id_;
+  std::vector<std::uint8_t> wall_contact_, old_wall_contact_;
+  std::vector<Vec3> wall_spring_, old_wall_spring_;
+
+  // Cell list scratch and reorder scratch.
+  std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_, old_slot_of_new_, count_scratch_;
+  std::vector<Vec3> scratch_vec_;
+  std::vector<double> scratch_double_;
+  std::vector<std::uint32_t> scratch_u32_;
+  Vec3 grid_origin_;
+  double cell_size_ = 0.0;
+  std::int64_t grid_dims_[3] = {1, 1, 1};
+
+  // Per-block reductions (fixed blocks => deterministic sums).
+  std::vector<BlockSums> block_;
+  std::vector<Vec3> block_wall_force_;    // [block * walls + w]
+  std::vector<double> block_height_;      // [block * height probes + h]
+  std::vector<std::int64_t> block_sphere_;  // [block * spheres + s] * 2: grains, contacts
+  std::vector<std::size_t> height_wall_;  // wall index of each contact-height probe
+
+  // Values at the last step.
+  EnergyAudit energy_;
+  double initial_total_J_ = 0.0, initial_gravitational_J_ = 0.0;
+  std::vector<Vec3> wall_force_now_;
+  std::vector<double> height_now_;
+  std::vector<double> coordination_now_;
+  std::int64_t contacts_now_ = 0;
+  double kinetic_now_ = 0.0;
+  double friction_total_ = 0.0, damping_total_ = 0.0;
+  double max_disp2_ = 0.0;      // largest squared displacement since the last build
+  double peak_kinetic_ = 0.0;
+  std::vector<std::int64_t> sphere_scratch_;
+  std::string failure_;         // guard-rail message once tripped
+};
+
+}  // namespace impactfit::dem

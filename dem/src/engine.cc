@@ -1,0 +1,896 @@
+#include "impactfit/dem/engine.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <utility>
+
+namespace impactfit::dem {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+std::string Num(double x, int precision = 6) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << x;
+  return s.str();
+}
+
+template <class T>
+std::size_t Bytes(const std::vector<T>& v) {
+  return v.capacity() * sizeof(T);
+}
+
+Vec3 Normalized(const Vec3& a) { return (1.0 / Norm(a)) * a; }
+
+}  // namespace
+
+std::string_view ToString(StopReason reason) {
+  switch (reason) {
+    case StopReason::kTimeLimit:
+      return "time limit";
+    case StopReason::kAtRest:
+      return "at rest";
+    case StopReason::kBlowUp:
+      return "blow-up";
+  }
+  return "?";
+}
+
+Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& particles,
+               const std::vector<Wall>& walls)
+    : config_(config) {
+  Violations v = config.Validate();
+  if (particles.empty()) v.Add("particles = 0 grains; must hold at least one grain");
+  if (particles.size() >= std::numeric_limits<std::uint32_t>::max()) {
+    v.Add("particles = " + std::to_string(particles.size()) + " grains; must be < 2^32 - 1");
+  }
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const auto& p = particles[i];
+    const std::string f = "particles[" + std::to_string(i) + "]";
+    if (!(std::isfinite(p.radius_m) && p.radius_m > 0.0)) {
+      v.Add(f + ".radius_m = " + Num(p.radius_m) + "; must be finite and > 0");
+    }
+    if (!IsFinite(p.position_m)) v.Add(f + ".position_m = non-finite; must be finite");
+    if (!IsFinite(p.velocity_m_per_s)) v.Add(f + ".velocity_m_per_s = non-finite; must be finite");
+  }
+  std::set<std::string> wall_names;
+  if (walls.size() > 65535) v.Add("walls = " + std::to_string(walls.size()) + "; must be <= 65535");
+  for (std::size_t k = 0; k < walls.size(); ++k) {
+    const Wall& w = walls[k];
+    const std::string f = "walls[" + std::to_string(k) + "]";
+    if (w.name.empty()) {
+      v.Add(f + ".name = \"\"; must be a non-empty name");
+    } else if (!wall_names.insert(w.name).second) {
+      v.Add(f + ".name = \"" + w.name + "\"; must be unique among walls");
+    }
+    const double nn = Norm(w.normal);
+    if (!(std::isfinite(nn) && nn > 0.0)) v.Add(f + ".normal = zero or non-finite; must be a non-zero vector");
+    if (!IsFinite(w.point_m)) v.Add(f + ".point_m = non-finite; must be finite");
+    if (!(std::isfinite(w.friction) && w.friction >= 0.0)) {
+      v.Add(f + ".friction = " + Num(w.friction) + "; must be finite and >= 0");
+    }
+    if (w.bounded) {
+      const double nu = Norm(w.u_axis);
+      if (!(std::isfinite(nu) && nu > 0.0)) {
+        v.Add(f + ".u_axis = zero or non-finite; must be a non-zero vector in the plane");
+      } else if (nn > 0.0 && std::abs(Dot(w.u_axis, w.normal)) > 1e-9 * nu * nn) {
+        v.Add(f + ".u_axis = not perpendicular to the normal; must lie in the wall's plane");
+      }
+      if (!(w.u_min_m < w.u_max_m)) {
+        v.Add(f + ".u_min_m = " + Num(w.u_min_m) + ", u_max_m = " + Num(w.u_max_m) +
+              "; must satisfy u_min_m < u_max_m");
+      }
+      if (!(w.v_min_m < w.v_max_m)) {
+        v.Add(f + ".v_min_m = " + Num(w.v_min_m) + ", v_max_m = " + Num(w.v_max_m) +
+              "; must satisfy v_min_m < v_max_m");
+      }
+    }
+  }
+  for (std::size_t k = 0; k < config.probes.contact_heights.size(); ++k) {
+    const auto& p = config.probes.contact_heights[k];
+    if (wall_names.count(p.wall) == 0) {
+      v.Add("probes.contact_heights[" + std::to_string(k) + "].wall = \"" + p.wall +
+            "\"; must name one of the walls");
+    }
+  }
+  v.ThrowIfAny();
+
+  n_ = particles.size();
+  threads_ = config.threads > 0 ? config.threads : omp_get_max_threads();
+
+  const double density = config.material.density_kg_per_m3;
+  pos_.resize(n_);
+  vel_.resize(n_);
+  force_.resize(n_);
+  ref_pos_.resize(n_);
+  radius_.resize(n_);
+  inv_mass_.resize(n_);
+  id_.resize(n_);
+  slot_of_id_.resize(n_);
+  grain_contacts_.assign(n_, 0);
+  double r_min = std::numeric_limits<double>::infinity();
+  double sum_d = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    pos_[i] = particles[i].position_m;
+    vel_[i] = particles[i].velocity_m_per_s;
+    radius_[i] = particles[i].radius_m;
+    const double r = radius_[i];
+    inv_mass_[i] = 1.0 / (density * 4.0 / 3.0 * kPi * r * r * r);
+    id_[i] = static_cast<std::uint32_t>(i);
+    slot_of_id_[i] = static_cast<std::uint32_t>(i);
+    r_min = std::min(r_min, r);
+    max_radius_m_ = std::max(max_radius_m_, r);
+    sum_d += 2.0 * r;
+  }
+  mean_diameter_m_ = sum_d / static_cast<double>(n_);
+
+  const MaterialConfig& m = config.material;
+  kn_rule_ = MakeStiffness(m.stiffness_rule, m.normal_stiffness_per_diameter_Pa, mean_diameter_m_);
+  kt_rule_ = MakeStiffness(m.stiffness_rule, m.shear_stiffness_per_diameter_Pa, mean_diameter_m_);
+  zeta_n_ = DampingRatioFromRestitution(m.normal_restitution);
+  zeta_t_ = DampingRatioFromRestitution(m.tangential_restitution);
+  damping_ = zeta_n_ > 0.0 || zeta_t_ > 0.0;
+
+  // Time step and contact duration over the extreme pairs.
+  const double r_max = max_radius_m_;
+  auto mass = [&](double r) { return density * 4.0 / 3.0 * kPi * r * r * r; };
+  const double k_max = std::max({kn_rule_.Evaluate(r_max, r_max), kn_rule_.Evaluate(r_min, r_min),
+                                 kn_rule_.Evaluate(r_min, r_max)});
+  dt_ = config.time_step_safety * std::sqrt(mass(r_min) / k_max);
+  shortest_contact_s_ = std::numeric_limits<double>::infinity();
+  const double radii[2] = {r_min, r_max};
+  for (double a : radii) {
+    for (double b : radii) {
+      const double meff = mass(a) * mass(b) / (mass(a) + mass(b));
+      shortest_contact_s_ = std::min(shortest_contact_s_, kPi * std::sqrt(meff / kn_rule_.Evaluate(a, b)));
+    }
+    if (!walls.empty()) {
+      shortest_contact_s_ = std::min(shortest_contact_s_, kPi * std::sqrt(mass(a) / kn_rule_.Evaluate(a, a)));
+    }
+  }
+
+  for (const Wall& w : walls) {
+    WallGeometry g{};
+    g.point = w.point_m;
+    g.normal = Normalized(w.normal);
+    g.bounded = w.bounded;
+    g.friction = w.friction;
+    if (w.bounded) {
+      g.u = Normalized(w.u_axis);
+      g.v = Cross(g.normal, g.u);
+      g.u_min = w.u_min_m;
+      g.u_max = w.u_max_m;
+      g.v_min = w.v_min_m;
+      g.v_max = w.v_max_m;
+    }
+    walls_.push_back(g);
+    wall_names_.push_back(w.name);
+  }
+  for (const auto& p : config.probes.contact_heights) {
+    height_wall_.push_back(static_cast<std::size_t>(
+        std::find(wall_names_.begin(), wall_names_.end(), p.wall) - wall_names_.begin()));
+  }
+
+  const std::size_t nb = num_blocks();
+  block_.resize(nb);
+  block_wall_force_.resize(nb * walls_.size());
+  block_height_.resize(nb * height_wall_.size());
+  block_sphere_.resize(nb * config.probes.coordination.size() * 2);
+  wall_force_now_.resize(walls_.size());
+  height_now_.resize(height_wall_.size());
+  coordination_now_.resize(config.probes.coordination.size());
+  nbr_offset_.assign(n_ + 1, 0);
+  wall_offset_.assign(n_ + 1, 0);
+  Rebuild();
+}
+
+bool Engine::WallContact(const WallGeometry& w, const Vec3& x, double r, Vec3* normal,
+                         double* dist) const {
+  (void)r;
+  const Vec3 local = x - w.point;
+  const double dn = Dot(local, w.normal);
+  if (!w.bounded) {
+    *normal = w.normal;
+    *dist = dn;
+    return true;
+  }
+  const double du = Dot(local, w.u);
+  const double dv = Dot(local, w.v);
+  const double cu = std::clamp(du, w.u_min, w.u_max);
+  const double cv = std::clamp(dv, w.v_min, w.v_max);
+  if (cu == du && cv == dv) {
+    *normal = dn >= 0.0 ? w.normal : -w.normal;
+    *dist = std::abs(dn);
+    return true;
+  }
+  const Vec3 diff = local - (cu * w.u + cv * w.v);
+  const double d = Norm(diff);
+  if (d <= 0.0) return false;
+  *normal = (1.0 / d) * diff;
+  *dist = d;
+  return true;
+}
+
+void Engine::Rebuild() {
+  ++rebuilds_;
+  const bool reorder = config_.reorder_every_rebuilds > 0 &&
+                       (rebuilds_ - 1) % config_.reorder_every_rebuilds == 0;
+  const double skin = config_.skin_m;
+
+  // Grid over the particles' bounding box.
+  Vec3 lo = pos_[0], hi = pos_[0];
+  for (std::size_t i = 1; i < n_; ++i) {
+    lo = {std::min(lo.x, pos_[i].x), std::min(lo.y, pos_[i].y), std::min(lo.z, pos_[i].z)};
+    hi = {std::max(hi.x, pos_[i].x), std::max(hi.y, pos_[i].y), std::max(hi.z, pos_[i].z)};
+  }
+  cell_size_ = 2.0 * max_radius_m_ + skin;
+  const double max_cells = std::max(8.0 * static_cast<double>(n_), 64.0);
+  for (;;) {
+    const double e[3] = {hi.x - lo.x, hi.y - lo.y, hi.z - lo.z};
+    double total = 1.0;
+    for (int a = 0; a < 3; ++a) {
+      grid_dims_[a] = static_cast<std::int64_t>(std::floor(e[a] / cell_size_)) + 1;
+      total *= static_cast<double>(grid_dims_[a]);
+    }
+    if (total <= max_cells) break;
+    cell_size_ *= 1.25;  // a sparse scene (grains flung far): coarser cells stay correct
+  }
+  grid_origin_ = lo;
+  const std::int64_t nx = grid_dims_[0], ny = grid_dims_[1], nz = grid_dims_[2];
+  const std::size_t num_cells = static_cast<std::size_t>(nx * ny * nz);
+  const double inv_cell = 1.0 / cell_size_;
+  auto cell_coords = [&](const Vec3& x, std::int64_t c[3]) {
+    c[0] = std::clamp(static_cast<std::int64_t>((x.x - lo.x) * inv_cell), std::int64_t{0}, nx - 1);
+    c[1] = std::clamp(static_cast<std::int64_t>((x.y - lo.y) * inv_cell), std::int64_t{0}, ny - 1);
+    c[2] = std::clamp(static_cast<std::int64_t>((x.z - lo.z) * inv_cell), std::int64_t{0}, nz - 1);
+  };
+
+  // Stable counting sort of the slots by cell (x slowest, z fastest).
+  cell_of_.resize(n_);
+  cell_start_.assign(num_cells + 1, 0);
+  for (std::size_t i = 0; i < n_; ++i) {
+    std::int64_t c[3];
+    cell_coords(pos_[i], c);
+    cell_of_[i] = static_cast<std::uint32_t>((c[0] * ny + c[1]) * nz + c[2]);
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (std::size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(n_);
+  count_scratch_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n_; ++i) {
+    cell_items_[count_scratch_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  old_slot_of_new_.resize(n_);
+  if (reorder) {
+    old_slot_of_new_ = cell_items_;
+    Reorder();
+    for (std::size_t k = 0; k < n_; ++k) cell_items_[k] = static_cast<std::uint32_t>(k);
+  } else {
+    for (std::size_t k = 0; k < n_; ++k) old_slot_of_new_[k] = static_cast<std::uint32_t>(k);
+  }
+
+  // Keep the previous lists for the hand-over of contact history.
+  std::swap(old_nbr_offset_, nbr_offset_);
+  std::swap(old_nbr_j_, nbr_j_);
+  std::swap(old_pair_contact_, pair_contact_);
+  std::swap(old_pair_spring_, pair_spring_);
+  std::swap(old_wall_offset_, wall_offset_);
+  std::swap(old_wall_id_, wall_id_);
+  std::swap(old_wall_contact_, wall_contact_);
+  std::swap(old_wall_spring_, wall_spring_);
+  if (old_nbr_offset_.size() != n_ + 1) old_nbr_offset_.assign(n_ + 1, 0);
+  if (old_wall_offset_.size() != n_ + 1) old_wall_offset_.assign(n_ + 1, 0);
+
+  // Half list: count, prefix, fill (each row in a fixed order).
+  nbr_offset_.assign(n_ + 1, 0);
+  wall_offset_.assign(n_ + 1, 0);
+  const std::int64_t n_signed = static_cast<std::int64_t>(n_);
+  const std::size_t num_walls = walls_.size();
+  auto visit_row = [&](std::size_t i, auto&& emit) {
+    std::int64_t c[3];
+    cell_coords(pos_[i], c);
+    const Vec3 xi = pos_[i];
+    const double ri = radius_[i] + skin;
+    for (std::int64_t ix = std::max<std::int64_t>(c[0] - 1, 0); ix <= std::min(c[0] + 1, nx - 1); ++ix) {
+      for (std::int64_t iy = std::max<std::int64_t>(c[1] - 1, 0); iy <= std::min(c[1] + 1, ny - 1); ++iy) {
+        for (std::int64_t iz = std::max<std::int64_t>(c[2] - 1, 0); iz <= std::min(c[2] + 1, nz - 1); ++iz) {
+          const std::size_t cell = static_cast<std::size_t>((ix * ny + iy) * nz + iz);
+          for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+            const std::uint32_t j = cell_items_[k];
+            if (j <= i) continue;
+            const double cut = ri + radius_[j];
+            if (Norm2(xi - pos_[j]) < cut * cut) emit(j);
+          }
+        }
+      }
+    }
+  };
+  auto visit_walls = [&](std::size_t i, auto&& emit) {
+    for (std::size_t w = 0; w < num_walls; ++w) {
+      Vec3 normal;
+      double dist;
+      if (WallContact(walls_[w], pos_[i], radius_[i], &normal, &dist) &&
+          dist < radius_[i] + skin) {
+        emit(w);
+      }
+    }
+  };
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
+  for (std::int64_t is = 0; is < n_signed; ++is) {
+    const std::size_t i = static_cast<std::size_t>(is);
+    std::uint32_t count = 0;
+    visit_row(i, [&](std::uint32_t) { ++count; });
+    nbr_offset_[i + 1] = count;
+    std::uint32_t wcount = 0;
+    visit_walls(i, [&](std::size_t) { ++wcount; });
+    wall_offset_[i + 1] = wcount;
+  }
+  for (std::size_t i = 0; i < n_; ++i) {
+    nbr_offset_[i + 1] += nbr_offset_[i];
+    wall_offset_[i + 1] += wall_offset_[i];
+  }
+  const std::size_t num_pairs = nbr_offset_[n_];
+  nbr_j_.resize(num_pairs);
+  pair_contact_.resize(num_pairs);
+  pair_spring_.resize(num_pairs);
+  pair_force_.resize(num_pairs);
+  const std::size_t num_wall_pairs = wall_offset_[n_];
+  wall_id_.resize(num_wall_pairs);
+  wall_contact_.resize(num_wall_pairs);
+  wall_spring_.resize(num_wall_pairs);
+
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
+  for (std::int64_t is = 0; is < n_signed; ++is) {
+    const std::size_t i = static_cast<std::size_t>(is);
+    std::uint32_t p = nbr_offset_[i];
+    const std::uint32_t a = old_slot_of_new_[i];
+    visit_row(i, [&](std::uint32_t j) {
+      nbr_j_[p] = j;
+      pair_contact_[p] = 0;
+      pair_spring_[p] = Vec3{};
+      const std::uint32_t b = old_slot_of_new_[j];
+      const std::uint32_t row = std::min(a, b), other = std::max(a, b);
+      for (std::uint32_t q = old_nbr_offset_[row]; q < old_nbr_offset_[row + 1]; ++q) {
+        if (old_nbr_j_[q] == other) {
+          if (old_pair_contact_[q]) {
+            pair_contact_[p] = 1;
+            pair_spring_[p] = a < b ? old_pair_spring_[q] : -old_pair_spring_[q];
+          }
+          break;
+        }
+      }
+      ++p;
+    });
+    std::uint32_t wp = wall_offset_[i];
+    visit_walls(i, [&](std::size_t w) {
+      wall_id_[wp] = static_cast<std::uint16_t>(w);
+      wall_contact_[wp] = 0;
+      wall_spring_[wp] = Vec3{};
+      for (std::uint32_t q = old_wall_offset_[a]; q < old_wall_offset_[a + 1]; ++q) {
+        if (old_wall_id_[q] == w) {
+          wall_contact_[wp] = old_wall_contact_[q];
+          wall_spring_[wp] = old_wall_spring_[q];
+          break;
+        }
+      }
+      ++wp;
+    });
+  }
+
+  // Reverse index: for each slot, the pairs where it is the second grain.
+  rev_offset_.assign(n_ + 1, 0);
+  for (std::size_t p = 0; p < num_pairs; ++p) ++rev_offset_[nbr_j_[p] + 1];
+  for (std::size_t i = 0; i < n_; ++i) rev_offset_[i + 1] += rev_offset_[i];
+  rev_pair_.resize(num_pairs);
+  count_scratch_.assign(rev_offset_.begin(), rev_offset_.end() - 1);
+  for (std::size_t p = 0; p < num_pairs; ++p) {
+    rev_pair_[count_scratch_[nbr_j_[p]]++] = static_cast<std::uint32_t>(p);
+  }
+  ref_pos_ = pos_;
+}
+
+void Engine::Reorder() {
+  ++reorders_;
+  const auto& order = old_slot_of_new_;
+  auto permute_vec = [&](std::vector<Vec3>& a) {
+    scratch_vec_.resize(n_);
+    for (std::size_t k = 0; k < n_; ++k) scratch_vec_[k] = a[order[k]];
+    std::swap(a, scratch_vec_);
+  };
+  auto permute_double = [&](std::vector<double>& a) {
+    scratch_double_.resize(n_);
+    for (std::size_t k = 0; k < n_; ++k) scratch_double_[k] = a[order[k]];
+    std::swap(a, scratch_double_);
+  };
+  permute_vec(pos_);
+  permute_vec(vel_);
+  permute_vec(force_);
+  permute_double(radius_);
+  permute_double(inv_mass_);
+  scratch_u32_.resize(n_);
+  for (std::size_t k = 0; k < n_; ++k) scratch_u32_[k] = id_[order[k]];
+  std::swap(id_, scratch_u32_);
+  for (std::size_t k = 0; k < n_; ++k) slot_of_id_[id_[k]] = static_cast<std::uint32_t>(k);
+  // grain_contacts_ is recomputed every step; no need to carry it.
+}
+
+void Engine::ComputePairForces() {
+  const double dt = dt_;
+  const double mu = config_.material.grain_friction;
+  const double guard = config_.max_overlap_fraction;
+  const StiffnessCoefficients kn = kn_rule_, kt = kt_rule_;
+  const bool damping = damping_;
+  const double zn2 = 2.0 * zeta_n_, zt2 = 2.0 * zeta_t_;
+  const std::int64_t nb = static_cast<std::int64_t>(num_blocks());
+  const Vec3* __restrict pos = pos_.data();
+  const Vec3* __restrict vel = vel_.data();
+  const double* __restrict rad = radius_.data();
+  const double* __restrict inv_mass = inv_mass_.data();
+  const std::uint32_t* __restrict offset = nbr_offset_.data();
+  const std::uint32_t* __restrict nbr = nbr_j_.data();
+  std::uint8_t* __restrict contact = pair_contact_.data();
+  Vec3* __restrict spring = pair_spring_.data();
+  Vec3* __restrict pforce = pair_force_.data();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+  for (std::int64_t b = 0; b < nb; ++b) {
+    BlockSums& s = block_[static_cast<std::size_t>(b)];
+    double elastic = 0.0, friction = 0.0, damp = 0.0;
+    s.tripped = false;
+    const std::size_t begin = static_cast<std::size_t>(b) * kBlockSize;
+    const std::size_t end = std::min(begin + kBlockSize, n_);
+    for (std::size_t i = begin; i < end; ++i) {
+      const Vec3 xi = pos[i];
+      const Vec3 vi = vel[i];
+      const double ri = rad[i];
+      for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
+        const std::uint32_t j = nbr[p];
+        const Vec3 d = xi - pos[j];
+        const double r2 = Norm2(d);
+        const double rj = rad[j];
+        const double rs = ri + rj;
+        if (r2 < rs * rs) {
+          const double dist = std::sqrt(r2);
+          const double overlap = rs - dist;
+          const Vec3 n = (1.0 / dist) * d;
+          const double rr = ri * rj / rs;
+          ContactCoefficients c;
+          c.kn_N_per_m = kn.a_N_per_m2 * rr + kn.b_N_per_m2 * rs + kn.c_N_per_m;
+          c.kt_N_per_m = kt.a_N_per_m2 * rr + kt.b_N_per_m2 * rs + kt.c_N_per_m;
+          c.friction = mu;
+          if (damping) {
+            const double meff = 1.0 / (inv_mass[i] + inv_mass[j]);
+            c.cn_N_s_per_m = zn2 * std::sqrt(meff * c.kn_N_per_m);
+            c.ct_N_s_per_m = zt2 * std::sqrt(meff * c.kt_N_per_m);
+          }
+          ContactEnergy e;
+          pforce[p] = LinearContactForce(n, overlap, vi - vel[j], c, dt, spring[p], e);
+          contact[p] = 1;
+          elastic += e.elastic_J;
+          friction += e.friction_J;
+          damp += e.damping_J;
+          if (!(overlap <= guard * std::min(ri, rj)) && !s.tripped) {
+            s.tripped = true;
+            s.trip_wall = false;
+            s.trip_a = static_cast<std::uint32_t>(i);
+            s.trip_b = j;
+            s.trip_ratio = overlap / std::min(ri, rj);
+          }
+        } else if (contact[p]) {
+          // The contact opened: its remaining tangential spring energy is lost.
+          const double rr = ri * rj / rs;
+          const double ktp = kt.a_N_per_m2 * rr + kt.b_N_per_m2 * rs + kt.c_N_per_m;
+          friction += 0.5 * ktp * Norm2(spring[p]);
+          spring[p] = Vec3{};
+          contact[p] = 0;
+        }
+      }
+    }
+    s.elastic = elastic;
+    s.friction = friction;
+    s.damping = damp;
+  }
+}
+
+void Engine::GatherIntegrate(bool first) {
+  const double dt = dt_;
+  const double k1 = first ? 0.0 : 0.5 * dt;
+  const double k2 = 0.5 * dt;
+  const Vec3 g = config_.gravity_m_per_s2;
+  const double guard = config_.max_overlap_fraction;
+  const StiffnessCoefficients kn = kn_rule_, kt = kt_rule_;
+  const bool damping = damping_;
+  const double zn2 = 2.0 * zeta_n_, zt2 = 2.0 * zeta_t_;
+  const std::size_t num_walls = walls_.size();
+  const std::size_t num_heights = height_wall_.size();
+  const auto& spheres = config_.probes.coordination;
+  const std::size_t num_spheres = spheres.size();
+  const std::int64_t nb = static_cast<std::int64_t>(num_blocks());
+  Vec3* __restrict pos = pos_.data();
+  Vec3* __restrict vel = vel_.data();
+  Vec3* __restrict force = force_.data();
+  const Vec3* __restrict ref = ref_pos_.data();
+  const double* __restrict rad = radius_.data();
+  const double* __restrict inv_mass = inv_mass_.data();
+  const std::uint32_t* __restrict offset = nbr_offset_.data();
+  const std::uint32_t* __restrict rev_offset = rev_offset_.data();
+  const std::uint32_t* __restrict rev_pair = rev_pair_.data();
+  const std::uint8_t* __restrict contact = pair_contact_.data();
+  const Vec3* __restrict pforce = pair_force_.data();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+  for (std::int64_t bs = 0; bs < nb; ++bs) {
+    const std::size_t b = static_cast<std::size_t>(bs);
+    BlockSums& s = block_[b];
+    double kinetic = 0.0, grav = 0.0, max_disp2 = 0.0, friction = 0.0, damp = 0.0, elastic = 0.0;
+    std::int64_t contacts = 0;
+    Vec3* wall_force = num_walls ? &block_wall_force_[b * num_walls] : nullptr;
+    for (std::size_t w = 0; w < num_walls; ++w) wall_force[w] = Vec3{};
+    double* height = num_heights ? &block_height_[b * num_heights] : nullptr;
+    for (std::size_t h = 0; h < num_heights; ++h) height[h] = -std::numeric_limits<double>::infinity();
+    std::int64_t* sphere = num_spheres ? &block_sphere_[b * num_spheres * 2] : nullptr;
+    for (std::size_t k = 0; k < 2 * num_spheres; ++k) sphere[k] = 0;
+    const std::size_t begin = b * kBlockSize;
+    const std::size_t end = std::min(begin + kBlockSize, n_);
+    for (std::size_t i = begin; i < end; ++i) {
+      Vec3 f{};
+      int own = 0, gc = 0;
+      for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
+        if (contact[p]) {
+          f += pforce[p];
+          ++own;
+        }
+      }
+      gc = own;
+      for (std::uint32_t q = rev_offset[i]; q < rev_offset[i + 1]; ++q) {
+        const std::uint32_t p = rev_pair[q];
+        if (contact[p]) {
+          f -= pforce[p];
+          ++gc;
+        }
+      }
+      grain_contacts_[i] = static_cast<std::uint8_t>(std::min(gc, 255));
+      const Vec3 xi = pos[i];
+      const double ri = rad[i];
+      const double mass = 1.0 / inv_mass[i];
+      int wc = 0;
+      for (std::uint32_t wp = wall_offset_[i]; wp < wall_offset_[i + 1]; ++wp) {
+        const std::size_t w = wall_id_[wp];
+        const WallGeometry& geo = walls_[w];
+        Vec3 normal;
+        double dist;
+        const bool touching = WallContact(geo, xi, ri, &normal, &dist) && dist < ri;
+        if (touching) {
+          const double overlap = ri - dist;
+          ContactCoefficients c;
+          c.kn_N_per_m = kn.Evaluate(ri, ri);
+          c.kt_N_per_m = kt.Evaluate(ri, ri);
+          c.friction = geo.friction;
+          if (damping) {
+            c.cn_N_s_per_m = zn2 * std::sqrt(mass * c.kn_N_per_m);
+            c.ct_N_s_per_m = zt2 * std::sqrt(mass * c.kt_N_per_m);
+          }
+          ContactEnergy e;
+          const Vec3 fw = LinearContactForce(normal, overlap, vel[i], c, dt, wall_spring_[wp], e);
+          wall_contact_[wp] = 1;
+          f += fw;
+          wall_force[w] -= fw;
+          elastic += e.elastic_J;
+          friction += e.friction_J;
+          damp += e.damping_J;
+          ++wc;
+          if (gc > 0) {
+            const double z = xi.z - dist * normal.z;
+            for (std::size_t h = 0; h < num_heights; ++h) {
+              if (height_wall_[h] == w) height[h] = std::max(height[h], z);
+            }
+          }
+          if (!(overlap <= guard * ri) && !s.tripped) {
+            s.tripped = true;
+            s.trip_wall = true;
+            s.trip_a = static_cast<std::uint32_t>(i);
+            s.trip_b = static_cast<std::uint32_t>(w);
+            s.trip_ratio = overlap / ri;
+          }
+        } else if (wall_contact_[wp]) {
+          friction += 0.5 * kt.Evaluate(ri, ri) * Norm2(wall_spring_[wp]);
+          wall_spring_[wp] = Vec3{};
+          wall_contact_[wp] = 0;
+        }
+      }
+      contacts += own + wc;
+      for (std::size_t k = 0; k < num_spheres; ++k) {
+        const double rad2 = spheres[k].radius_m * spheres[k].radius_m;
+        if (Norm2(xi - spheres[k].centre_m) <= rad2) {
+          sphere[2 * k] += 1;
+          sphere[2 * k + 1] += gc + wc;
+        }
+      }
+      const Vec3 a = g + inv_mass[i] * f;
+      force[i] = f + mass * g;
+      const Vec3 v_full = vel[i] + k1 * a;
+      kinetic += 0.5 * mass * Norm2(v_full);
+      grav -= mass * Dot(g, xi);
+      const Vec3 v_half = v_full + k2 * a;
+      vel[i] = v_half;
+      const Vec3 x_new = xi + dt * v_half;
+      pos[i] = x_new;
+      max_disp2 = std::max(max_disp2, Norm2(x_new - ref[i]));
+    }
+    s.kinetic = kinetic;
+    s.gravitational = grav;
+    s.max_disp2 = max_disp2;
+    s.contacts = contacts;
+    s.elastic += elastic;
+    s.friction += friction;
+    s.damping += damp;
+  }
+}
+
+void Engine::Measure() {
+  const std::size_t nb = num_blocks();
+  const std::size_t num_walls = walls_.size();
+  const std::size_t num_heights = height_wall_.size();
+  const std::size_t num_spheres = coordination_now_.size();
+  double kinetic = 0, grav = 0, elastic = 0, friction = 0, damp = 0;
+  std::int64_t contacts = 0;
+  for (auto& w : wall_force_now_) w = Vec3{};
+  for (auto& h : height_now_) h = -std::numeric_limits<double>::infinity();
+  std::vector<std::int64_t>& sphere_sums = sphere_scratch_;
+  sphere_sums.assign(2 * num_spheres, 0);
+  max_disp2_ = 0.0;
+  for (std::size_t b = 0; b < nb; ++b) {
+    const BlockSums& s = block_[b];
+    kinetic += s.kinetic;
+    grav += s.gravitational;
+    elastic += s.elastic;
+    friction += s.friction;
+    damp += s.damping;
+    contacts += s.contacts;
+    max_disp2_ = std::max(max_disp2_, s.max_disp2);
+    for (std::size_t w = 0; w < num_walls; ++w) wall_force_now_[w] += block_wall_force_[b * num_walls + w];
+    for (std::size_t h = 0; h < num_heights; ++h) {
+      height_now_[h] = std::max(height_now_[h], block_height_[b * num_heights + h]);
+    }
+    for (std::size_t k = 0; k < 2 * num_spheres; ++k) sphere_sums[k] += block_sphere_[b * 2 * num_spheres + k];
+  }
+  for (auto& h : height_now_) {
+    if (!std::isfinite(h)) h = 0.0;  // no qualifying contact: h = 0
+  }
+  for (std::size_t k = 0; k < num_spheres; ++k) {
+    coordination_now_[k] = sphere_sums[2 * k] > 0
+                               ? static_cast<double>(sphere_sums[2 * k + 1]) /
+                                     static_cast<double>(sphere_sums[2 * k])
+                               : std::numeric_limits<double>::quiet_NaN();
+  }
+  friction_total_ += friction;
+  damping_total_ += damp;
+  contacts_now_ = contacts;
+  energy_.kinetic_J = kinetic;
+  energy_.gravitational_J = grav;
+  energy_.elastic_J = elastic;
+  energy_.friction_dissipated_J = friction_total_;
+  energy_.damping_dissipated_J = damping_total_;
+  const double total = kinetic + grav + elastic + friction_total_ + damping_total_;
+  if (first_step_) {
+    initial_total_J_ = total;
+    initial_gravitational_J_ = grav;
+  }
+  energy_.closure_error_J = total - initial_total_J_;
+  energy_.gravity_work_J = initial_gravitational_J_ - grav;
+}
+
+bool Engine::CheckGuards(std::string* message) {
+  const std::size_t nb = num_blocks();
+  const std::string where = "DEM blow-up at step " + std::to_string(step_) + " (t = " +
+                            Num(time_s()) + " s): ";
+  const std::string cause = "; likely cause: the time step is too large (dt = " + Num(dt_) +
+                            " s, time_step_safety = " + Num(config_.time_step_safety) + ", " +
+                            Num(steps_per_contact(), 3) +
+                            " steps per contact; use a smaller time_step_safety)";
+  for (std::size_t b = 0; b < nb; ++b) {
+    const BlockSums& s = block_[b];
+    if (!s.tripped) continue;
+    const std::string ratio = Num(s.trip_ratio, 3);
+    const std::string limit = Num(config_.max_overlap_fraction, 3);
+    if (s.trip_wall) {
+      *message = where + "particle " + std::to_string(id_[s.trip_a]) + " overlaps wall \"" +
+                 wall_names_[s.trip_b] + "\" by " + ratio + " of its radius (limit " + limit +
+                 ")" + cause;
+    } else {
+      *message = where + "particle " + std::to_string(id_[s.trip_a]) + " overlaps particle " +
+                 std::to_string(id_[s.trip_b]) + " by " + ratio +
+                 " of the smaller radius (limit " + limit + ")" + cause;
+    }
+    return false;
+  }
+  if (!std::isfinite(energy_.kinetic_J) || !std::isfinite(energy_.elastic_J)) {
+    for (std::size_t i = 0; i < n_; ++i) {
+      if (!IsFinite(pos_[i]) || !IsFinite(vel_[i])) {
+        *message = where + "particle " + std::to_string(id_[i]) +
+                   " has a non-finite position or velocity (NaN)" + cause;
+        return false;
+      }
+    }
+    *message = where + "the energy became non-finite (NaN)" + cause;
+    return false;
+  }
+  return true;
+}
+
+StepStatus Engine::StepOnce() {
+  if (!failure_.empty()) return {false, failure_};
+  if (max_disp2_ > 0.25 * config_.skin_m * config_.skin_m) Rebuild();
+  ComputePairForces();
+  GatherIntegrate(first_step_);
+  Measure();
+  first_step_ = false;
+  std::string message;
+  if (!CheckGuards(&message)) {
+    failure_ = message;
+    return {false, message};
+  }
+  ++step_;
+  return {};
+}
+
+StepStatus Engine::Advance(std::int64_t steps) {
+  for (std::int64_t k = 0; k < steps; ++k) {
+    StepStatus s = StepOnce();
+    if (!s.ok) return s;
+  }
+  return {};
+}
+
+RunSummary Engine::Run(const StopRules& rules, RecordSink* sink) {
+  rules.Validate().ThrowIfAny();
+  RunSummary summary;
+  summary.time_step_s = dt_;
+  summary.steps_per_contact = steps_per_contact();
+  const double interval = config_.output_interval_s;
+  const std::size_t num_walls = walls_.size();
+  const std::size_t num_heights = height_now_.size();
+  const std::size_t num_spheres = coordination_now_.size();
+  std::vector<Vec3> sum_wall(num_walls);
+  std::vector<double> sum_height(num_heights), sum_coord(num_spheres);
+  std::vector<std::int64_t> coord_steps(num_spheres);
+  EnergyAudit sum_energy;
+  double sum_contacts = 0.0;
+  std::int64_t steps_in = 0;
+  double first_t = 0.0, last_t = 0.0;
+  std::int64_t sample_index = 0;
+  double next_end = (std::floor(time_s() / interval + 0.5) + 1.0) * interval;
+
+  auto emit = [&]() {
+    if (steps_in == 0) return;
+    const double inv = 1.0 / static_cast<double>(steps_in);
+    Sample s;
+    s.index = sample_index++;
+    s.end_time_s = last_t + 0.5 * dt_;
+    s.interval_s = last_t - first_t + dt_;
+    s.steps_averaged = steps_in;
+    for (std::size_t w = 0; w < num_walls; ++w) {
+      const Vec3 f = inv * sum_wall[w];
+      s.readings.push_back({wall_names_[w] + ".force", "wall_force", "N", 3, {f.x, f.y, f.z}});
+    }
+    for (std::size_t h = 0; h < num_heights; ++h) {
+      s.readings.push_back({config_.probes.contact_heights[h].name, "contact_height", "m", 1,
+                            {inv * sum_height[h], 0.0, 0.0}});
+    }
+    for (std::size_t k = 0; k < num_spheres; ++k) {
+      const double z = coord_steps[k] > 0 ? sum_coord[k] / static_cast<double>(coord_steps[k])
+                                          : std::numeric_limits<double>::quiet_NaN();
+      s.readings.push_back({config_.probes.coordination[k].name, "coordination", "-", 1, {z, 0.0, 0.0}});
+    }
+    s.energy.kinetic_J = inv * sum_energy.kinetic_J;
+    s.energy.gravitational_J = inv * sum_energy.gravitational_J;
+    s.energy.elastic_J = inv * sum_energy.elastic_J;
+    s.energy.friction_dissipated_J = inv * sum_energy.friction_dissipated_J;
+    s.energy.damping_dissipated_J = inv * sum_energy.damping_dissipated_J;
+    s.energy.closure_error_J = inv * sum_energy.closure_error_J;
+    s.energy.gravity_work_J = inv * sum_energy.gravity_work_J;
+    s.readings.push_back({"kinetic_energy", "kinetic_energy", "J", 1, {s.energy.kinetic_J, 0.0, 0.0}});
+    s.contacts_per_particle = inv * sum_contacts;
+    if (sink != nullptr) sink->OnSample(s);
+    ++summary.samples;
+    std::fill(sum_wall.begin(), sum_wall.end(), Vec3{});
+    std::fill(sum_height.begin(), sum_height.end(), 0.0);
+    std::fill(sum_coord.begin(), sum_coord.end(), 0.0);
+    std::fill(coord_steps.begin(), coord_steps.end(), 0);
+    sum_energy = EnergyAudit{};
+    sum_contacts = 0.0;
+    steps_in = 0;
+  };
+
+  double ke_reference = -1.0;
+  double rest_since = -1.0;
+  for (;;) {
+    const double t = time_s();
+    const StepStatus status = StepOnce();
+    if (!status.ok) {
+      emit();
+      summary.reason = StopReason::kBlowUp;
+      summary.message = status.message;
+      break;
+    }
+    if (steps_in == 0) first_t = t;
+    last_t = t;
+    ++steps_in;
+    for (std::size_t w = 0; w < num_walls; ++w) sum_wall[w] += wall_force_now_[w];
+    for (std::size_t h = 0; h < num_heights; ++h) sum_height[h] += height_now_[h];
+    for (std::size_t k = 0; k < num_spheres; ++k) {
+      if (std::isfinite(coordination_now_[k])) {
+        sum_coord[k] += coordination_now_[k];
+        ++coord_steps[k];
+      }
+    }
+    sum_energy.kinetic_J += energy_.kinetic_J;
+    sum_energy.gravitational_J += energy_.gravitational_J;
+    sum_energy.elastic_J += energy_.elastic_J;
+    sum_energy.friction_dissipated_J += energy_.friction_dissipated_J;
+    sum_energy.damping_dissipated_J += energy_.damping_dissipated_J;
+    sum_energy.closure_error_J += energy_.closure_error_J;
+    sum_energy.gravity_work_J += energy_.gravity_work_J;
+    sum_contacts += contacts_per_particle();
+    if (t + 0.5 * dt_ >= next_end - 1e-9 * dt_) {
+      emit();
+      next_end += interval;
+    }
+
+    // At rest: kinetic energy below a fraction of the reference for a while.
+    const double ke = energy_.kinetic_J;
+    if (ke_reference < 0.0) ke_reference = ke;  // the initial value
+    const double reference = ke_reference > 0.0 ? ke_reference : peak_kinetic_;
+    peak_kinetic_ = std::max(peak_kinetic_, ke);
+    if (rules.at_rest_fraction > 0.0 && reference > 0.0 && ke < rules.at_rest_fraction * reference) {
+      if (rest_since < 0.0) rest_since = t;
+      if (t - rest_since >= rules.at_rest_duration_s) {
+        emit();
+        summary.reason = StopReason::kAtRest;
+        summary.at_rest = true;
+        summary.message = "at rest at t = " + Num(t) + " s: kinetic energy " + Num(ke) +
+                          " J below " + Num(rules.at_rest_fraction) + " x " + Num(reference) +
+                          " J for " + Num(t - rest_since) + " s";
+        break;
+      }
+    } else {
+      rest_since = -1.0;
+    }
+    if (t + 0.5 * dt_ >= rules.end_time_s) {
+      emit();
+      summary.reason = StopReason::kTimeLimit;
+      summary.message = "time limit reached at t = " + Num(t) + " s";
+      break;
+    }
+  }
+  summary.steps = step_;
+  summary.time_s = time_s();
+  summary.neighbour_rebuilds = rebuilds_;
+  summary.reorders = reorders_;
+  return summary;
+}
+
+double Engine::bytes_per_particle() const {
+  std::size_t bytes = 0;
+  bytes += Bytes(pos_) + Bytes(vel_) + Bytes(force_) + Bytes(ref_pos_) + Bytes(radius_) +
+           Bytes(inv_mass_) + Bytes(id_) + Bytes(slot_of_id_) + Bytes(grain_contacts_);
+  bytes += Bytes(nbr_offset_) + Bytes(nbr_j_) + Bytes(pair_contact_) + Bytes(pair_spring_) +
+           Bytes(pair_force_) + Bytes(rev_offset_) + Bytes(rev_pair_);
+  bytes += Bytes(old_nbr_offset_) + Bytes(old_nbr_j_) + Bytes(old_pair_contact_) +
+           Bytes(old_pair_spring_);
+  bytes += Bytes(wall_offset_) + Bytes(old_wall_offset_) + Bytes(wall_id_) + Bytes(old_wall_id_) +
+           Bytes(wall_contact_) + Bytes(old_wall_contact_) + Bytes(wall_spring_) +
+           Bytes(old_wall_spring_);
+  bytes += Bytes(cell_of_) + Bytes(cell_start_) + Bytes(cell_items_) + Bytes(old_slot_of_new_) +
+           Bytes(count_scratch_) + Bytes(scratch_vec_) + Bytes(scratch_double_) +
+           Bytes(scratch_u32_);
+  bytes += Bytes(block_) + Bytes(block_wall_force_) + Bytes(block_height_) + Bytes(block_sphere_);
+  return static_cast<double>(bytes) / static_cast<double>(n_);
+}
+
+}  // namespace impactfit::dem
