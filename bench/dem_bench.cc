@@ -37,7 +37,15 @@ struct Options {
   long warmup = 200;
   std::vector<int> threads{1, 2};
   double length_m = 28.0;
+  double skin_m = 0.02;
+  int reorder = 4;
 };
+
+std::string Ns(double seconds, double grains, long steps) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", seconds * 1e9 / (grains * static_cast<double>(steps)));
+  return buf;
+}
 
 Options Parse(int argc, char** argv) {
   Options o;
@@ -51,6 +59,10 @@ Options Parse(int argc, char** argv) {
       o.steps = std::atol(next());
     } else if (a == "--warmup") {
       o.warmup = std::atol(next());
+    } else if (a == "--skin") {
+      o.skin_m = std::atof(next());
+    } else if (a == "--reorder") {
+      o.reorder = std::atoi(next());
     } else if (a == "--length") {
       o.length_m = std::atof(next());
     } else if (a == "--threads") {
@@ -66,7 +78,7 @@ Options Parse(int argc, char** argv) {
     } else {
       throw std::runtime_error("unknown option " + a +
                                " (usage: dem_bench [--steps S] [--warmup W] [--threads 1,2] "
-                               "[--length L_m])");
+                               "[--length L_m] [--skin m] [--reorder k])");
     }
   }
   if (o.steps < 1 || o.warmup < 0 || o.threads.empty() || !(o.length_m > 1.0)) {
@@ -105,25 +117,27 @@ int main(int argc, char** argv) noexcept {
                                       obstacle_height, 0.0, width, 0.6)};
     std::printf("packing: %zu grains, porosity %.4f, %d sweeps, %.2f s, min gap %.3g m\n",
                 grains.size(), packing.porosity, packing.sweeps, pack_s, packing.min_gap_m);
-    std::printf("command: dem_bench --steps %ld --warmup %ld --length %g\n\n", opt.steps,
-                opt.warmup, opt.length_m);
+    std::printf("command: dem_bench --steps %ld --warmup %ld --length %g --skin %g --reorder %d\n\n",
+                opt.steps, opt.warmup, opt.length_m, opt.skin_m, opt.reorder);
     std::printf("| threads | steps | wall s | cpu s | ns/particle-step | speed-up | contacts/grain | "
-                "coordination | bytes/grain | rebuilds | steps/contact |\n");
+                "pairs/grain | bytes/grain | rebuilds | steps/contact |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     double base_ns = 0.0;
     std::vector<Vec3> reference;
     bool identical = true;
+    std::string phase_lines;
     for (int threads : opt.threads) {
       EngineConfig cfg;
       cfg.threads = threads;
       cfg.time_step_safety = 0.2;
-      cfg.skin_m = 0.1 * d_mean;
+      cfg.skin_m = opt.skin_m;
+      cfg.reorder_every_rebuilds = opt.reorder;
       Engine engine(cfg, grains, walls);
       auto status = engine.Advance(opt.warmup);
       if (!status.ok) throw std::runtime_error(status.message);
       const long rebuilds0 = static_cast<long>(engine.neighbour_rebuilds());
+      const impactfit::dem::PhaseTimes phases0 = engine.phase_times();
       double contacts = 0.0;
-      double coordination = 0.0;
       timespec cpu0{}, cpu1{};
       clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
       const auto start = std::chrono::steady_clock::now();
@@ -140,10 +154,16 @@ int main(int argc, char** argv) noexcept {
       const double ns = wall_s * 1e9 / (n * static_cast<double>(opt.steps));
       if (base_ns == 0.0) base_ns = ns;
       contacts /= static_cast<double>(opt.steps);
-      (void)coordination;
       std::printf("| %d | %ld | %.3f | %.3f | %.1f | %.2f | %.2f | %.2f | %.0f | %ld | %.1f |\n", threads,
-                  opt.steps, wall_s, cpu_s, ns, base_ns / ns, contacts, 2.0 * contacts, engine.bytes_per_particle(),
+                  opt.steps, wall_s, cpu_s, ns, base_ns / ns, contacts,
+                  static_cast<double>(engine.neighbour_pairs()) / n, engine.bytes_per_particle(),
                   static_cast<long>(engine.neighbour_rebuilds()) - rebuilds0, engine.steps_per_contact());
+      const impactfit::dem::PhaseTimes& ph = engine.phase_times();
+      phase_lines += "| " + std::to_string(threads) + " | " +
+                     Ns(ph.rebuild_s - phases0.rebuild_s, n, opt.steps) + " | " +
+                     Ns(ph.pair_forces_s - phases0.pair_forces_s, n, opt.steps) + " | " +
+                     Ns(ph.gather_integrate_s - phases0.gather_integrate_s, n, opt.steps) + " | " +
+                     Ns(ph.measure_s - phases0.measure_s, n, opt.steps) + " |\n";
       std::vector<Vec3> final_pos(engine.size());
       for (std::size_t i = 0; i < engine.size(); ++i) final_pos[i] = engine.position(i);
       if (reference.empty()) {
@@ -154,9 +174,10 @@ int main(int argc, char** argv) noexcept {
         }
       }
     }
+    std::printf("\nns per particle-step by phase:\n\n| threads | rebuild | pair forces | gather+walls+integrate | reductions |\n|---|---|---|---|---|\n%s", phase_lines.c_str());
     std::printf("\nfinal positions bitwise identical across thread counts: %s\n",
                 identical ? "yes" : "NO");
-    std::printf("(coordination = 2 x contacts/grain, approximate: grain-wall contacts count once)\n");
+    std::printf("(contacts/grain: grain-grain pairs counted once, plus grain-wall contacts, averaged over the timed steps;\n pairs/grain: Verlet-list pairs at the end)\n");
     return identical ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -29,6 +29,70 @@ std::size_t Bytes(const std::vector<T>& v) {
 
 Vec3 Normalized(const Vec3& a) { return (1.0 / Norm(a)) * a; }
 
+// Resizes, growing the capacity with 25 % headroom so that later rebuilds
+// rarely reallocate.
+template <class T>
+void GrowTo(std::vector<T>& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(n + n / 4 + 16);
+  v.resize(n);
+}
+
+// a_new[k] = a_old[order[k]], in place by following the permutation's cycles.
+template <class T>
+void PermuteInPlace(std::vector<T>& a, const std::vector<std::uint32_t>& order,
+                    std::vector<std::uint8_t>& done) {
+  const std::size_t n = a.size();
+  done.assign(n, 0);
+  for (std::size_t s = 0; s < n; ++s) {
+    if (done[s]) continue;
+    const T first = a[s];
+    std::size_t k = s;
+    for (;;) {
+      const std::size_t src = order[k];
+      done[k] = 1;
+      if (src == s) {
+        a[k] = first;
+        break;
+      }
+      a[k] = a[src];
+      k = src;
+    }
+  }
+}
+
+// The 13 neighbour cells after a cell in lexicographic (dx, dy, dz) order.
+constexpr std::int64_t kHalfStencil[13][3] = {
+    {0, 0, 1},  {0, 1, -1}, {0, 1, 0},  {0, 1, 1},  {1, -1, -1}, {1, -1, 0}, {1, -1, 1},
+    {1, 0, -1}, {1, 0, 0},  {1, 0, 1},  {1, 1, -1}, {1, 1, 0},   {1, 1, 1}};
+
+// Distance from a grain centre to a wall and the unit normal from the wall to
+// the centre; false when undefined (a centre exactly on a plate's edge).
+[[gnu::always_inline]] inline bool WallContact(const WallGeometry& w, const Vec3& x, Vec3* normal,
+                                               double* dist) {
+  const Vec3 local = x - w.point;
+  const double dn = Dot(local, w.normal);
+  if (!w.bounded) {
+    *normal = w.normal;
+    *dist = dn;
+    return true;
+  }
+  const double du = Dot(local, w.u);
+  const double dv = Dot(local, w.v);
+  const double cu = std::clamp(du, w.u_min, w.u_max);
+  const double cv = std::clamp(dv, w.v_min, w.v_max);
+  if (cu == du && cv == dv) {
+    *normal = dn >= 0.0 ? w.normal : -w.normal;
+    *dist = std::abs(dn);
+    return true;
+  }
+  const Vec3 diff = local - (cu * w.u + cv * w.v);
+  const double d = Norm(diff);
+  if (d <= 0.0) return false;
+  *normal = (1.0 / d) * diff;
+  *dist = d;
+  return true;
+}
+
 }  // namespace
 
 std::string_view ToString(StopReason reason) {
@@ -191,47 +255,54 @@ Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& part
   Rebuild();
 }
 
-bool Engine::WallContact(const WallGeometry& w, const Vec3& x, double r, Vec3* normal,
-                         double* dist) const {
-  (void)r;
-  const Vec3 local = x - w.point;
-  const double dn = Dot(local, w.normal);
-  if (!w.bounded) {
-    *normal = w.normal;
-    *dist = dn;
-    return true;
-  }
-  const double du = Dot(local, w.u);
-  const double dv = Dot(local, w.v);
-  const double cu = std::clamp(du, w.u_min, w.u_max);
-  const double cv = std::clamp(dv, w.v_min, w.v_max);
-  if (cu == du && cv == dv) {
-    *normal = dn >= 0.0 ? w.normal : -w.normal;
-    *dist = std::abs(dn);
-    return true;
-  }
-  const Vec3 diff = local - (cu * w.u + cv * w.v);
-  const double d = Norm(diff);
-  if (d <= 0.0) return false;
-  *normal = (1.0 / d) * diff;
-  *dist = d;
-  return true;
-}
-
 void Engine::Rebuild() {
   ++rebuilds_;
   const bool reorder = config_.reorder_every_rebuilds > 0 &&
                        (rebuilds_ - 1) % config_.reorder_every_rebuilds == 0;
   const double skin = config_.skin_m;
 
-  // Grid over the particles' bounding box.
+  // 1. Save the history of the contacts (only those in contact), by slot.
+  old_contact_offset_.assign(n_ + 1, 0);
+  old_wall_offset_.assign(n_ + 1, 0);
+  if (!nbr_j_.empty() || !wall_id_.empty()) {
+    for (std::size_t i = 0; i < n_; ++i) {
+      std::uint32_t c = 0;
+      for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) c += pair_contact_[p];
+      old_contact_offset_[i + 1] = old_contact_offset_[i] + c;
+      std::uint32_t w = 0;
+      for (std::uint32_t p = wall_offset_[i]; p < wall_offset_[i + 1]; ++p) w += wall_contact_[p];
+      old_wall_offset_[i + 1] = old_wall_offset_[i] + w;
+    }
+    GrowTo(old_contact_other_, old_contact_offset_[n_]);
+    GrowTo(old_contact_spring_, old_contact_offset_[n_]);
+    GrowTo(old_wall_id_, old_wall_offset_[n_]);
+    GrowTo(old_wall_spring_, old_wall_offset_[n_]);
+    for (std::size_t i = 0; i < n_; ++i) {
+      std::uint32_t q = old_contact_offset_[i];
+      for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
+        if (!pair_contact_[p]) continue;
+        old_contact_other_[q] = nbr_j_[p];
+        old_contact_spring_[q] = pair_spring_[p];
+        ++q;
+      }
+      std::uint32_t r = old_wall_offset_[i];
+      for (std::uint32_t p = wall_offset_[i]; p < wall_offset_[i + 1]; ++p) {
+        if (!wall_contact_[p]) continue;
+        old_wall_id_[r] = wall_id_[p];
+        old_wall_spring_[r] = wall_spring_[p];
+        ++r;
+      }
+    }
+  }
+
+  // 2. Grid over the particles' bounding box.
   Vec3 lo = pos_[0], hi = pos_[0];
   for (std::size_t i = 1; i < n_; ++i) {
     lo = {std::min(lo.x, pos_[i].x), std::min(lo.y, pos_[i].y), std::min(lo.z, pos_[i].z)};
     hi = {std::max(hi.x, pos_[i].x), std::max(hi.y, pos_[i].y), std::max(hi.z, pos_[i].z)};
   }
   cell_size_ = 2.0 * max_radius_m_ + skin;
-  const double max_cells = std::max(8.0 * static_cast<double>(n_), 64.0);
+  const double max_cells = std::max(2.0 * static_cast<double>(n_), 64.0);
   for (;;) {
     const double e[3] = {hi.x - lo.x, hi.y - lo.y, hi.z - lo.z};
     double total = 1.0;
@@ -252,9 +323,10 @@ void Engine::Rebuild() {
     c[2] = std::clamp(static_cast<std::int64_t>((x.z - lo.z) * inv_cell), std::int64_t{0}, nz - 1);
   };
 
-  // Stable counting sort of the slots by cell (x slowest, z fastest).
-  cell_of_.resize(n_);
-  cell_start_.assign(num_cells + 1, 0);
+  // 3. Stable counting sort of the slots by cell (x slowest, z fastest).
+  GrowTo(cell_of_, n_);
+  GrowTo(cell_start_, num_cells + 1);
+  std::fill(cell_start_.begin(), cell_start_.end(), 0u);
   for (std::size_t i = 0; i < n_; ++i) {
     std::int64_t c[3];
     cell_coords(pos_[i], c);
@@ -262,53 +334,54 @@ void Engine::Rebuild() {
     ++cell_start_[cell_of_[i] + 1];
   }
   for (std::size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_items_.resize(n_);
-  count_scratch_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  GrowTo(cell_items_, n_);
   for (std::size_t i = 0; i < n_; ++i) {
-    cell_items_[count_scratch_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+    cell_items_[cell_start_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
   }
-  old_slot_of_new_.resize(n_);
+  for (std::size_t c = num_cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
+  cell_start_[0] = 0;
+  GrowTo(old_slot_of_new_, n_);
   if (reorder) {
-    old_slot_of_new_ = cell_items_;
+    std::copy(cell_items_.begin(), cell_items_.end(), old_slot_of_new_.begin());
     Reorder();
     for (std::size_t k = 0; k < n_; ++k) cell_items_[k] = static_cast<std::uint32_t>(k);
   } else {
     for (std::size_t k = 0; k < n_; ++k) old_slot_of_new_[k] = static_cast<std::uint32_t>(k);
   }
 
-  // Keep the previous lists for the hand-over of contact history.
-  std::swap(old_nbr_offset_, nbr_offset_);
-  std::swap(old_nbr_j_, nbr_j_);
-  std::swap(old_pair_contact_, pair_contact_);
-  std::swap(old_pair_spring_, pair_spring_);
-  std::swap(old_wall_offset_, wall_offset_);
-  std::swap(old_wall_id_, wall_id_);
-  std::swap(old_wall_contact_, wall_contact_);
-  std::swap(old_wall_spring_, wall_spring_);
-  if (old_nbr_offset_.size() != n_ + 1) old_nbr_offset_.assign(n_ + 1, 0);
-  if (old_wall_offset_.size() != n_ + 1) old_wall_offset_.assign(n_ + 1, 0);
-
-  // Half list: count, prefix, fill (each row in a fixed order).
+  // 4. Half list over a half stencil: the particle's own cell (later slots
+  // only) and the 13 cells after it in lexicographic (dx, dy, dz) order. Each
+  // pair is listed once, in the row of its "owner" i (j may be < i).
   nbr_offset_.assign(n_ + 1, 0);
   wall_offset_.assign(n_ + 1, 0);
   const std::int64_t n_signed = static_cast<std::int64_t>(n_);
   const std::size_t num_walls = walls_.size();
+  const std::uint32_t* __restrict start = cell_start_.data();
+  const std::uint32_t* __restrict items = cell_items_.data();
+  const Vec3* __restrict pos = pos_.data();
+  const double* __restrict rad = radius_.data();
   auto visit_row = [&](std::size_t i, auto&& emit) {
     std::int64_t c[3];
-    cell_coords(pos_[i], c);
-    const Vec3 xi = pos_[i];
-    const double ri = radius_[i] + skin;
-    for (std::int64_t ix = std::max<std::int64_t>(c[0] - 1, 0); ix <= std::min(c[0] + 1, nx - 1); ++ix) {
-      for (std::int64_t iy = std::max<std::int64_t>(c[1] - 1, 0); iy <= std::min(c[1] + 1, ny - 1); ++iy) {
-        for (std::int64_t iz = std::max<std::int64_t>(c[2] - 1, 0); iz <= std::min(c[2] + 1, nz - 1); ++iz) {
-          const std::size_t cell = static_cast<std::size_t>((ix * ny + iy) * nz + iz);
-          for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
-            const std::uint32_t j = cell_items_[k];
-            if (j <= i) continue;
-            const double cut = ri + radius_[j];
-            if (Norm2(xi - pos_[j]) < cut * cut) emit(j);
-          }
-        }
+    cell_coords(pos[i], c);
+    const Vec3 xi = pos[i];
+    const double ri = rad[i] + skin;
+    const std::size_t own = static_cast<std::size_t>((c[0] * ny + c[1]) * nz + c[2]);
+    for (std::uint32_t k = start[own]; k < start[own + 1]; ++k) {
+      const std::uint32_t j = items[k];
+      if (j <= i) continue;
+      const double cut = ri + rad[j];
+      if (Norm2(xi - pos[j]) < cut * cut) emit(j);
+    }
+    for (int s = 0; s < 13; ++s) {
+      const std::int64_t ix = c[0] + kHalfStencil[s][0];
+      const std::int64_t iy = c[1] + kHalfStencil[s][1];
+      const std::int64_t iz = c[2] + kHalfStencil[s][2];
+      if (ix < 0 || ix >= nx || iy < 0 || iy >= ny || iz < 0 || iz >= nz) continue;
+      const std::size_t cell = static_cast<std::size_t>((ix * ny + iy) * nz + iz);
+      for (std::uint32_t k = start[cell]; k < start[cell + 1]; ++k) {
+        const std::uint32_t j = items[k];
+        const double cut = ri + rad[j];
+        if (Norm2(xi - pos[j]) < cut * cut) emit(j);
       }
     }
   };
@@ -316,107 +389,126 @@ void Engine::Rebuild() {
     for (std::size_t w = 0; w < num_walls; ++w) {
       Vec3 normal;
       double dist;
-      if (WallContact(walls_[w], pos_[i], radius_[i], &normal, &dist) &&
-          dist < radius_[i] + skin) {
-        emit(w);
-      }
+      if (WallContact(walls_[w], pos[i], &normal, &dist) && dist < rad[i] + skin) emit(w);
     }
   };
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
-  for (std::int64_t is = 0; is < n_signed; ++is) {
-    const std::size_t i = static_cast<std::size_t>(is);
-    std::uint32_t count = 0;
-    visit_row(i, [&](std::uint32_t) { ++count; });
-    nbr_offset_[i + 1] = count;
-    std::uint32_t wcount = 0;
-    visit_walls(i, [&](std::size_t) { ++wcount; });
-    wall_offset_[i + 1] = wcount;
+  // One candidate scan per rebuild: each block lists its rows into its own
+  // buffer, then the buffers are concatenated in block order.
+  const std::int64_t nb = static_cast<std::int64_t>(num_blocks());
+  block_nbr_buf_.resize(num_blocks());
+  block_wall_buf_.resize(num_blocks());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+  for (std::int64_t bs = 0; bs < nb; ++bs) {
+    const std::size_t b = static_cast<std::size_t>(bs);
+    auto& buf = block_nbr_buf_[b];
+    auto& wbuf = block_wall_buf_[b];
+    buf.clear();
+    wbuf.clear();
+    const std::size_t end = std::min((b + 1) * kBlockSize, n_);
+    for (std::size_t i = b * kBlockSize; i < end; ++i) {
+      const std::size_t before = buf.size();
+      visit_row(i, [&](std::uint32_t j) { buf.push_back(j); });
+      nbr_offset_[i + 1] = static_cast<std::uint32_t>(buf.size() - before);
+      const std::size_t wbefore = wbuf.size();
+      visit_walls(i, [&](std::size_t w) { wbuf.push_back(static_cast<std::uint16_t>(w)); });
+      wall_offset_[i + 1] = static_cast<std::uint32_t>(wbuf.size() - wbefore);
+    }
   }
+  (void)n_signed;
   for (std::size_t i = 0; i < n_; ++i) {
     nbr_offset_[i + 1] += nbr_offset_[i];
     wall_offset_[i + 1] += wall_offset_[i];
   }
   const std::size_t num_pairs = nbr_offset_[n_];
-  nbr_j_.resize(num_pairs);
-  pair_contact_.resize(num_pairs);
-  pair_spring_.resize(num_pairs);
-  pair_force_.resize(num_pairs);
+  GrowTo(nbr_j_, num_pairs);
+  GrowTo(pair_contact_, num_pairs);
+  GrowTo(pair_spring_, num_pairs);
+  GrowTo(pair_force_, num_pairs);
   const std::size_t num_wall_pairs = wall_offset_[n_];
-  wall_id_.resize(num_wall_pairs);
-  wall_contact_.resize(num_wall_pairs);
-  wall_spring_.resize(num_wall_pairs);
+  GrowTo(wall_id_, num_wall_pairs);
+  GrowTo(wall_contact_, num_wall_pairs);
+  GrowTo(wall_spring_, num_wall_pairs);
 
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads_)
-  for (std::int64_t is = 0; is < n_signed; ++is) {
-    const std::size_t i = static_cast<std::size_t>(is);
-    std::uint32_t p = nbr_offset_[i];
-    const std::uint32_t a = old_slot_of_new_[i];
-    visit_row(i, [&](std::uint32_t j) {
-      nbr_j_[p] = j;
-      pair_contact_[p] = 0;
-      pair_spring_[p] = Vec3{};
-      const std::uint32_t b = old_slot_of_new_[j];
-      const std::uint32_t row = std::min(a, b), other = std::max(a, b);
-      for (std::uint32_t q = old_nbr_offset_[row]; q < old_nbr_offset_[row + 1]; ++q) {
-        if (old_nbr_j_[q] == other) {
-          if (old_pair_contact_[q]) {
+  // 5. Copy, carrying the history over from the pairs' previous slots.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+  for (std::int64_t bs = 0; bs < nb; ++bs) {
+    const std::size_t b = static_cast<std::size_t>(bs);
+    const std::size_t begin = b * kBlockSize;
+    const std::size_t end = std::min(begin + kBlockSize, n_);
+    const std::uint32_t* buf = block_nbr_buf_[b].data();
+    const std::uint16_t* wbuf = block_wall_buf_[b].data();
+    const std::uint32_t base = nbr_offset_[begin];
+    const std::uint32_t wbase = wall_offset_[begin];
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::uint32_t a = old_slot_of_new_[i];
+      for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
+        const std::uint32_t j = buf[p - base];
+        nbr_j_[p] = j;
+        pair_contact_[p] = 0;
+        pair_spring_[p] = Vec3{};
+        pair_force_[p] = Vec3{};
+        if (old_contact_offset_[n_] == 0) continue;
+        const std::uint32_t bj = old_slot_of_new_[j];
+        bool found = false;
+        for (std::uint32_t q = old_contact_offset_[a]; q < old_contact_offset_[a + 1]; ++q) {
+          if (old_contact_other_[q] == bj) {
             pair_contact_[p] = 1;
-            pair_spring_[p] = a < b ? old_pair_spring_[q] : -old_pair_spring_[q];
+            pair_spring_[p] = old_contact_spring_[q];
+            found = true;
+            break;
           }
-          break;
+        }
+        if (found) continue;
+        for (std::uint32_t q = old_contact_offset_[bj]; q < old_contact_offset_[bj + 1]; ++q) {
+          if (old_contact_other_[q] == a) {
+            pair_contact_[p] = 1;
+            pair_spring_[p] = -old_contact_spring_[q];
+            break;
+          }
         }
       }
-      ++p;
-    });
-    std::uint32_t wp = wall_offset_[i];
-    visit_walls(i, [&](std::size_t w) {
-      wall_id_[wp] = static_cast<std::uint16_t>(w);
-      wall_contact_[wp] = 0;
-      wall_spring_[wp] = Vec3{};
-      for (std::uint32_t q = old_wall_offset_[a]; q < old_wall_offset_[a + 1]; ++q) {
-        if (old_wall_id_[q] == w) {
-          wall_contact_[wp] = old_wall_contact_[q];
-          wall_spring_[wp] = old_wall_spring_[q];
-          break;
+      for (std::uint32_t wp = wall_offset_[i]; wp < wall_offset_[i + 1]; ++wp) {
+        const std::uint16_t w = wbuf[wp - wbase];
+        wall_id_[wp] = w;
+        wall_contact_[wp] = 0;
+        wall_spring_[wp] = Vec3{};
+        for (std::uint32_t q = old_wall_offset_[a]; q < old_wall_offset_[a + 1]; ++q) {
+          if (old_wall_id_[q] == w) {
+            wall_contact_[wp] = 1;
+            wall_spring_[wp] = old_wall_spring_[q];
+            break;
+          }
         }
       }
-      ++wp;
-    });
+    }
   }
 
-  // Reverse index: for each slot, the pairs where it is the second grain.
+  // 6. Reverse index: for each slot, the pairs where it is the second grain.
   rev_offset_.assign(n_ + 1, 0);
   for (std::size_t p = 0; p < num_pairs; ++p) ++rev_offset_[nbr_j_[p] + 1];
   for (std::size_t i = 0; i < n_; ++i) rev_offset_[i + 1] += rev_offset_[i];
-  rev_pair_.resize(num_pairs);
-  count_scratch_.assign(rev_offset_.begin(), rev_offset_.end() - 1);
+  GrowTo(rev_pair_, num_pairs);
   for (std::size_t p = 0; p < num_pairs; ++p) {
-    rev_pair_[count_scratch_[nbr_j_[p]]++] = static_cast<std::uint32_t>(p);
+    rev_pair_[rev_offset_[nbr_j_[p]]++] = static_cast<std::uint32_t>(p);
   }
-  ref_pos_ = pos_;
+  for (std::size_t i = n_; i > 0; --i) rev_offset_[i] = rev_offset_[i - 1];
+  rev_offset_[0] = 0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    ref_pos_[i] = {static_cast<float>(pos_[i].x), static_cast<float>(pos_[i].y),
+                   static_cast<float>(pos_[i].z)};
+  }
+  max_disp2_ = 0.0;
 }
 
 void Engine::Reorder() {
   ++reorders_;
   const auto& order = old_slot_of_new_;
-  auto permute_vec = [&](std::vector<Vec3>& a) {
-    scratch_vec_.resize(n_);
-    for (std::size_t k = 0; k < n_; ++k) scratch_vec_[k] = a[order[k]];
-    std::swap(a, scratch_vec_);
-  };
-  auto permute_double = [&](std::vector<double>& a) {
-    scratch_double_.resize(n_);
-    for (std::size_t k = 0; k < n_; ++k) scratch_double_[k] = a[order[k]];
-    std::swap(a, scratch_double_);
-  };
-  permute_vec(pos_);
-  permute_vec(vel_);
-  permute_vec(force_);
-  permute_double(radius_);
-  permute_double(inv_mass_);
-  scratch_u32_.resize(n_);
-  for (std::size_t k = 0; k < n_; ++k) scratch_u32_[k] = id_[order[k]];
-  std::swap(id_, scratch_u32_);
+  PermuteInPlace(pos_, order, mark_);
+  PermuteInPlace(vel_, order, mark_);
+  PermuteInPlace(force_, order, mark_);
+  PermuteInPlace(radius_, order, mark_);
+  PermuteInPlace(inv_mass_, order, mark_);
+  PermuteInPlace(id_, order, mark_);
   for (std::size_t k = 0; k < n_; ++k) slot_of_id_[id_[k]] = static_cast<std::uint32_t>(k);
   // grain_contacts_ is recomputed every step; no need to carry it.
 }
@@ -438,6 +530,8 @@ void Engine::ComputePairForces() {
   std::uint8_t* __restrict contact = pair_contact_.data();
   Vec3* __restrict spring = pair_spring_.data();
   Vec3* __restrict pforce = pair_force_.data();
+  Vec3* __restrict own_force = force_.data();
+  std::uint8_t* __restrict own_contacts = grain_contacts_.data();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
   for (std::int64_t b = 0; b < nb; ++b) {
     BlockSums& s = block_[static_cast<std::size_t>(b)];
@@ -449,7 +543,23 @@ void Engine::ComputePairForces() {
       const Vec3 xi = pos[i];
       const Vec3 vi = vel[i];
       const double ri = rad[i];
-      for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
+      Vec3 f_own{};
+      int own = 0;
+      // Two phases per chunk of the row: a tight branch-free scan selects the
+      // pairs that overlap or were in contact, then only those are processed.
+      for (std::uint32_t chunk = offset[i]; chunk < offset[i + 1]; chunk += kSelect) {
+        const std::uint32_t chunk_end = std::min(chunk + kSelect, offset[i + 1]);
+        std::uint32_t selected[kSelect];
+        std::uint32_t num_selected = 0;
+        for (std::uint32_t p = chunk; p < chunk_end; ++p) {
+          const std::uint32_t j = nbr[p];
+          const Vec3 d = xi - pos[j];
+          const double rs = ri + rad[j];
+          selected[num_selected] = p;
+          num_selected += static_cast<std::uint32_t>((Norm2(d) < rs * rs) | (contact[p] != 0));
+        }
+        for (std::uint32_t k = 0; k < num_selected; ++k) {
+        const std::uint32_t p = selected[k];
         const std::uint32_t j = nbr[p];
         const Vec3 d = xi - pos[j];
         const double r2 = Norm2(d);
@@ -470,7 +580,10 @@ void Engine::ComputePairForces() {
             c.ct_N_s_per_m = zt2 * std::sqrt(meff * c.kt_N_per_m);
           }
           ContactEnergy e;
-          pforce[p] = LinearContactForce(n, overlap, vi - vel[j], c, dt, spring[p], e);
+          const Vec3 f = LinearContactForce(n, overlap, vi - vel[j], c, dt, spring[p], e);
+          pforce[p] = f;
+          f_own += f;
+          ++own;
           contact[p] = 1;
           elastic += e.elastic_J;
           friction += e.friction_J;
@@ -488,9 +601,14 @@ void Engine::ComputePairForces() {
           const double ktp = kt.a_N_per_m2 * rr + kt.b_N_per_m2 * rs + kt.c_N_per_m;
           friction += 0.5 * ktp * Norm2(spring[p]);
           spring[p] = Vec3{};
+          pforce[p] = Vec3{};
           contact[p] = 0;
         }
+        }
       }
+      // The owner's sum is kept in force_ (overwritten by the gather).
+      own_force[i] = f_own;
+      own_contacts[i] = static_cast<std::uint8_t>(std::min(own, 255));
     }
     s.elastic = elastic;
     s.friction = friction;
@@ -509,62 +627,74 @@ void Engine::GatherIntegrate(bool first) {
   const double zn2 = 2.0 * zeta_n_, zt2 = 2.0 * zeta_t_;
   const std::size_t num_walls = walls_.size();
   const std::size_t num_heights = height_wall_.size();
-  const auto& spheres = config_.probes.coordination;
-  const std::size_t num_spheres = spheres.size();
+  const std::size_t num_spheres = config_.probes.coordination.size();
+  const CoordinationProbe* spheres = config_.probes.coordination.data();
+  const std::size_t* height_wall = height_wall_.data();
+  const WallGeometry* walls = walls_.data();
   const std::int64_t nb = static_cast<std::int64_t>(num_blocks());
+  const std::size_t n = n_;
   Vec3* __restrict pos = pos_.data();
   Vec3* __restrict vel = vel_.data();
   Vec3* __restrict force = force_.data();
-  const Vec3* __restrict ref = ref_pos_.data();
+  const FloatVec3* __restrict ref = ref_pos_.data();
   const double* __restrict rad = radius_.data();
   const double* __restrict inv_mass = inv_mass_.data();
-  const std::uint32_t* __restrict offset = nbr_offset_.data();
   const std::uint32_t* __restrict rev_offset = rev_offset_.data();
   const std::uint32_t* __restrict rev_pair = rev_pair_.data();
   const std::uint8_t* __restrict contact = pair_contact_.data();
   const Vec3* __restrict pforce = pair_force_.data();
+  std::uint8_t* __restrict grain_contacts = grain_contacts_.data();
+  const std::uint32_t* __restrict wall_offset = wall_offset_.data();
+  const std::uint16_t* __restrict wall_id = wall_id_.data();
+  std::uint8_t* __restrict wall_contact = wall_contact_.data();
+  Vec3* __restrict wall_spring = wall_spring_.data();
+  BlockSums* blocks = block_.data();
+  Vec3* block_wall_force = block_wall_force_.data();
+  double* block_height = block_height_.data();
+  std::int64_t* block_sphere = block_sphere_.data();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t b = static_cast<std::size_t>(bs);
-    BlockSums& s = block_[b];
+    BlockSums& s = blocks[b];
     double kinetic = 0.0, grav = 0.0, max_disp2 = 0.0, friction = 0.0, damp = 0.0, elastic = 0.0;
     std::int64_t contacts = 0;
-    Vec3* wall_force = num_walls ? &block_wall_force_[b * num_walls] : nullptr;
+    bool tripped = s.tripped;
+    Vec3* wall_force = block_wall_force + b * num_walls;
     for (std::size_t w = 0; w < num_walls; ++w) wall_force[w] = Vec3{};
-    double* height = num_heights ? &block_height_[b * num_heights] : nullptr;
+    double* height = block_height + b * num_heights;
     for (std::size_t h = 0; h < num_heights; ++h) height[h] = -std::numeric_limits<double>::infinity();
-    std::int64_t* sphere = num_spheres ? &block_sphere_[b * num_spheres * 2] : nullptr;
+    std::int64_t* sphere = block_sphere + b * num_spheres * 2;
     for (std::size_t k = 0; k < 2 * num_spheres; ++k) sphere[k] = 0;
     const std::size_t begin = b * kBlockSize;
-    const std::size_t end = std::min(begin + kBlockSize, n_);
+    const std::size_t end = std::min(begin + kBlockSize, n);
     for (std::size_t i = begin; i < end; ++i) {
-      Vec3 f{};
-      int own = 0, gc = 0;
-      for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
-        if (contact[p]) {
-          f += pforce[p];
-          ++own;
-        }
-      }
-      gc = own;
+      // Own pairs were summed by the pair pass; add the reverse ones.
+      Vec3 f = force[i];
+      const int own = grain_contacts[i];
+      int gc = own;
       for (std::uint32_t q = rev_offset[i]; q < rev_offset[i + 1]; ++q) {
         const std::uint32_t p = rev_pair[q];
-        if (contact[p]) {
-          f -= pforce[p];
-          ++gc;
-        }
+        f -= pforce[p];  // zero unless in contact
+        gc += contact[p];
       }
-      grain_contacts_[i] = static_cast<std::uint8_t>(std::min(gc, 255));
+      grain_contacts[i] = static_cast<std::uint8_t>(std::min(gc, 255));
       const Vec3 xi = pos[i];
       const double ri = rad[i];
       const double mass = 1.0 / inv_mass[i];
       int wc = 0;
-      for (std::uint32_t wp = wall_offset_[i]; wp < wall_offset_[i + 1]; ++wp) {
-        const std::size_t w = wall_id_[wp];
-        const WallGeometry& geo = walls_[w];
+      for (std::uint32_t wp = wall_offset[i]; wp < wall_offset[i + 1]; ++wp) {
+        const std::size_t w = wall_id[wp];
+        const WallGeometry& geo = walls[w];
         Vec3 normal;
         double dist;
-        const bool touching = WallContact(geo, xi, ri, &normal, &dist) && dist < ri;
+        bool touching;
+        if (!geo.bounded) {
+          normal = geo.normal;
+          dist = Dot(xi - geo.point, geo.normal);
+          touching = dist < ri;
+        } else {
+          touching = WallContact(geo, xi, &normal, &dist) && dist < ri;
+        }
         if (touching) {
           const double overlap = ri - dist;
           ContactCoefficients c;
@@ -576,8 +706,15 @@ void Engine::GatherIntegrate(bool first) {
             c.ct_N_s_per_m = zt2 * std::sqrt(mass * c.kt_N_per_m);
           }
           ContactEnergy e;
-          const Vec3 fw = LinearContactForce(normal, overlap, vel[i], c, dt, wall_spring_[wp], e);
-          wall_contact_[wp] = 1;
+          Vec3 fw;
+          if (c.friction == 0.0 && !damping) {
+            // Smooth wall, no dashpot: a normal spring only (no history).
+            fw = (c.kn_N_per_m * overlap) * normal;
+            e.elastic_J = 0.5 * c.kn_N_per_m * overlap * overlap;
+          } else {
+            fw = LinearContactForce(normal, overlap, vel[i], c, dt, wall_spring[wp], e);
+          }
+          wall_contact[wp] = 1;
           f += fw;
           wall_force[w] -= fw;
           elastic += e.elastic_J;
@@ -587,20 +724,20 @@ void Engine::GatherIntegrate(bool first) {
           if (gc > 0) {
             const double z = xi.z - dist * normal.z;
             for (std::size_t h = 0; h < num_heights; ++h) {
-              if (height_wall_[h] == w) height[h] = std::max(height[h], z);
+              if (height_wall[h] == w) height[h] = std::max(height[h], z);
             }
           }
-          if (!(overlap <= guard * ri) && !s.tripped) {
-            s.tripped = true;
+          if (!(overlap <= guard * ri) && !tripped) {
+            tripped = true;
             s.trip_wall = true;
             s.trip_a = static_cast<std::uint32_t>(i);
             s.trip_b = static_cast<std::uint32_t>(w);
             s.trip_ratio = overlap / ri;
           }
-        } else if (wall_contact_[wp]) {
-          friction += 0.5 * kt.Evaluate(ri, ri) * Norm2(wall_spring_[wp]);
-          wall_spring_[wp] = Vec3{};
-          wall_contact_[wp] = 0;
+        } else if (wall_contact[wp]) {
+          friction += 0.5 * kt.Evaluate(ri, ri) * Norm2(wall_spring[wp]);
+          wall_spring[wp] = Vec3{};
+          wall_contact[wp] = 0;
         }
       }
       contacts += own + wc;
@@ -620,8 +757,10 @@ void Engine::GatherIntegrate(bool first) {
       vel[i] = v_half;
       const Vec3 x_new = xi + dt * v_half;
       pos[i] = x_new;
-      max_disp2 = std::max(max_disp2, Norm2(x_new - ref[i]));
+      const Vec3 r{ref[i].x, ref[i].y, ref[i].z};
+      max_disp2 = std::max(max_disp2, Norm2(x_new - r));
     }
+    s.tripped = tripped;
     s.kinetic = kinetic;
     s.gravitational = grav;
     s.max_disp2 = max_disp2;
@@ -687,48 +826,61 @@ void Engine::Measure() {
 
 bool Engine::CheckGuards(std::string* message) {
   const std::size_t nb = num_blocks();
+  const BlockSums* trip = nullptr;
+  for (std::size_t b = 0; b < nb && trip == nullptr; ++b) {
+    if (block_[b].tripped) trip = &block_[b];
+  }
+  const bool finite = std::isfinite(energy_.kinetic_J) && std::isfinite(energy_.elastic_J);
+  if (trip == nullptr && finite) return true;
+  // Only now (the run is over) are the messages composed.
   const std::string where = "DEM blow-up at step " + std::to_string(step_) + " (t = " +
                             Num(time_s()) + " s): ";
   const std::string cause = "; likely cause: the time step is too large (dt = " + Num(dt_) +
                             " s, time_step_safety = " + Num(config_.time_step_safety) + ", " +
                             Num(steps_per_contact(), 3) +
                             " steps per contact; use a smaller time_step_safety)";
-  for (std::size_t b = 0; b < nb; ++b) {
-    const BlockSums& s = block_[b];
-    if (!s.tripped) continue;
-    const std::string ratio = Num(s.trip_ratio, 3);
+  if (trip != nullptr) {
+    const std::string ratio = Num(trip->trip_ratio, 3);
     const std::string limit = Num(config_.max_overlap_fraction, 3);
-    if (s.trip_wall) {
-      *message = where + "particle " + std::to_string(id_[s.trip_a]) + " overlaps wall \"" +
-                 wall_names_[s.trip_b] + "\" by " + ratio + " of its radius (limit " + limit +
+    if (trip->trip_wall) {
+      *message = where + "particle " + std::to_string(id_[trip->trip_a]) + " overlaps wall \"" +
+                 wall_names_[trip->trip_b] + "\" by " + ratio + " of its radius (limit " + limit +
                  ")" + cause;
     } else {
-      *message = where + "particle " + std::to_string(id_[s.trip_a]) + " overlaps particle " +
-                 std::to_string(id_[s.trip_b]) + " by " + ratio +
+      *message = where + "particle " + std::to_string(id_[trip->trip_a]) + " overlaps particle " +
+                 std::to_string(id_[trip->trip_b]) + " by " + ratio +
                  " of the smaller radius (limit " + limit + ")" + cause;
     }
     return false;
   }
-  if (!std::isfinite(energy_.kinetic_J) || !std::isfinite(energy_.elastic_J)) {
-    for (std::size_t i = 0; i < n_; ++i) {
-      if (!IsFinite(pos_[i]) || !IsFinite(vel_[i])) {
-        *message = where + "particle " + std::to_string(id_[i]) +
-                   " has a non-finite position or velocity (NaN)" + cause;
-        return false;
-      }
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!IsFinite(pos_[i]) || !IsFinite(vel_[i])) {
+      *message = where + "particle " + std::to_string(id_[i]) +
+                 " has a non-finite position or velocity (NaN)" + cause;
+      return false;
     }
-    *message = where + "the energy became non-finite (NaN)" + cause;
-    return false;
   }
-  return true;
+  *message = where + "the energy became non-finite (NaN)" + cause;
+  return false;
 }
 
 StepStatus Engine::StepOnce() {
   if (!failure_.empty()) return {false, failure_};
-  if (max_disp2_ > 0.25 * config_.skin_m * config_.skin_m) Rebuild();
+  double t0 = omp_get_wtime();
+  if (max_disp2_ > 0.25 * config_.skin_m * config_.skin_m) {
+    Rebuild();
+    const double t1 = omp_get_wtime();
+    phase_times_.rebuild_s += t1 - t0;
+    t0 = t1;
+  }
   ComputePairForces();
+  double t1 = omp_get_wtime();
+  phase_times_.pair_forces_s += t1 - t0;
   GatherIntegrate(first_step_);
+  t0 = omp_get_wtime();
+  phase_times_.gather_integrate_s += t0 - t1;
   Measure();
+  phase_times_.measure_s += omp_get_wtime() - t0;
   first_step_ = false;
   std::string message;
   if (!CheckGuards(&message)) {
@@ -878,18 +1030,18 @@ RunSummary Engine::Run(const StopRules& rules, RecordSink* sink) {
 double Engine::bytes_per_particle() const {
   std::size_t bytes = 0;
   bytes += Bytes(pos_) + Bytes(vel_) + Bytes(force_) + Bytes(ref_pos_) + Bytes(radius_) +
-           Bytes(inv_mass_) + Bytes(id_) + Bytes(slot_of_id_) + Bytes(grain_contacts_);
+           Bytes(inv_mass_) + Bytes(id_) + Bytes(slot_of_id_) + Bytes(grain_contacts_) +
+           Bytes(mark_);
   bytes += Bytes(nbr_offset_) + Bytes(nbr_j_) + Bytes(pair_contact_) + Bytes(pair_spring_) +
            Bytes(pair_force_) + Bytes(rev_offset_) + Bytes(rev_pair_);
-  bytes += Bytes(old_nbr_offset_) + Bytes(old_nbr_j_) + Bytes(old_pair_contact_) +
-           Bytes(old_pair_spring_);
+  bytes += Bytes(old_contact_offset_) + Bytes(old_contact_other_) + Bytes(old_contact_spring_);
   bytes += Bytes(wall_offset_) + Bytes(old_wall_offset_) + Bytes(wall_id_) + Bytes(old_wall_id_) +
-           Bytes(wall_contact_) + Bytes(old_wall_contact_) + Bytes(wall_spring_) +
-           Bytes(old_wall_spring_);
-  bytes += Bytes(cell_of_) + Bytes(cell_start_) + Bytes(cell_items_) + Bytes(old_slot_of_new_) +
-           Bytes(count_scratch_) + Bytes(scratch_vec_) + Bytes(scratch_double_) +
-           Bytes(scratch_u32_);
-  bytes += Bytes(block_) + Bytes(block_wall_force_) + Bytes(block_height_) + Bytes(block_sphere_);
+           Bytes(wall_contact_) + Bytes(wall_spring_) + Bytes(old_wall_spring_);
+  bytes += Bytes(cell_of_) + Bytes(cell_start_) + Bytes(cell_items_) + Bytes(old_slot_of_new_);
+  for (const auto& v : block_nbr_buf_) bytes += Bytes(v);
+  for (const auto& v : block_wall_buf_) bytes += Bytes(v);
+  bytes += Bytes(block_) + Bytes(block_wall_force_) + Bytes(block_height_) + Bytes(block_sphere_) +
+           Bytes(sphere_scratch_);
   return static_cast<double>(bytes) / static_cast<double>(n_);
 }
 

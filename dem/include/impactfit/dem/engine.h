@@ -42,6 +42,14 @@
 
 namespace impactfit::dem {
 
+// A wall prepared for the inner loops (unit normal, in-plane axes).
+struct WallGeometry {
+  Vec3 point, normal, u, v;
+  double u_min, u_max, v_min, v_max;
+  bool bounded;
+  double friction;
+};
+
 struct ParticleInit {
   Vec3 position_m;
   Vec3 velocity_m_per_s;
@@ -64,6 +72,14 @@ struct RunSummary {
   std::int64_t samples = 0;
 };
 
+// Wall-clock time spent in each phase of the step, summed over steps [s].
+struct PhaseTimes {
+  double rebuild_s = 0.0;           // neighbour lists (and reorders)
+  double pair_forces_s = 0.0;       // grain-grain contact forces
+  double gather_integrate_s = 0.0;  // force gather, grain-wall forces, integration
+  double measure_s = 0.0;           // block reductions
+};
+
 // Result of Advance(): ok, or the guard-rail message.
 struct StepStatus {
   bool ok = true;
@@ -71,8 +87,13 @@ struct StepStatus {
 };
 
 class Engine {
+  struct FloatVec3 {
+    float x, y, z;
+  };
+
  public:
   static constexpr std::size_t kBlockSize = 128;
+  static constexpr std::uint32_t kSelect = 32;  // pair-selection chunk of the force pass
 
   // Throws impactfit::InputError listing every violation of the config, the
   // particles (finite, positive radii) and the walls (names unique, normals
@@ -114,16 +135,11 @@ class Engine {
   std::size_t neighbour_pairs() const { return nbr_j_.size(); }
   std::int64_t neighbour_rebuilds() const { return rebuilds_; }
   std::int64_t reorders() const { return reorders_; }
+  const PhaseTimes& phase_times() const { return phase_times_; }
   // Heap bytes held by the engine (vector capacities), per particle.
   double bytes_per_particle() const;
 
  private:
-  struct WallGeometry {
-    Vec3 point, normal, u, v;
-    double u_min, u_max, v_min, v_max;
-    bool bounded;
-    double friction;
-  };
   struct BlockSums {
     double kinetic = 0, gravitational = 0, elastic = 0, friction = 0, damping = 0;
     double max_disp2 = 0;
@@ -141,8 +157,6 @@ class Engine {
   void GatherIntegrate(bool first);
   bool CheckGuards(std::string* message);
   void Measure();
-  bool WallContact(const WallGeometry& w, const Vec3& x, double r, Vec3* normal,
-                   double* dist) const;
   std::size_t num_blocks() const { return (n_ + kBlockSize - 1) / kBlockSize; }
   StepStatus StepOnce();
 
@@ -161,36 +175,37 @@ class Engine {
   std::int64_t rebuilds_ = 0, reorders_ = 0;
 
   // Particles (structure of arrays), in slot order.
-  std::vector<Vec3> pos_, vel_, force_, ref_pos_;
+  std::vector<Vec3> pos_, vel_, force_;
+  std::vector<FloatVec3> ref_pos_;         // positions at the last build (for the skin test)
   std::vector<double> radius_, inv_mass_;
   std::vector<std::uint32_t> id_;          // input index of the particle in each slot
   std::vector<std::uint32_t> slot_of_id_;  // inverse of id_
   std::vector<std::uint8_t> grain_contacts_;  // grain-grain contacts, saturating at 255
+  std::vector<std::uint8_t> mark_;         // scratch for in-place permutations
 
-  // Half neighbour list (CSR by the lower slot) with per-pair state.
+  // Half neighbour list (CSR by owner slot) with per-pair state.
   std::vector<std::uint32_t> nbr_offset_, nbr_j_;
   std::vector<std::uint8_t> pair_contact_;
   std::vector<Vec3> pair_spring_, pair_force_;
   // Pairs where a slot is the second grain, in pair-list order.
   std::vector<std::uint32_t> rev_offset_, rev_pair_;
-  // Previous lists, kept for the history hand-over at rebuilds.
-  std::vector<std::uint32_t> old_nbr_offset_, old_nbr_j_;
-  std::vector<std::uint8_t> old_pair_contact_;
-  std::vector<Vec3> old_pair_spring_;
+  // History of the contacts at the last rebuild (CSR by owner slot), for the hand-over.
+  std::vector<std::uint32_t> old_contact_offset_, old_contact_other_;
+  std::vector<Vec3> old_contact_spring_;
 
   // Grain-wall candidate list (CSR by slot) with per-contact state.
   std::vector<WallGeometry> walls_;
   std::vector<std::string> wall_names_;
   std::vector<std::uint32_t> wall_offset_, old_wall_offset_;
   std::vector<std::uint16_t> wall_id_, old_wall_id_;
-  std::vector<std::uint8_t> wall_contact_, old_wall_contact_;
+  std::vector<std::uint8_t> wall_contact_;
   std::vector<Vec3> wall_spring_, old_wall_spring_;
 
-  // Cell list scratch and reorder scratch.
-  std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_, old_slot_of_new_, count_scratch_;
-  std::vector<Vec3> scratch_vec_;
-  std::vector<double> scratch_double_;
-  std::vector<std::uint32_t> scratch_u32_;
+  // Per-block row buffers of the rebuild (capacity kept between rebuilds).
+  std::vector<std::vector<std::uint32_t>> block_nbr_buf_;
+  std::vector<std::vector<std::uint16_t>> block_wall_buf_;
+  // Cell list.
+  std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_, old_slot_of_new_;
   Vec3 grid_origin_;
   double cell_size_ = 0.0;
   std::int64_t grid_dims_[3] = {1, 1, 1};
@@ -214,7 +229,8 @@ class Engine {
   double max_disp2_ = 0.0;      // largest squared displacement since the last build
   double peak_kinetic_ = 0.0;
   std::vector<std::int64_t> sphere_scratch_;
-  std::string failure_;         // guard-rail message once tripped
+  std::string failure_;
+  PhaseTimes phase_times_;         // guard-rail message once tripped
 };
 
 }  // namespace impactfit::dem
