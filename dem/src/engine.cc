@@ -168,6 +168,9 @@ Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& part
 
   n_ = particles.size();
   threads_ = config.threads > 0 ? config.threads : omp_get_max_threads();
+  // No more threads than blocks: a one-block system runs serially, without
+  // the cost of a thread team at every step.
+  team_ = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), num_blocks()));
 
   const double density = config.material.density_kg_per_m3;
   pos_.resize(n_);
@@ -397,7 +400,7 @@ void Engine::Rebuild() {
   const std::int64_t nb = static_cast<std::int64_t>(num_blocks());
   block_nbr_buf_.resize(num_blocks());
   block_wall_buf_.resize(num_blocks());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t b = static_cast<std::size_t>(bs);
     auto& buf = block_nbr_buf_[b];
@@ -430,7 +433,7 @@ void Engine::Rebuild() {
   GrowTo(wall_spring_, num_wall_pairs);
 
   // 5. Copy, carrying the history over from the pairs' previous slots.
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t b = static_cast<std::size_t>(bs);
     const std::size_t begin = b * kBlockSize;
@@ -532,7 +535,7 @@ void Engine::ComputePairForces() {
   Vec3* __restrict pforce = pair_force_.data();
   Vec3* __restrict own_force = force_.data();
   std::uint8_t* __restrict own_contacts = grain_contacts_.data();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
   for (std::int64_t b = 0; b < nb; ++b) {
     BlockSums& s = block_[static_cast<std::size_t>(b)];
     double elastic = 0.0, friction = 0.0, damp = 0.0;
@@ -652,7 +655,7 @@ void Engine::GatherIntegrate(bool first) {
   Vec3* block_wall_force = block_wall_force_.data();
   double* block_height = block_height_.data();
   std::int64_t* block_sphere = block_sphere_.data();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t b = static_cast<std::size_t>(bs);
     BlockSums& s = blocks[b];
@@ -1013,7 +1016,7 @@ RunSummary Engine::Run(const StopRules& rules, RecordSink* sink) {
     } else {
       rest_since = -1.0;
     }
-    if (t + 0.5 * dt_ >= rules.end_time_s) {
+    if (time_s() + 0.5 * dt_ >= rules.end_time_s) {
       emit();
       summary.reason = StopReason::kTimeLimit;
       summary.message = "time limit reached at t = " + Num(t) + " s";

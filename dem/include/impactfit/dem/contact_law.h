@@ -18,8 +18,13 @@
 // in LAMMPS gran/hooke/history), (ii) xi += v_t·dt, the relative tangential
 // velocity times the step, and (iii) if the trial force exceeds the limit, the
 // force is scaled back onto the Coulomb circle and xi is set to the spring
-// length that reproduces it: the difference is slip, and mu·F_n·|slip| is the
-// energy dissipated by friction. When the contact opens xi is reset to zero;
+// length that reproduces it: the difference is slip. The energy dissipated
+// by friction is the work done on the tangential spring during the step (the
+// trapezoid of its force along the step's displacement, exactly as velocity
+// Verlet transfers it to the grains) minus the change of its stored energy:
+// mu·F_n·|ds| while sliding steadily, the released spring energy when the
+// limit drops on unloading. The audit then closes to the integrator's own
+// O(dt^2) error. When the contact opens xi is reset to zero;
 // the tangential elastic energy still stored in it, k_t·|xi|^2/2, is counted
 // as friction-dissipated so that the energy audit closes.
 //
@@ -124,7 +129,9 @@ inline Vec3 LinearContactForce(const Vec3& n, double overlap_m, const Vec3& v_re
   const double old2 = Norm2(spring);
   const double new2 = Norm2(xi);
   if (new2 > 0.0 && new2 != old2) xi = std::sqrt(old2 / new2) * xi;
-  xi += dt_s * vt;
+  const Vec3 xi_start = xi;
+  const Vec3 ds = dt_s * vt;
+  xi += ds;
 
   Vec3 ft = -(c.kt_N_per_m * xi + c.ct_N_s_per_m * vt);
   const double limit = c.friction * std::max(fn, 0.0);
@@ -134,8 +141,13 @@ inline Vec3 LinearContactForce(const Vec3& n, double overlap_m, const Vec3& v_re
     const double scale = limit / ft_mag;
     ft = scale * ft;
     const Vec3 xi_slipped = (-1.0 / c.kt_N_per_m) * (ft + c.ct_N_s_per_m * vt);
-    energy.friction_J += limit * Norm(xi - xi_slipped);
     xi = xi_slipped;
+    // Dissipated = work done on the spring over the step (trapezoid of the
+    // spring force along ds, as velocity Verlet integrates it) minus the
+    // change of its stored energy. Zero while sticking; mu·F_n·|ds| while
+    // sliding steadily; the released spring energy when the limit drops.
+    energy.friction_J += 0.5 * c.kt_N_per_m *
+                         (Dot(xi_start + xi, ds) - (Norm2(xi) - Norm2(xi_start)));
   }
   spring = xi;
   energy.elastic_J +=

@@ -163,6 +163,7 @@ class Engine {
   EngineConfig config_;
   std::size_t n_ = 0;
   int threads_ = 1;
+  int team_ = 1;  // threads actually used: min(threads_, blocks)
   double dt_ = 0.0;
   double shortest_contact_s_ = 0.0;
   double mean_diameter_m_ = 0.0;

@@ -1,0 +1,194 @@
+// Many-grain properties: energy audit of a settling packing, invariance
+// under translation, bitwise independence of the thread count, the guard
+// rail, and the probes delivered to a RecordSink.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <vector>
+
+#include "impactfit/dem/engine.h"
+#include "impactfit/dem/packing.h"
+
+namespace impactfit::dem {
+namespace {
+
+struct Scene {
+  EngineConfig config;
+  std::vector<ParticleInit> grains;
+  std::vector<Wall> walls;
+};
+
+// A loose random packing (seeded) in a 1.2 m box with a rough base, rough
+// sides and a lid far above, released from rest under gravity.
+Scene SettlingScene(double porosity, std::uint64_t seed, double box_m = 1.2) {
+  BoxPackingConfig pc;
+  pc.max_corner_m = {box_m, box_m, box_m};
+  pc.porosity = porosity;
+  pc.seed = seed;
+  const Packing p = PackBox(pc);
+  Scene s;
+  s.config.time_step_safety = 0.1;
+  s.config.threads = 1;  // thread counts are the subject of one test only
+  for (std::size_t i = 0; i < p.radii_m.size(); ++i) {
+    s.grains.push_back({p.centres_m[i], {0.0, 0.0, 0.0}, p.radii_m[i]});
+  }
+  s.walls = {PlaneWall("base", {0, 0, 0}, {0, 0, 1}, 0.3),
+             PlaneWall("x0", {0, 0, 0}, {1, 0, 0}, 0.3),
+             PlaneWall("x1", {box_m, 0, 0}, {-1, 0, 0}, 0.3),
+             PlaneWall("y0", {0, 0, 0}, {0, 1, 0}, 0.0),
+             PlaneWall("y1", {0, box_m, 0}, {0, -1, 0}, 0.0),
+             PlaneWall("lid", {0, 0, 3.0 * box_m}, {0, 0, -1}, 0.0)};
+  return s;
+}
+
+TEST(SystemTest, SettlingPackingClosesItsEnergyAudit) {
+  Scene s = SettlingScene(0.6, 7);
+  Engine e(s.config, s.grains, s.walls);
+  StopRules rules;
+  rules.end_time_s = 0.8;
+  const RunSummary summary = e.Run(rules, nullptr);
+  ASSERT_EQ(summary.reason, StopReason::kTimeLimit) << summary.message;
+  const EnergyAudit& a = e.energy();
+  // The grains fell and hit each other: gravity worked, friction dissipated.
+  ASSERT_GT(a.gravity_work_J, 100.0);
+  EXPECT_GT(a.friction_dissipated_J, 0.05 * a.gravity_work_J);
+  EXPECT_GT(e.contacts_per_particle(), 1.0);
+  EXPECT_LT(std::abs(a.closure_error_J), 0.01 * a.gravity_work_J)
+      << "kinetic " << a.kinetic_J << " elastic " << a.elastic_J << " friction "
+      << a.friction_dissipated_J << " gravity work " << a.gravity_work_J;
+}
+
+TEST(SystemTest, TranslatingTheSceneChangesNothing) {
+  Scene a = SettlingScene(0.6, 11);
+  Scene b = a;
+  const Vec3 shift{13.75, -5.25, 101.5};  // exact binary fractions
+  for (auto& g : b.grains) g.position_m += shift;
+  for (auto& w : b.walls) w.point_m += shift;
+  b.config.gravity_m_per_s2 = a.config.gravity_m_per_s2;
+  Engine ea(a.config, a.grains, a.walls), eb(b.config, b.grains, b.walls);
+  ASSERT_TRUE(ea.Advance(1500).ok);
+  ASSERT_TRUE(eb.Advance(1500).ok);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < ea.size(); ++i) {
+    worst = std::max(worst, Norm(eb.position(i) - shift - ea.position(i)));
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(ea.contacts(), 0);
+  EXPECT_EQ(ea.contacts(), eb.contacts());
+  EXPECT_NEAR(eb.energy().kinetic_J, ea.energy().kinetic_J, 1e-9 * ea.energy().kinetic_J);
+  EXPECT_NEAR(eb.energy().elastic_J, ea.energy().elastic_J, 1e-6 * ea.energy().elastic_J);
+  const Vec3 fa = ea.wall_force_N(0), fb = eb.wall_force_N(0);
+  EXPECT_NEAR(fb.z, fa.z, 1e-6 * std::abs(fa.z) + 1e-9);
+}
+
+// Stated in engine.h: results are bitwise identical for any thread count.
+TEST(SystemTest, ResultsAreBitwiseIdenticalForAnyThreadCount) {
+  Scene s = SettlingScene(0.5, 3, 2.0);
+  s.config.reorder_every_rebuilds = 1;
+  s.config.time_step_safety = 0.2;
+  ASSERT_GT(s.grains.size(), 5 * Engine::kBlockSize);
+  // Throw the packing sideways so that neighbour lists are rebuilt and the
+  // grains reordered several times.
+  for (auto& g : s.grains) g.velocity_m_per_s = {3.0, 0.0, -1.0};
+  std::vector<std::vector<Vec3>> finals;
+  std::vector<double> energies;
+  for (int threads : {1, 2, 3}) {
+    s.config.threads = threads;
+    Engine e(s.config, s.grains, s.walls);
+    ASSERT_TRUE(e.Advance(400).ok);
+    EXPECT_GT(e.neighbour_rebuilds(), 3);
+    EXPECT_GT(e.reorders(), 3);
+    std::vector<Vec3> x(e.size());
+    for (std::size_t i = 0; i < e.size(); ++i) x[i] = e.position(i);
+    finals.push_back(x);
+    energies.push_back(e.energy().closure_error_J);
+  }
+  for (std::size_t t = 1; t < finals.size(); ++t) {
+    EXPECT_EQ(std::memcmp(finals[t].data(), finals[0].data(), finals[0].size() * sizeof(Vec3)), 0)
+        << "thread count #" << t;
+    EXPECT_EQ(energies[t], energies[0]);
+  }
+}
+
+TEST(SystemTest, BlowUpGuardFiresOnATooLargeTimeStep) {
+  Scene s = SettlingScene(0.5, 5);
+  for (auto& g : s.grains) g.velocity_m_per_s = {0.0, 0.0, -5.0};
+  s.config.time_step_safety = 3.0;  // ~0.7 steps per contact
+  Engine e(s.config, s.grains, s.walls);
+  StopRules rules;
+  rules.end_time_s = 1.0;
+  const RunSummary summary = e.Run(rules, nullptr);
+  ASSERT_EQ(summary.reason, StopReason::kBlowUp);
+  EXPECT_NE(summary.message.find("DEM blow-up at step "), std::string::npos) << summary.message;
+  EXPECT_NE(summary.message.find("particle "), std::string::npos);
+  EXPECT_NE(summary.message.find("the time step is too large"), std::string::npos);
+  EXPECT_LT(summary.steps, 200);
+  // Later calls report the same failure instead of computing on garbage.
+  const StepStatus again = e.Advance(1);
+  EXPECT_FALSE(again.ok);
+  EXPECT_EQ(again.message, summary.message);
+}
+
+class Recorder : public RecordSink {
+ public:
+  void OnSample(const Sample& s) override { samples.push_back(s); }
+  std::vector<Sample> samples;
+};
+
+const ProbeReading* Find(const Sample& s, const std::string& name) {
+  for (const auto& r : s.readings) {
+    if (r.name == name) return &r;
+  }
+  return nullptr;
+}
+
+// Three grains against an obstacle: A (z = 0.3) and B (z = 0.5) touch each
+// other and the obstacle; C (z = 1.5) touches only the obstacle, like an
+// airborne grain. No gravity, at rest, tiny overlaps; nothing holds the
+// grains, so they drift apart: the output interval is one step and the first
+// sample (t = 0) holds the initial forces.
+TEST(SystemTest, ProbesReportWallForcesContactHeightAndCoordination) {
+  EngineConfig c;
+  c.gravity_m_per_s2 = {0, 0, 0};
+  c.output_interval_s = 1e-9;
+  c.probes.contact_heights.push_back({"h", "obstacle"});
+  c.probes.coordination.push_back({"z_ab", {-0.1, 0.0, 0.4}, 0.15});
+  const double r = 0.1, d = 1e-5;  // overlap with the wall
+  std::vector<ParticleInit> p = {{{-(r - d), 0, 0.3}, {0, 0, 0}, r},
+                                 {{-(r - d), 0, 0.3 + 2 * r - 2 * d}, {0, 0, 0}, r},
+                                 {{-(r - d), 0, 1.5}, {0, 0, 0}, r}};
+  std::vector<Wall> w = {RectangleWall("obstacle", {0, 0, 0}, {-1, 0, 0}, {0, 0, 1}, 0.0, 9.0,
+                                       -1.0, 1.0, 0.6)};
+  Engine e(c, p, w);
+  Recorder rec;
+  StopRules rules;
+  rules.end_time_s = 5.5 * e.time_step_s();
+  const RunSummary summary = e.Run(rules, &rec);
+  ASSERT_EQ(summary.reason, StopReason::kTimeLimit);
+  ASSERT_EQ(rec.samples.size(), 5u);
+  EXPECT_EQ(summary.samples, 5);
+  const Sample& s = rec.samples[0];
+  EXPECT_EQ(s.steps_averaged, 1);
+  EXPECT_DOUBLE_EQ(s.interval_s, e.time_step_s());
+  // Each grain pushes the obstacle with k*d, k = (kn/D)*D/2 = 3e7 N/m.
+  const ProbeReading* f = Find(s, "obstacle.force");
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->components, 3);
+  EXPECT_NEAR(f->value[0], 3.0 * 3e7 * d, 1e-6 * 3e7 * d);
+  // Highest contact point of a grain that also touches a grain: B, at its
+  // centre height (the wall is vertical); C is excluded.
+  const ProbeReading* h = Find(s, "h");
+  ASSERT_NE(h, nullptr);
+  EXPECT_NEAR(h->value[0], 0.3 + 2 * r - 2 * d, 1e-9);
+  // A and B in the sphere, each with 2 contacts (each other and the wall).
+  const ProbeReading* z = Find(s, "z_ab");
+  ASSERT_NE(z, nullptr);
+  EXPECT_DOUBLE_EQ(z->value[0], 2.0);
+  EXPECT_NEAR(s.contacts_per_particle, 4.0 / 3.0, 1e-12);
+  ASSERT_NE(Find(s, "kinetic_energy"), nullptr);
+}
+
+}  // namespace
+}  // namespace impactfit::dem
