@@ -10,7 +10,9 @@
 // contacts per grain, bytes per grain, and whether the final states agree
 // bit for bit.
 //
-// Usage: dem_bench [--steps S] [--warmup W] [--threads 1,2] [--length L_m]
+// Usage: dem_bench [--steps S] [--late W] [--threads 1,2] [--length L_m]
+//                  [--skin m] [--reorder k]
+// Times S steps from t = 0 and S steps from step W (0 or W <= S: skip).
 #include <time.h>
 
 #include <chrono>
@@ -34,7 +36,7 @@ using impactfit::dem::Wall;
 
 struct Options {
   long steps = 1000;
-  long warmup = 200;
+  long late = 4000;
   std::vector<int> threads{1, 2};
   double length_m = 28.0;
   double skin_m = 0.02;
@@ -57,8 +59,8 @@ Options Parse(int argc, char** argv) {
     };
     if (a == "--steps") {
       o.steps = std::atol(next());
-    } else if (a == "--warmup") {
-      o.warmup = std::atol(next());
+    } else if (a == "--late") {
+      o.late = std::atol(next());
     } else if (a == "--skin") {
       o.skin_m = std::atof(next());
     } else if (a == "--reorder") {
@@ -77,12 +79,12 @@ Options Parse(int argc, char** argv) {
       }
     } else {
       throw std::runtime_error("unknown option " + a +
-                               " (usage: dem_bench [--steps S] [--warmup W] [--threads 1,2] "
+                               " (usage: dem_bench [--steps S] [--late W] [--threads 1,2] "
                                "[--length L_m] [--skin m] [--reorder k])");
     }
   }
-  if (o.steps < 1 || o.warmup < 0 || o.threads.empty() || !(o.length_m > 1.0)) {
-    throw std::runtime_error("--steps must be >= 1, --warmup >= 0, --length > 1 m");
+  if (o.steps < 1 || o.late < 0 || o.threads.empty() || !(o.length_m > 1.0)) {
+    throw std::runtime_error("--steps must be >= 1, --late >= 0, --length > 1 m");
   }
   return o;
 }
@@ -117,15 +119,23 @@ int main(int argc, char** argv) noexcept {
                                       obstacle_height, 0.0, width, 0.6)};
     std::printf("packing: %zu grains, porosity %.4f, %d sweeps, %.2f s, min gap %.3g m\n",
                 grains.size(), packing.porosity, packing.sweeps, pack_s, packing.min_gap_m);
-    std::printf("command: dem_bench --steps %ld --warmup %ld --length %g --skin %g --reorder %d\n\n",
-                opt.steps, opt.warmup, opt.length_m, opt.skin_m, opt.reorder);
-    std::printf("| threads | steps | wall s | cpu s | ns/particle-step | speed-up | contacts/grain | "
-                "pairs/grain | bytes/grain | rebuilds | steps/contact |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
-    double base_ns = 0.0;
+    std::printf("command: dem_bench --steps %ld --late %ld --length %g --skin %g --reorder %d\n",
+                opt.steps, opt.late, opt.length_m, opt.skin_m, opt.reorder);
+    double steps_per_contact = 0.0, dt = 0.0;
     std::vector<Vec3> reference;
     bool identical = true;
     std::string phase_lines;
+    // Two timed windows per thread count: the first steps of the impact
+    // (t = 0: the front hits the obstacle, most grains still in free flight)
+    // and a later window once the compaction front has swept the block.
+    struct Window {
+      std::string name;
+      long start;
+    };
+    std::vector<Window> windows = {{"impact", 0}};
+    if (opt.late > opt.steps) windows.push_back({"compacted", opt.late});
+    std::vector<double> base_ns(windows.size(), 0.0);
+    std::string table;
     for (int threads : opt.threads) {
       EngineConfig cfg;
       cfg.threads = threads;
@@ -133,51 +143,65 @@ int main(int argc, char** argv) noexcept {
       cfg.skin_m = opt.skin_m;
       cfg.reorder_every_rebuilds = opt.reorder;
       Engine engine(cfg, grains, walls);
-      auto status = engine.Advance(opt.warmup);
-      if (!status.ok) throw std::runtime_error(status.message);
-      const long rebuilds0 = static_cast<long>(engine.neighbour_rebuilds());
-      const impactfit::dem::PhaseTimes phases0 = engine.phase_times();
-      double contacts = 0.0;
-      timespec cpu0{}, cpu1{};
-      clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
-      const auto start = std::chrono::steady_clock::now();
-      for (long s = 0; s < opt.steps; ++s) {
-        status = engine.Advance(1);
+      for (std::size_t w = 0; w < windows.size(); ++w) {
+        auto status = engine.Advance(windows[w].start - engine.step());
         if (!status.ok) throw std::runtime_error(status.message);
-        contacts += engine.contacts_per_particle();
+        const long rebuilds0 = static_cast<long>(engine.neighbour_rebuilds());
+        const impactfit::dem::PhaseTimes phases0 = engine.phase_times();
+        double contacts = 0.0;
+        timespec cpu0{}, cpu1{};
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
+        const auto start = std::chrono::steady_clock::now();
+        for (long s = 0; s < opt.steps; ++s) {
+          status = engine.Advance(1);
+          if (!status.ok) throw std::runtime_error(status.message);
+          contacts += engine.contacts_per_particle();
+        }
+        const double wall_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
+        const double cpu_s = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) +
+                             1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
+        const double n = static_cast<double>(engine.size());
+        const double ns = wall_s * 1e9 / (n * static_cast<double>(opt.steps));
+        if (base_ns[w] == 0.0) base_ns[w] = ns;
+        contacts /= static_cast<double>(opt.steps);
+        char line[512];
+        std::snprintf(line, sizeof line,
+                      "| %s (t = %.3f s) | %d | %ld | %.3f | %.3f | %.1f | %.1f | %.2f | %.2f | %.2f | %.0f | %ld |\n",
+                      windows[w].name.c_str(), engine.time_s() - static_cast<double>(opt.steps) * engine.time_step_s(),
+                      threads, opt.steps, wall_s, cpu_s, ns,
+                      cpu_s * 1e9 / (n * static_cast<double>(opt.steps) * threads), base_ns[w] / ns,
+                      contacts, static_cast<double>(engine.neighbour_pairs()) / n,
+                      engine.bytes_per_particle(),
+                      static_cast<long>(engine.neighbour_rebuilds()) - rebuilds0);
+        table += line;
+        const impactfit::dem::PhaseTimes& ph = engine.phase_times();
+        phase_lines += "| " + windows[w].name + " | " + std::to_string(threads) + " | " +
+                       Ns(ph.rebuild_s - phases0.rebuild_s, n, opt.steps) + " | " +
+                       Ns(ph.pair_forces_s - phases0.pair_forces_s, n, opt.steps) + " | " +
+                       Ns(ph.gather_integrate_s - phases0.gather_integrate_s, n, opt.steps) +
+                       " | " + Ns(ph.measure_s - phases0.measure_s, n, opt.steps) + " |\n";
       }
-      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
-      const double cpu_s = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) +
-                           1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
-      const double n = static_cast<double>(engine.size());
-      const double ns = wall_s * 1e9 / (n * static_cast<double>(opt.steps));
-      if (base_ns == 0.0) base_ns = ns;
-      contacts /= static_cast<double>(opt.steps);
-      std::printf("| %d | %ld | %.3f | %.3f | %.1f | %.2f | %.2f | %.2f | %.0f | %ld | %.1f |\n", threads,
-                  opt.steps, wall_s, cpu_s, ns, base_ns / ns, contacts,
-                  static_cast<double>(engine.neighbour_pairs()) / n, engine.bytes_per_particle(),
-                  static_cast<long>(engine.neighbour_rebuilds()) - rebuilds0, engine.steps_per_contact());
-      const impactfit::dem::PhaseTimes& ph = engine.phase_times();
-      phase_lines += "| " + std::to_string(threads) + " | " +
-                     Ns(ph.rebuild_s - phases0.rebuild_s, n, opt.steps) + " | " +
-                     Ns(ph.pair_forces_s - phases0.pair_forces_s, n, opt.steps) + " | " +
-                     Ns(ph.gather_integrate_s - phases0.gather_integrate_s, n, opt.steps) + " | " +
-                     Ns(ph.measure_s - phases0.measure_s, n, opt.steps) + " |\n";
       std::vector<Vec3> final_pos(engine.size());
       for (std::size_t i = 0; i < engine.size(); ++i) final_pos[i] = engine.position(i);
       if (reference.empty()) {
         reference = final_pos;
+        steps_per_contact = engine.steps_per_contact();
+        dt = engine.time_step_s();
       } else {
         for (std::size_t i = 0; i < final_pos.size(); ++i) {
           if (std::memcmp(&final_pos[i], &reference[i], sizeof(Vec3)) != 0) identical = false;
         }
       }
     }
-    std::printf("\nns per particle-step by phase:\n\n| threads | rebuild | pair forces | gather+walls+integrate | reductions |\n|---|---|---|---|---|\n%s", phase_lines.c_str());
+    std::printf("dt = %.4g s, %.1f steps per contact (shortest contact)\n\n", dt, steps_per_contact);
+    std::printf("| window | threads | steps | wall s | cpu s | ns/particle-step (wall) | cpu ns/particle-step/thread | speed-up (wall) | contacts/grain | pairs/grain | bytes/grain | rebuilds |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n%s", table.c_str());
+    std::printf("\nns per particle-step by phase:\n\n| window | threads | rebuild | pair forces | gather+walls+integrate | reductions |\n|---|---|---|---|---|---|\n%s", phase_lines.c_str());
     std::printf("\nfinal positions bitwise identical across thread counts: %s\n",
                 identical ? "yes" : "NO");
-    std::printf("(contacts/grain: grain-grain pairs counted once, plus grain-wall contacts, averaged over the timed steps;\n pairs/grain: Verlet-list pairs at the end)\n");
+    std::printf("(contacts/grain: grain-grain pairs counted once, plus grain-wall contacts, averaged over\n the timed steps; pairs/grain: Verlet-list pairs at the end of the window)\n");
     return identical ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
