@@ -8,3 +8,9 @@ target_include_directories(impactfit_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(impactfit_dem
   PUBLIC impactfit_core OpenMP::OpenMP_CXX
   PRIVATE impactfit_warnings)
+# The force pass evaluates the contact law on several contacts per SIMD
+# instruction (#pragma omp simd). For GCC to if-convert the branch-free kernel
+# it must know that sqrt need not set errno and that floating-point operations
+# do not trap; neither flag changes any computed value (no -ffast-math). FMA
+# contraction is kept off so that every SIMD width gives the same bits.
+target_compile_options(impactfit_dem PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)

@@ -423,6 +423,13 @@ void Engine::Rebuild() {
     wall_offset_[i + 1] += wall_offset_[i];
   }
   const std::size_t num_pairs = nbr_offset_[n_];
+  std::size_t max_block_pairs = 0;
+  for (std::size_t b = 0; b < num_blocks(); ++b) {
+    const std::size_t end = std::min((b + 1) * kBlockSize, n_);
+    max_block_pairs = std::max<std::size_t>(max_block_pairs, nbr_offset_[end] - nbr_offset_[b * kBlockSize]);
+  }
+  batches_.resize(static_cast<std::size_t>(team_));
+  for (ContactBatch& batch : batches_) batch.Reserve(max_block_pairs);
   GrowTo(nbr_j_, num_pairs);
   GrowTo(pair_contact_, num_pairs);
   GrowTo(pair_spring_, num_pairs);
@@ -516,6 +523,67 @@ void Engine::Reorder() {
   // grain_contacts_ is recomputed every step; no need to carry it.
 }
 
+// The contact kernel over a batch of overlapping pairs, in structure-of-
+// arrays form, so that the compiler evaluates several contacts per vector
+// instruction (square roots and divisions included). Each lane runs exactly
+// the scalar LinearContactForce, so results do not depend on the vector width
+// (no FMA contraction: the build uses ISO C++, -ffp-contract=off) and the
+// kernel stays the one tested in contact_law_test.cc.
+// Cloned for AVX2 and AVX-512 with run-time dispatch (the binary still runs
+// on any x86-64); -ffp-contract=off keeps every clone bit-identical.
+template <bool kDamping>
+__attribute__((target_clones("avx512f", "avx2", "default"))) void ContactBatchKernel(ContactBatch& b, std::size_t m, const StiffnessCoefficients& kn,
+                        const StiffnessCoefficients& kt, double mu, double zn2, double zt2,
+                        double dt) {
+  double* __restrict dx = b.dx.data();
+  double* __restrict dy = b.dy.data();
+  double* __restrict dz = b.dz.data();
+  double* __restrict rs = b.rs.data();
+  double* __restrict rr = b.rr.data();
+  double* __restrict meff = b.meff.data();
+  double* __restrict vx = b.vx.data();
+  double* __restrict vy = b.vy.data();
+  double* __restrict vz = b.vz.data();
+  double* __restrict sx = b.sx.data();
+  double* __restrict sy = b.sy.data();
+  double* __restrict sz = b.sz.data();
+  double* __restrict fx = b.fx.data();
+  double* __restrict fy = b.fy.data();
+  double* __restrict fz = b.fz.data();
+  double* __restrict overlap = b.overlap.data();
+  double* __restrict elastic = b.elastic.data();
+  double* __restrict friction = b.friction.data();
+  double* __restrict damping = b.damping.data();
+#pragma omp simd
+  for (std::size_t k = 0; k < m; ++k) {
+    const double dist = std::sqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
+    const double inv = 1.0 / dist;
+    const Vec3 n{inv * dx[k], inv * dy[k], inv * dz[k]};
+    const double ov = rs[k] - dist;
+    ContactCoefficients c;
+    c.kn_N_per_m = kn.a_N_per_m2 * rr[k] + kn.b_N_per_m2 * rs[k] + kn.c_N_per_m;
+    c.kt_N_per_m = kt.a_N_per_m2 * rr[k] + kt.b_N_per_m2 * rs[k] + kt.c_N_per_m;
+    c.friction = mu;
+    if constexpr (kDamping) {
+      c.cn_N_s_per_m = zn2 * std::sqrt(meff[k] * c.kn_N_per_m);
+      c.ct_N_s_per_m = zt2 * std::sqrt(meff[k] * c.kt_N_per_m);
+    }
+    Vec3 spring{sx[k], sy[k], sz[k]};
+    ContactEnergy e;
+    const Vec3 f = LinearContactForce(n, ov, {vx[k], vy[k], vz[k]}, c, dt, spring, e);
+    fx[k] = f.x;
+    fy[k] = f.y;
+    fz[k] = f.z;
+    sx[k] = spring.x;
+    sy[k] = spring.y;
+    sz[k] = spring.z;
+    overlap[k] = ov;
+    elastic[k] = e.elastic_J;
+    friction[k] = e.friction_J;
+    damping[k] = e.damping_J;
+  }
+}
+
 void Engine::ComputePairForces() {
   const double dt = dt_;
   const double mu = config_.material.grain_friction;
@@ -536,68 +604,46 @@ void Engine::ComputePairForces() {
   Vec3* __restrict own_force = force_.data();
   std::uint8_t* __restrict own_contacts = grain_contacts_.data();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
-  for (std::int64_t b = 0; b < nb; ++b) {
-    BlockSums& s = block_[static_cast<std::size_t>(b)];
+  for (std::int64_t bs = 0; bs < nb; ++bs) {
+    const std::size_t blk = static_cast<std::size_t>(bs);
+    BlockSums& s = block_[blk];
+    ContactBatch& batch = batches_[static_cast<std::size_t>(omp_get_thread_num())];
     double elastic = 0.0, friction = 0.0, damp = 0.0;
     s.tripped = false;
-    const std::size_t begin = static_cast<std::size_t>(b) * kBlockSize;
+    const std::size_t begin = blk * kBlockSize;
     const std::size_t end = std::min(begin + kBlockSize, n_);
+    // 1. Select the overlapping pairs of the block's rows into the batch;
+    //    reset the pairs whose contact has just opened.
+    std::size_t m = 0;
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3 xi = pos[i];
       const Vec3 vi = vel[i];
       const double ri = rad[i];
-      Vec3 f_own{};
-      int own = 0;
-      // Two phases per chunk of the row: a tight branch-free scan selects the
-      // pairs that overlap or were in contact, then only those are processed.
-      for (std::uint32_t chunk = offset[i]; chunk < offset[i + 1]; chunk += kSelect) {
-        const std::uint32_t chunk_end = std::min(chunk + kSelect, offset[i + 1]);
-        std::uint32_t selected[kSelect];
-        std::uint32_t num_selected = 0;
-        for (std::uint32_t p = chunk; p < chunk_end; ++p) {
-          const std::uint32_t j = nbr[p];
-          const Vec3 d = xi - pos[j];
-          const double rs = ri + rad[j];
-          selected[num_selected] = p;
-          num_selected += static_cast<std::uint32_t>((Norm2(d) < rs * rs) | (contact[p] != 0));
-        }
-        for (std::uint32_t k = 0; k < num_selected; ++k) {
-        const std::uint32_t p = selected[k];
+      own_force[i] = Vec3{};
+      own_contacts[i] = 0;
+      for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
         const std::uint32_t j = nbr[p];
         const Vec3 d = xi - pos[j];
-        const double r2 = Norm2(d);
         const double rj = rad[j];
         const double rs = ri + rj;
-        if (r2 < rs * rs) {
-          const double dist = std::sqrt(r2);
-          const double overlap = rs - dist;
-          const Vec3 n = (1.0 / dist) * d;
-          const double rr = ri * rj / rs;
-          ContactCoefficients c;
-          c.kn_N_per_m = kn.a_N_per_m2 * rr + kn.b_N_per_m2 * rs + kn.c_N_per_m;
-          c.kt_N_per_m = kt.a_N_per_m2 * rr + kt.b_N_per_m2 * rs + kt.c_N_per_m;
-          c.friction = mu;
-          if (damping) {
-            const double meff = 1.0 / (inv_mass[i] + inv_mass[j]);
-            c.cn_N_s_per_m = zn2 * std::sqrt(meff * c.kn_N_per_m);
-            c.ct_N_s_per_m = zt2 * std::sqrt(meff * c.kt_N_per_m);
-          }
-          ContactEnergy e;
-          const Vec3 f = LinearContactForce(n, overlap, vi - vel[j], c, dt, spring[p], e);
-          pforce[p] = f;
-          f_own += f;
-          ++own;
-          contact[p] = 1;
-          elastic += e.elastic_J;
-          friction += e.friction_J;
-          damp += e.damping_J;
-          if (!(overlap <= guard * std::min(ri, rj)) && !s.tripped) {
-            s.tripped = true;
-            s.trip_wall = false;
-            s.trip_a = static_cast<std::uint32_t>(i);
-            s.trip_b = j;
-            s.trip_ratio = overlap / std::min(ri, rj);
-          }
+        if (Norm2(d) < rs * rs) {
+          batch.pair[m] = p;
+          batch.owner[m] = static_cast<std::uint32_t>(i);
+          batch.dx[m] = d.x;
+          batch.dy[m] = d.y;
+          batch.dz[m] = d.z;
+          batch.rs[m] = rs;
+          batch.rr[m] = ri * rj / rs;
+          batch.rmin[m] = std::min(ri, rj);
+          if (damping) batch.meff[m] = 1.0 / (inv_mass[i] + inv_mass[j]);
+          const Vec3 v = vi - vel[j];
+          batch.vx[m] = v.x;
+          batch.vy[m] = v.y;
+          batch.vz[m] = v.z;
+          batch.sx[m] = spring[p].x;
+          batch.sy[m] = spring[p].y;
+          batch.sz[m] = spring[p].z;
+          ++m;
         } else if (contact[p]) {
           // The contact opened: its remaining tangential spring energy is lost.
           const double rr = ri * rj / rs;
@@ -607,11 +653,34 @@ void Engine::ComputePairForces() {
           pforce[p] = Vec3{};
           contact[p] = 0;
         }
-        }
       }
-      // The owner's sum is kept in force_ (overwritten by the gather).
-      own_force[i] = f_own;
-      own_contacts[i] = static_cast<std::uint8_t>(std::min(own, 255));
+    }
+    // 2. The contact law, vectorised over the batch.
+    if (damping) {
+      ContactBatchKernel<true>(batch, m, kn, kt, mu, zn2, zt2, dt);
+    } else {
+      ContactBatchKernel<false>(batch, m, kn, kt, mu, zn2, zt2, dt);
+    }
+    // 3. Scatter in batch (= pair list) order: deterministic sums.
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t p = batch.pair[k];
+      const std::uint32_t i = batch.owner[k];
+      const Vec3 f{batch.fx[k], batch.fy[k], batch.fz[k]};
+      pforce[p] = f;
+      spring[p] = {batch.sx[k], batch.sy[k], batch.sz[k]};
+      contact[p] = 1;
+      own_force[i] += f;
+      if (own_contacts[i] < 255) ++own_contacts[i];
+      elastic += batch.elastic[k];
+      friction += batch.friction[k];
+      damp += batch.damping[k];
+      if (!(batch.overlap[k] <= guard * batch.rmin[k]) && !s.tripped) {
+        s.tripped = true;
+        s.trip_wall = false;
+        s.trip_a = i;
+        s.trip_b = nbr[p];
+        s.trip_ratio = batch.overlap[k] / batch.rmin[k];
+      }
     }
     s.elastic = elastic;
     s.friction = friction;
@@ -1043,6 +1112,7 @@ double Engine::bytes_per_particle() const {
   bytes += Bytes(cell_of_) + Bytes(cell_start_) + Bytes(cell_items_) + Bytes(old_slot_of_new_);
   for (const auto& v : block_nbr_buf_) bytes += Bytes(v);
   for (const auto& v : block_wall_buf_) bytes += Bytes(v);
+  for (const auto& b : batches_) bytes += b.Bytes();
   bytes += Bytes(block_) + Bytes(block_wall_force_) + Bytes(block_height_) + Bytes(block_sphere_) +
            Bytes(sphere_scratch_);
   return static_cast<double>(bytes) / static_cast<double>(n_);

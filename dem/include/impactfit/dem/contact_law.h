@@ -116,6 +116,10 @@ struct ContactEnergy {
 // Force on body a from body b for a contact with unit normal n (from b to a),
 // overlap delta > 0 and relative velocity v_rel = v_a - v_b over the step dt.
 // `spring` is the contact history xi of a relative to b, updated in place.
+//
+// Written without branches (every operation executed, results selected) so
+// that the force pass can evaluate it on several contacts per SIMD
+// instruction; the selects make no difference to the values.
 inline Vec3 LinearContactForce(const Vec3& n, double overlap_m, const Vec3& v_rel,
                                const ContactCoefficients& c, double dt_s, Vec3& spring,
                                ContactEnergy& energy) {
@@ -123,37 +127,34 @@ inline Vec3 LinearContactForce(const Vec3& n, double overlap_m, const Vec3& v_re
   const double fn = c.kn_N_per_m * overlap_m - c.cn_N_s_per_m * vn;
   const Vec3 vt = v_rel - vn * n;
 
-  // Rotate the history into the current tangent plane, keeping its length.
+  // Rotate the history into the current tangent plane, keeping its length:
+  // scale by sqrt(|xi_old|^2/|xi_rotated|^2) = sqrt(1 + x).
   const double xi_n = Dot(spring, n);
-  Vec3 xi = spring - xi_n * n;
+  const Vec3 xi_rot = spring - xi_n * n;
   const double old2 = Norm2(spring);
-  const double new2 = Norm2(xi);
-  if (new2 > 0.0 && new2 != old2) {
-    // sqrt(old2/new2) = sqrt(1 + x); the normal turns by ~1e-4 rad per step,
-    // so x ~ 1e-8 and the series 1 + x/2 - x^2/8 is exact to rounding
-    // (remainder x^3/16), sparing a square root on the critical path.
-    const double x = (old2 - new2) / new2;
-    xi = (x < 1e-4 ? 1.0 + x * (0.5 - 0.125 * x) : std::sqrt(1.0 + x)) * xi;
-  }
-  const Vec3 xi_start = xi;
+  const double new2 = Norm2(xi_rot);
+  const double x = (old2 - new2) / (new2 > 0.0 ? new2 : 1.0);
+  const Vec3 xi_start = std::sqrt(1.0 + x) * xi_rot;
   const Vec3 ds = dt_s * vt;
-  xi += ds;
+  const Vec3 xi_trial = xi_start + ds;
 
-  Vec3 ft = -(c.kt_N_per_m * xi + c.ct_N_s_per_m * vt);
+  const Vec3 ft_trial = -(c.kt_N_per_m * xi_trial + c.ct_N_s_per_m * vt);
   const double limit = c.friction * std::max(fn, 0.0);
-  const double ft2 = Norm2(ft);
-  if (ft2 > limit * limit) {
-    const double scale = limit / std::sqrt(ft2);
-    ft = scale * ft;
-    const Vec3 xi_slipped = (-1.0 / c.kt_N_per_m) * (ft + c.ct_N_s_per_m * vt);
-    xi = xi_slipped;
-    // Dissipated = work done on the spring over the step (trapezoid of the
-    // spring force along ds, as velocity Verlet integrates it) minus the
-    // change of its stored energy. Zero while sticking; mu·F_n·|ds| while
-    // sliding steadily; the released spring energy when the limit drops.
-    energy.friction_J += 0.5 * c.kt_N_per_m *
-                         (Dot(xi_start + xi, ds) - (Norm2(xi) - Norm2(xi_start)));
-  }
+  const double ft2 = Norm2(ft_trial);
+  const bool slip = ft2 > limit * limit;
+  const double on_limit = limit / std::sqrt(ft2 > 0.0 ? ft2 : 1.0);
+  const double scale = slip ? on_limit : 1.0;
+  const Vec3 ft = scale * ft_trial;
+  const Vec3 xi_slipped = (-1.0 / c.kt_N_per_m) * (ft + c.ct_N_s_per_m * vt);
+  const Vec3 xi{slip ? xi_slipped.x : xi_trial.x, slip ? xi_slipped.y : xi_trial.y,
+                slip ? xi_slipped.z : xi_trial.z};
+  // Dissipated = work done on the spring over the step (trapezoid of the
+  // spring force along ds, as velocity Verlet integrates it) minus the
+  // change of its stored energy. Zero while sticking; mu·F_n·|ds| while
+  // sliding steadily; the released spring energy when the limit drops.
+  const double dissipated =
+      0.5 * c.kt_N_per_m * (Dot(xi_start + xi, ds) - (Norm2(xi) - Norm2(xi_start)));
+  energy.friction_J += slip ? dissipated : 0.0;
   spring = xi;
   energy.elastic_J +=
       0.5 * (c.kn_N_per_m * overlap_m * overlap_m + c.kt_N_per_m * Norm2(xi));

@@ -50,6 +50,26 @@ struct WallGeometry {
   double friction;
 };
 
+// Per-thread scratch of the force pass: one block's overlapping pairs in
+// structure-of-arrays form (see ComputePairForces).
+struct ContactBatch {
+  std::vector<std::uint32_t> pair, owner;
+  std::vector<double> dx, dy, dz, rs, rr, rmin, meff, vx, vy, vz, sx, sy, sz;
+  std::vector<double> fx, fy, fz, overlap, elastic, friction, damping;
+  // Grows (never shrinks) to hold n pairs; sizes are capacities here.
+  void Reserve(std::size_t n) {
+    if (n <= pair.size()) return;
+    const std::size_t c = n + n / 4 + 16;
+    pair.resize(c);
+    owner.resize(c);
+    for (auto* v : {&dx, &dy, &dz, &rs, &rr, &rmin, &meff, &vx, &vy, &vz, &sx, &sy, &sz, &fx, &fy,
+                    &fz, &overlap, &elastic, &friction, &damping}) {
+      v->resize(c);
+    }
+  }
+  std::size_t Bytes() const { return pair.size() * (2 * sizeof(std::uint32_t) + 20 * sizeof(double)); }
+};
+
 struct ParticleInit {
   Vec3 position_m;
   Vec3 velocity_m_per_s;
@@ -205,6 +225,7 @@ class Engine {
   // Per-block row buffers of the rebuild (capacity kept between rebuilds).
   std::vector<std::vector<std::uint32_t>> block_nbr_buf_;
   std::vector<std::vector<std::uint16_t>> block_wall_buf_;
+  std::vector<ContactBatch> batches_;  // one per thread
   // Cell list.
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_, old_slot_of_new_;
   Vec3 grid_origin_;
