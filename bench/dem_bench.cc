@@ -39,7 +39,7 @@ struct Options {
   long late = 4000;
   std::vector<int> threads{1, 2};
   double length_m = 28.0;
-  double skin_m = 0.02;
+  double skin_m = 0.03;  // 0.15 D: fewer rebuilds than the engine's 0.02 m default
   int reorder = 4;
 };
 

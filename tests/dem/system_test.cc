@@ -88,6 +88,7 @@ TEST(SystemTest, ResultsAreBitwiseIdenticalForAnyThreadCount) {
   Scene s = SettlingScene(0.5, 3, 2.0);
   s.config.reorder_every_rebuilds = 1;
   s.config.time_step_safety = 0.2;
+  s.config.skin_m = 0.006;  // frequent rebuilds and reorders
   ASSERT_GT(s.grains.size(), 5 * Engine::kBlockSize);
   // Throw the packing sideways so that neighbour lists are rebuilt and the
   // grains reordered several times.
@@ -97,7 +98,7 @@ TEST(SystemTest, ResultsAreBitwiseIdenticalForAnyThreadCount) {
   for (int threads : {1, 2, 3}) {
     s.config.threads = threads;
     Engine e(s.config, s.grains, s.walls);
-    ASSERT_TRUE(e.Advance(400).ok);
+    ASSERT_TRUE(e.Advance(200).ok);
     EXPECT_GT(e.neighbour_rebuilds(), 3);
     EXPECT_GT(e.reorders(), 3);
     std::vector<Vec3> x(e.size());

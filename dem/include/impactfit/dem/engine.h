@@ -11,23 +11,32 @@
 // x_{n+1} = x_n + dt·v_{n+1/2}. dt = safety·sqrt(m_min/k_max).
 //
 // Neighbour search. A cell list (cells at least as wide as the largest
-// cut-off 2·r_max + skin) builds a half Verlet list: for each grain i the
-// grains j > i closer than r_i + r_j + skin, in a fixed order; grain-wall
-// candidates likewise. The lists are rebuilt when a grain has moved more than
-// skin/2 since the last build; every `reorder_every_rebuilds` rebuilds the
-// grains are first sorted by cell (a stable counting sort), so that
-// neighbours are near in memory. The contact history (tangential spring) of
-// every pair in contact is carried over through rebuilds and reorders (looked
-// up by the pair's previous indices).
+// cut-off 2·r_max + skin) builds a half Verlet list over a half stencil (a
+// grain's own cell, later slots only, and the 13 cells after it): each pair
+// closer than r_i + r_j + skin is listed once, in the row of its "owner" i,
+// in a fixed order; grain-wall candidates likewise. The lists are rebuilt
+// when a grain has moved more than skin/2 since the last build; every
+// `reorder_every_rebuilds` rebuilds the grains are first sorted by cell (a
+// stable counting sort, cell rows x-major), so that neighbours are near in
+// memory. The contact history (tangential spring) of every pair in contact
+// is carried over through rebuilds and reorders (looked up by the pair's
+// previous slots, with the sign flipped if the owner changed).
+//
+// Force pass. Per block of grains, the overlapping pairs are gathered into a
+// structure-of-arrays batch and the contact law is evaluated on it with SIMD
+// (contact_law.h is branch-free for this); the pair forces are stored per
+// pair and summed into the owner's force in list order. The gather pass then
+// subtracts, for each grain, the forces of the pairs it does not own (in
+// pair-list order), adds its wall contacts and integrates.
 //
 // Determinism. Results are bitwise identical for any number of threads: the
 // grains are split into fixed blocks of kBlockSize (independent of the thread
-// count); each pair force is computed once, by the block of its lower index,
-// and stored per pair; each grain then gathers its pair forces in a fixed
-// order (its own list, then the pairs where it is the second grain in list
-// order); every reduction (energies, wall forces, probes) is summed per block
-// and the block sums are added in block order. Threads only decide which
-// block runs where, never the order of any floating-point sum.
+// count); each pair force is computed once, by the block of its owner; each
+// grain sums its pair forces in a fixed order; every reduction (energies,
+// wall forces, probes) is summed per block and the block sums are added in
+// block order. Threads only decide which block runs where, never the order
+// of any floating-point sum. (The SIMD width does not matter either: each
+// lane runs the scalar arithmetic and FMA contraction is off.)
 #pragma once
 
 #include <cstddef>
