@@ -83,6 +83,37 @@ TEST(SystemTest, TranslatingTheSceneChangesNothing) {
   EXPECT_NEAR(fb.z, fa.z, 1e-6 * std::abs(fa.z) + 1e-9);
 }
 
+// The tangential springs must survive neighbour-list rebuilds and particle
+// reorders: many rebuilds with a reorder at each (tiny skin) and almost none
+// (large skin, no reorder) give the same motion up to rounding. Losing the
+// history at a rebuild would change the friction forces at order one. The
+// comparison stops at 4000 steps: rounding differences (the pair order
+// differs) grow chaotically, ~1e3 per 2000 steps once the grains collide
+// (measured: 5e-15 m at step 4000, 1e-11 m at 6000, 5e-6 m at 9000).
+TEST(SystemTest, ContactHistorySurvivesRebuildsAndReorders) {
+  Scene a = SettlingScene(0.6, 13);
+  a.config.skin_m = 0.002;
+  a.config.reorder_every_rebuilds = 1;
+  Scene b = SettlingScene(0.6, 13);
+  b.config.skin_m = 0.2;
+  b.config.reorder_every_rebuilds = 0;
+  Engine ea(a.config, a.grains, a.walls), eb(b.config, b.grains, b.walls);
+  ASSERT_TRUE(ea.Advance(4000).ok);
+  ASSERT_TRUE(eb.Advance(4000).ok);
+  EXPECT_GT(ea.neighbour_rebuilds(), 30);
+  EXPECT_GT(ea.reorders(), 30);
+  EXPECT_LT(eb.neighbour_rebuilds(), 5);
+  EXPECT_GT(ea.contacts(), 30);
+  ASSERT_GT(ea.energy().friction_dissipated_J, 100.0);  // 138 J: sliding contacts
+  EXPECT_NEAR(ea.energy().friction_dissipated_J, eb.energy().friction_dissipated_J,
+              1e-9 * eb.energy().friction_dissipated_J);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < ea.size(); ++i) {
+    worst = std::max(worst, Norm(ea.position(i) - eb.position(i)));
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
 // Stated in engine.h: results are bitwise identical for any thread count.
 TEST(SystemTest, ResultsAreBitwiseIdenticalForAnyThreadCount) {
   Scene s = SettlingScene(0.5, 3, 2.0);
