@@ -60,8 +60,10 @@ struct ProbeConfig {
 struct EngineConfig {
   MaterialConfig material;
   Vec3 gravity_m_per_s2{0.0, 0.0, -9.81};
-  // dt = time_step_safety·sqrt(m_min/k_max); the contact of the two smallest
-  // grains then lasts about pi/(sqrt(2)·safety) steps.
+  // dt = time_step_safety·sqrt(m_min/k_max); a contact between two grains
+  // then lasts at least pi/(sqrt(2)·safety) steps (exactly that for equal
+  // grains under the mean or constant rule); Engine::steps_per_contact()
+  // reports the value for the actual sizes and rule.
   double time_step_safety = 0.2;
   // Verlet skin: pairs closer than r_i + r_j + skin are listed; the list is
   // rebuilt when a grain has moved more than skin/2 since the last build.

@@ -122,7 +122,6 @@ class Engine {
 
  public:
   static constexpr std::size_t kBlockSize = 128;
-  static constexpr std::uint32_t kSelect = 32;  // pair-selection chunk of the force pass
 
   // Throws impactfit::InputError listing every violation of the config, the
   // particles (finite, positive radii) and the walls (names unique, normals

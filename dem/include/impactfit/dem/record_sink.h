@@ -45,7 +45,9 @@ struct Sample {
   // and coordination probe by its name, and "kinetic_energy".
   std::vector<ProbeReading> readings;
   EnergyAudit energy;
-  double contacts_per_particle = 0.0;  // grain-grain + grain-wall, per grain
+  // Contacts per grain: grain-grain contacts counted once, plus grain-wall
+  // contacts (the mean coordination number is about twice this).
+  double contacts_per_particle = 0.0;
 };
 
 class RecordSink {
