@@ -9,6 +9,7 @@ add_library(impactfit_data
   src/curve_csv.cc
   src/features_csv.cc
   src/dataset.cc
+  src/dem_recorder.cc
   src/hdf5_util.cc
   src/ingest.cc
   src/measurement_csv.cc
@@ -17,7 +18,7 @@ add_library(impactfit_data
   src/text_table.cc)
 target_include_directories(impactfit_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_data
-  PUBLIC impactfit_core impactfit_fit
+  PUBLIC impactfit_core impactfit_fit impactfit_dem
   PRIVATE impactfit_warnings nlohmann_json::nlohmann_json)
 # HDF5 stays private: public headers leak no HDF5 type.
 if(TARGET HDF5::HDF5)

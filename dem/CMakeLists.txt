@@ -17,3 +17,4 @@ target_compile_options(impactfit_dem PRIVATE -fno-math-errno -fno-trapping-math 
 
 # Scene geometry and packing (issue 4).
 add_subdirectory(scene)
+add_subdirectory(impact)
