@@ -82,71 +82,35 @@ void WriteFeaturesCsv(const std::filesystem::path& path,
 }
 
 std::vector<CaseFeatures> ReadFeaturesCsv(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::ifstream in(path);
-  if (!in) throw InputError(file + ": cannot open features file");
-  std::map<std::string, std::size_t, std::less<>> col;
   std::vector<CaseFeatures> out;
-  std::string raw;
-  std::size_t line_no = 0;
-  bool have_header = false;
-  while (std::getline(in, raw)) {
-    ++line_no;
-    const std::string_view line = TrimLine(raw, line_no == 1);
-    if (line.empty() || line.front() == '#') continue;
-    const auto fields = SplitFields(line, ',');
-    const std::string where = file + ":" + std::to_string(line_no);
-    if (!have_header) {
-      for (std::size_t i = 0; i < fields.size(); ++i) col[std::string(fields[i])] = i;
-      for (const char* c : {"id", "h0_m", "alpha0_deg", "u0_m_per_s", "n0"})
-        if (!col.contains(c)) throw InputError(where + ": missing column \"" + c + "\"");
-      have_header = true;
-      continue;
-    }
-    auto field = [&](const std::string& name) -> std::string_view {
-      auto it = col.find(name);
-      if (it == col.end() || it->second >= fields.size()) return {};
-      return fields[it->second];
-    };
-    auto number = [&](const std::string& name, bool required) {
-      const std::string_view s = field(name);
-      if (s.empty()) {
-        if (required) throw InputError(where + ": column " + name + ": empty");
-        return std::numeric_limits<double>::quiet_NaN();
-      }
-      const auto v = ParseFiniteDouble(s);
-      if (!v)
-        throw InputError(where + ": column " + name + ": \"" + std::string(s) +
-                         "\" is not a finite number");
-      return *v;
-    };
-    CaseFeatures f;
-    f.id = std::string(field("id"));
-    f.source = std::string(field("source"));
-    f.impact.h0_m = number("h0_m", true);
-    f.impact.alpha0_deg = number("alpha0_deg", true);
-    f.impact.u0_m_per_s = number("u0_m_per_s", true);
-    f.impact.n0 = number("n0", true);
-    if (const double L = number("L_m", false); std::isfinite(L)) f.impact.L_m = L;
-    if (const double D = number("D_m", false); std::isfinite(D)) f.impact.D_m = D;
-    if (const double r = number("rho_s_kg_per_m3", false); std::isfinite(r))
-      f.impact.rho_s_kg_per_m3 = r;
-    f.u_m_m_per_s = number("u_m_m_per_s", false);
-    f.at_rest = field("at_rest") == "1";
-    if (const double w = number("weight", false); std::isfinite(w)) f.weight = w;
-    for (const auto& [name, member] : FeatureColumns()) {
-      Measured& m = f.*member;
-      m.value = number(name, false);
-      m.std_error = number(std::string(name) + "_se", false);
-      m.quality = ParseQuality(field(std::string(name) + "_quality"), where);
-      if (m.usable() && !std::isfinite(m.value))
-        throw InputError(where + ": column " + name + ": empty but quality is " +
-                         fit::ToString(m.quality));
-    }
-    for (const auto& v : f.impact.Validate()) throw InputError(where + ": " + v);
-    out.push_back(std::move(f));
-  }
-  if (!have_header) throw InputError(file + ": empty features file (no header row)");
+  ReadCsvTable(path, "features file", {"id", "h0_m", "alpha0_deg", "u0_m_per_s", "n0"}, "",
+               [&out](const CsvRow& row) {
+                 CaseFeatures f;
+                 f.id = std::string(row.Field("id"));
+                 f.source = std::string(row.Field("source"));
+                 f.impact.h0_m = row.Number("h0_m");
+                 f.impact.alpha0_deg = row.Number("alpha0_deg");
+                 f.impact.u0_m_per_s = row.Number("u0_m_per_s");
+                 f.impact.n0 = row.Number("n0");
+                 if (const double L = row.Number("L_m", false); std::isfinite(L)) f.impact.L_m = L;
+                 if (const double D = row.Number("D_m", false); std::isfinite(D)) f.impact.D_m = D;
+                 if (const double r = row.Number("rho_s_kg_per_m3", false); std::isfinite(r))
+                   f.impact.rho_s_kg_per_m3 = r;
+                 f.u_m_m_per_s = row.Number("u_m_m_per_s", false);
+                 f.at_rest = row.Field("at_rest") == "1";
+                 if (const double w = row.Number("weight", false); std::isfinite(w)) f.weight = w;
+                 for (const auto& [name, member] : FeatureColumns()) {
+                   Measured& m = f.*member;
+                   m.value = row.Number(name, false);
+                   m.std_error = row.Number(std::string(name) + "_se", false);
+                   m.quality = ParseQuality(row.Field(std::string(name) + "_quality"), row.where());
+                   if (m.usable() && !std::isfinite(m.value))
+                     throw InputError(row.where() + ": column " + name + ": empty but quality is " +
+                                      fit::ToString(m.quality));
+                 }
+                 for (const auto& v : f.impact.Validate()) throw InputError(row.where() + ": " + v);
+                 out.push_back(std::move(f));
+               });
   return out;
 }
 

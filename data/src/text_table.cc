@@ -1,6 +1,7 @@
 #include "impactfit/data/text_table.h"
 
 #include <charconv>
+#include <limits>
 #include <cmath>
 
 namespace impactfit::data {
@@ -70,6 +71,63 @@ std::string_view Unquote(std::string_view field) {
   if (field.size() >= 2 && field.front() == '"' && field.back() == '"')
     return Trim(field.substr(1, field.size() - 2));
   return field;
+}
+
+}  // namespace impactfit::data
+
+#include <fstream>
+
+#include "impactfit/core/error.h"
+
+namespace impactfit::data {
+
+std::string_view CsvRow::Field(std::string_view column) const {
+  const auto it = columns_->find(column);
+  if (it == columns_->end() || it->second >= fields_.size()) return {};
+  return fields_[it->second];
+}
+
+double CsvRow::Number(std::string_view column, bool required) const {
+  const std::string_view s = Field(column);
+  if (s.empty()) {
+    if (required) throw InputError(where_ + ": column " + std::string(column) + ": empty");
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  const auto v = ParseFiniteDouble(s);
+  if (!v)
+    throw InputError(where_ + ": column " + std::string(column) + ": \"" + std::string(s) +
+                     "\" is not a finite number");
+  return *v;
+}
+
+void ReadCsvTable(const std::filesystem::path& path, const char* what,
+                  const std::vector<std::string>& required, const std::string& expected,
+                  const std::function<void(const CsvRow&)>& on_row) {
+  const std::string file = path.string();
+  std::ifstream in(path);
+  if (!in) throw InputError(file + ": cannot open " + what);
+  std::map<std::string, std::size_t, std::less<>> columns;
+  std::string raw;
+  std::size_t line_no = 0;
+  bool have_header = false;
+  while (std::getline(in, raw)) {
+    ++line_no;
+    const std::string_view line = TrimLine(raw, line_no == 1);
+    if (line.empty() || line.front() == '#') continue;
+    auto fields = SplitFields(line, ',');
+    const std::string where = file + ":" + std::to_string(line_no);
+    if (!have_header) {
+      for (std::size_t i = 0; i < fields.size(); ++i) columns[std::string(fields[i])] = i;
+      for (const auto& c : required)
+        if (!columns.contains(c))
+          throw InputError(where + ": missing column \"" + c + "\"" +
+                           (expected.empty() ? "" : " (expected " + expected + ")"));
+      have_header = true;
+      continue;
+    }
+    on_row(CsvRow(&columns, std::move(fields), where));
+  }
+  if (!have_header) throw InputError(file + ": empty " + what + " (no header row)");
 }
 
 }  // namespace impactfit::data

@@ -27,3 +27,40 @@ char DetectDelimiter(std::string_view header);
 std::string_view Unquote(std::string_view field);
 
 }  // namespace impactfit::data
+
+#include <filesystem>
+#include <functional>
+#include <map>
+
+namespace impactfit::data {
+
+// One comma-separated row of a simple table (campaigns, feature tables), with
+// its columns looked up by header name.
+class CsvRow {
+ public:
+  CsvRow(const std::map<std::string, std::size_t, std::less<>>* columns,
+         std::vector<std::string_view> fields, std::string where)
+      : columns_(columns), fields_(std::move(fields)), where_(std::move(where)) {}
+  // The field of `column`, empty when the column is absent or the row short.
+  std::string_view Field(std::string_view column) const;
+  // The field as a finite number; NaN when empty and not required. Throws
+  // InputError "file:line: column NAME: "tok" is not a finite number".
+  double Number(std::string_view column, bool required = true) const;
+  const std::string& where() const { return where_; }  // "file:line"
+
+ private:
+  const std::map<std::string, std::size_t, std::less<>>* columns_;
+  std::vector<std::string_view> fields_;
+  std::string where_;
+};
+
+// Reads a comma-separated table with a header row: a UTF-8 BOM, CRLF, blank
+// lines and '#' comment lines are skipped. Every `required` column must be in
+// the header (else InputError naming the file, line, column and `expected`).
+// Calls `on_row` for each data row. `what` names the table in messages
+// ("campaign file"). Throws InputError for an unreadable or empty file.
+void ReadCsvTable(const std::filesystem::path& path, const char* what,
+                  const std::vector<std::string>& required, const std::string& expected,
+                  const std::function<void(const CsvRow&)>& on_row);
+
+}  // namespace impactfit::data
