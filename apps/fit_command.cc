@@ -13,6 +13,8 @@
 #include "feature_sources.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/coefficient_file.h"
+#include "impactfit/data/dataset.h"
+#include "impactfit/fit/cross_validation.h"
 #include "impactfit/data/fit_result_file.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/law_fits.h"
@@ -26,6 +28,7 @@ struct FitConfig {
   std::vector<std::string> weights;  // source=weight
   std::string output, coeffs, loss = "none", loss_scale = "1", bootstrap = "0", seed = "1", um;
   bool include_outside = false;
+  bool cross_validate = false;
 };
 
 int RunFit(const FitConfig& cfg) {
@@ -94,6 +97,18 @@ int RunFit(const FitConfig& cfg) {
     data::WriteFitResultFile(cfg.output, result, fitted);
     std::printf("wrote %s\n", cfg.output.c_str());
   }
+  if (cfg.cross_validate) {
+    std::vector<fit::CaseRecord> records;
+    for (const auto& f : files) {
+      if (f.extension() != ".h5")
+        throw InputError(f.string() + ": --cross-validate needs datasets (.h5) with their records");
+      const data::Dataset ds = data::ReadDataset(f);
+      const data::Channel* force = ds.series.Find(data::kForceChannel);
+      if (force == nullptr) throw InputError(f.string() + ": no force_kN_per_m channel");
+      records.push_back({ds.series.t_s, force->values});
+    }
+    std::cout << '\n' << fit::FormatCrossValidation(fit::LeaveOneOut(cases, records, start, opt));
+  }
   bool all_converged = true;
   for (const auto& law : result.laws) all_converged = all_converged && law.converged;
   return all_converged ? 0 : 1;
@@ -119,6 +134,9 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--include-outside", cfg->include_outside,
                 "Keep cases outside the validity domain (left out and listed by default)");
   cmd->add_option("--um", cfg->um, "u_m [m/s] for cases without a measured one (u_r law)");
+  cmd->add_flag("--cross-validate", cfg->cross_validate,
+                "Leave-one-case-out: refit without each case and predict its record (published "
+                "vs refitted: NRMSE, peak, impulse, residual errors); needs datasets");
   cmd->add_option("--weight", cfg->weights, "Per-source weight, e.g. --weight flume=2")
       ->delimiter(',');
   cmd->add_option("--coeffs", cfg->coeffs, "Start/published coefficient file (default published)");

@@ -3,6 +3,7 @@
 # Ceres is included by law_fits.cc and decay_fit.cc only (slow headers).
 add_library(impactfit_fit
   src/coefficients.cc
+  src/cross_validation.cc
   src/decay_batch.cc
   src/decay_fit.cc
   src/features.cc

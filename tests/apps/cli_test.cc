@@ -248,3 +248,34 @@ TEST_F(Cli, ValidateOnTheFunctionsOwnCurve) {
 }
 
 }  // namespace
+
+namespace {
+
+// fit --cross-validate on ingested records of the loading function itself
+// (no h(t) channel: only the laws the records inform are fitted, here ur).
+TEST_F(Cli, FitCrossValidateOnIngestedRecords) {
+  std::string inputs;
+  int k = 0;
+  for (const char* u0 : {"4", "6", "8", "10", "12"}) {
+    const std::string csv = (dir_ / ("c" + std::to_string(k) + ".csv")).string();
+    const std::string h5 = (dir_ / ("c" + std::to_string(k) + ".h5")).string();
+    ++k;
+    ASSERT_EQ(Run(std::string("predict --h0 3 --alpha0 60 --n0 0.45 --t-end 4 --u0 ") + u0 +
+                  " -o " + csv)
+                  .code,
+              0);
+    ASSERT_EQ(Run("ingest " + csv + " --h0 3 --alpha0 60 --n0 0.45 --L 60 --u0 " + u0 +
+                  " -o " + h5)
+                  .code,
+              0);
+    inputs += " " + h5;
+  }
+  const Result r = Run("fit" + inputs + " --laws ur --cross-validate");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("leave-one-case-out"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mean over 5 cases"), std::string::npos) << r.out;
+  const Result bad = Run("fit " + (dir_ / "c0.csv").string() + " --cross-validate");
+  EXPECT_EQ(bad.code, 2);
+}
+
+}  // namespace

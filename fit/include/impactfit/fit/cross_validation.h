@@ -1,0 +1,51 @@
+// Leave-one-case-out cross-validation of the recalibrated loading function
+// (issue 5 item 5): for each case i, the laws are refitted on every other
+// case (FitLaws with the same options), and case i's record is predicted with
+// that refit and with the published coefficients; both are compared with the
+// record (validation.h: NRMSE of f(t), errors on f_max, impulse and f_res).
+// A coefficient the reduced set cannot identify falls back to the start
+// (published) value for that fold, and the fold says so.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "impactfit/fit/features.h"
+#include "impactfit/fit/law_fits.h"
+#include "impactfit/fit/validation.h"
+
+namespace impactfit::fit {
+
+// A case's force-time record, for the comparisons.
+struct CaseRecord {
+  std::vector<double> t_s;
+  std::vector<double> f_kN_per_m;
+};
+
+struct FoldResult {
+  std::string id;
+  std::optional<CurveComparison> published;  // absent when the function is undefined
+  std::optional<CurveComparison> refitted;
+  std::string note;  // undefined function, fallback coefficients, failed fit
+};
+
+struct CrossValidationResult {
+  std::vector<FoldResult> folds;
+  // Means over the folds where both comparisons exist.
+  double mean_nrmse_published = 0, mean_nrmse_refitted = 0;
+  double mean_abs_peak_error_published = 0, mean_abs_peak_error_refitted = 0;
+  double mean_abs_impulse_error_published = 0, mean_abs_impulse_error_refitted = 0;
+  double mean_abs_residual_error_published = 0, mean_abs_residual_error_refitted = 0;
+  int compared = 0;
+};
+
+// `records[i]` belongs to `cases[i]`. Bootstrap is switched off in the folds.
+// Throws InputError when the sizes differ or fewer than 3 cases are given.
+CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
+                                  const std::vector<CaseRecord>& records,
+                                  const CoefficientSet& start, LawFitOptions options);
+
+std::string FormatCrossValidation(const CrossValidationResult& r);
+
+}  // namespace impactfit::fit

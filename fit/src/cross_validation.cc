@@ -1,0 +1,122 @@
+#include "impactfit/fit/cross_validation.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "impactfit/core/error.h"
+
+namespace impactfit::fit {
+namespace {
+
+std::optional<CurveComparison> Compare(const CaseFeatures& c, const CaseRecord& rec,
+                                       const CoefficientSet& set, std::string* note) {
+  try {
+    CoefficientSet case_set = set;
+    if (std::isfinite(c.u_m_m_per_s) && c.u_m_m_per_s > 0)
+      case_set.material.u_m_m_per_s = c.u_m_m_per_s;
+    const LoadingFunction lf(c.impact, case_set);
+    std::optional<double> f_res;
+    if (c.f_res_kN_per_m.usable()) f_res = c.f_res_kN_per_m.value;
+    return CompareWithRecord(lf, rec.t_s, rec.f_kN_per_m, f_res);
+  } catch (const InputError& e) {
+    *note += (note->empty() ? "" : "; ") + std::string(e.what());
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
+                                  const std::vector<CaseRecord>& records,
+                                  const CoefficientSet& start, LawFitOptions options) {
+  if (cases.size() != records.size())
+    throw InputError("cross-validation: " + std::to_string(cases.size()) + " cases but " +
+                     std::to_string(records.size()) + " records");
+  if (cases.size() < 3) throw InputError("cross-validation: needs at least 3 cases");
+  options.bootstrap_resamples = 0;
+  CrossValidationResult out;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    FoldResult fold;
+    fold.id = cases[i].id;
+    std::vector<CaseFeatures> others;
+    others.reserve(cases.size() - 1);
+    for (std::size_t j = 0; j < cases.size(); ++j)
+      if (j != i) others.push_back(cases[j]);
+    const FitChainResult fit = FitLaws(others, start, options);
+    std::string fallback;
+    for (const auto& c : fit.coefficients)
+      if (c.status == EstimateStatus::kNotIdentifiable || c.status == EstimateStatus::kNotConverged)
+        fallback += (fallback.empty() ? "" : ", ") + c.name;
+    if (!fallback.empty()) fold.note = "start value kept for " + fallback;
+    const CoefficientSet refit = FittedCoefficientSet(fit, start, others, "leave-one-out");
+    fold.published = Compare(cases[i], records[i], start, &fold.note);
+    fold.refitted = Compare(cases[i], records[i], refit, &fold.note);
+    if (fold.published && fold.refitted) {
+      ++out.compared;
+      out.mean_nrmse_published += fold.published->nrmse;
+      out.mean_nrmse_refitted += fold.refitted->nrmse;
+      out.mean_abs_peak_error_published += std::abs(fold.published->peak_error);
+      out.mean_abs_peak_error_refitted += std::abs(fold.refitted->peak_error);
+      out.mean_abs_impulse_error_published += std::abs(fold.published->impulse_error);
+      out.mean_abs_impulse_error_refitted += std::abs(fold.refitted->impulse_error);
+      out.mean_abs_residual_error_published += std::abs(fold.published->residual_error.value_or(0));
+      out.mean_abs_residual_error_refitted += std::abs(fold.refitted->residual_error.value_or(0));
+    }
+    out.folds.push_back(std::move(fold));
+  }
+  if (out.compared > 0) {
+    const double n = out.compared;
+    for (double* m : {&out.mean_nrmse_published, &out.mean_nrmse_refitted,
+                      &out.mean_abs_peak_error_published, &out.mean_abs_peak_error_refitted,
+                      &out.mean_abs_impulse_error_published, &out.mean_abs_impulse_error_refitted,
+                      &out.mean_abs_residual_error_published,
+                      &out.mean_abs_residual_error_refitted})
+      *m /= n;
+  }
+  return out;
+}
+
+std::string FormatCrossValidation(const CrossValidationResult& r) {
+  std::string s =
+      "leave-one-case-out cross-validation (pub = published coefficients, cv = refitted "
+      "without the case)\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "%-12s %9s %9s %9s %9s %9s %9s %9s %9s  %s\n", "case",
+                "nrmse_pub", "nrmse_cv", "peak_pub", "peak_cv", "imp_pub", "imp_cv", "res_pub",
+                "res_cv", "note");
+  s += line;
+  auto num = [](const std::optional<CurveComparison>& c, int which) -> std::string {
+    if (!c) return "-";
+    double v = 0;
+    switch (which) {
+      case 0: v = c->nrmse; break;
+      case 1: v = c->peak_error; break;
+      case 2: v = c->impulse_error; break;
+      default:
+        if (!c->residual_error) return "-";
+        v = *c->residual_error;
+    }
+    char b[32];
+    std::snprintf(b, sizeof b, which == 0 ? "%.4f" : "%+.4f", v);
+    return b;
+  };
+  for (const auto& f : r.folds) {
+    std::snprintf(line, sizeof line, "%-12s %9s %9s %9s %9s %9s %9s %9s %9s  %s\n", f.id.c_str(),
+                  num(f.published, 0).c_str(), num(f.refitted, 0).c_str(),
+                  num(f.published, 1).c_str(), num(f.refitted, 1).c_str(),
+                  num(f.published, 2).c_str(), num(f.refitted, 2).c_str(),
+                  num(f.published, 3).c_str(), num(f.refitted, 3).c_str(), f.note.c_str());
+    s += line;
+  }
+  std::snprintf(line, sizeof line,
+                "mean over %d cases: nrmse %.4f (pub) %.4f (cv); |peak| %.4f %.4f; |impulse| "
+                "%.4f %.4f; |residual| %.4f %.4f\n",
+                r.compared, r.mean_nrmse_published, r.mean_nrmse_refitted,
+                r.mean_abs_peak_error_published, r.mean_abs_peak_error_refitted,
+                r.mean_abs_impulse_error_published, r.mean_abs_impulse_error_refitted,
+                r.mean_abs_residual_error_published, r.mean_abs_residual_error_refitted);
+  s += line;
+  return s;
+}
+
+}  // namespace impactfit::fit
