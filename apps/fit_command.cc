@@ -15,6 +15,7 @@
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/fit/cross_validation.h"
+#include "impactfit/fit/global_fit.h"
 #include "impactfit/data/fit_result_file.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/law_fits.h"
@@ -29,6 +30,7 @@ struct FitConfig {
   std::string output, coeffs, loss = "none", loss_scale = "1", bootstrap = "0", seed = "1", um;
   bool include_outside = false;
   bool cross_validate = false;
+  bool global = false;
 };
 
 int RunFit(const FitConfig& cfg) {
@@ -97,17 +99,34 @@ int RunFit(const FitConfig& cfg) {
     data::WriteFitResultFile(cfg.output, result, fitted);
     std::printf("wrote %s\n", cfg.output.c_str());
   }
-  if (cfg.cross_validate) {
+  if (cfg.cross_validate || cfg.global) {
     std::vector<fit::CaseRecord> records;
-    for (const auto& f : files) {
+    std::vector<fit::GlobalFitCase> curves;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      const auto& f = files[i];
       if (f.extension() != ".h5")
-        throw InputError(f.string() + ": --cross-validate needs datasets (.h5) with their records");
+        throw InputError(f.string() +
+                         ": --cross-validate and --global need datasets (.h5) with their records");
       const data::Dataset ds = data::ReadDataset(f);
       const data::Channel* force = ds.series.Find(data::kForceChannel);
       if (force == nullptr) throw InputError(f.string() + ": no force_kN_per_m channel");
       records.push_back({ds.series.t_s, force->values});
+      fit::GlobalFitCase g;
+      g.id = cases[i].id;
+      g.impact = cases[i].impact;
+      g.u_m_m_per_s = cases[i].u_m_m_per_s > 0 ? cases[i].u_m_m_per_s : settings.default_u_m_m_per_s;
+      g.weight = cases[i].weight;
+      g.t_s = ds.series.t_s;
+      g.f_kN_per_m = force->values;
+      if (const data::Channel* h = ds.series.Find(data::kContactHeightChannel)) g.h_m = h->values;
+      curves.push_back(std::move(g));
     }
-    std::cout << '\n' << fit::FormatCrossValidation(fit::LeaveOneOut(cases, records, start, opt));
+    if (cfg.cross_validate)
+      std::cout << '\n' << fit::FormatCrossValidation(fit::LeaveOneOut(cases, records, start, opt));
+    if (cfg.global) {
+      const fit::CoefficientSet staged = fit::FittedCoefficientSet(result, start, cases, "staged");
+      std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves, staged), staged);
+    }
   }
   bool all_converged = true;
   for (const auto& law : result.laws) all_converged = all_converged && law.converged;
@@ -134,6 +153,9 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--include-outside", cfg->include_outside,
                 "Keep cases outside the validity domain (left out and listed by default)");
   cmd->add_option("--um", cfg->um, "u_m [m/s] for cases without a measured one (u_r law)");
+  cmd->add_flag("--global", cfg->global,
+                "Then fit all 18 coefficients jointly to the whole curves (Eq. 7, and h(t) with "
+                "Eq. 17 where recorded), from the staged values; needs datasets");
   cmd->add_flag("--cross-validate", cfg->cross_validate,
                 "Leave-one-case-out: refit without each case and predict its record (published "
                 "vs refitted: NRMSE, peak, impulse, residual errors); needs datasets");

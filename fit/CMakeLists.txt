@@ -10,6 +10,7 @@ add_library(impactfit_fit
   src/extract_case.cc
   src/features_extract.cc
   src/fit_report.cc
+  src/global_fit.cc
   src/law_fits.cc
   src/loading_function.cc
   src/validation.cc

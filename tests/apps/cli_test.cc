@@ -274,6 +274,12 @@ TEST_F(Cli, FitCrossValidateOnIngestedRecords) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("leave-one-case-out"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("mean over 5 cases"), std::string::npos) << r.out;
+  // The joint fit runs from the staged values and reports its error change;
+  // without h(t) the 18 coefficients are not jointly identifiable, and it says so.
+  const Result g = Run("fit" + inputs + " --laws ur --global");
+  EXPECT_EQ(g.code, 0) << g.err;
+  EXPECT_NE(g.out.find("global fit of all coefficients"), std::string::npos) << g.out;
+  EXPECT_NE(g.out.find("RMS case NRMSE"), std::string::npos) << g.out;
   const Result bad = Run("fit " + (dir_ / "c0.csv").string() + " --cross-validate");
   EXPECT_EQ(bad.code, 2);
 }
