@@ -16,6 +16,7 @@
 #include <time.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -201,6 +202,15 @@ int main(int argc, char** argv) noexcept {
     std::printf("\nns per particle-step by phase:\n\n| window | threads | rebuild | pair forces | gather+walls+integrate | reductions |\n|---|---|---|---|---|---|\n%s", phase_lines.c_str());
     std::printf("\nfinal positions bitwise identical across thread counts: %s\n",
                 identical ? "yes" : "NO");
+    // FNV-1a over the final positions' bytes: compares builds of the engine
+    // (an optimisation must not change a bit of the trajectory).
+    std::uint64_t hash = 1469598103934665603ull;
+    for (const Vec3& x : reference) {
+      unsigned char bytes[sizeof(Vec3)];
+      std::memcpy(bytes, &x, sizeof bytes);
+      for (unsigned char c : bytes) hash = (hash ^ c) * 1099511628211ull;
+    }
+    std::printf("final positions hash (FNV-1a): %016llx\n", static_cast<unsigned long long>(hash));
     std::printf("(contacts/grain: grain-grain pairs counted once, plus grain-wall contacts, averaged over\n the timed steps; pairs/grain: Verlet-list pairs at the end of the window)\n");
     return identical ? 0 : 1;
   } catch (const std::exception& e) {

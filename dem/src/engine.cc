@@ -688,6 +688,54 @@ void Engine::ComputePairForces() {
   }
 }
 
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are viewed as flat double arrays");
+static_assert(sizeof(Engine::FloatVec3) == 3 * sizeof(float), "float Vec3 arrays are viewed as flat");
+
+void IntegrateScratch::Prepare(const Vec3& g) {
+  const std::size_t c = 3 * Engine::kBlockSize;
+  if (g3.size() != c) {
+    for (auto* v : {&g3, &mass3, &inv_mass3, &v2, &gx, &d2}) v->assign(c, 0.0);
+  }
+  for (std::size_t k = 0; k < c; k += 3) {
+    g3[k] = g.x;
+    g3[k + 1] = g.y;
+    g3[k + 2] = g.z;
+  }
+}
+
+// Kick and drift of one block, component by component (3·m doubles of
+// AoS Vec3 arrays viewed as flat arrays): a = g + f/m, F = f + m·g,
+// v_n = v + k1·a, v_{n+1/2} = v_n + k2·a, x_{n+1} = x + dt·v_{n+1/2}, with
+// the terms of the per-grain sums (v_n^2, g·x_n, (x_{n+1} - ref)^2) left in
+// the scratch. Each component runs exactly the scalar arithmetic (no FMA
+// contraction), so the vector width does not change any bit.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void IntegrateBlock(
+    IntegrateScratch& s, std::size_t m3, double* __restrict force, double* __restrict vel,
+    double* __restrict pos, const float* __restrict ref, double k1, double k2, double dt) {
+  const double* __restrict g3 = s.g3.data();
+  const double* __restrict mass3 = s.mass3.data();
+  const double* __restrict inv_mass3 = s.inv_mass3.data();
+  double* __restrict v2 = s.v2.data();
+  double* __restrict gx = s.gx.data();
+  double* __restrict d2 = s.d2.data();
+#pragma omp simd
+  for (std::size_t k = 0; k < m3; ++k) {
+    const double f = force[k];
+    const double a = g3[k] + inv_mass3[k] * f;
+    force[k] = f + mass3[k] * g3[k];
+    const double v_full = vel[k] + k1 * a;
+    v2[k] = v_full * v_full;
+    const double x = pos[k];
+    gx[k] = g3[k] * x;
+    const double v_half = v_full + k2 * a;
+    vel[k] = v_half;
+    const double x_new = x + dt * v_half;
+    pos[k] = x_new;
+    const double d = x_new - static_cast<double>(ref[k]);
+    d2[k] = d * d;
+  }
+}
+
 void Engine::GatherIntegrate(bool first) {
   const double dt = dt_;
   const double k1 = first ? 0.0 : 0.5 * dt;
@@ -721,6 +769,8 @@ void Engine::GatherIntegrate(bool first) {
   std::uint8_t* __restrict wall_contact = wall_contact_.data();
   Vec3* __restrict wall_spring = wall_spring_.data();
   BlockSums* blocks = block_.data();
+  integrate_scratch_.resize(static_cast<std::size_t>(team_));
+  for (IntegrateScratch& sc : integrate_scratch_) sc.Prepare(g);
   Vec3* block_wall_force = block_wall_force_.data();
   double* block_height = block_height_.data();
   std::int64_t* block_sphere = block_sphere_.data();
@@ -739,6 +789,7 @@ void Engine::GatherIntegrate(bool first) {
     for (std::size_t k = 0; k < 2 * num_spheres; ++k) sphere[k] = 0;
     const std::size_t begin = b * kBlockSize;
     const std::size_t end = std::min(begin + kBlockSize, n);
+    IntegrateScratch& scratch = integrate_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
     for (std::size_t i = begin; i < end; ++i) {
       // Own pairs were summed by the pair pass; add the reverse ones.
       Vec3 f = force[i];
@@ -820,17 +871,24 @@ void Engine::GatherIntegrate(bool first) {
           sphere[2 * k + 1] += gc + wc;
         }
       }
-      const Vec3 a = g + inv_mass[i] * f;
-      force[i] = f + mass * g;
-      const Vec3 v_full = vel[i] + k1 * a;
-      kinetic += 0.5 * mass * Norm2(v_full);
-      grav -= mass * Dot(g, xi);
-      const Vec3 v_half = v_full + k2 * a;
-      vel[i] = v_half;
-      const Vec3 x_new = xi + dt * v_half;
-      pos[i] = x_new;
-      const Vec3 r{ref[i].x, ref[i].y, ref[i].z};
-      max_disp2 = std::max(max_disp2, Norm2(x_new - r));
+      // The contact force; gravity and the kick-drift follow in IntegrateBlock.
+      force[i] = f;
+      const std::size_t k = 3 * (i - begin);
+      scratch.mass3[k] = scratch.mass3[k + 1] = scratch.mass3[k + 2] = mass;
+      scratch.inv_mass3[k] = scratch.inv_mass3[k + 1] = scratch.inv_mass3[k + 2] = inv_mass[i];
+    }
+    // Kick and drift of the whole block over its 3·m contiguous components
+    // (SIMD), then the per-grain sums in the order of the scalar expressions
+    // (kinetic += 0.5·m·|v|^2, grav -= m·(g·x), max |x - ref|^2): the same
+    // bits as one grain at a time.
+    IntegrateBlock(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
+                   &ref[begin].x, k1, k2, dt);
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t k = 3 * (i - begin);
+      const double mass = scratch.mass3[k];
+      kinetic += 0.5 * mass * (scratch.v2[k] + scratch.v2[k + 1] + scratch.v2[k + 2]);
+      grav -= mass * (scratch.gx[k] + scratch.gx[k + 1] + scratch.gx[k + 2]);
+      max_disp2 = std::max(max_disp2, scratch.d2[k] + scratch.d2[k + 1] + scratch.d2[k + 2]);
     }
     s.tripped = tripped;
     s.kinetic = kinetic;
@@ -1113,6 +1171,7 @@ double Engine::bytes_per_particle() const {
   for (const auto& v : block_nbr_buf_) bytes += Bytes(v);
   for (const auto& v : block_wall_buf_) bytes += Bytes(v);
   for (const auto& b : batches_) bytes += b.Bytes();
+  for (const auto& b : integrate_scratch_) bytes += b.Bytes();
   bytes += Bytes(block_) + Bytes(block_wall_force_) + Bytes(block_height_) + Bytes(block_sphere_) +
            Bytes(sphere_scratch_);
   return static_cast<double>(bytes) / static_cast<double>(n_);

@@ -79,6 +79,15 @@ struct ContactBatch {
   std::size_t Bytes() const { return pair.size() * (2 * sizeof(std::uint32_t) + 20 * sizeof(double)); }
 };
 
+// Per-thread scratch of the integration of one block: per-component copies
+// of the grain's mass and inverse mass, the gravity pattern (gx, gy, gz
+// repeated), and the terms of the per-grain sums (see IntegrateBlock).
+struct IntegrateScratch {
+  std::vector<double> g3, mass3, inv_mass3, v2, gx, d2;
+  void Prepare(const Vec3& g);  // sizes for 3·kBlockSize components
+  std::size_t Bytes() const { return 6 * g3.capacity() * sizeof(double); }
+};
+
 struct ParticleInit {
   Vec3 position_m;
   Vec3 velocity_m_per_s;
@@ -116,11 +125,11 @@ struct StepStatus {
 };
 
 class Engine {
+ public:
   struct FloatVec3 {
     float x, y, z;
   };
 
- public:
   static constexpr std::size_t kBlockSize = 128;
 
   // Throws impactfit::InputError listing every violation of the config, the
@@ -234,6 +243,7 @@ class Engine {
   std::vector<std::vector<std::uint32_t>> block_nbr_buf_;
   std::vector<std::vector<std::uint16_t>> block_wall_buf_;
   std::vector<ContactBatch> batches_;  // one per thread
+  std::vector<IntegrateScratch> integrate_scratch_;  // one per thread
   // Cell list.
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_, old_slot_of_new_;
   Vec3 grid_origin_;
