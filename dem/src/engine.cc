@@ -255,6 +255,8 @@ Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& part
   coordination_now_.resize(config.probes.coordination.size());
   nbr_offset_.assign(n_ + 1, 0);
   wall_offset_.assign(n_ + 1, 0);
+  integrate_scratch_.resize(static_cast<std::size_t>(team_));
+  for (IntegrateScratch& sc : integrate_scratch_) sc.Prepare(config_.gravity_m_per_s2);
   Rebuild();
 }
 
@@ -603,7 +605,7 @@ void Engine::ComputePairForces() {
   Vec3* __restrict pforce = pair_force_.data();
   Vec3* __restrict own_force = force_.data();
   std::uint8_t* __restrict own_contacts = grain_contacts_.data();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
+#pragma omp for schedule(static)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t blk = static_cast<std::size_t>(bs);
     BlockSums& s = block_[blk];
@@ -740,7 +742,6 @@ void Engine::GatherIntegrate(bool first) {
   const double dt = dt_;
   const double k1 = first ? 0.0 : 0.5 * dt;
   const double k2 = 0.5 * dt;
-  const Vec3 g = config_.gravity_m_per_s2;
   const double guard = config_.max_overlap_fraction;
   const StiffnessCoefficients kn = kn_rule_, kt = kt_rule_;
   const bool damping = damping_;
@@ -769,12 +770,10 @@ void Engine::GatherIntegrate(bool first) {
   std::uint8_t* __restrict wall_contact = wall_contact_.data();
   Vec3* __restrict wall_spring = wall_spring_.data();
   BlockSums* blocks = block_.data();
-  integrate_scratch_.resize(static_cast<std::size_t>(team_));
-  for (IntegrateScratch& sc : integrate_scratch_) sc.Prepare(g);
   Vec3* block_wall_force = block_wall_force_.data();
   double* block_height = block_height_.data();
   std::int64_t* block_sphere = block_sphere_.data();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
+#pragma omp for schedule(static)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t b = static_cast<std::size_t>(bs);
     BlockSums& s = blocks[b];
@@ -1003,10 +1002,21 @@ StepStatus Engine::StepOnce() {
     phase_times_.rebuild_s += t1 - t0;
     t0 = t1;
   }
-  ComputePairForces();
-  double t1 = omp_get_wtime();
+  // One thread team for both passes (one fork/join per step). Each pass is
+  // a worksharing loop over the fixed blocks with a static schedule: every
+  // thread takes one contiguous range of blocks, the same in both passes
+  // (its grains stay in its cache); the implicit barrier of the pair pass
+  // makes every pair force visible to the gather.
+  double t1 = t0;
+  const bool first = first_step_;
+#pragma omp parallel num_threads(team_) if (team_ > 1)
+  {
+    ComputePairForces();
+#pragma omp master
+    t1 = omp_get_wtime();
+    GatherIntegrate(first);
+  }
   phase_times_.pair_forces_s += t1 - t0;
-  GatherIntegrate(first_step_);
   t0 = omp_get_wtime();
   phase_times_.gather_integrate_s += t0 - t1;
   Measure();

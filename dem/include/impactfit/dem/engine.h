@@ -190,6 +190,8 @@ class Engine {
 
   void Rebuild();
   void Reorder();
+  // The two passes of a step; called by every thread of StepOnce's team
+  // (orphaned worksharing loops over the blocks, static schedule).
   void ComputePairForces();
   void GatherIntegrate(bool first);
   bool CheckGuards(std::string* message);
