@@ -794,10 +794,15 @@ void Engine::GatherIntegrate(bool first) {
       Vec3 f = force[i];
       const int own = grain_contacts[i];
       int gc = own;
-      for (std::uint32_t q = rev_offset[i]; q < rev_offset[i + 1]; ++q) {
+      // Only the pairs in contact are read (most listed pairs are not): the
+      // same sum as subtracting the zero force of the others.
+      const std::uint32_t q_end = rev_offset[i + 1];
+      for (std::uint32_t q = rev_offset[i]; q < q_end; ++q) {
         const std::uint32_t p = rev_pair[q];
-        f -= pforce[p];  // zero unless in contact
-        gc += contact[p];
+        if (contact[p]) {
+          f -= pforce[p];
+          ++gc;
+        }
       }
       grain_contacts[i] = static_cast<std::uint8_t>(std::min(gc, 255));
       const Vec3 xi = pos[i];
