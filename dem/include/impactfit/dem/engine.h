@@ -26,8 +26,14 @@
 // structure-of-arrays batch and the contact law is evaluated on it with SIMD
 // (contact_law.h is branch-free for this); the pair forces are stored per
 // pair and summed into the owner's force in list order. The gather pass then
-// subtracts, for each grain, the forces of the pairs it does not own (in
-// pair-list order), adds its wall contacts and integrates.
+// subtracts, for each grain, the forces of the pairs it does not own and
+// that are in contact (in pair-list order), adds its wall contacts, and
+// integrates the block: the kick and drift run over the block's 3·m
+// contiguous position/velocity/force components with SIMD (the Vec3 arrays
+// viewed as flat double arrays), the per-grain sums after them in the scalar
+// order. Both passes are worksharing loops of one thread team per step
+// (static schedule: each thread one contiguous range of blocks, the same in
+// both passes).
 //
 // Determinism. Results are bitwise identical for any number of threads: the
 // grains are split into fixed blocks of kBlockSize (independent of the thread
@@ -36,7 +42,8 @@
 // wall forces, probes) is summed per block and the block sums are added in
 // block order. Threads only decide which block runs where, never the order
 // of any floating-point sum. (The SIMD width does not matter either: each
-// lane runs the scalar arithmetic and FMA contraction is off.)
+// lane runs the scalar arithmetic and FMA contraction is off; no reduction
+// is vectorised.)
 #pragma once
 
 #include <cstddef>
