@@ -255,6 +255,8 @@ Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& part
   coordination_now_.resize(config.probes.coordination.size());
   nbr_offset_.assign(n_ + 1, 0);
   wall_offset_.assign(n_ + 1, 0);
+  integrate_scratch_.resize(static_cast<std::size_t>(team_));
+  for (IntegrateScratch& sc : integrate_scratch_) sc.Prepare(config_.gravity_m_per_s2);
   Rebuild();
 }
 
@@ -603,7 +605,7 @@ void Engine::ComputePairForces() {
   Vec3* __restrict pforce = pair_force_.data();
   Vec3* __restrict own_force = force_.data();
   std::uint8_t* __restrict own_contacts = grain_contacts_.data();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
+#pragma omp for schedule(static)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t blk = static_cast<std::size_t>(bs);
     BlockSums& s = block_[blk];
@@ -688,11 +690,58 @@ void Engine::ComputePairForces() {
   }
 }
 
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are viewed as flat double arrays");
+static_assert(sizeof(Engine::FloatVec3) == 3 * sizeof(float), "float Vec3 arrays are viewed as flat");
+
+void IntegrateScratch::Prepare(const Vec3& g) {
+  const std::size_t c = 3 * Engine::kBlockSize;
+  if (g3.size() != c) {
+    for (auto* v : {&g3, &mass3, &inv_mass3, &v2, &gx, &d2}) v->assign(c, 0.0);
+  }
+  for (std::size_t k = 0; k < c; k += 3) {
+    g3[k] = g.x;
+    g3[k + 1] = g.y;
+    g3[k + 2] = g.z;
+  }
+}
+
+// Kick and drift of one block, component by component (3·m doubles of
+// AoS Vec3 arrays viewed as flat arrays): a = g + f/m, F = f + m·g,
+// v_n = v + k1·a, v_{n+1/2} = v_n + k2·a, x_{n+1} = x + dt·v_{n+1/2}, with
+// the terms of the per-grain sums (v_n^2, g·x_n, (x_{n+1} - ref)^2) left in
+// the scratch. Each component runs exactly the scalar arithmetic (no FMA
+// contraction), so the vector width does not change any bit.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void IntegrateBlock(
+    IntegrateScratch& s, std::size_t m3, double* __restrict force, double* __restrict vel,
+    double* __restrict pos, const float* __restrict ref, double k1, double k2, double dt) {
+  const double* __restrict g3 = s.g3.data();
+  const double* __restrict mass3 = s.mass3.data();
+  const double* __restrict inv_mass3 = s.inv_mass3.data();
+  double* __restrict v2 = s.v2.data();
+  double* __restrict gx = s.gx.data();
+  double* __restrict d2 = s.d2.data();
+#pragma omp simd
+  for (std::size_t k = 0; k < m3; ++k) {
+    const double f = force[k];
+    const double a = g3[k] + inv_mass3[k] * f;
+    force[k] = f + mass3[k] * g3[k];
+    const double v_full = vel[k] + k1 * a;
+    v2[k] = v_full * v_full;
+    const double x = pos[k];
+    gx[k] = g3[k] * x;
+    const double v_half = v_full + k2 * a;
+    vel[k] = v_half;
+    const double x_new = x + dt * v_half;
+    pos[k] = x_new;
+    const double d = x_new - static_cast<double>(ref[k]);
+    d2[k] = d * d;
+  }
+}
+
 void Engine::GatherIntegrate(bool first) {
   const double dt = dt_;
   const double k1 = first ? 0.0 : 0.5 * dt;
   const double k2 = 0.5 * dt;
-  const Vec3 g = config_.gravity_m_per_s2;
   const double guard = config_.max_overlap_fraction;
   const StiffnessCoefficients kn = kn_rule_, kt = kt_rule_;
   const bool damping = damping_;
@@ -724,7 +773,7 @@ void Engine::GatherIntegrate(bool first) {
   Vec3* block_wall_force = block_wall_force_.data();
   double* block_height = block_height_.data();
   std::int64_t* block_sphere = block_sphere_.data();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
+#pragma omp for schedule(static)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t b = static_cast<std::size_t>(bs);
     BlockSums& s = blocks[b];
@@ -739,15 +788,21 @@ void Engine::GatherIntegrate(bool first) {
     for (std::size_t k = 0; k < 2 * num_spheres; ++k) sphere[k] = 0;
     const std::size_t begin = b * kBlockSize;
     const std::size_t end = std::min(begin + kBlockSize, n);
+    IntegrateScratch& scratch = integrate_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
     for (std::size_t i = begin; i < end; ++i) {
       // Own pairs were summed by the pair pass; add the reverse ones.
       Vec3 f = force[i];
       const int own = grain_contacts[i];
       int gc = own;
-      for (std::uint32_t q = rev_offset[i]; q < rev_offset[i + 1]; ++q) {
+      // Only the pairs in contact are read (most listed pairs are not): the
+      // same sum as subtracting the zero force of the others.
+      const std::uint32_t q_end = rev_offset[i + 1];
+      for (std::uint32_t q = rev_offset[i]; q < q_end; ++q) {
         const std::uint32_t p = rev_pair[q];
-        f -= pforce[p];  // zero unless in contact
-        gc += contact[p];
+        if (contact[p]) {
+          f -= pforce[p];
+          ++gc;
+        }
       }
       grain_contacts[i] = static_cast<std::uint8_t>(std::min(gc, 255));
       const Vec3 xi = pos[i];
@@ -820,17 +875,24 @@ void Engine::GatherIntegrate(bool first) {
           sphere[2 * k + 1] += gc + wc;
         }
       }
-      const Vec3 a = g + inv_mass[i] * f;
-      force[i] = f + mass * g;
-      const Vec3 v_full = vel[i] + k1 * a;
-      kinetic += 0.5 * mass * Norm2(v_full);
-      grav -= mass * Dot(g, xi);
-      const Vec3 v_half = v_full + k2 * a;
-      vel[i] = v_half;
-      const Vec3 x_new = xi + dt * v_half;
-      pos[i] = x_new;
-      const Vec3 r{ref[i].x, ref[i].y, ref[i].z};
-      max_disp2 = std::max(max_disp2, Norm2(x_new - r));
+      // The contact force; gravity and the kick-drift follow in IntegrateBlock.
+      force[i] = f;
+      const std::size_t k = 3 * (i - begin);
+      scratch.mass3[k] = scratch.mass3[k + 1] = scratch.mass3[k + 2] = mass;
+      scratch.inv_mass3[k] = scratch.inv_mass3[k + 1] = scratch.inv_mass3[k + 2] = inv_mass[i];
+    }
+    // Kick and drift of the whole block over its 3·m contiguous components
+    // (SIMD), then the per-grain sums in the order of the scalar expressions
+    // (kinetic += 0.5·m·|v|^2, grav -= m·(g·x), max |x - ref|^2): the same
+    // bits as one grain at a time.
+    IntegrateBlock(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
+                   &ref[begin].x, k1, k2, dt);
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t k = 3 * (i - begin);
+      const double mass = scratch.mass3[k];
+      kinetic += 0.5 * mass * (scratch.v2[k] + scratch.v2[k + 1] + scratch.v2[k + 2]);
+      grav -= mass * (scratch.gx[k] + scratch.gx[k + 1] + scratch.gx[k + 2]);
+      max_disp2 = std::max(max_disp2, scratch.d2[k] + scratch.d2[k + 1] + scratch.d2[k + 2]);
     }
     s.tripped = tripped;
     s.kinetic = kinetic;
@@ -945,10 +1007,21 @@ StepStatus Engine::StepOnce() {
     phase_times_.rebuild_s += t1 - t0;
     t0 = t1;
   }
-  ComputePairForces();
-  double t1 = omp_get_wtime();
+  // One thread team for both passes (one fork/join per step). Each pass is
+  // a worksharing loop over the fixed blocks with a static schedule: every
+  // thread takes one contiguous range of blocks, the same in both passes
+  // (its grains stay in its cache); the implicit barrier of the pair pass
+  // makes every pair force visible to the gather.
+  double t1 = t0;
+  const bool first = first_step_;
+#pragma omp parallel num_threads(team_) if (team_ > 1)
+  {
+    ComputePairForces();
+#pragma omp master
+    t1 = omp_get_wtime();
+    GatherIntegrate(first);
+  }
   phase_times_.pair_forces_s += t1 - t0;
-  GatherIntegrate(first_step_);
   t0 = omp_get_wtime();
   phase_times_.gather_integrate_s += t0 - t1;
   Measure();
@@ -1113,6 +1186,7 @@ double Engine::bytes_per_particle() const {
   for (const auto& v : block_nbr_buf_) bytes += Bytes(v);
   for (const auto& v : block_wall_buf_) bytes += Bytes(v);
   for (const auto& b : batches_) bytes += b.Bytes();
+  for (const auto& b : integrate_scratch_) bytes += b.Bytes();
   bytes += Bytes(block_) + Bytes(block_wall_force_) + Bytes(block_height_) + Bytes(block_sphere_) +
            Bytes(sphere_scratch_);
   return static_cast<double>(bytes) / static_cast<double>(n_);

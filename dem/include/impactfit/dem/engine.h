@@ -26,8 +26,14 @@
 // structure-of-arrays batch and the contact law is evaluated on it with SIMD
 // (contact_law.h is branch-free for this); the pair forces are stored per
 // pair and summed into the owner's force in list order. The gather pass then
-// subtracts, for each grain, the forces of the pairs it does not own (in
-// pair-list order), adds its wall contacts and integrates.
+// subtracts, for each grain, the forces of the pairs it does not own and
+// that are in contact (in pair-list order), adds its wall contacts, and
+// integrates the block: the kick and drift run over the block's 3·m
+// contiguous position/velocity/force components with SIMD (the Vec3 arrays
+// viewed as flat double arrays), the per-grain sums after them in the scalar
+// order. Both passes are worksharing loops of one thread team per step
+// (static schedule: each thread one contiguous range of blocks, the same in
+// both passes).
 //
 // Determinism. Results are bitwise identical for any number of threads: the
 // grains are split into fixed blocks of kBlockSize (independent of the thread
@@ -36,7 +42,8 @@
 // wall forces, probes) is summed per block and the block sums are added in
 // block order. Threads only decide which block runs where, never the order
 // of any floating-point sum. (The SIMD width does not matter either: each
-// lane runs the scalar arithmetic and FMA contraction is off.)
+// lane runs the scalar arithmetic and FMA contraction is off; no reduction
+// is vectorised.)
 #pragma once
 
 #include <cstddef>
@@ -79,6 +86,15 @@ struct ContactBatch {
   std::size_t Bytes() const { return pair.size() * (2 * sizeof(std::uint32_t) + 20 * sizeof(double)); }
 };
 
+// Per-thread scratch of the integration of one block: per-component copies
+// of the grain's mass and inverse mass, the gravity pattern (gx, gy, gz
+// repeated), and the terms of the per-grain sums (see IntegrateBlock).
+struct IntegrateScratch {
+  std::vector<double> g3, mass3, inv_mass3, v2, gx, d2;
+  void Prepare(const Vec3& g);  // sizes for 3·kBlockSize components
+  std::size_t Bytes() const { return 6 * g3.capacity() * sizeof(double); }
+};
+
 struct ParticleInit {
   Vec3 position_m;
   Vec3 velocity_m_per_s;
@@ -116,11 +132,11 @@ struct StepStatus {
 };
 
 class Engine {
+ public:
   struct FloatVec3 {
     float x, y, z;
   };
 
- public:
   static constexpr std::size_t kBlockSize = 128;
 
   // Throws impactfit::InputError listing every violation of the config, the
@@ -181,6 +197,8 @@ class Engine {
 
   void Rebuild();
   void Reorder();
+  // The two passes of a step; called by every thread of StepOnce's team
+  // (orphaned worksharing loops over the blocks, static schedule).
   void ComputePairForces();
   void GatherIntegrate(bool first);
   bool CheckGuards(std::string* message);
@@ -234,6 +252,7 @@ class Engine {
   std::vector<std::vector<std::uint32_t>> block_nbr_buf_;
   std::vector<std::vector<std::uint16_t>> block_wall_buf_;
   std::vector<ContactBatch> batches_;  // one per thread
+  std::vector<IntegrateScratch> integrate_scratch_;  // one per thread
   // Cell list.
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_, old_slot_of_new_;
   Vec3 grid_origin_;
