@@ -17,3 +17,8 @@ if(IMPACTFIT_SANITIZE)
     add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   endif()
 endif()
+# GCC 12 reports false -Wmaybe-uninitialized positives inside libstdc++
+# (std::function in <regex>) when the sanitizers instrument the code.
+if(IMPACTFIT_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
