@@ -16,5 +16,8 @@ void AddFitCommand(CLI::App& app, Runner* runner);
 void AddSynthesizeCommand(CLI::App& app, Runner* runner);
 void AddExtractCommand(CLI::App& app, Runner* runner);
 void AddValidateCommand(CLI::App& app, Runner* runner);
+void AddSimulateCommand(CLI::App& app, Runner* runner);
+void AddExportCommand(CLI::App& app, Runner* runner);
+void AddCampaignCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

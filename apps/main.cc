@@ -43,6 +43,9 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddSynthesizeCommand(app, &runner);
     impactfit::apps::AddExtractCommand(app, &runner);
     impactfit::apps::AddValidateCommand(app, &runner);
+    impactfit::apps::AddSimulateCommand(app, &runner);
+    impactfit::apps::AddExportCommand(app, &runner);
+    impactfit::apps::AddCampaignCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -15,6 +15,8 @@ add_library(impactfit_data
   src/measurement_csv.cc
   src/measurement_meta.cc
   src/paths.cc
+  src/particle_export.cc
+  src/campaign_index.cc
   src/text_table.cc)
 target_include_directories(impactfit_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_data

@@ -1,0 +1,58 @@
+#include "sim_options.h"
+
+#include <charconv>
+#include <cmath>
+
+#include "case_options.h"
+#include "impactfit/core/error.h"
+
+namespace impactfit::apps {
+
+void AddRunOptions(CLI::App* cmd, RunOptions* o) {
+  cmd->add_option("--preset", o->preset,
+                  "Resolution and numerics: " + impact::PresetNames() + " (default quick)");
+  cmd->add_option("--D", o->D, "Mean grain diameter [m] (overrides the preset)");
+  cmd->add_option("--stiffness-rule", o->stiffness_rule,
+                  "Contact stiffness rule: series, mean or constant (default series)");
+  cmd->add_option("--t-end", o->t_end, "Time limit [s] (default: the preset's rule)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads per run (0: all cores)");
+  cmd->add_option("--seed", o->seed, "Packing seed (default 1)");
+  cmd->add_option("--um", o->um,
+                  "Measured compression-wave velocity u_m [m/s], recorded in the dataset");
+}
+
+void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
+  auto number = [v](const std::string& option, const std::string& text) -> std::optional<double> {
+    if (text.empty()) return std::nullopt;
+    try {
+      return ParseNumberOption(option, text);
+    } catch (const InputError& e) {
+      v->Add(e.what());
+      return std::nullopt;
+    }
+  };
+  auto integer = [v](const std::string& option, const std::string& text,
+                     long long lo) -> std::optional<long long> {
+    if (text.empty()) return std::nullopt;
+    long long x = 0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), x);
+    if (r.ec != std::errc() || r.ptr != text.data() + text.size() || x < lo) {
+      v->Add(option + " = '" + text + "': must be an integer >= " + std::to_string(lo));
+      return std::nullopt;
+    }
+    return x;
+  };
+  q->preset = o.preset;
+  q->D_m = number("--D", o.D);
+  q->t_end_s = number("--t-end", o.t_end);
+  q->u_m_m_per_s = number("--um", o.um);
+  if (const auto t = integer("--threads", o.threads, 0)) q->threads = static_cast<int>(*t);
+  if (const auto s = integer("--seed", o.seed, 0)) q->seed = static_cast<std::uint64_t>(*s);
+  if (!o.stiffness_rule.empty()) {
+    q->stiffness_rule = dem::StiffnessRuleFromString(o.stiffness_rule);
+    if (!q->stiffness_rule)
+      v->Add("--stiffness-rule = '" + o.stiffness_rule + "'; must be series, mean or constant");
+  }
+}
+
+}  // namespace impactfit::apps

@@ -1,0 +1,24 @@
+// Option parsing shared by `simulate` and `campaign`: preset, resolution and
+// numerics overrides, kept as text and parsed strictly so that every error
+// names its option.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+
+#include "simulation.h"
+
+namespace impactfit::apps {
+
+struct RunOptions {
+  std::string preset = "quick";
+  std::string D, stiffness_rule, t_end, threads, seed, um;
+};
+
+// Adds --preset --D --stiffness-rule --t-end --threads --seed --um.
+void AddRunOptions(CLI::App* cmd, RunOptions* o);
+
+// Applies the options to a request; appends a line per problem to *errors.
+void ApplyRunOptions(const RunOptions& o, SimulationRequest* request, Violations* errors);
+
+}  // namespace impactfit::apps

@@ -1,0 +1,233 @@
+#include "simulation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "impactfit/core/error.h"
+#include "impactfit/data/dem_recorder.h"
+#include "impactfit/scene/packing.h"
+#include "impactfit/scene/scene.h"
+
+namespace impactfit::apps {
+namespace {
+
+std::string Fmt(double v) { return scene::FormatNumber(v); }
+
+}  // namespace
+
+SimulationPlan PlanSimulation(const SimulationRequest& request) {
+  SimulationPlan plan;
+  plan.request = request;
+  Violations v;
+  const impact::Preset* preset = impact::FindPreset(request.preset);
+  if (preset == nullptr) {
+    v.Add("--preset = '" + request.preset + "'; must be one of " + impact::PresetNames());
+    preset = &impact::Presets().front();
+  }
+  plan.preset = *preset;
+  scene::SceneConfig& s = plan.scene;
+  s.h0_m = request.h0_m;
+  s.alpha0_deg = request.alpha0_deg;
+  s.L_m = request.L_m;
+  s.n0 = request.n0;
+  s.seed = request.seed;
+  s.D_m = request.D_m ? *request.D_m
+                      : impact::PresetDiameter_m(*preset, request.h0_m, request.L_m, request.n0,
+                                                 s.width_factor);
+  for (auto& m : s.Validate()) v.Add(std::move(m));
+
+  impact::ImpactSettings& st = plan.settings;
+  st.u0_m_per_s = request.u0_m_per_s;
+  st.engine.time_step_safety = preset->time_step_safety;
+  st.engine.output_interval_s = preset->output_interval_s;
+  st.engine.threads = request.threads;
+  if (request.stiffness_rule) st.engine.material.stiffness_rule = *request.stiffness_rule;
+  for (auto& m : st.Validate()) v.Add(std::move(m));
+  const Violations engine_violations = st.engine.Validate();
+  for (const auto& m : engine_violations.messages()) v.Add(m);
+  if (request.threads < 0)
+    v.Add("--threads = " + std::to_string(request.threads) + "; must be >= 0 (0: all cores)");
+
+  dem::StopRules& r = plan.rules;
+  r.at_rest_fraction = preset->at_rest_fraction;
+  r.at_rest_duration_s = preset->at_rest_duration_s;
+  if (request.t_end_s) {
+    if (!(std::isfinite(*request.t_end_s) && *request.t_end_s > 0))
+      v.Add("--t-end = " + Fmt(*request.t_end_s) + "; must be a finite number > 0 (s)");
+    r.end_time_s = *request.t_end_s;
+  } else {
+    r.end_time_s = impact::PresetTimeLimit_s(*preset, request.u0_m_per_s, st.friction.base);
+  }
+  if (request.u_m_m_per_s && !(std::isfinite(*request.u_m_m_per_s) && *request.u_m_m_per_s > 0))
+    v.Add("--um = " + Fmt(*request.u_m_m_per_s) + "; must be a finite number > 0 (m/s)");
+  v.ThrowIfAny();
+  return plan;
+}
+
+SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCallbacks& callbacks) {
+  const auto start = std::chrono::steady_clock::now();
+  const scene::PackingOptions packing_options;
+  const scene::Scene sc = scene::BuildScene(plan.scene, packing_options);
+  const double packing_wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  double ke0 = 0;
+  for (double m : sc.Masses_kg()) ke0 += 0.5 * m * plan.settings.u0_m_per_s * plan.settings.u0_m_per_s;
+  data::DemRecorder recorder(plan.scene.ChannelWidth_m(), ke0, impact::kObstacleWall, "base",
+                             impact::kContactHeightProbe, impact::kCoordinationProbe);
+  const impact::ImpactRunResult run =
+      impact::RunImpact(sc, plan.settings, plan.rules, &recorder, callbacks);
+
+  SimulationOutput out;
+  data::Dataset& ds = out.dataset;
+  const SimulationRequest& q = plan.request;
+  ds.id = q.id;
+  ds.source = data::DatasetSource::kDem;
+  ds.stop_reason = std::string(dem::ToString(run.summary.reason));
+  ds.inputs.h0_m = q.h0_m;
+  ds.inputs.alpha0_deg = q.alpha0_deg;
+  ds.inputs.u0_m_per_s = q.u0_m_per_s;
+  ds.inputs.n0 = q.n0;
+  ds.inputs.L_m = q.L_m;
+  ds.inputs.width_m = plan.scene.ChannelWidth_m();
+  ds.inputs.D_m = plan.scene.D_m;
+  ds.inputs.rho_s_kg_per_m3 = plan.scene.rho_s_kg_per_m3;
+
+  // Every input and setting, so that the run can be repeated exactly.
+  data::ConfigMap& c = ds.config;
+  const auto& e = plan.settings.engine;
+  const auto& m = e.material;
+  c["case_id"] = q.id;
+  if (!q.tag.empty()) c["case_tag"] = q.tag;
+  c["preset"] = plan.preset.name;
+  c["h0_m"] = q.h0_m;
+  c["alpha0_deg"] = q.alpha0_deg;
+  c["u0_m_per_s"] = q.u0_m_per_s;
+  c["n0"] = q.n0;
+  c["L_m"] = q.L_m;
+  c["D_m"] = plan.scene.D_m;
+  c["D_source"] = std::string(q.D_m ? "--D" : "preset");
+  c["diameter_ratio"] = plan.scene.diameter_ratio;
+  c["rho_s_kg_per_m3"] = plan.scene.rho_s_kg_per_m3;
+  c["seed"] = static_cast<std::int64_t>(plan.scene.seed);
+  c["width_factor"] = plan.scene.width_factor;
+  c["channel_width_m"] = plan.scene.ChannelWidth_m();
+  c["obstacle_height_m"] = plan.scene.obstacle_height_m;
+  c["confined"] = static_cast<std::int64_t>(plan.scene.confined ? 1 : 0);
+  c["packing.inflation"] = packing_options.inflation;
+  c["packing.insertion_margin"] = packing_options.insertion_margin;
+  c["packing.max_iterations"] = packing_options.max_iterations;
+  c["friction.grain"] = plan.settings.friction.grain;
+  c["friction.base"] = plan.settings.friction.base;
+  c["friction.obstacle"] = plan.settings.friction.obstacle;
+  c["friction.side_walls"] = 0.0;
+  c["coordination_radius_m"] = plan.settings.coordination_radius_m;
+  c["coordination_upstream_m"] = plan.settings.coordination_upstream_m;
+  c["material.normal_stiffness_per_diameter_Pa"] = m.normal_stiffness_per_diameter_Pa;
+  c["material.shear_stiffness_per_diameter_Pa"] = m.shear_stiffness_per_diameter_Pa;
+  c["material.stiffness_rule"] = std::string(dem::ToString(m.stiffness_rule));
+  c["material.normal_restitution"] = m.normal_restitution;
+  c["material.tangential_restitution"] = m.tangential_restitution;
+  c["gravity_x_m_per_s2"] = e.gravity_m_per_s2.x;
+  c["gravity_y_m_per_s2"] = e.gravity_m_per_s2.y;
+  c["gravity_z_m_per_s2"] = e.gravity_m_per_s2.z;
+  c["time_step_safety"] = e.time_step_safety;
+  c["dt_s"] = run.summary.time_step_s;
+  c["skin_m"] = e.skin_m;
+  c["reorder_every_rebuilds"] = static_cast<std::int64_t>(e.reorder_every_rebuilds);
+  c["max_overlap_fraction"] = e.max_overlap_fraction;
+  c["output_interval_s"] = e.output_interval_s;
+  c["threads"] = static_cast<std::int64_t>(e.threads);
+  c["end_time_s"] = plan.rules.end_time_s;
+  c["end_time_source"] = std::string(q.t_end_s ? "--t-end" : "preset");
+  c["at_rest_fraction"] = plan.rules.at_rest_fraction;
+  c["at_rest_duration_s"] = plan.rules.at_rest_duration_s;
+  if (run.summary.reason == dem::StopReason::kAtRest) c["t_rest_s"] = run.summary.time_s;
+  if (q.u_m_m_per_s) c["u_m_m_per_s"] = *q.u_m_m_per_s;
+
+  ds.series = recorder.series();
+  if (!run.deposit_x_m.empty()) ds.deposit = data::DepositProfile{run.deposit_x_m, run.deposit_z_m};
+  ds.h_res_m = run.h_res_m;
+  data::InitialPacking p;
+  for (const auto& g : run.initial) {
+    p.positions_m.push_back({g.position_m.x, g.position_m.y, g.position_m.z});
+    p.velocities_m_per_s.push_back(
+        {g.velocity_m_per_s.x, g.velocity_m_per_s.y, g.velocity_m_per_s.z});
+    p.radii_m.push_back(g.radius_m);
+  }
+  ds.packing = std::move(p);
+
+  SimulationSummary& s = out.summary;
+  s.particles = run.particles;
+  s.steps = run.summary.steps;
+  s.dt_s = run.summary.time_step_s;
+  s.wall_s = packing_wall_s + run.wall_s;
+  s.ns_per_particle_step = run.ns_per_particle_step;
+  s.threads = run.threads;
+  s.stop_reason = ds.stop_reason;
+  s.stop_message = run.summary.message;
+  s.f_res_kN_per_m = run.f_res_kN_per_m;
+  s.h_res_m = run.h_res_m;
+  s.porosity = sc.packing.porosity;
+  if (const data::Channel* f = ds.series.Find(data::kForceChannel); f && !f->values.empty()) {
+    const auto it = std::max_element(f->values.begin(), f->values.end());
+    s.f_max_kN_per_m = *it;
+    s.t_max_s = ds.series.t_s[static_cast<std::size_t>(it - f->values.begin())];
+  }
+  if (const data::Channel* a = ds.series.Find(data::kEnergyAuditChannel))
+    for (double x : a->values) s.energy_audit_error = std::max(s.energy_audit_error, std::abs(x));
+
+  data::ProvenanceStep step;
+  step.step = "dem_run";
+  step.parameters["particles"] = static_cast<std::int64_t>(s.particles);
+  step.parameters["steps"] = s.steps;
+  step.parameters["simulated_s"] = run.summary.time_s;
+  step.parameters["steps_per_contact"] = run.summary.steps_per_contact;
+  step.parameters["neighbour_rebuilds"] = run.summary.neighbour_rebuilds;
+  step.parameters["packing_wall_s"] = packing_wall_s;
+  step.parameters["packing_iterations"] = sc.packing.iterations;
+  step.parameters["run_wall_s"] = run.wall_s;
+  step.parameters["wall_s"] = s.wall_s;
+  step.parameters["ns_per_particle_step"] = s.ns_per_particle_step;
+  step.parameters["threads_used"] = static_cast<std::int64_t>(s.threads);
+  step.parameters["stop_message"] = s.stop_message;
+  step.parameters["residual_window_s"] = run.residual_window_s;
+  step.parameters["f_res_kN_per_m"] = s.f_res_kN_per_m;
+  step.parameters["f_max_kN_per_m"] = s.f_max_kN_per_m;
+  step.parameters["t_max_s"] = s.t_max_s;
+  step.parameters["energy_audit_error"] = s.energy_audit_error;
+  ds.provenance.push_back(std::move(step));
+  return out;
+}
+
+nlohmann::json SummaryJson(const SimulationSummary& s) {
+  nlohmann::json j;
+  j["particles"] = s.particles;
+  j["steps"] = s.steps;
+  j["dt_s"] = s.dt_s;
+  j["wall_s"] = s.wall_s;
+  j["ns_per_particle_step"] = s.ns_per_particle_step;
+  j["threads"] = s.threads;
+  j["stop_reason"] = s.stop_reason;
+  j["f_max_kN_per_m"] = s.f_max_kN_per_m;
+  j["t_max_s"] = s.t_max_s;
+  j["f_res_kN_per_m"] = s.f_res_kN_per_m;
+  j["h_res_m"] = s.h_res_m;
+  j["porosity"] = s.porosity;
+  j["energy_audit_error"] = s.energy_audit_error;
+  return j;
+}
+
+std::string ProgressLine(const impact::RunProgress& p) {
+  const double pct = p.end_time_s > 0 ? 100.0 * p.time_s / p.end_time_s : 0.0;
+  const double eta = p.time_s > 0 ? p.wall_s / p.time_s * std::max(0.0, p.end_time_s - p.time_s) : 0.0;
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "t = %.3f / %.3f s (%3.0f %%), ETA <= %.0f s, %zu particles, %.0f ns/particle-step",
+                p.time_s, p.end_time_s, pct, eta, p.particles, p.ns_per_particle_step);
+  return buf;
+}
+
+}  // namespace impactfit::apps

@@ -1,0 +1,70 @@
+// Shared glue of `simulate` and `campaign`: a request (case inputs + preset +
+// overrides) -> a validated plan (scene, impact settings, stop rules) -> a
+// run (impact::RunImpact) -> a data::Dataset holding every input and setting
+// (config), the time series (data::DemRecorder), the deposit, h_res, the
+// initial packing with velocities, the stop reason, and a summary.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "impactfit/data/dataset.h"
+#include "impactfit/dem/config.h"
+#include "impactfit/impact/impact_run.h"
+#include "impactfit/impact/presets.h"
+#include "impactfit/scene/scene_config.h"
+
+namespace impactfit::apps {
+
+struct SimulationRequest {
+  std::string id = "explicit";  // campaign row id, or "explicit"
+  std::string tag;              // Table 3 tag, if any
+  double h0_m = 0, alpha0_deg = 0, u0_m_per_s = 0, n0 = 0, L_m = 0;
+  std::string preset = "quick";
+  std::optional<double> D_m;
+  std::optional<dem::StiffnessRule> stiffness_rule;
+  std::optional<double> t_end_s;
+  int threads = 0;  // 0: OpenMP's default
+  std::uint64_t seed = 1;
+  std::optional<double> u_m_m_per_s;  // measured compression-wave velocity, recorded if given
+};
+
+struct SimulationPlan {
+  SimulationRequest request;
+  impact::Preset preset;
+  scene::SceneConfig scene;
+  impact::ImpactSettings settings;
+  dem::StopRules rules;
+};
+
+// Throws InputError with one line per problem (field, value, accepted range).
+SimulationPlan PlanSimulation(const SimulationRequest& request);
+
+struct SimulationSummary {
+  std::size_t particles = 0;
+  std::int64_t steps = 0;
+  double dt_s = 0, wall_s = 0, ns_per_particle_step = 0;
+  int threads = 1;
+  std::string stop_reason, stop_message;
+  double f_max_kN_per_m = 0, t_max_s = 0, f_res_kN_per_m = 0, h_res_m = 0;
+  double porosity = 0;
+  double energy_audit_error = 0;  // largest |closure error| / (gravity work + initial KE)
+};
+
+struct SimulationOutput {
+  data::Dataset dataset;
+  SimulationSummary summary;
+};
+
+SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCallbacks& callbacks);
+
+// The --json summary: exactly the keys of DESIGN.md §5.
+nlohmann::json SummaryJson(const SimulationSummary& s);
+
+// A progress line "t = 1.23 / 4.60 s (27 %), ETA 12 s, 5,123 particles, 64 ns/particle-step".
+std::string ProgressLine(const impact::RunProgress& p);
+
+}  // namespace impactfit::apps

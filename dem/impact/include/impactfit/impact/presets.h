@@ -1,0 +1,61 @@
+// Presets: speed against error (DESIGN.md §4). A preset fixes the grain size
+// rule (D from h0, L and n0), the time-step safety factor, the output
+// interval and the stopping rule; the table lives in presets.cc, nowhere else.
+//
+// Grain size. `paper` keeps D/h0 <= 0.067 (Appendix D): D = min(0.2 m,
+// h0/15). `quick` wants D = h0/6, but the contact-free packing refuses n0
+// below SceneConfig::MinReachablePorosity(), which grows with D/h0 (about
+// 0.37 + 0.3 D (1/h0 + 1/L) at b = 8 D): at D = h0/6 only n0 >= 0.42 is
+// reachable. So `quick` takes the largest D <= h0/6 whose bound lies
+// `porosity_margin` below n0 (found by bisection on the scene's own rule, so
+// this file never restates it); the n0 = 0.40 cases get D ~ h0/12.
+//
+// Stopping. A run ends when the mass is at rest: the kinetic energy stays
+// below at_rest_fraction x its initial value for at_rest_duration_s. Or at a
+// time limit, from the time a sliding block takes to stop on the base,
+// t_stop = u0/(mu_b g): limit = time_limit_factor t_stop + time_limit_extra_s,
+// capped at max_time_s. The whole mass cannot move for longer than a block
+// braked by base friction alone (grain-grain friction and the obstacle only
+// brake it more), so the limit is reached only by a mass still trickling.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace impactfit::impact {
+
+struct Preset {
+  std::string name;
+  std::string description;
+  double D_over_h0 = 1.0 / 15.0;  // target D/h0
+  double D_cap_m = 0.2;           // D never above this (paper: Table 1's 0.2 m)
+  bool shrink_D_for_n0 = false;   // quick: reduce D until n0 is reachable
+  double porosity_margin = 0.002; // n0 - n_min(D) kept when shrinking
+  double time_step_safety = 0.2;
+  double output_interval_s = 1e-3;
+  double at_rest_fraction = 1e-3;
+  double at_rest_duration_s = 0.2;
+  double time_limit_factor = 1.5;
+  double time_limit_extra_s = 1.0;
+  double max_time_s = 20.0;
+};
+
+// The table: "quick", then "paper".
+const std::vector<Preset>& Presets();
+// nullptr if unknown.
+const Preset* FindPreset(std::string_view name);
+// "quick, paper" (for messages).
+std::string PresetNames();
+
+// Mean grain diameter the preset gives a case [m]. For shrink_D_for_n0, if
+// even D = h0/60 cannot reach n0 the h0/60 value is returned and the scene's
+// validation reports the infeasible n0.
+double PresetDiameter_m(const Preset& preset, double h0_m, double L_m, double n0,
+                        double width_factor = 8.0);
+
+// Time limit of a run [s] (see the essay above).
+double PresetTimeLimit_s(const Preset& preset, double u0_m_per_s, double base_friction,
+                         double gravity_m_per_s2 = 9.81);
+
+}  // namespace impactfit::impact

@@ -1,0 +1,178 @@
+// End-to-end runs of `simulate`, `export` and `campaign` on tiny scenes
+// (h0 = 1 m, L = 3 m, D = 0.15 m: ~650 grains, 20-30 ms of impact). Slow
+// (several seconds in all).
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "cli_fixture.h"
+#include "impactfit/data/dataset.h"
+
+namespace impactfit::testing_cli {
+namespace {
+
+const std::string kTiny =
+    "--h0 1 --alpha0 60 --u0 4 --n0 0.45 --L 3 --D 0.15 --t-end 0.03 --threads 1 --quiet";
+
+std::vector<std::string> Lines(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+class SimRun : public CliFixture {};
+
+TEST_F(SimRun, JsonKeysDatasetAndDeterminism) {
+  const std::string a = (dir_ / "a.h5").string(), b = (dir_ / "b.h5").string();
+  const Result r = Run("simulate " + kTiny + " --json -o " + a);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // --quiet
+  const auto j = nlohmann::json::parse(r.out);
+  std::set<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.insert(k);
+  EXPECT_EQ(keys, (std::set<std::string>{"particles", "steps", "dt_s", "wall_s",
+                                         "ns_per_particle_step", "threads", "stop_reason",
+                                         "f_max_kN_per_m", "t_max_s", "f_res_kN_per_m", "h_res_m",
+                                         "porosity", "energy_audit_error"}));
+  EXPECT_EQ(j["stop_reason"], "time limit");
+  EXPECT_EQ(j["threads"], 1);
+  EXPECT_GT(j["particles"].get<int>(), 500);
+  EXPECT_NEAR(j["porosity"].get<double>(), 0.45, 0.003);
+  EXPECT_NEAR(j["steps"].get<double>() * j["dt_s"].get<double>(), 0.03, j["dt_s"].get<double>());
+  EXPECT_GT(j["f_max_kN_per_m"].get<double>(), 0.0);
+  EXPECT_LT(j["energy_audit_error"].get<double>(), 0.05);
+
+  const data::Dataset ds = data::ReadDataset(a);
+  EXPECT_EQ(ds.stop_reason, "time limit");
+  EXPECT_EQ(ds.packing->radii_m.size(), j["particles"].get<std::size_t>());
+  EXPECT_EQ(std::get<double>(ds.config.at("D_m")), 0.15);
+  EXPECT_EQ(std::get<std::string>(ds.config.at("D_source")), "--D");
+  EXPECT_EQ(std::get<double>(ds.config.at("end_time_s")), 0.03);
+  EXPECT_EQ(*ds.h_res_m, j["h_res_m"].get<double>());
+
+  // Same seed: the same time series, bitwise (compared through the CSV export).
+  ASSERT_EQ(Run("simulate " + kTiny + " -o " + b).code, 0);
+  ASSERT_EQ(Run("export " + a + " -o " + (dir_ / "a.csv").string()).code, 0);
+  ASSERT_EQ(Run("export " + b + " -o " + (dir_ / "b.csv").string()).code, 0);
+  EXPECT_EQ(Slurp(dir_ / "a.csv"), Slurp(dir_ / "b.csv"));
+  // Another seed: another packing, another series.
+  ASSERT_EQ(Run("simulate " + kTiny + " --seed 2 -o " + b).code, 0);
+  ASSERT_EQ(Run("export " + b + " -o " + (dir_ / "b.csv").string()).code, 0);
+  EXPECT_NE(Slurp(dir_ / "a.csv"), Slurp(dir_ / "b.csv"));
+}
+
+TEST_F(SimRun, ExportFormatsAndSnapshots) {
+  const std::string run = (dir_ / "run.h5").string();
+  const Result r = Run("simulate " + kTiny + " --snapshots 0.01 -o " + run);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (int k = 0; k <= 3; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "run_snap_%04d.vtk", k);
+    EXPECT_TRUE(fs::exists(dir_ / name)) << name;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "run_snap_0004.vtk"));
+  const data::Dataset ds = data::ReadDataset(run);
+  const std::size_t n = ds.packing->radii_m.size();
+
+  // csv (default format, default name RUN.csv): header + one row per sample.
+  ASSERT_EQ(Run("export " + run).code, 0);
+  const auto csv = Lines(Slurp(dir_ / "run.csv"));
+  ASSERT_EQ(csv.size(), ds.series.t_s.size() + 1);
+  EXPECT_EQ(csv[0],
+            "t_s [s],force_kN_per_m [kN/m],contact_height_m [m],coordination [1],"
+            "kinetic_energy_J [J],energy_audit_error [1]");
+
+  ASSERT_EQ(Run("export " + run + " --format lammps-data").code, 0);
+  const auto lmp = Lines(Slurp(dir_ / "run.data"));
+  ASSERT_GT(lmp.size(), 2 * n);
+  EXPECT_EQ(lmp[2], std::to_string(n) + " atoms");
+  EXPECT_EQ(lmp[9], "Atoms # sphere");
+  EXPECT_EQ(lmp[7].substr(lmp[7].size() - 7), "zlo zhi");
+  EXPECT_EQ(lmp[7].rfind("0 9 ", 0), 0u);  // base to the obstacle top H = 9 m
+  EXPECT_EQ(lmp[6], "0 1.2 ylo yhi");       // b = 8 D
+  EXPECT_EQ(lmp[11 + n + 1], "Velocities");
+  EXPECT_EQ(lmp.size(), 11 + n + 3 + n);
+  EXPECT_EQ(lmp[11 + n + 3].substr(0, 6), "1 4 0 ");  // id vx vy vz: u0 = 4 m/s
+
+  ASSERT_EQ(Run("export " + run + " --format vtk -o " + (dir_ / "p.vtk").string()).code, 0);
+  const auto vtk = Lines(Slurp(dir_ / "p.vtk"));
+  EXPECT_EQ(vtk[4], "POINTS " + std::to_string(n) + " double");
+  EXPECT_EQ(vtk[5 + n], "VERTICES " + std::to_string(n) + " " + std::to_string(2 * n));
+  EXPECT_EQ(vtk.size(), 5 + n + 1 + n + 3 + n + 1 + n);
+  // The first snapshot is the initial packing itself.
+  EXPECT_EQ(Lines(Slurp(dir_ / "run_snap_0000.vtk")).size(), vtk.size());
+
+  const Result bad = Run("export " + run + " --format xyz");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--format = 'xyz'; must be csv, lammps-data or vtk"), std::string::npos);
+}
+
+TEST_F(SimRun, CampaignIndexAndResume) {
+  std::ofstream(dir_ / "c.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
+                                   "X1,A,1,60,3,0.45,4,T01\n"
+                                   "X2,A,1,90,3,0.45,2,\n"
+                                   "X3,A,1,60,3,0.5,4,\n";
+  const fs::path out = dir_ / "out";
+  const std::string cmd = "campaign " + (dir_ / "c.csv").string() +
+                          " --D 0.15 --t-end 0.02 --jobs 2 --um 150 -o " + out.string();
+  const Result r = Run(cmd);
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("3 cases, 0 already complete, 3 to run"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 job(s) x 1 thread(s)"), std::string::npos) << r.out;
+  for (const char* id : {"X1", "X2", "X3"}) {
+    EXPECT_NE(r.out.find(std::string("] ") + id), std::string::npos) << r.out;
+    EXPECT_TRUE(data::IsCompleteDataset(out / (std::string(id) + ".h5")));
+  }
+  auto index = Lines(Slurp(out / "index.csv"));
+  ASSERT_EQ(index.size(), 4u);
+  EXPECT_EQ(index[0],
+            "id,tag,h0_m,alpha0_deg,u0_m_per_s,n0,L_m,status,wall_s,f_max_kN_per_m,"
+            "f_res_kN_per_m,file");
+  EXPECT_EQ(index[1].rfind("X1,T01,1,60,4,0.45,3,done,", 0), 0u) << index[1];
+  EXPECT_EQ(index[2].rfind("X2,,1,90,2,0.45,3,done,", 0), 0u) << index[2];
+  EXPECT_EQ(index[3].substr(index[3].size() - 6), ",X3.h5");
+  const data::Dataset x1 = data::ReadDataset(out / "X1.h5");
+  EXPECT_EQ(std::get<double>(x1.config.at("u_m_m_per_s")), 150.0);
+  EXPECT_EQ(std::get<std::string>(x1.config.at("case_tag")), "T01");
+
+  // Kill-like damage: X2 lost, X3 half-written (no completeness mark: a
+  // truncated copy), a stale temporary file of X3 and one of X1.
+  const std::string x1_bytes = Slurp(out / "X1.h5");
+  fs::remove(out / "X2.h5");
+  {
+    const std::string full = Slurp(out / "X3.h5");
+    std::ofstream(out / "X3.h5", std::ios::binary | std::ios::trunc) << full.substr(0, full.size() / 2);
+    std::ofstream(out / ".X3.h5.tmp.12345.0", std::ios::binary) << full.substr(0, full.size() / 3);
+    std::ofstream(out / ".X1.h5.tmp.12345.1", std::ios::binary) << full.substr(0, 100);
+  }
+  EXPECT_FALSE(data::IsCompleteDataset(out / "X3.h5"));
+  const Result again = Run(cmd + " --resume");
+  ASSERT_EQ(again.code, 0) << again.err << again.out;
+  EXPECT_NE(again.out.find("3 cases, 1 already complete, 2 to run"), std::string::npos)
+      << again.out;
+  EXPECT_EQ(again.out.find("] X1"), std::string::npos) << again.out;
+  EXPECT_EQ(Slurp(out / "X1.h5"), x1_bytes);  // untouched
+  EXPECT_TRUE(data::IsCompleteDataset(out / "X2.h5"));
+  EXPECT_TRUE(data::IsCompleteDataset(out / "X3.h5"));
+  EXPECT_FALSE(fs::exists(out / ".X3.h5.tmp.12345.0"));  // stale temp of a rerun case removed
+  index = Lines(Slurp(out / "index.csv"));
+  ASSERT_EQ(index.size(), 4u);
+  EXPECT_EQ(index[1].rfind("X1,T01,1,60,4,0.45,3,complete,", 0), 0u) << index[1];
+  EXPECT_EQ(index[2].rfind("X2,,1,90,2,0.45,3,done,", 0), 0u) << index[2];
+  EXPECT_EQ(index[3].rfind("X3,,1,60,4,0.5,3,done,", 0), 0u) << index[3];
+  // The resumed row keeps its numbers (wall_s, f_max, f_res read back from the file).
+  EXPECT_EQ(index[1].find(",,"), std::string::npos) << index[1];
+
+  // --cases picks by id or tag.
+  const Result one = Run("campaign " + (dir_ / "c.csv").string() +
+                         " --D 0.15 --t-end 0.01 --cases T01 -o " + (dir_ / "one").string());
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_TRUE(fs::exists(dir_ / "one" / "X1.h5"));
+  EXPECT_FALSE(fs::exists(dir_ / "one" / "X2.h5"));
+}
+
+}  // namespace
+}  // namespace impactfit::testing_cli

@@ -1,0 +1,83 @@
+// `impactfit simulate`, `export` and `campaign`: bad input gives one-line
+// errors, exit 2 and no output file (no engine runs here: fast).
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "cli_fixture.h"
+
+namespace impactfit::testing_cli {
+namespace {
+
+class SimCli : public CliFixture {
+ protected:
+  void ExpectRefused(const std::string& args, const std::vector<std::string>& fragments) {
+    const Result r = Run(args);
+    EXPECT_EQ(r.code, 2) << r.err;
+    for (const auto& f : fragments) EXPECT_NE(r.err.find(f), std::string::npos) << f << "\n" << r.err;
+    std::istringstream lines(r.err);
+    int count = 0;
+    for (std::string line; std::getline(lines, line); ++count)
+      EXPECT_EQ(line.rfind("error: ", 0), 0u) << line;
+    EXPECT_GE(count, static_cast<int>(fragments.size()));
+    EXPECT_EQ(FileCount(), 0u) << "no output may be written";
+  }
+  std::string Out() const { return (dir_ / "run.h5").string(); }
+};
+
+TEST_F(SimCli, ObstacleHeightLengthAngleAreChecked) {
+  ExpectRefused("simulate --h0 9 --alpha0 60 --u0 8 --n0 0.45 --L 60 -o " + Out(),
+                {"error: h0 = 9; must be in (0, H) with H = 9 m"});
+  ExpectRefused("simulate --h0 3 --alpha0 60 --u0 8 --n0 0.45 --L 0 -o " + Out(),
+                {"error: L = 0; must be > 0 (mass base length, m)"});
+  ExpectRefused("simulate --h0 3 --alpha0 0 --u0 8 --n0 0.45 --L 60 -o " + Out(),
+                {"error: alpha0 = 0; must be in (0, 90]"});
+  ExpectRefused("simulate --h0 3 --alpha0 91 --u0 8 --n0 0.45 --L 60 -o " + Out(),
+                {"error: alpha0 = 91; must be in (0, 90]"});
+}
+
+TEST_F(SimCli, AllProblemsAtOnce) {
+  ExpectRefused("simulate --h0 12 --alpha0 120 --u0 -1 --n0 0.45 --L -5 --preset fast -o " + Out(),
+                {"error: --preset = 'fast'; must be one of quick, paper", "error: h0 = 12",
+                 "error: alpha0 = 120", "error: L = -5", "error: u0 = "});
+}
+
+TEST_F(SimCli, InfeasiblePorosityForTheResolution) {
+  // quick at h0 = 1, L = 3 with --D 0.15: n_min = 0.3325 + 0.3 x 0.15 (1 + 1/3 + 1/1.2) = 0.430.
+  ExpectRefused("simulate --h0 1 --alpha0 60 --u0 4 --n0 0.40 --L 3 --D 0.15 -o " + Out(),
+                {"error: n0 = 0.4; must be >= 0.430 here"});
+}
+
+TEST_F(SimCli, MissingInputsAndBadNumbers) {
+  ExpectRefused("simulate --h0 3 --alpha0 abc --u0 8 -o " + Out(),
+                {"error: --alpha0 = 'abc': not a finite number", "error: --n0: required",
+                 "error: --L: required"});
+  ExpectRefused("simulate --case T01 --h0 3 -o " + Out(), {"error: --case: give either --case"});
+  ExpectRefused("simulate --case T99 -o " + Out(), {"T99"});
+  ExpectRefused("simulate --case T01 --stiffness-rule soft --threads -1 -o " + Out(),
+                {"error: --stiffness-rule = 'soft'; must be series, mean or constant",
+                 "error: --threads = '-1': must be an integer >= 0"});
+  ExpectRefused("simulate --case T01 -o " + (dir_ / "nowhere" / "run.h5").string(),
+                {"does not exist"});
+}
+
+TEST_F(SimCli, ExportAndCampaignInputs) {
+  ExpectRefused("export " + Out(), {"error: "});
+  ExpectRefused("campaign " + (dir_ / "none.csv").string() + " -o " + (dir_ / "out").string(),
+                {"error: "});
+  std::ofstream(dir_ / "c.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
+                                   "X1,A,1,60,3,0.45,4,\n"
+                                   "X2,A,1,60,0,0.45,4,\n";
+  const Result r = Run("campaign " + (dir_ / "c.csv").string() + " --cases X1,X2,X9 --jobs 0 -o " +
+                       (dir_ / "out").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("X9"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--jobs = '0': must be an integer >= 1"), std::string::npos) << r.err;
+  const Result r2 = Run("campaign " + (dir_ / "c.csv").string() + " -o " + (dir_ / "out").string());
+  EXPECT_EQ(r2.code, 2);
+  EXPECT_NE(r2.err.find("error: case X2: L = 0; must be > 0"), std::string::npos) << r2.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+}  // namespace
+}  // namespace impactfit::testing_cli

@@ -1,0 +1,120 @@
+// The simulate glue (apps/simulation.h): plan validation, the dataset of a
+// simulated run and its HDF5 round trip.
+#include "simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "impactfit/core/error.h"
+#include "impactfit/data/dataset.h"
+
+namespace impactfit::apps {
+namespace {
+namespace fs = std::filesystem;
+
+SimulationRequest Tiny() {
+  SimulationRequest q;
+  q.id = "tiny";
+  q.h0_m = 1.0;
+  q.alpha0_deg = 60.0;
+  q.u0_m_per_s = 4.0;
+  q.n0 = 0.45;
+  q.L_m = 3.0;
+  q.D_m = 0.15;
+  q.t_end_s = 0.03;
+  q.threads = 1;
+  q.seed = 3;
+  q.u_m_m_per_s = 150.0;
+  return q;
+}
+
+std::string Message(const SimulationRequest& q) {
+  try {
+    PlanSimulation(q);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PlanSimulation, EveryBadInputOneLineEach) {
+  SimulationRequest q = Tiny();
+  q.h0_m = 9.0;
+  q.L_m = 0.0;
+  q.alpha0_deg = 95.0;
+  q.preset = "fast";
+  const std::string m = Message(q);
+  EXPECT_NE(m.find("--preset = 'fast'; must be one of quick, paper"), std::string::npos) << m;
+  EXPECT_NE(m.find("h0 = 9; must be in (0, H) with H = 9 m"), std::string::npos) << m;
+  EXPECT_NE(m.find("alpha0 = 95; must be in (0, 90]"), std::string::npos) << m;
+  EXPECT_NE(m.find("L = 0; must be > 0"), std::string::npos) << m;
+  q = Tiny();
+  q.n0 = 0.40;  // n_min = 0.3325 + 0.3 x 0.15 (1 + 1/3 + 1/1.2) = 0.43
+  EXPECT_NE(Message(q).find("n0 = 0.4; must be >= 0.430"), std::string::npos) << Message(q);
+  q = Tiny();
+  q.t_end_s = -1;
+  EXPECT_NE(Message(q).find("--t-end = -1; must be a finite number > 0"), std::string::npos);
+}
+
+TEST(PlanSimulation, PresetsFillTheSettings) {
+  SimulationRequest q = Tiny();
+  q.D_m.reset();
+  q.t_end_s.reset();
+  q.preset = "paper";
+  const SimulationPlan p = PlanSimulation(q);
+  EXPECT_DOUBLE_EQ(p.scene.D_m, 1.0 / 15.0);
+  EXPECT_DOUBLE_EQ(p.settings.engine.output_interval_s, 1e-3);
+  EXPECT_DOUBLE_EQ(p.rules.end_time_s, 1.5 * 4.0 / (0.3 * 9.81) + 1.0);
+}
+
+TEST(RunSimulation, DatasetHoldsEverythingAndRoundTrips) {
+  const SimulationPlan plan = PlanSimulation(Tiny());
+  const SimulationOutput out = RunSimulation(plan, {});
+  const data::Dataset& ds = out.dataset;
+  EXPECT_EQ(ds.stop_reason, "time limit");
+  EXPECT_EQ(ds.series.t_s.size(), 6u);  // 0.03 s at the quick preset's 5 ms
+  ASSERT_TRUE(ds.packing.has_value());
+  EXPECT_EQ(ds.packing->radii_m.size(), out.summary.particles);
+  EXPECT_EQ(ds.packing->velocities_m_per_s[0][0], 4.0);
+  ASSERT_TRUE(ds.deposit.has_value());
+  ASSERT_TRUE(ds.h_res_m.has_value());
+  for (const char* key :
+       {"case_id", "preset", "h0_m", "alpha0_deg", "u0_m_per_s", "n0", "L_m", "D_m", "seed",
+        "diameter_ratio", "rho_s_kg_per_m3", "width_factor", "channel_width_m",
+        "obstacle_height_m", "packing.inflation", "packing.insertion_margin",
+        "packing.max_iterations", "friction.grain", "friction.base", "friction.obstacle",
+        "friction.side_walls", "material.normal_stiffness_per_diameter_Pa",
+        "material.shear_stiffness_per_diameter_Pa", "material.stiffness_rule",
+        "material.normal_restitution", "material.tangential_restitution", "gravity_z_m_per_s2",
+        "time_step_safety", "dt_s", "skin_m", "reorder_every_rebuilds", "max_overlap_fraction",
+        "output_interval_s", "threads", "end_time_s", "at_rest_fraction", "at_rest_duration_s",
+        "coordination_radius_m", "coordination_upstream_m", "u_m_m_per_s"})
+    EXPECT_TRUE(ds.config.count(key)) << key;
+  EXPECT_FALSE(ds.config.count("t_rest_s"));  // stopped by the time limit
+  EXPECT_EQ(std::get<std::string>(ds.config.at("material.stiffness_rule")), "series");
+  EXPECT_EQ(std::get<double>(ds.config.at("u_m_m_per_s")), 150.0);
+  EXPECT_EQ(std::get<std::int64_t>(ds.config.at("seed")), 3);
+
+  const fs::path path = fs::temp_directory_path() / "impactfit_simulation_roundtrip.h5";
+  data::WriteDataset(path, ds);
+  data::Dataset back = data::ReadDataset(path);
+  fs::remove(path);
+  data::Dataset expected = ds;
+  expected.tool_version = back.tool_version;  // stamped by the writer
+  expected.git_revision = back.git_revision;
+  expected.created_utc = back.created_utc;
+  EXPECT_EQ(back.config, expected.config);
+  EXPECT_EQ(back.series, expected.series);
+  EXPECT_EQ(back.packing, expected.packing);
+  EXPECT_EQ(back.deposit, expected.deposit);
+  EXPECT_TRUE(back == expected);
+  // The summary agrees with the series.
+  double fmax = -1e300;
+  for (double f : ds.series.Find(data::kForceChannel)->values) fmax = std::max(fmax, f);
+  EXPECT_EQ(out.summary.f_max_kN_per_m, fmax);
+  EXPECT_NEAR(out.summary.porosity, 0.45, 0.003);
+}
+
+}  // namespace
+}  // namespace impactfit::apps

@@ -1,0 +1,1 @@
+impactfit_add_test(impact_run_test SOURCES impact_run_test.cc LIBS impactfit_impact)
