@@ -6,8 +6,8 @@
 // --jobs N runs N cases at once, each engine with max(1, cores/N) threads
 // unless --threads is given. --resume skips the cases whose file passes
 // data::IsCompleteDataset() (a file without the completeness mark, e.g. one
-// cut short, is run again); stale temporary files of the selected cases are
-// removed. Without --resume every selected case is run and its file replaced.
+// cut short, is run again; so is a complete file whose run blew up); stale
+// temporary files of the selected cases are removed. Without --resume every selected case is run and its file replaced.
 // Every case is planned (validated) before anything runs, so bad input stops
 // the command with exit 2 and writes nothing.
 //
@@ -147,6 +147,7 @@ int RunCampaign(const CampaignConfig& cfg) {
         rows[i].wall_s = ProvenanceNumber(ds, "wall_s");
         rows[i].f_max_kN_per_m = ProvenanceNumber(ds, "f_max_kN_per_m");
         rows[i].f_res_kN_per_m = ProvenanceNumber(ds, "f_res_kN_per_m");
+        if (ds.stop_reason == "blow-up") rows[i].status = "pending";  // run it again
       } catch (const std::exception&) {
         rows[i].status = "pending";
       }

@@ -42,6 +42,8 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   st.u0_m_per_s = request.u0_m_per_s;
   st.engine.time_step_safety = preset->time_step_safety;
   st.engine.output_interval_s = preset->output_interval_s;
+  st.engine.max_overlap_fraction = preset->max_overlap_fraction;
+  if (std::isfinite(s.D_m) && s.D_m > 0) st.engine.skin_m = preset->skin_over_D * s.D_m;
   st.engine.threads = request.threads;
   if (request.stiffness_rule) st.engine.material.stiffness_rule = *request.stiffness_rule;
   for (auto& m : st.Validate()) v.Add(std::move(m));
@@ -144,7 +146,8 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   c["end_time_source"] = std::string(q.t_end_s ? "--t-end" : "preset");
   c["at_rest_fraction"] = plan.rules.at_rest_fraction;
   c["at_rest_duration_s"] = plan.rules.at_rest_duration_s;
-  if (run.summary.reason == dem::StopReason::kAtRest) c["t_rest_s"] = run.summary.time_s;
+  // The time from which the mass was at rest (start of the at-rest window).
+  if (run.summary.reason == dem::StopReason::kAtRest) c["t_rest_s"] = run.residual_from_s;
   if (q.u_m_m_per_s) c["u_m_m_per_s"] = *q.u_m_m_per_s;
 
   ds.series = recorder.series();

@@ -128,6 +128,7 @@ TEST(RunImpact, SameSeedSameSeriesBitwise) {
   // h_res / f_res: the mean over the last 10 % (2 samples).
   EXPECT_NEAR(ra.f_res_kN_per_m, 0.5 * (a.f[18] + a.f[19]) / ra.channel_width_m / 1000.0, 1e-12);
   EXPECT_NEAR(ra.residual_window_s, 2 * 2e-3, ra.summary.time_step_s);  // samples end on steps
+  EXPECT_NEAR(ra.residual_from_s, a.t[17], 1e-15);
   EXPECT_GT(ra.h_res_m, 0.0);
   EXPECT_LT(ra.h_res_m, 1.2);
   // Initial state: every grain at u0 along x.

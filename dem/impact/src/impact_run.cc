@@ -160,7 +160,8 @@ ImpactRunResult RunImpact(const scene::Scene& scene, const ImpactSettings& setti
     const double count = static_cast<double>(n - first);
     r.f_res_kN_per_m = fs / count;
     r.h_res_m = hs / count;
-    r.residual_window_s = monitor.t_.back() - (first > 0 ? monitor.t_[first - 1] : 0.0);
+    r.residual_from_s = first > 0 ? monitor.t_[first - 1] : 0.0;
+    r.residual_window_s = monitor.t_.back() - r.residual_from_s;
   }
   return r;
 }

@@ -56,6 +56,9 @@ struct ImpactRunResult {
   std::vector<dem::ParticleInit> initial;  // t = 0, packing order
   std::vector<double> deposit_x_m, deposit_z_m;  // bin centres, free surface
   double residual_window_s = 0;  // length of the window behind h_res and f_res
+  // Start of that window [s]: when stopped at rest, the time from which the
+  // mass has been at rest (t_rest, within the recorded samples' span).
+  double residual_from_s = 0;
   double h_res_m = 0;
   double f_res_kN_per_m = 0;
 };

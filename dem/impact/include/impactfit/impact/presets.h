@@ -33,6 +33,16 @@ struct Preset {
   bool shrink_D_for_n0 = false;   // quick: reduce D until n0 is reachable
   double porosity_margin = 0.002; // n0 - n_min(D) kept when shrinking
   double time_step_safety = 0.2;
+  // Verlet skin as a fraction of D (the engine's default 0.02 m is 0.1 D at
+  // D = 0.2 m; at D = 0.5 m it would rebuild the lists ~2.5x as often).
+  double skin_over_D = 0.1;
+  // Guard rail on overlaps (fraction of the smaller radius). At u0 = 12 m/s
+  // the grains pressed on the obstacle reach 0.25 (the engine's default) with
+  // 13.8 steps per contact: the soft contact (kn/D = 300 MPa) under the
+  // impact pressure, not a time step too large, and independent of D (force
+  // per contact ~ sigma d^2, stiffness x radius ~ d^2). 0.4 still stops a
+  // real blow-up, whose overlaps grow without bound within a few steps.
+  double max_overlap_fraction = 0.4;
   double output_interval_s = 1e-3;
   double at_rest_fraction = 1e-3;
   double at_rest_duration_s = 0.2;
