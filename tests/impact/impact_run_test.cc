@@ -21,10 +21,10 @@ dem::ParticleInit Grain(double x, double z, double r) {
 TEST(DepositProfile, BinsOfWidthDFromTheObstacle) {
   // Bins of 0.5 m: [-0.5, 0) holds grains topping at 1.1 and 0.7 -> 1.1;
   // [-1, -0.5) is empty -> 0; [-1.5, -1) tops at 0.3. A grain above H = 9 m
-  // and one thrown over the obstacle (x > 0) are ignored.
+  // and one thrown over the obstacle (x > 0) are ignored, as are non-finite ones.
   const std::vector<dem::ParticleInit> g = {Grain(-0.2, 1.0, 0.1), Grain(-0.4, 0.6, 0.1),
                                             Grain(-1.2, 0.2, 0.1), Grain(-0.3, 9.5, 0.1),
-                                            Grain(0.4, 0.2, 0.1)};
+                                            Grain(0.4, 0.2, 0.1), Grain(NAN, 0.2, 0.1)};
   std::vector<double> x, z;
   DepositProfile(g, 0.5, 9.0, &x, &z);
   ASSERT_EQ(x.size(), 3u);

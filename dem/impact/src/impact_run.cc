@@ -95,8 +95,14 @@ void DepositProfile(const std::vector<dem::ParticleInit>& grains, double bin_wid
   z_m->clear();
   double x_min = 0.0;
   bool any = false;
+  // Left out: thrown over the obstacle, above its top, or non-finite (a
+  // blown-up run's state).
+  auto skip = [obstacle_height_m](const dem::ParticleInit& g) {
+    return !(std::isfinite(g.position_m.x) && std::isfinite(g.position_m.z)) ||
+           g.position_m.x > 0.0 || g.position_m.z > obstacle_height_m;
+  };
   for (const auto& g : grains) {
-    if (g.position_m.x > 0.0 || g.position_m.z > obstacle_height_m) continue;
+    if (skip(g)) continue;
     x_min = any ? std::min(x_min, g.position_m.x) : g.position_m.x;
     any = true;
   }
@@ -105,7 +111,7 @@ void DepositProfile(const std::vector<dem::ParticleInit>& grains, double bin_wid
   const auto bins = static_cast<std::size_t>(std::ceil(-x_min / bin_width_m + 1e-12)) + 1;
   std::vector<double> top(bins, 0.0);
   for (const auto& g : grains) {
-    if (g.position_m.x > 0.0 || g.position_m.z > obstacle_height_m) continue;
+    if (skip(g)) continue;
     const auto k = std::min(bins - 1, static_cast<std::size_t>(-g.position_m.x / bin_width_m));
     top[k] = std::max(top[k], g.position_m.z + g.radius_m);
   }
