@@ -1,8 +1,9 @@
 # apps: the `impactfit` CLI, thin glue over dem, fit and data.
-add_library(impactfit_cli STATIC case_options.cc report.cc predict.cc check.cc ingest.cc fit_command.cc feature_sources.cc synthesize.cc extract.cc validate.cc)
+add_library(impactfit_cli STATIC case_options.cc report.cc predict.cc check.cc ingest.cc fit_command.cc feature_sources.cc synthesize.cc extract.cc validate.cc
+  wave_speed.cc)
 target_include_directories(impactfit_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(impactfit_cli
-  PUBLIC impactfit_fit impactfit_data CLI11::CLI11 nlohmann_json::nlohmann_json
+  PUBLIC impactfit_fit impactfit_data impactfit_impact CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE impactfit_warnings)
 
 add_executable(impactfit main.cc)

@@ -16,5 +16,6 @@ void AddFitCommand(CLI::App& app, Runner* runner);
 void AddSynthesizeCommand(CLI::App& app, Runner* runner);
 void AddExtractCommand(CLI::App& app, Runner* runner);
 void AddValidateCommand(CLI::App& app, Runner* runner);
+void AddWaveSpeedCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

@@ -43,6 +43,7 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddSynthesizeCommand(app, &runner);
     impactfit::apps::AddExtractCommand(app, &runner);
     impactfit::apps::AddValidateCommand(app, &runner);
+    impactfit::apps::AddWaveSpeedCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
