@@ -31,8 +31,9 @@ constexpr WavePreset kPresets[] = {
 };
 
 struct WaveSpeedConfig {
-  std::string n0, preset = "quick", stiffness_rule, D, u0 = "4", h0, L, threads = "0", seed = "1";
-  bool json = false, quiet = false;
+  std::string n0, preset = "quick", stiffness_rule, D, u0 = "8", h0, L, threads = "0", seed = "1";
+  std::string gravity, base_friction, arrival_fraction;
+  bool json = false, quiet = false, series = false;
 };
 
 std::optional<double> Number(Violations& v, const std::string& option, const std::string& text) {
@@ -91,6 +92,18 @@ impact::ConfinedTestConfig Resolve(const WaveSpeedConfig& c) {
   positive("--u0", c.u0, &t.u0_m_per_s);
   positive("--h0", c.h0, &t.scene.h0_m);
   positive("--L", c.L, &t.scene.L_m);
+  if (const auto g = Number(v, "--gravity", c.gravity)) {
+    if (!(*g >= 0.0)) v.Add("--gravity = " + c.gravity + "; must be >= 0 (m/s^2)");
+    t.engine.gravity_m_per_s2 = {0.0, 0.0, -*g};
+  }
+  if (const auto mu = Number(v, "--base-friction", c.base_friction)) {
+    if (!(*mu >= 0.0)) v.Add("--base-friction = " + c.base_friction + "; must be >= 0");
+    t.friction.base = *mu;
+  }
+  if (const auto a = Number(v, "--arrival-fraction", c.arrival_fraction)) {
+    if (!(*a > 0.0 && *a < 1.0)) v.Add("--arrival-fraction = " + c.arrival_fraction + "; must be in (0, 1)");
+    t.arrival_fraction = *a;
+  }
   if (!c.stiffness_rule.empty()) {
     const auto rule = dem::StiffnessRuleFromString(c.stiffness_rule);
     if (!rule)
@@ -140,6 +153,8 @@ int RunWaveSpeed(const WaveSpeedConfig& c) {
                       {"difference_sigmas", r.difference_sigmas}};
     j["f_plateau_kN_per_m"] = r.f_plateau_kN_per_m;
     j["f_scatter_kN_per_m"] = r.f_scatter_kN_per_m;
+    j["f_trend_kN_per_m"] = {r.f_line_begin_kN_per_m, r.f_line_end_kN_per_m};
+    j["arrival_fraction"] = t.arrival_fraction;
     j["plateau_window_s"] = {r.window_begin_s, r.window_end_s};
     j["stations_x_m"] = r.station_x_m;
     j["arrival_s"] = r.arrival_s;
@@ -161,6 +176,7 @@ int RunWaveSpeed(const WaveSpeedConfig& c) {
     j["simulated_s"] = r.simulated_s;
     j["wall_s"] = wall_s;
     j["packing_wall_s"] = r.packing_wall_s;
+    if (c.series) j["f_series"] = {{"t_s", r.force_time_s}, {"f_kN_per_m", r.force_kN_per_m}};
     std::cout << j.dump(2) << '\n';
     return 0;
   }
@@ -168,8 +184,10 @@ int RunWaveSpeed(const WaveSpeedConfig& c) {
               "%s stiffness, %zu particles\n",
               t.scene.n0, r.porosity, t.u0_m_per_s, t.scene.D_m, t.scene.h0_m, t.scene.L_m,
               rule.c_str(), r.particles);
-  std::printf("  impulse: f_plateau = %.1f kN/m (scatter %.1f) over t = [%.4f, %.4f] s\n",
-              r.f_plateau_kN_per_m, r.f_scatter_kN_per_m, r.window_begin_s, r.window_end_s);
+  std::printf("  impulse: f_plateau = %.1f kN/m (scatter %.1f) over t = [%.4f, %.4f] s; "
+              "trend line %.1f -> %.1f kN/m\n",
+              r.f_plateau_kN_per_m, r.f_scatter_kN_per_m, r.window_begin_s, r.window_end_s,
+              r.f_line_begin_kN_per_m, r.f_line_end_kN_per_m);
   std::printf("  u_m (impulse, f/(rho u0 h0)) = %.1f +- %.1f m/s\n", r.um_impulse_m_per_s,
               r.um_impulse_std_error_m_per_s);
   std::printf("  u_m (front arrival, %zu stations x = %.1f..%.1f m) = %.1f +- %.1f m/s\n",
@@ -194,13 +212,20 @@ void AddWaveSpeedCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--stiffness-rule", cfg->stiffness_rule,
                   "series, mean or constant (default: the engine's default)");
   cmd->add_option("--D", cfg->D, "Mean grain diameter D [m] (overrides the preset)");
-  cmd->add_option("--u0", cfg->u0, "Impact velocity u0 [m/s], > 0 (default 4)");
+  cmd->add_option("--u0", cfg->u0, "Impact velocity u0 [m/s], > 0 (default 8, as in the reference impact T01)");
   cmd->add_option("--h0", cfg->h0, "Mass height h0 [m] (overrides the preset)");
   cmd->add_option("--L", cfg->L, "Mass length L [m] (overrides the preset)");
+  cmd->add_option("--gravity", cfg->gravity, "Gravity [m/s^2], >= 0 (default 9.81, as in the impact)");
+  cmd->add_option("--base-friction", cfg->base_friction,
+                  "Base friction mu_b, >= 0 (default 0.3, as in the impact)");
+  cmd->add_option("--arrival-fraction", cfg->arrival_fraction,
+                  "A station is reached when its slab's mean velocity drops below this times u0, "
+                  "in (0, 1) (default 0.5)");
   cmd->add_option("--threads", cfg->threads, "OpenMP threads, 0 = OpenMP's default");
   cmd->add_option("--seed", cfg->seed, "Packing seed (default 1)");
   cmd->add_flag("--json", cfg->json, "Print the result as JSON");
   cmd->add_flag("--quiet", cfg->quiet, "No progress on stderr");
+  cmd->add_flag("--series", cfg->series, "With --json: include the f(t) record (key f_series)");
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunWaveSpeed(*cfg); }; });
 }
 

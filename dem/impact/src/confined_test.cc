@@ -52,6 +52,8 @@ std::vector<std::string> ConfinedTestConfig::Validate() const {
                 "; must be > slab_half_width (" + FormatNumber(slab_half_width_m) +
                 " m) and < last_station_fraction * L - 2 * slab_half_width (" +
                 FormatNumber(last_m - 2.0 * slab_half_width_m) + " m)");
+  if (!(arrival_fraction > 0.0 && arrival_fraction < 1.0))
+    v.push_back("arrival_fraction = " + FormatNumber(arrival_fraction) + "; must be in (0, 1)");
   if (station_every_steps < 1 || station_every_steps > 1000)
     v.push_back("station_every_steps = " + std::to_string(station_every_steps) +
                 "; must be in [1, 1000]");
@@ -105,9 +107,12 @@ PlateauStats Plateau(const std::vector<double>& t_s, const std::vector<double>& 
                      double t_end_s, int blocks) {
   if (t_s.size() != y.size()) throw std::invalid_argument("Plateau: t and y differ in size");
   if (blocks < 2) throw std::invalid_argument("Plateau: need at least 2 blocks");
-  std::vector<double> w;
+  std::vector<double> w, tw;
   for (std::size_t i = 0; i < t_s.size(); ++i)
-    if (t_s[i] >= t_begin_s && t_s[i] <= t_end_s) w.push_back(y[i]);
+    if (t_s[i] >= t_begin_s && t_s[i] <= t_end_s) {
+      w.push_back(y[i]);
+      tw.push_back(t_s[i]);
+    }
   const auto nb = static_cast<std::size_t>(blocks);
   if (w.size() < 2 * nb)
     throw std::invalid_argument("Plateau: " + std::to_string(w.size()) +
@@ -120,6 +125,17 @@ PlateauStats Plateau(const std::vector<double>& t_s, const std::vector<double>& 
   double ss = 0;
   for (double x : w) ss += (x - p.mean) * (x - p.mean);
   p.std_dev = std::sqrt(ss / static_cast<double>(w.size() - 1));
+  double mt = 0;
+  for (double t : tw) mt += t;
+  mt /= static_cast<double>(tw.size());
+  double stt = 0, sty = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    stt += (tw[i] - mt) * (tw[i] - mt);
+    sty += (tw[i] - mt) * (w[i] - p.mean);
+  }
+  const double slope = stt > 0 ? sty / stt : 0.0;
+  p.line_begin = p.mean + slope * (tw.front() - mt);
+  p.line_end = p.mean + slope * (tw.back() - mt);
   // Block means over equal contiguous blocks (the remainder goes to the last).
   const std::size_t per = w.size() / nb;
   std::vector<double> means(nb, 0.0);
@@ -201,6 +217,7 @@ ConfinedTestResult RunConfinedTest(const ConfinedTestConfig& config,
   if (obstacle == setup.walls.size()) throw std::logic_error("confined test: no obstacle wall");
 
   const double limit_s = L / config.min_front_speed_m_per_s;
+  const double threshold = config.arrival_fraction * u0;
   const double dt = engine.time_step_s();
   const double b = setup.channel_width_m;
   r.arrival_s.assign(ns, -1.0);
@@ -243,9 +260,9 @@ ConfinedTestResult RunConfinedTest(const ConfinedTestConfig& config,
       double v = 0.0;
       for (std::size_t id : slab[s]) v += engine.velocity(id).x;
       v /= static_cast<double>(slab[s].size());
-      if (v < 0.5 * u0) {
+      if (v < threshold) {
         // Linear interpolation of the crossing of u0/2 between the samples.
-        const double w = (prev_v[s] - 0.5 * u0) / (prev_v[s] - v);
+        const double w = (prev_v[s] - threshold) / (prev_v[s] - v);
         r.arrival_s[s] = prev_t + w * (t_v - prev_t);
         ++arrived;
       }
@@ -281,6 +298,8 @@ ConfinedTestResult RunConfinedTest(const ConfinedTestConfig& config,
   r.f_plateau_kN_per_m = p.mean;
   r.f_scatter_kN_per_m = p.std_dev;
   r.f_std_error_kN_per_m = p.std_error;
+  r.f_line_begin_kN_per_m = p.line_begin;
+  r.f_line_end_kN_per_m = p.line_end;
   const double scale = 1e3 / (r.bulk_density_kg_per_m3 * u0 * h0);  // kN/m -> m/s
   r.um_impulse_m_per_s = p.mean * scale;
   r.um_impulse_std_error_m_per_s = p.std_error * scale;

@@ -31,8 +31,9 @@
 // (b) Front measure. Stations are MATERIAL slabs: the grains whose initial
 // centre lies within slab_half_width of x = X_s (X_s < 0, the whole cross
 // section). A slab moves at u0 until the front reaches it; its arrival time
-// t_s is when the slab's mean x-velocity first drops below u0/2 (linear
-// interpolation between samples taken every station_every_steps steps).
+// t_s is when the slab's mean x-velocity first drops below
+// arrival_fraction·u0 (default u0/2; linear interpolation between samples
+// taken every station_every_steps steps).
 // Front and slab meet when X_s + u0·t = -(u_m - u0)·t, i.e. t_s = -X_s/u_m:
 // in material coordinates the front moves at exactly the u_m of (a). u_m is
 // 1/slope of the least-squares line t_s = t_0 + d_s/u_m through the station
@@ -48,6 +49,17 @@
 // values, independent of D; mean gives (kn/D)·D, 469 m/s). A loose 3D
 // packing (n0 = 0.40-0.55, few load-bearing contacts, gaps to close) is
 // softer than the straight chain, so u_m < c_chain is expected.
+//
+// What the measurements show (docs/wave-speed.md). The packing starts
+// contact-free, so the front is partly a compaction front: it stops the
+// grains to well below u0/2 within a few D, but they keep creeping (a few
+// tenths of u0 on average) long after, so the force is not flat (it falls by
+// 20-40 % across the window; its trend line is reported) and the impulse
+// measure reads below the front measure (by 0-13 % at n0 = 0.45, by 40-50 %
+// at n0 >= 0.50, where the packing is so loose that the front is a slow
+// compaction wave). u_m grows with u0 (series, paper resolution: 121, 143,
+// 165 m/s front at u0 = 2, 4, 8), so the test runs by default at the
+// reference impact's u0 = 8 m/s, as the paper's Fig. 5 does.
 #pragma once
 
 #include <cstddef>
@@ -67,7 +79,8 @@ struct ConfinedTestConfig {
   // The prism. confined and alpha0 are overridden (true, 90°) by the test.
   scene::SceneConfig scene;
   scene::PackingOptions packing;
-  double u0_m_per_s = 4.0;
+  // 8 m/s: the reference impact (T01), which the paper's confined test (Fig. 5) uses.
+  double u0_m_per_s = 8.0;
   FrictionConfig friction;
   dem::EngineConfig engine;  // material (stiffness rule), numerics, threads
 
@@ -76,6 +89,8 @@ struct ConfinedTestConfig {
   double last_station_fraction = 0.7;     // -X of the farthest station / L
   double slab_half_width_m = 0.2;         // slab: |x_initial - X_s| <= this
   int station_every_steps = 4;            // slab velocities sampled this often
+  // A slab has "arrived" when its mean x-velocity drops below this times u0.
+  double arrival_fraction = 0.5;
   double force_interval_s = 5e-4;         // f(t) sample interval (average over steps)
   // Time limit: L / min_front_speed (the front is then "not seen": an error).
   double min_front_speed_m_per_s = 20.0;
@@ -101,6 +116,9 @@ FrontFit FitFrontSpeed(const std::vector<double>& distance_m, const std::vector<
 struct PlateauStats {
   double mean = 0.0;
   double std_dev = 0.0;
+  // Least-squares line through the window's samples, evaluated at its ends:
+  // how far the "plateau" is from flat.
+  double line_begin = 0.0, line_end = 0.0;
   double std_error = 0.0;
   std::size_t samples = 0;
 };
@@ -126,6 +144,7 @@ struct ConfinedTestResult {
   double f_plateau_kN_per_m = 0.0;
   double f_scatter_kN_per_m = 0.0;    // std. deviation of the samples in the window
   double f_std_error_kN_per_m = 0.0;
+  double f_line_begin_kN_per_m = 0.0, f_line_end_kN_per_m = 0.0;  // trend over the window
   double window_begin_s = 0.0, window_end_s = 0.0;
   double um_impulse_m_per_s = 0.0;
   double um_impulse_std_error_m_per_s = 0.0;
