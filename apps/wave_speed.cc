@@ -31,7 +31,7 @@ constexpr WavePreset kPresets[] = {
 };
 
 struct WaveSpeedConfig {
-  std::string n0, preset = "quick", stiffness_rule, D, u0 = "8", h0, L, threads = "0", seed = "1";
+  std::string n0, preset = "paper", stiffness_rule, D, u0 = "8", h0, L, threads = "0", seed = "1";
   std::string gravity, base_friction, arrival_fraction;
   bool json = false, quiet = false, series = false;
 };
@@ -127,7 +127,7 @@ int RunWaveSpeed(const WaveSpeedConfig& c) {
   auto last = start;
   impact::ConfinedProgress progress;
   if (!c.quiet) {
-    std::cerr << "wave-speed: packing " << static_cast<long long>(t.scene.ExpectedParticleCount())
+    std::cerr << "wave-speed: packing ~" << static_cast<long long>(t.scene.ExpectedParticleCount())
               << " grains (n0 = " << t.scene.n0 << ", D = " << t.scene.D_m << " m, L = "
               << t.scene.L_m << " m, h0 = " << t.scene.h0_m << " m)\n";
     progress = [&last](double t_s, double limit_s, std::size_t arrived, std::size_t stations,
@@ -208,9 +208,10 @@ void AddWaveSpeedCommand(CLI::App& app, Runner* runner) {
       "wave-speed", "Confined test: compression-wave velocity u_m (impulse and front arrival)");
   cmd->add_option("--n0", cfg->n0, "Porosity n0 [-], in (0, 1)")->required();
   cmd->add_option("--preset", cfg->preset,
-                  "quick (D 0.3 m, L 20 m) or paper (D 0.2 m, L 30 m); h0 = 3 m (default quick)");
+                  "quick (D 0.3 m, L 20 m) or paper (D 0.2 m, L 30 m); h0 = 3 m (default paper)");
   cmd->add_option("--stiffness-rule", cfg->stiffness_rule,
-                  "series, mean or constant (default: the engine's default)");
+                  "series, mean or constant (default: " +
+                      std::string(dem::ToString(dem::MaterialConfig{}.stiffness_rule)) + ")");
   cmd->add_option("--D", cfg->D, "Mean grain diameter D [m] (overrides the preset)");
   cmd->add_option("--u0", cfg->u0, "Impact velocity u0 [m/s], > 0 (default 8, as in the reference impact T01)");
   cmd->add_option("--h0", cfg->h0, "Mass height h0 [m] (overrides the preset)");
