@@ -19,5 +19,6 @@ void AddValidateCommand(CLI::App& app, Runner* runner);
 void AddSimulateCommand(CLI::App& app, Runner* runner);
 void AddExportCommand(CLI::App& app, Runner* runner);
 void AddCampaignCommand(CLI::App& app, Runner* runner);
+void AddWaveSpeedCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

@@ -46,6 +46,7 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddSimulateCommand(app, &runner);
     impactfit::apps::AddExportCommand(app, &runner);
     impactfit::apps::AddCampaignCommand(app, &runner);
+    impactfit::apps::AddWaveSpeedCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
