@@ -23,7 +23,7 @@ class CliFixture : public ::testing::Test {
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     dir_ = fs::temp_directory_path() /
-           (std::string("impactfit_sim_") + info->test_suite_name() + "_" + info->name());
+           (std::string("impactfit_cli_") + info->test_suite_name() + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -1,53 +1,23 @@
 // End-to-end tests of the `impactfit` binary: exit codes, one-line errors,
 // JSON keys of the public contract (DESIGN.md §5), no partial output files.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
+
 namespace {
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using impactfit::testing_cli::CliFixture;
+using impactfit::testing_cli::Result;
 
-class Cli : public ::testing::Test {
+class Cli : public CliFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           (std::string("impactfit_cli_") +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Result Run(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(IMPACTFIT_BIN) + " " + args + " >" + out.string() +
-                            " 2>" + err.string() + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Slurp(out);
-    r.err = Slurp(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
-  static std::string Slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
   // Every line of stderr is "error: ...", and there is at least one.
   static void ExpectErrorLines(const Result& r, const std::string& fragment) {
     EXPECT_EQ(r.code, 2) << r.err;
@@ -56,7 +26,6 @@ class Cli : public ::testing::Test {
     std::istringstream lines(r.err);
     for (std::string line; std::getline(lines, line);) EXPECT_EQ(line.rfind("error: ", 0), 0u);
   }
-  fs::path dir_;
 };
 
 TEST_F(Cli, PredictJsonHasTheContractKeys) {
