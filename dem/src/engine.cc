@@ -10,6 +10,15 @@
 #include <sstream>
 #include <utility>
 
+// AVX2/AVX-512 clones with run-time dispatch (GCC). Clang 14 cannot clone
+// function templates, so a clang build (the fuzz build) uses one baseline
+// version; the results are the same bits either way (-ffp-contract=off).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define IMPACTFIT_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define IMPACTFIT_SIMD_CLONES
+#endif
+
 namespace impactfit::dem {
 namespace {
 
@@ -534,7 +543,7 @@ void Engine::Reorder() {
 // Cloned for AVX2 and AVX-512 with run-time dispatch (the binary still runs
 // on any x86-64); -ffp-contract=off keeps every clone bit-identical.
 template <bool kDamping>
-__attribute__((target_clones("avx512f", "avx2", "default"))) void ContactBatchKernel(ContactBatch& b, std::size_t m, const StiffnessCoefficients& kn,
+IMPACTFIT_SIMD_CLONES void ContactBatchKernel(ContactBatch& b, std::size_t m, const StiffnessCoefficients& kn,
                         const StiffnessCoefficients& kt, double mu, double zn2, double zt2,
                         double dt) {
   double* __restrict dx = b.dx.data();
@@ -711,7 +720,7 @@ void IntegrateScratch::Prepare(const Vec3& g) {
 // the terms of the per-grain sums (v_n^2, g·x_n, (x_{n+1} - ref)^2) left in
 // the scratch. Each component runs exactly the scalar arithmetic (no FMA
 // contraction), so the vector width does not change any bit.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void IntegrateBlock(
+IMPACTFIT_SIMD_CLONES void IntegrateBlock(
     IntegrateScratch& s, std::size_t m3, double* __restrict force, double* __restrict vel,
     double* __restrict pos, const float* __restrict ref, double k1, double k2, double dt) {
   const double* __restrict g3 = s.g3.data();
