@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the CSV-reader fuzz target with clang++ (libFuzzer + ASan) in its own
 # build folder and runs it for N seconds (default 30) from the seed corpus.
-#   tests/fuzz/run.sh [SECONDS]        (BUILD_DIR=build-fuzz by default)
+#   tests/fuzz/run.sh [SECONDS]        (BUILD_DIR=build-fuzz by default; FUZZ_SEED=1)
 # New interesting inputs go to $BUILD_DIR/corpus (the seed corpus in the
 # tree is not modified). A crash input is copied into tests/fuzz/regressions/
 # (replayed by the measurement_csv_replay_test GoogleTest) and the script
@@ -25,7 +25,7 @@ mkdir -p "$work" "$artifacts"
 rm -f "$artifacts"crash-* "$artifacts"leak-* "$artifacts"timeout-* "$artifacts"oom-*
 status=0
 "$build_dir/tests/fuzz/measurement_csv_fuzz" -max_total_time="$seconds" -max_len=4096 \
-  -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$artifacts" -print_final_stats=1 \
+  -seed="${FUZZ_SEED:-1}" -timeout=10 -rss_limit_mb=2048 -artifact_prefix="$artifacts" -print_final_stats=1 \
   "$work" tests/fuzz/corpus || status=$?
 found=0
 for f in "$artifacts"crash-* "$artifacts"leak-* "$artifacts"timeout-* "$artifacts"oom-*; do
