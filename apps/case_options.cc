@@ -31,17 +31,22 @@ double ParseNumberOption(const std::string& option, const std::string& text) {
   return *v;
 }
 
+std::optional<double> ParseOptionalNumber(const std::string& option, const std::string& text,
+                                          Violations* errors) {
+  if (text.empty()) return std::nullopt;
+  try {
+    return ParseNumberOption(option, text);
+  } catch (const InputError& e) {
+    errors->Add(e.what());
+    return std::nullopt;
+  }
+}
+
 ResolvedCase ResolveCase(const CaseOptions& o) {
   ResolvedCase r;
   Violations v;
-  auto number = [&v](const std::string& option, const std::string& text) -> std::optional<double> {
-    if (text.empty()) return std::nullopt;
-    try {
-      return ParseNumberOption(option, text);
-    } catch (const InputError& e) {
-      v.Add(e.what());
-      return std::nullopt;
-    }
+  auto number = [&v](const std::string& option, const std::string& text) {
+    return ParseOptionalNumber(option, text, &v);
   };
   const auto h0 = number("--h0", o.h0), alpha0 = number("--alpha0", o.alpha0),
              u0 = number("--u0", o.u0), n0 = number("--n0", o.n0), L = number("--L", o.L),

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "impactfit/core/error.h"
 #include "impactfit/fit/coefficients.h"
 #include "impactfit/fit/loading_function.h"
 
@@ -31,5 +32,10 @@ ResolvedCase ResolveCase(const CaseOptions& o);
 
 // Strict number parse of an option value; throws InputError naming the option.
 double ParseNumberOption(const std::string& option, const std::string& text);
+
+// The same for an optional option: nullopt when `text` is empty; a bad value
+// is added to *errors (so every problem is reported at once) and gives nullopt.
+std::optional<double> ParseOptionalNumber(const std::string& option, const std::string& text,
+                                          Violations* errors);
 
 }  // namespace impactfit::apps

@@ -25,13 +25,7 @@ struct IngestConfig {
 };
 
 std::optional<double> Opt(const std::string& option, const std::string& text, Violations* v) {
-  if (text.empty()) return std::nullopt;
-  try {
-    return ParseNumberOption(option, text);
-  } catch (const InputError& e) {
-    v->Add(e.what());
-    return std::nullopt;
-  }
+  return ParseOptionalNumber(option, text, v);
 }
 
 int RunIngest(const IngestConfig& cfg) {

@@ -22,14 +22,8 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
 }
 
 void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
-  auto number = [v](const std::string& option, const std::string& text) -> std::optional<double> {
-    if (text.empty()) return std::nullopt;
-    try {
-      return ParseNumberOption(option, text);
-    } catch (const InputError& e) {
-      v->Add(e.what());
-      return std::nullopt;
-    }
+  auto number = [v](const std::string& option, const std::string& text) {
+    return ParseOptionalNumber(option, text, v);
   };
   auto integer = [v](const std::string& option, const std::string& text,
                      long long lo) -> std::optional<long long> {

@@ -37,13 +37,7 @@ struct WaveSpeedConfig {
 };
 
 std::optional<double> Number(Violations& v, const std::string& option, const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  try {
-    return ParseNumberOption(option, text);
-  } catch (const InputError& e) {
-    v.Add(e.what());
-    return std::nullopt;
-  }
+  return ParseOptionalNumber(option, text, &v);
 }
 
 std::optional<long long> Integer(Violations& v, const std::string& option, const std::string& text,
