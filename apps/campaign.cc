@@ -24,6 +24,7 @@
 #include <sstream>
 #include <thread>
 
+#include "campaign.h"
 #include "commands.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/campaign_file.h"
@@ -35,13 +36,6 @@
 namespace impactfit::apps {
 namespace {
 namespace fs = std::filesystem;
-
-struct CampaignConfig {
-  std::string file, cases, output;
-  RunOptions run;
-  std::string jobs = "1";
-  bool resume = false;
-};
 
 std::vector<std::string> SplitList(const std::string& s) {
   std::vector<std::string> out;
@@ -69,6 +63,8 @@ void RemoveStaleTemps(const fs::path& dir, const std::string& file) {
     if (name.rfind(prefix, 0) == 0) fs::remove(e.path(), ec);
   }
 }
+
+}  // namespace
 
 int RunCampaign(const CampaignConfig& cfg) {
   Violations v;
@@ -223,8 +219,6 @@ int RunCampaign(const CampaignConfig& cfg) {
   }
   return 0;
 }
-
-}  // namespace
 
 void AddCampaignCommand(CLI::App& app, Runner* runner) {
   auto cfg = std::make_shared<CampaignConfig>();

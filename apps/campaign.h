@@ -1,0 +1,24 @@
+// The campaign runner behind `impactfit campaign`, callable by other
+// commands (`recalibrate`) without going through the command line.
+#pragma once
+
+#include <string>
+
+#include "sim_options.h"
+
+namespace impactfit::apps {
+
+struct CampaignConfig {
+  std::string file;    // campaign CSV
+  std::string cases;   // comma-separated ids or tags; empty = all
+  std::string output;  // folder: <id>.h5 per case + index.csv
+  RunOptions run;
+  std::string jobs = "1";
+  bool resume = false;
+};
+
+// Runs the selected cases; returns the exit code (0 all done, 1 a case
+// failed or blew up). Throws InputError for bad input before running any case.
+int RunCampaign(const CampaignConfig& cfg);
+
+}  // namespace impactfit::apps
