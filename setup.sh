@@ -37,7 +37,9 @@ cmake --build "$build_dir" -j "$jobs" >&2
 
 case "$job" in
   run)
-    "$build_dir/bin/impactfit" predict --case T01
+    # The main job: a quick recalibration (campaign -> fit -> validation ->
+    # report), resumed from the runs already made by an earlier call.
+    "$build_dir/bin/impactfit" recalibrate --preset quick --resume
     ;;
   test)
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs"

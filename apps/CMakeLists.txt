@@ -1,6 +1,7 @@
 # apps: the `impactfit` CLI, thin glue over dem, fit and data.
 add_library(impactfit_cli STATIC case_options.cc report.cc predict.cc check.cc ingest.cc fit_command.cc feature_sources.cc synthesize.cc extract.cc validate.cc
-  simulation.cc sim_options.cc simulate.cc export.cc campaign.cc wave_speed.cc)
+  simulation.cc sim_options.cc simulate.cc export.cc campaign.cc wave_speed.cc
+  recalibrate.cc recalibration_report.cc)
 target_include_directories(impactfit_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(impactfit_cli
   PUBLIC impactfit_fit impactfit_data impactfit_impact CLI11::CLI11 nlohmann_json::nlohmann_json

@@ -1,5 +1,8 @@
 #include "case_options.h"
 
+#include <cmath>
+#include <iostream>
+
 #include "impactfit/core/error.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/coefficient_file.h"
@@ -91,10 +94,23 @@ ResolvedCase ResolveCase(const CaseOptions& o) {
 
   const std::filesystem::path coeffs =
       o.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(o.coeffs);
-  r.coefficients = data::ReadCoefficientFile(coeffs).set;
+  r.coefficients = ReadPredictionCoefficients(coeffs);
   r.coefficients_path = coeffs.string();
   if (um) r.coefficients.material.u_m_m_per_s = *um;
   return r;
+}
+
+fit::CoefficientSet ReadPredictionCoefficients(const std::filesystem::path& path) {
+  data::CoefficientFile file = data::ReadCoefficientFile(path, /*allow_missing_values=*/true);
+  for (const auto& rec : file.records) {
+    const auto id = fit::CoefficientByName(rec.name);
+    if (!id || std::isfinite(file.set[*id])) continue;
+    file.set[*id] = rec.published;
+    std::cerr << "warning: " << path.string() << ": " << rec.name << " has no fitted value ("
+              << (rec.reason.empty() ? std::string("no value") : rec.reason)
+              << "); its published value " << rec.published << " is used\n";
+  }
+  return file.set;
 }
 
 }  // namespace impactfit::apps

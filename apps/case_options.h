@@ -7,6 +7,8 @@
 #include <string>
 
 #include "impactfit/core/error.h"
+#include <filesystem>
+
 #include "impactfit/fit/coefficients.h"
 #include "impactfit/fit/loading_function.h"
 
@@ -37,5 +39,12 @@ double ParseNumberOption(const std::string& option, const std::string& text);
 // is added to *errors (so every problem is reported at once) and gives nullopt.
 std::optional<double> ParseOptionalNumber(const std::string& option, const std::string& text,
                                           Violations* errors);
+
+// The coefficient set for prediction from a coefficient file. A refit
+// (`fit -o`, `recalibrate`) may hold coefficients its data could not identify
+// ("value": null): each is replaced by its published value (the file's
+// "published" key) with one warning line on stderr naming it and the reason,
+// so a partial refit stays usable. Throws InputError for a bad file.
+fit::CoefficientSet ReadPredictionCoefficients(const std::filesystem::path& path);
 
 }  // namespace impactfit::apps

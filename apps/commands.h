@@ -20,5 +20,6 @@ void AddSimulateCommand(CLI::App& app, Runner* runner);
 void AddExportCommand(CLI::App& app, Runner* runner);
 void AddCampaignCommand(CLI::App& app, Runner* runner);
 void AddWaveSpeedCommand(CLI::App& app, Runner* runner);
+void AddRecalibrateCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

@@ -18,8 +18,9 @@ std::vector<fs::path> ExpandInputs(const std::vector<std::string>& inputs) {
       std::vector<fs::path> found;
       for (const auto& e : fs::directory_iterator(in, ec)) {
         const auto ext = e.path().extension();
-        if (e.is_regular_file() && (ext == ".h5" || ext == ".csv") &&
-            e.path().filename().string().front() != '.')
+        const std::string name = e.path().filename().string();
+        if (e.is_regular_file() && (ext == ".h5" || ext == ".csv") && name.front() != '.' &&
+            name != "index.csv")
           found.push_back(e.path());
       }
       if (found.empty())
@@ -78,6 +79,37 @@ std::vector<fit::CaseFeatures> LoadFeatures(const std::vector<fs::path>& files,
     }
   }
   return all;
+}
+
+CaseCurves LoadCurves(const std::vector<fs::path>& files,
+                      const std::vector<fit::CaseFeatures>& cases, double default_u_m_m_per_s,
+                      const std::string& needed_by) {
+  if (files.size() != cases.size())
+    throw InputError(needed_by + " needs one dataset (.h5) per case, not feature tables");
+  CaseCurves out;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const auto& f = files[i];
+    if (f.extension() != ".h5")
+      throw InputError(f.string() + ": " + needed_by +
+                       " needs datasets (.h5) with their records, not feature tables");
+    const data::Dataset ds = data::ReadDataset(f);
+    const data::Channel* force = ds.series.Find(data::kForceChannel);
+    if (force == nullptr || force->components != 1)
+      throw InputError(f.string() + ": /time_series has no scalar channel " + data::kForceChannel);
+    out.records.push_back({ds.series.t_s, force->values});
+    fit::GlobalFitCase g;
+    g.id = cases[i].id;
+    g.impact = cases[i].impact;
+    g.u_m_m_per_s = cases[i].u_m_m_per_s > 0 ? cases[i].u_m_m_per_s : default_u_m_m_per_s;
+    g.weight = cases[i].weight;
+    g.t_s = ds.series.t_s;
+    g.f_kN_per_m = force->values;
+    if (const data::Channel* h = ds.series.Find(data::kContactHeightChannel);
+        h != nullptr && h->components == 1)
+      g.h_m = h->values;
+    out.curves.push_back(std::move(g));
+  }
+  return out;
 }
 
 }  // namespace impactfit::apps

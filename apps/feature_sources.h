@@ -1,14 +1,17 @@
 // Gathering per-case features from the command line's FILES_OR_DIRS: feature
 // tables (.csv, as `impactfit extract` writes) are read as they are; datasets
 // (.h5) have their features extracted; a folder contributes every .h5 and
-// .csv file directly inside it (sorted by name, for reproducibility).
+// .csv file directly inside it (sorted by name, for reproducibility), except
+// a campaign's index.csv.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "impactfit/fit/cross_validation.h"
 #include "impactfit/fit/features.h"
+#include "impactfit/fit/global_fit.h"
 
 namespace impactfit::apps {
 
@@ -28,5 +31,17 @@ fit::CaseFeatures ExtractDatasetFeatures(const std::filesystem::path& h5,
 // Throws InputError naming the file that fails.
 std::vector<fit::CaseFeatures> LoadFeatures(const std::vector<std::filesystem::path>& files,
                                             const ExtractionSettings& settings);
+
+// The force-time records behind `cases` (cases[i] from files[i], as
+// LoadFeatures gives them), for cross-validation and the global fit. Every
+// file must be a dataset (.h5) with a force channel; throws InputError naming
+// the file otherwise. `default_u_m_m_per_s` stands in for cases without u_m.
+struct CaseCurves {
+  std::vector<fit::CaseRecord> records;
+  std::vector<fit::GlobalFitCase> curves;
+};
+CaseCurves LoadCurves(const std::vector<std::filesystem::path>& files,
+                      const std::vector<fit::CaseFeatures>& cases, double default_u_m_m_per_s,
+                      const std::string& needed_by);
 
 }  // namespace impactfit::apps

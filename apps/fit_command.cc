@@ -100,32 +100,13 @@ int RunFit(const FitConfig& cfg) {
     std::printf("wrote %s\n", cfg.output.c_str());
   }
   if (cfg.cross_validate || cfg.global) {
-    std::vector<fit::CaseRecord> records;
-    std::vector<fit::GlobalFitCase> curves;
-    for (std::size_t i = 0; i < files.size(); ++i) {
-      const auto& f = files[i];
-      if (f.extension() != ".h5")
-        throw InputError(f.string() +
-                         ": --cross-validate and --global need datasets (.h5) with their records");
-      const data::Dataset ds = data::ReadDataset(f);
-      const data::Channel* force = ds.series.Find(data::kForceChannel);
-      if (force == nullptr) throw InputError(f.string() + ": no force_kN_per_m channel");
-      records.push_back({ds.series.t_s, force->values});
-      fit::GlobalFitCase g;
-      g.id = cases[i].id;
-      g.impact = cases[i].impact;
-      g.u_m_m_per_s = cases[i].u_m_m_per_s > 0 ? cases[i].u_m_m_per_s : settings.default_u_m_m_per_s;
-      g.weight = cases[i].weight;
-      g.t_s = ds.series.t_s;
-      g.f_kN_per_m = force->values;
-      if (const data::Channel* h = ds.series.Find(data::kContactHeightChannel)) g.h_m = h->values;
-      curves.push_back(std::move(g));
-    }
+    const CaseCurves curves =
+        LoadCurves(files, cases, settings.default_u_m_m_per_s, "--cross-validate and --global");
     if (cfg.cross_validate)
-      std::cout << '\n' << fit::FormatCrossValidation(fit::LeaveOneOut(cases, records, start, opt));
+      std::cout << '\n' << fit::FormatCrossValidation(fit::LeaveOneOut(cases, curves.records, start, opt));
     if (cfg.global) {
       const fit::CoefficientSet staged = fit::FittedCoefficientSet(result, start, cases, "staged");
-      std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves, staged), staged);
+      std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves.curves, staged), staged);
     }
   }
   bool all_converged = true;

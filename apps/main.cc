@@ -47,6 +47,7 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddExportCommand(app, &runner);
     impactfit::apps::AddCampaignCommand(app, &runner);
     impactfit::apps::AddWaveSpeedCommand(app, &runner);
+    impactfit::apps::AddRecalibrateCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -33,7 +33,7 @@ nlohmann::json OptionalNumber(const std::optional<double>& v) {
 int RunValidate(const ValidateConfig& cfg) {
   const std::filesystem::path coeffs_path =
       cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs);
-  fit::CoefficientSet set = data::ReadCoefficientFile(coeffs_path).set;
+  fit::CoefficientSet set = ReadPredictionCoefficients(coeffs_path);
   if (!cfg.um.empty()) {
     set.material.u_m_m_per_s = ParseNumberOption("--um", cfg.um);
     if (!(set.material.u_m_m_per_s > 0)) throw InputError("--um = " + cfg.um + ": must be > 0 (m/s)");

@@ -53,3 +53,13 @@ void AtomicTextFile::Commit() {
 }
 
 }  // namespace impactfit::data
+
+namespace impactfit::data {
+
+void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& content) {
+  AtomicTextFile f(path);
+  f.stream() << content;
+  f.Commit();
+}
+
+}  // namespace impactfit::data

@@ -73,6 +73,24 @@ std::string_view Unquote(std::string_view field) {
   return field;
 }
 
+std::string CsvNumber(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
+  return std::string(buf, r.ptr);
+}
+
+std::string CsvNumber(const std::optional<double>& v) { return v ? CsvNumber(*v) : std::string(); }
+
+std::string CsvText(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return q + '"';
+}
+
 }  // namespace impactfit::data
 
 #include <fstream>

@@ -17,6 +17,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr std::size_t kMinRecordSamples = 8;
 // Longest period searched, in units of h0/u_m (header essay).
 constexpr double kMaxPeriodTransits = 50.0;
+// Shortest period the start value looks for, in h0/u_m: the published u_r law
+// gives T >= 3.2 h0/u_m over the 80-case design.
+constexpr double kMinPeriodTransits = 3.0;
 constexpr double kPeriodMaxDeviation = 0.3;  // |T/T0 - 1| beyond this: doubtful
 constexpr double kPeriodMaxRelError = 0.05;  // SE_T/T beyond this: doubtful
 constexpr double kGrowthMaxRelError = 0.5;   // SE_b/b beyond this: doubtful
@@ -604,9 +607,20 @@ Measured Period(const ImpactRecord& r, const std::vector<double>& fs, const Peak
   const std::vector<double>& f = r.f_kN_per_m;
   if (!peak.t_p.usable()) return Missing("no first peak");
   const double transit = r.impact.h0_m / r.u_m_m_per_s;
-  const double sigma_s = NoiseSigma(f, 0, f.size()) / std::sqrt(std::max(1.0, w / dt));
+  // The start value is read off a force smoothed over the shortest plausible
+  // period (kMinPeriodTransits h0/u_m), not over w: on coarse DEM records the
+  // top of the impact peak carries grain-scale swings of 20-30 % of f_p over
+  // a few w, which the zigzag took for maxima (T01 at D/h0 = 1/6: T0 =
+  // 0.068 s against a visible 0.3 s oscillation). A box of width T_min keeps
+  // 94 % of an oscillation of period 5 T_min.
+  const double w_guess = std::max(w, kMinPeriodTransits * transit);
+  const std::vector<double> fg = w_guess > w ? BoxSmooth(t, f, w_guess) : fs;
+  std::size_t start = peak.index;  // the broad smoothing moves the peak a little
+  while (start + 1 < t.size() && fg[start + 1] >= fg[start]) ++start;
+  while (start > 0 && fg[start - 1] > fg[start] && t[peak.index] - t[start - 1] < w_guess) --start;
+  const double sigma_s = NoiseSigma(f, 0, f.size()) / std::sqrt(std::max(1.0, w_guess / dt));
   const double delta = std::max(4.0 * sigma_s, 0.02 * peak.f_p.value);
-  const double t0 = PeriodGuess_s(t, fs, peak.index, delta, kMaxPeriodTransits * transit);
+  const double t0 = PeriodGuess_s(t, fg, start, delta, kMaxPeriodTransits * transit);
   if (!(t0 > 0.0))
     return Missing("no post-peak oscillation found (fewer than two maxima confirmed by a fall of " +
                    Num(delta) + " kN/m)");
@@ -983,6 +997,18 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
     if (h_steady) h_tau_floor = h_tau;
     if (r.came_to_rest.has_value() && !*r.came_to_rest)
       MarkDoubtful(&cf.h_res_m, "the run never came to rest (producer's stop rule)");
+    // The contact height of a deposit at rest is the top of one grain: a
+    // steady window has next to no scatter (seen: SE 5e-6 m at D = 0.5 m),
+    // yet h_res is known only to about a grain. Floor the error at the
+    // quantisation error of a grain, D/sqrt(12), when D is known, so that
+    // such cases do not dominate the whitened law fits.
+    if (r.impact.D_m && cf.h_res_m.usable()) {
+      const double floor_se = *r.impact.D_m / std::sqrt(12.0);
+      if (!(cf.h_res_m.std_error >= floor_se)) {
+        cf.h_res_m.std_error = floor_se;
+        cf.h_res_m.note += "; std. error floored at D/sqrt(12)";
+      }
+    }
     cf.h_res_star = {cf.h_res_m.value / h0, cf.h_res_m.std_error / h0, cf.h_res_m.quality,
                      "h_res/h0"};
     const double scale_N_per_m =

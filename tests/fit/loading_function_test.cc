@@ -217,6 +217,31 @@ TEST(LoadingFunction, AutodiffFiniteAtTimeZeroWithSmallC1) {
   EXPECT_NEAR(xi.v[0], -1.3 * 0.5 * std::log(0.25) * xi.a, 1e-14);
 }
 
+TEST(LoadingFunction, AutodiffFiniteWhereXiUnderflows) {
+  // A fit trying large c1 (seen: c1 = 1111, c2 = 1642 while fitting a DEM
+  // record) makes pow(t*, c1) overflow late in the record: xi = 0 there and
+  // its derivatives must be 0, not 0 * inf = NaN.
+  using J = ceres::Jet<double, 2>;
+  LoadingTerms<J> p;
+  p.c1 = J(1111.5, 0);
+  p.c2 = J(1642.1, 1);
+  for (const double t : {0.5, 1.0, 1.001, 2.0, 100.0}) {
+    const J xi = DecayXi(t, p);
+    EXPECT_TRUE(std::isfinite(xi.a)) << t;
+    EXPECT_TRUE(xi.v.allFinite()) << t;
+    EXPECT_NEAR(xi.a, std::exp(-1642.1 * std::pow(t, 1111.5)), 1e-300) << t;
+  }
+  // Just below the cut-off the value and derivatives are the exact ones.
+  LoadingTerms<J> q;
+  q.c1 = J(2.0, 0);
+  q.c2 = J(1.0, 1);
+  const double t = 4.0;  // c2 t^c1 = 16: xi = e^-16
+  const J xi = DecayXi(t, q);
+  EXPECT_NEAR(xi.a, std::exp(-16.0), 1e-20);
+  EXPECT_NEAR(xi.v[1], -16.0 * xi.a, 1e-18);
+  EXPECT_NEAR(xi.v[0], -16.0 * std::log(4.0) * xi.a, 1e-18);
+}
+
 TEST(LoadingFunction, TrapezoidImpulseConverges) {
   const LoadingFunction lf(T01(), Published());
   Curve coarse, fine;

@@ -41,3 +41,10 @@ class AtomicTextFile {
 };
 
 }  // namespace impactfit::data
+
+namespace impactfit::data {
+
+// Writes `content` to `path` through AtomicTextFile (reports, summaries).
+void WriteTextFileAtomic(const std::filesystem::path& path, const std::string& content);
+
+}  // namespace impactfit::data

@@ -26,6 +26,13 @@ char DetectDelimiter(std::string_view header);
 // Removes one pair of surrounding double quotes ("Force [kN]" -> Force [kN]).
 std::string_view Unquote(std::string_view field);
 
+// Writing CSV fields: the shortest text that reads back as the same double;
+// empty for an absent optional; text quoted when it holds a comma, a quote
+// or a line break (line breaks become blanks).
+std::string CsvNumber(double v);
+std::string CsvNumber(const std::optional<double>& v);
+std::string CsvText(const std::string& s);
+
 }  // namespace impactfit::data
 
 #include <filesystem>

@@ -151,12 +151,17 @@ T ContactHeightStar(const S& t_star, const LoadingTerms<T>& p) {
 }
 
 // xi(t*) = exp(-c2 t*^c1) (Eq. 12), with xi = 1 at t* <= 0 (no pow(0, c1):
-// its derivative is infinite for c1 < 1).
+// its derivative is infinite for c1 < 1). Where c2 t*^c1 > e^7 (~1100), xi
+// is below e^-1096 and underflows to 0; it is returned as an exact 0, since
+// under ceres::Jet the derivative of exp(-c2 pow(t*, c1)) would there be
+// 0 * inf = NaN (pow overflows first when a fit tries large c1).
 template <typename T, typename S>
 T DecayXi(const S& t_star, const LoadingTerms<T>& p) {
   using std::exp;
+  using std::log;
   using std::pow;
   if (t_star <= 0.0) return T(1.0);
+  if (p.c1 * log(t_star) + log(p.c2) > 7.0) return T(0.0);  // false for c2 <= 0 (NaN)
   return exp(-p.c2 * pow(t_star, p.c1));
 }
 

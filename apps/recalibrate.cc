@@ -1,0 +1,338 @@
+// `impactfit recalibrate`: the main job. Runs the DEM campaign (or resumes
+// it), extracts the per-case features, fits the seven laws (18 coefficients)
+// with uncertainty, cross-validates the refit against the published
+// coefficients case by case, and writes a report. Everything lands in one
+// folder (default recalibration-<preset>/):
+//   runs/<id>.h5, runs/index.csv   the campaign (campaign.h)
+//   features.csv                   per-case features (as `extract` writes)
+//   coefficients.json              the refit (as `fit -o` writes; predict --coeffs)
+//   cross_validation.csv           leave-one-case-out, per case
+//   report.md                      the human-readable report
+// Each file is written atomically. --resume reuses complete runs.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "campaign.h"
+#include "case_options.h"
+#include "commands.h"
+#include "feature_sources.h"
+#include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
+#include "impactfit/data/campaign_file.h"
+#include "impactfit/data/coefficient_file.h"
+#include "impactfit/data/cross_validation_csv.h"
+#include "impactfit/data/dataset.h"
+#include "impactfit/data/features_csv.h"
+#include "impactfit/data/fit_result_file.h"
+#include "impactfit/data/paths.h"
+#include "impactfit/fit/cross_validation.h"
+#include "impactfit/fit/global_fit.h"
+#include "impactfit/fit/law_fits.h"
+#include "recalibration_report.h"
+
+namespace impactfit::apps {
+namespace {
+namespace fs = std::filesystem;
+
+struct RecalibrateConfig {
+  std::string campaign, cases, output, jobs, bootstrap = "200", seed = "1", coeffs, loss = "none";
+  RunOptions run;
+  bool resume = false, include_outside = false, global = false, no_cross_validation = false;
+};
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+void Stage(int k, const char* what) {
+  std::cout << "\n== " << k << "/4 " << what << " ==\n" << std::flush;
+}
+
+long long WholeNumber(const std::string& option, const std::string& text, long long min,
+                      Violations* v) {
+  try {
+    const double x = ParseNumberOption(option, text);
+    if (x != static_cast<double>(static_cast<long long>(x)) || x < static_cast<double>(min))
+      throw InputError("");
+    return static_cast<long long>(x);
+  } catch (const InputError&) {
+    v->Add(option + " = " + text + ": must be a whole number >= " + std::to_string(min));
+    return min;
+  }
+}
+
+// Features of the complete runs, extracted by `jobs` threads (HDF5 access is
+// serialized inside data/; the Ceres fits of each case run in parallel).
+std::vector<fit::CaseFeatures> ExtractAll(const std::vector<fs::path>& files,
+                                          const ExtractionSettings& settings, int jobs,
+                                          std::vector<std::string>* failures) {
+  std::vector<std::optional<fit::CaseFeatures>> out(files.size());
+  std::vector<std::string> errors(files.size());
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t i = next++; i < files.size(); i = next++) {
+      try {
+        out[i] = ExtractDatasetFeatures(files[i], settings);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+    }
+  };
+  std::vector<std::thread> team;
+  for (int t = 1; t < jobs; ++t) team.emplace_back(work);
+  work();
+  for (auto& t : team) t.join();
+  std::vector<fit::CaseFeatures> cases;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (out[i]) cases.push_back(std::move(*out[i]));
+    else failures->push_back(errors[i]);
+  }
+  return cases;
+}
+
+int RunRecalibrate(const RecalibrateConfig& cfg) {
+  const auto t_start = std::chrono::steady_clock::now();
+  Violations v;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const int jobs = cfg.jobs.empty() ? static_cast<int>(cores)
+                                    : static_cast<int>(WholeNumber("--jobs", cfg.jobs, 1, &v));
+  fit::LawFitOptions opt;
+  opt.bootstrap_resamples = static_cast<int>(WholeNumber("--bootstrap", cfg.bootstrap, 0, &v));
+  opt.seed = static_cast<std::uint64_t>(WholeNumber("--bootstrap-seed", cfg.seed, 0, &v));
+  opt.include_outside = cfg.include_outside;
+  opt.loss = cfg.loss == "huber"    ? fit::RobustLoss::kHuber
+             : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
+                                    : fit::RobustLoss::kNone;
+  for (auto& m : opt.Validate()) v.Add(std::move(m));
+  v.ThrowIfAny();
+
+  const fs::path start_path =
+      cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : fs::path(cfg.coeffs);
+  fit::CoefficientSet published = data::ReadCoefficientFile(start_path).set;
+  // The quick preset runs at D/h0 = 1/6, coarser than the domain's D/h0 bound
+  // (the paper's resolution requirement): that condition is about the DEM
+  // data, not the flow, and would leave every quick case out, so it is waived
+  // for the quick preset and the report says so. Every other condition holds.
+  std::string waived;
+  if (cfg.run.preset != "paper" && std::isfinite(published.domain.d_over_h0_max)) {
+    char b[160];
+    std::snprintf(b, sizeof b,
+                  "D/h0 <= %g waived: the %s preset runs coarser (its D/h0 error is stated in "
+                  "docs/campaign.md)",
+                  published.domain.d_over_h0_max, cfg.run.preset.c_str());
+    waived = b;
+    published.domain.d_over_h0_max = 1.0;  // a grain no larger than the flow
+  }
+  const fs::path campaign_path =
+      cfg.campaign.empty() ? data::DefaultCampaignPath() : fs::path(cfg.campaign);
+  const fs::path dir = cfg.output.empty() ? fs::path("recalibration-" + cfg.run.preset)
+                                          : fs::path(cfg.output);
+  const fs::path runs = dir / "runs";
+
+  RecalibrationReport report;
+  report.settings = {{"preset", cfg.run.preset},
+                     {"cases", cfg.cases.empty() ? "all" : cfg.cases},
+                     {"jobs", std::to_string(jobs)},
+                     {"resume", cfg.resume ? "yes" : "no"},
+                     {"bootstrap resamples", std::to_string(opt.bootstrap_resamples)},
+                     {"bootstrap seed", std::to_string(opt.seed)},
+                     {"robust loss", cfg.loss},
+                     {"cases outside the validity domain", cfg.include_outside ? "kept" : "left out"}};
+  for (const auto& [name, value] :
+       {std::pair{"--D", cfg.run.D}, {"--stiffness-rule", cfg.run.stiffness_rule},
+        {"--t-end", cfg.run.t_end}, {"--threads", cfg.run.threads}, {"--seed (packing)", cfg.run.seed},
+        {"--um", cfg.run.um}})
+    if (!value.empty()) report.settings.emplace_back(name, value);
+  report.preset = cfg.run.preset;
+  report.campaign_file = campaign_path.string();
+  report.published_file = start_path.string();
+  report.output_dir = dir.string();
+  report.created_utc = data::NowUtcIso8601();
+  if (!waived.empty()) report.settings.emplace_back("validity domain", waived);
+
+  // 1. Campaign (validates every case before running any).
+  Stage(1, "campaign");
+  CampaignConfig camp;
+  camp.file = campaign_path.string();
+  camp.cases = cfg.cases;
+  camp.output = runs.string();
+  camp.run = cfg.run;
+  camp.jobs = std::to_string(jobs);
+  camp.resume = cfg.resume;
+  auto t0 = std::chrono::steady_clock::now();
+  const int campaign_status = RunCampaign(camp);
+  report.campaign_wall_s = Seconds(t0);
+
+  // The runs to use: every selected case whose dataset is complete and did
+  // not blow up (a failed case is reported, the others go on).
+  std::vector<data::CampaignCase> selected = data::ReadCampaign(campaign_path);
+  if (!cfg.cases.empty()) {
+    std::vector<data::CampaignCase> keep;
+    std::stringstream ss(cfg.cases);
+    std::string key;
+    while (std::getline(ss, key, ','))
+      if (!key.empty()) {
+        const auto& c = data::FindCase(selected, key, campaign_path);
+        if (std::none_of(keep.begin(), keep.end(), [&](const auto& k) { return k.id == c.id; }))
+          keep.push_back(c);
+      }
+    selected = keep;
+  }
+  std::vector<fs::path> files;
+  for (const auto& c : selected) {
+    const fs::path f = runs / (c.id + ".h5");
+    std::string why;
+    if (data::IsCompleteDataset(f, &why)) files.push_back(f);
+    else report.failed_runs.push_back(c.id + ": " + why);
+  }
+  report.cases_selected = static_cast<int>(selected.size());
+
+  // 2. Features.
+  Stage(2, "feature extraction");
+  t0 = std::chrono::steady_clock::now();
+  ExtractionSettings settings;
+  settings.default_u_m_m_per_s = published.material.u_m_m_per_s;
+  settings.default_u_m_source = "published coefficients";
+  std::vector<std::string> extraction_failures;
+  std::vector<fit::CaseFeatures> cases = ExtractAll(files, settings, jobs, &extraction_failures);
+  for (auto& e : extraction_failures) {
+    std::cerr << "warning: " << e << " (case left out)\n";
+    report.failed_runs.push_back(e);
+  }
+  {
+    // Keep files[] aligned with cases[] (LoadCurves needs one file per case).
+    std::vector<fs::path> kept;
+    for (const auto& c : cases)
+      for (const auto& f : files)
+        if (f.stem().string() == c.id) kept.push_back(f);
+    if (kept.size() == cases.size()) files = kept;
+  }
+  const fs::path features_path = dir / "features.csv";
+  data::WriteFeaturesCsv(features_path, cases);
+  report.extraction_wall_s = Seconds(t0);
+  std::printf("%zu cases, features written to %s (%.1f s)\n", cases.size(),
+              features_path.string().c_str(), report.extraction_wall_s);
+  if (cases.size() < 3)
+    throw std::runtime_error("only " + std::to_string(cases.size()) +
+                             " complete run(s): too few to fit (see " + (runs / "index.csv").string() +
+                             ")");
+
+  // 3. Law fits.
+  Stage(3, "law fits");
+  if (!waived.empty()) std::cout << "validity domain: " << waived << "\n";
+  t0 = std::chrono::steady_clock::now();
+  report.fit = fit::FitLaws(cases, published, opt);
+  report.fit_wall_s = Seconds(t0);
+  std::cout << fit::FormatFitTable(report.fit);
+  const fit::CoefficientSet refit = fit::FittedCoefficientSet(
+      report.fit, published, cases,
+      "impactfit recalibrate (preset " + cfg.run.preset + ", " + std::to_string(cases.size()) +
+          " cases of " + campaign_path.filename().string() + ")");
+  const fs::path coeffs_path = dir / "coefficients.json";
+  data::WriteFitResultFile(coeffs_path, report.fit, refit);
+  std::printf("wrote %s (%.1f s with %d bootstrap resamples)\n", coeffs_path.string().c_str(),
+              report.fit_wall_s, opt.bootstrap_resamples);
+  report.bootstrap_resamples = opt.bootstrap_resamples;
+  report.include_outside = opt.include_outside;
+  for (const auto& c : cases) report.u_m_by_case.push_back({c.id, c.impact.n0, c.u_m_m_per_s});
+
+  // 4. Validation: leave-one-case-out over the cases the fit used.
+  Stage(4, "cross-validation");
+  t0 = std::chrono::steady_clock::now();
+  if (!cfg.no_cross_validation || cfg.global) {
+    std::vector<fit::CaseFeatures> used;
+    std::vector<fs::path> used_files;
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+      const bool outside =
+          std::any_of(report.fit.outside_domain.begin(), report.fit.outside_domain.end(),
+                      [&](const fit::ExcludedCase& e) { return e.id == cases[i].id; });
+      if (!outside) {
+        used.push_back(cases[i]);
+        used_files.push_back(files[i]);
+      }
+    }
+    const CaseCurves curves = LoadCurves(used_files, used, settings.default_u_m_m_per_s,
+                                         "cross-validation");
+    if (!cfg.no_cross_validation) {
+      if (used.size() >= 3) {
+        report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt);
+        std::cout << fit::FormatCrossValidation(*report.cross_validation);
+        data::WriteCrossValidationCsv(dir / "cross_validation.csv", *report.cross_validation);
+      } else {
+        std::cout << "skipped: fewer than 3 cases inside the validity domain\n";
+      }
+    }
+    if (cfg.global && !used.empty()) {
+      const fit::CoefficientSet staged =
+          fit::FittedCoefficientSet(report.fit, published, used, "staged");
+      report.global = fit::FitGlobal(curves.curves, staged);
+      std::cout << '\n' << fit::FormatGlobalFit(*report.global, staged);
+    }
+  } else {
+    std::cout << "skipped (--no-cross-validation)\n";
+  }
+  report.validation_wall_s = Seconds(t0);
+  report.total_wall_s = Seconds(t_start);
+
+  const fs::path report_path = dir / "report.md";
+  data::WriteTextFileAtomic(report_path, FormatRecalibrationReport(report, published));
+  std::printf("\nrecalibration: %zu cases in %.0f s (campaign %.0f s, extraction %.1f s, fit %.1f s, "
+              "validation %.1f s)\nreport: %s\n",
+              cases.size(), report.total_wall_s, report.campaign_wall_s, report.extraction_wall_s,
+              report.fit_wall_s, report.validation_wall_s, report_path.string().c_str());
+
+  // A law its data cannot identify is a result; a fit that fails is not.
+  bool converged = true;
+  for (const auto& c : report.fit.coefficients)
+    converged = converged && c.status != fit::EstimateStatus::kNotConverged;
+  if (!converged) std::cerr << "error: a law fit did not converge; see the report\n";
+  if (campaign_status != 0 || !report.failed_runs.empty()) {
+    std::cerr << "error: " << report.failed_runs.size()
+              << " case(s) could not be used; see the report\n";
+    return 1;
+  }
+  return converged ? 0 : 1;
+}
+
+}  // namespace
+
+void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
+  auto cfg = std::make_shared<RecalibrateConfig>();
+  CLI::App* cmd = app.add_subcommand(
+      "recalibrate",
+      "The main job: campaign -> features -> law fits (18 coefficients, with uncertainty) -> "
+      "leave-one-out validation -> report, all in one folder");
+  cmd->add_option("--campaign", cfg->campaign,
+                  "Campaign file (CSV; default the packaged data/campaigns/paper80.csv)");
+  cmd->add_option("--cases", cfg->cases, "Comma-separated row ids or Table 3 tags (default: all)");
+  cmd->add_option("-o,--output", cfg->output,
+                  "Output folder (default recalibration-<preset>; created if missing)");
+  cmd->add_option("--jobs", cfg->jobs, "Cases run (and extracted) at once (default: cores)");
+  cmd->add_flag("--resume", cfg->resume, "Reuse the complete runs already in the output folder");
+  cmd->add_option("--bootstrap", cfg->bootstrap, "Case-bootstrap resamples (default 200)");
+  cmd->add_option("--bootstrap-seed", cfg->seed, "Bootstrap seed (default 1; --seed is the packing seed)");
+  cmd->add_option("--loss", cfg->loss, "Robust loss of the law fits: none (default), huber, cauchy")
+      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  cmd->add_flag("--include-outside", cfg->include_outside,
+                "Keep cases outside the validity domain in the fits (left out and listed by default)");
+  cmd->add_flag("--global", cfg->global,
+                "Also fit all 18 coefficients jointly to the whole curves (beyond the paper)");
+  cmd->add_flag("--no-cross-validation", cfg->no_cross_validation,
+                "Skip the leave-one-case-out validation");
+  cmd->add_option("--coeffs", cfg->coeffs,
+                  "Published/start coefficient file (default data/coefficients/published.json)");
+  AddRunOptions(cmd, &cfg->run);
+  cmd->callback([cfg, runner] { *runner = [cfg] { return RunRecalibrate(*cfg); }; });
+}
+
+}  // namespace impactfit::apps

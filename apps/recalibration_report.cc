@@ -1,0 +1,221 @@
+#include "recalibration_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "impactfit/core/version.h"
+
+namespace impactfit::apps {
+namespace {
+
+std::string Num(double v, int digits = 4) {
+  if (!std::isfinite(v)) return "-";
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*g", digits, v);
+  return b;
+}
+
+std::string Signed(double v) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%+.1f %%", 100 * v);
+  return b;
+}
+
+std::string Interval(const std::optional<std::pair<double, double>>& ci) {
+  if (!ci) return "-";
+  return "[" + Num(ci->first) + ", " + Num(ci->second) + "]";
+}
+
+// Markdown table cells must not hold '|'.
+std::string Cell(std::string s) {
+  std::replace(s.begin(), s.end(), '|', '/');
+  return s;
+}
+
+std::string Median(std::vector<double> v) {
+  if (v.empty()) return "-";
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return Num(n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), 3);
+}
+
+void CoefficientTable(const fit::FitChainResult& fit, std::string* s) {
+  *s += "| coefficient | law | published | refitted | std. error | 95 % CI (Student t) | "
+        "bootstrap 95 % CI | published inside CI | cases |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : fit.coefficients) {
+    std::string fitted, se, inside;
+    switch (c.status) {
+      case fit::EstimateStatus::kFitted:
+        fitted = Num(*c.value);
+        se = c.std_error ? Num(*c.std_error, 2) : "-";
+        inside = !c.ci95 ? "-"
+                 : (c.published >= c.ci95->first && c.published <= c.ci95->second) ? "yes"
+                                                                                     : "**no**";
+        break;
+      case fit::EstimateStatus::kNotIdentifiable:
+        fitted = "not identifiable: " + c.reason;
+        break;
+      case fit::EstimateStatus::kNotConverged:
+        fitted = "not converged: " + c.reason;
+        break;
+      case fit::EstimateStatus::kNotRequested:
+        fitted = "not fitted";
+        break;
+    }
+    *s += "| `" + c.name + "` | " + c.law + " (" + c.equation + ") | " + Num(c.published) + " | " +
+          Cell(fitted) + " | " + (se.empty() ? "-" : se) + " | " + Interval(c.ci95) + " | " +
+          Interval(c.bootstrap_ci95) + " | " + (inside.empty() ? "-" : inside) + " | " +
+          std::to_string(c.cases) + " |\n";
+  }
+}
+
+void LawTable(const fit::FitChainResult& fit, std::string* s) {
+  *s += "| law | cases | termination | sigma | weights | bootstrap failures | excluded | note |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& law : fit.laws) {
+    std::string excluded;
+    std::map<std::string, int> reasons;
+    for (const auto& e : law.excluded) ++reasons[e.reason];
+    for (const auto& [why, n] : reasons)
+      excluded += (excluded.empty() ? "" : "; ") + std::to_string(n) + " (" + why + ")";
+    *s += "| " + law.law + " | " + std::to_string(law.cases_used.size()) + " | " +
+          law.termination + (law.converged ? "" : " (**not converged**: " + Cell(law.message) + ")") +
+          " | " + Num(law.sigma, 3) + " | " +
+          (law.whitened ? "per-case std. errors" : "unit (noise from scatter)") + " | " +
+          std::to_string(law.bootstrap_failures) + "/" + std::to_string(law.bootstrap_resamples) +
+          " | " + Cell(excluded.empty() ? "-" : excluded) + " | " + Cell(law.note) + " |\n";
+  }
+}
+
+void CrossValidationSection(const fit::CrossValidationResult& cv, std::string* s) {
+  std::vector<double> np, nc;
+  int better = 0, both = 0;
+  for (const auto& f : cv.folds)
+    if (f.published && f.refitted) {
+      np.push_back(f.published->nrmse);
+      nc.push_back(f.refitted->nrmse);
+      ++both;
+      if (f.refitted->nrmse < f.published->nrmse) ++better;
+    }
+  *s += "Each case is predicted by the coefficients refitted **without it** (cv) and by the "
+        "published ones (pub); errors are signed and relative (predicted/DEM - 1); NRMSE is the "
+        "RMS error over the record divided by the DEM peak force.\n\n"
+        "| over " + std::to_string(cv.compared) + " cases | published | refitted (leave-one-out) |\n"
+        "|---|---|---|\n"
+        "| mean NRMSE of f(t) | " + Num(cv.mean_nrmse_published, 3) + " | " +
+        Num(cv.mean_nrmse_refitted, 3) + " |\n"
+        "| median NRMSE of f(t) | " + Median(np) + " | " + Median(nc) + " |\n"
+        "| mean abs. error on f_max | " + Signed(cv.mean_abs_peak_error_published) + " | " +
+        Signed(cv.mean_abs_peak_error_refitted) + " |\n"
+        "| mean abs. error on impulse | " + Signed(cv.mean_abs_impulse_error_published) + " | " +
+        Signed(cv.mean_abs_impulse_error_refitted) + " |\n"
+        "| mean abs. error on f_res | " + Signed(cv.mean_abs_residual_error_published) + " | " +
+        Signed(cv.mean_abs_residual_error_refitted) + " |\n\n";
+  *s += "The refit predicts " + std::to_string(better) + " of " + std::to_string(both) +
+        " held-out cases with a lower NRMSE than the published coefficients.\n\n";
+  *s += "| case | NRMSE pub | NRMSE cv | f_max pub | f_max cv | impulse pub | impulse cv | "
+        "f_res pub | f_res cv | note |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  auto m = [](const std::optional<fit::CurveComparison>& c, int which) -> std::string {
+    if (!c) return "-";
+    switch (which) {
+      case 0: return Num(c->nrmse, 3);
+      case 1: return Signed(c->peak_error);
+      case 2: return Signed(c->impulse_error);
+      default: return c->residual_error ? Signed(*c->residual_error) : "-";
+    }
+  };
+  for (const auto& f : cv.folds)
+    *s += "| " + f.id + " | " + m(f.published, 0) + " | " + m(f.refitted, 0) + " | " +
+          m(f.published, 1) + " | " + m(f.refitted, 1) + " | " + m(f.published, 2) + " | " +
+          m(f.refitted, 2) + " | " + m(f.published, 3) + " | " + m(f.refitted, 3) + " | " +
+          Cell(f.note.empty() ? "" : f.note) + " |\n";
+}
+
+}  // namespace
+
+std::string FormatRecalibrationReport(const RecalibrationReport& r,
+                                      const fit::CoefficientSet& published) {
+  std::string s = "# ImpactFit recalibration report\n\n";
+  s += "Created " + r.created_utc + " by impactfit " + kVersion + " (" + kGitRevision +
+       "). Preset `" + r.preset + "`, campaign `" + r.campaign_file + "`, published coefficients `" +
+       r.published_file + "`. SI units; forces per unit width in kN/m.\n\n";
+  s += "Files in `" + r.output_dir + "`: `runs/` (one HDF5 dataset per case and `index.csv`), "
+       "`features.csv` (per-case features), `coefficients.json` (the refit; "
+       "`impactfit predict --coeffs coefficients.json ...` uses it), `cross_validation.csv`, "
+       "this report.\n\n";
+  s += "## Settings\n\n| setting | value |\n|---|---|\n";
+  for (const auto& [k, v] : r.settings) s += "| " + k + " | " + Cell(v) + " |\n";
+  s += "\n## Run time (wall)\n\n| stage | s |\n|---|---|\n";
+  s += "| campaign (DEM runs, skipped when resumed) | " + Num(r.campaign_wall_s, 4) + " |\n";
+  s += "| feature extraction | " + Num(r.extraction_wall_s, 3) + " |\n";
+  s += "| law fits (" + std::to_string(r.bootstrap_resamples) + " bootstrap resamples) | " +
+       Num(r.fit_wall_s, 3) + " |\n";
+  s += "| validation (leave-one-out" + std::string(r.global ? ", global fit" : "") + ") | " +
+       Num(r.validation_wall_s, 3) + " |\n";
+  s += "| total | " + Num(r.total_wall_s, 4) + " |\n\n";
+
+  s += "## Cases\n\n" + std::to_string(r.cases_selected) + " cases selected, " +
+       std::to_string(r.fit.cases_in) + " with usable features";
+  if (!r.failed_runs.empty()) {
+    s += "; **" + std::to_string(r.failed_runs.size()) + " could not be used**:\n\n";
+    for (const auto& f : r.failed_runs) s += "- " + f + "\n";
+    s += "\n";
+  } else {
+    s += ".\n\n";
+  }
+  std::map<double, std::set<double>> um;
+  for (const auto& c : r.u_m_by_case) um[c.n0].insert(c.u_m_m_per_s);
+  s += "Compression-wave velocity u_m used by the u_r law, per porosity:";
+  for (const auto& [n0, values] : um) {
+    s += " n0 = " + Num(n0, 3) + ":";
+    for (double v : values) s += " " + Num(v, 4);
+    s += " m/s;";
+  }
+  s += " (published: " + Num(published.material.u_m_m_per_s, 4) + " m/s).\n\n";
+  if (!r.fit.outside_domain.empty()) {
+    s += std::to_string(r.fit.outside_domain.size()) + " cases lie outside the validity domain " +
+         (r.include_outside ? "and were **kept** (--include-outside)" : "and were **left out** of "
+                                                                         "the fits and the validation "
+                                                                         "(--include-outside keeps "
+                                                                         "them)") +
+         ":\n\n| case | failed conditions |\n|---|---|\n";
+    for (const auto& e : r.fit.outside_domain) s += "| " + e.id + " | " + Cell(e.reason) + " |\n";
+    s += "\n";
+  }
+
+  s += "## Coefficients: refitted against published\n\n";
+  CoefficientTable(r.fit, &s);
+  s += "\nA coefficient the data cannot identify is reported with its reason, never as a "
+       "number; its published value stays in `coefficients.json` (marked not fitted).\n\n";
+  s += "### Per law\n\n";
+  LawTable(r.fit, &s);
+
+  s += "\n## Validation: leave-one-case-out\n\n";
+  if (r.cross_validation) CrossValidationSection(*r.cross_validation, &s);
+  else s += "Not run.\n";
+
+  if (r.global) {
+    const auto& g = *r.global;
+    s += "\n## Global fit (all 18 coefficients jointly against the whole curves)\n\n";
+    s += "Termination " + g.termination + " after " + std::to_string(g.iterations) +
+         " iterations over " + std::to_string(g.cases) + " cases; RMS of the per-case NRMSE " +
+         Num(g.rms_nrmse_start, 3) + " (staged) -> " + Num(g.rms_nrmse_final, 3) + " (global)";
+    if (g.rms_nrmse_start > 0)
+      s += ", " + Signed(g.rms_nrmse_final / g.rms_nrmse_start - 1) + ".\n\n";
+    else
+      s += ".\n\n";
+    if (!g.std_errors) s += "Standard errors not available: " + Cell(g.covariance_error) + "\n\n";
+    s += "| coefficient | published | global | std. error |\n|---|---|---|---|\n";
+    const auto& table = fit::CoefficientTable();
+    for (std::size_t i = 0; i < fit::kNumCoefficients; ++i)
+      s += "| `" + std::string(table[i].name) + "` | " + Num(published.values[i]) + " | " +
+           Num(g.values[i]) + " | " + (g.std_errors ? Num((*g.std_errors)[i], 2) : "-") + " |\n";
+  }
+  return s;
+}
+
+}  // namespace impactfit::apps
