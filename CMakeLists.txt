@@ -14,6 +14,7 @@ option(IMPACTFIT_WERROR "Treat warnings as errors" ON)
 set(IMPACTFIT_SANITIZE "" CACHE STRING "Sanitizers, e.g. address;undefined")
 option(IMPACTFIT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(IMPACTFIT_BUILD_BENCH "Build the benchmark programs" ON)
+option(IMPACTFIT_MPI "Build `campaign --mpi` when an MPI library is found (optional)" ON)
 
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
@@ -25,6 +26,15 @@ find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(CLI11 2.1 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# MPI is optional: without it `campaign --mpi` says "built without MPI".
+if(IMPACTFIT_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
+if(MPI_C_FOUND)
+  message(STATUS "impactfit: campaign --mpi enabled (MPI ${MPI_C_VERSION}, ${MPIEXEC_EXECUTABLE})")
+else()
+  message(STATUS "impactfit: campaign --mpi disabled (no MPI found or IMPACTFIT_MPI=OFF)")
+endif()
 
 # Where the packaged data files (coefficients, campaigns) live in the source tree.
 set(IMPACTFIT_SOURCE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")

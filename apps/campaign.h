@@ -15,10 +15,13 @@ struct CampaignConfig {
   RunOptions run;
   std::string jobs = "1";
   bool resume = false;
+  bool mpi = false;  // distribute the cases over MPI ranks (campaign_mpi.cc)
 };
 
-// Runs the selected cases; returns the exit code (0 all done, 1 a case
-// failed or blew up). Throws InputError for bad input before running any case.
+// Runs the confined tests (unless --um) and the selected cases, locally with
+// --jobs threads or over MPI ranks with --mpi; returns the exit code (0 all
+// done, 1 a task failed or blew up). Throws InputError for bad input before
+// running anything (with --mpi: on rank 0 only).
 int RunCampaign(const CampaignConfig& cfg);
 
 }  // namespace impactfit::apps

@@ -40,6 +40,7 @@ void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
   q->D_m = number("--D", o.D);
   q->t_end_s = number("--t-end", o.t_end);
   q->u_m_m_per_s = number("--um", o.um);
+  if (q->u_m_m_per_s) q->u_m_source = "--um";
   if (const auto t = integer("--threads", o.threads, 0)) q->threads = static_cast<int>(*t);
   if (const auto s = integer("--seed", o.seed, 0)) q->seed = static_cast<std::uint64_t>(*s);
   if (!o.stiffness_rule.empty()) {

@@ -4,9 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/dem_recorder.h"
+#include "impactfit/dem/contact_law.h"
 #include "impactfit/scene/packing.h"
 #include "impactfit/scene/scene.h"
 
@@ -66,6 +68,22 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
     v.Add("--um = " + Fmt(*request.u_m_m_per_s) + "; must be a finite number > 0 (m/s)");
   v.ThrowIfAny();
   return plan;
+}
+
+CostEstimate EstimateCost(const SimulationPlan& plan) {
+  CostEstimate c;
+  const scene::SceneConfig& s = plan.scene;
+  const dem::MaterialConfig& m = plan.settings.engine.material;
+  c.particles = s.ExpectedParticleCount();
+  const double r_min = 0.5 * s.MinDiameter_m(), r_max = 0.5 * s.MaxDiameter_m();
+  const dem::StiffnessCoefficients k =
+      dem::MakeStiffness(m.stiffness_rule, m.normal_stiffness_per_diameter_Pa, s.D_m);
+  const double k_max = std::max({k.Evaluate(r_max, r_max), k.Evaluate(r_min, r_min), k.Evaluate(r_min, r_max)});
+  const double m_min = s.rho_s_kg_per_m3 * 4.0 / 3.0 * std::numbers::pi * r_min * r_min * r_min;
+  c.dt_s = plan.settings.engine.time_step_safety * std::sqrt(m_min / k_max);
+  c.steps = plan.rules.end_time_s / c.dt_s;
+  c.particle_steps = c.particles * c.steps;
+  return c;
 }
 
 SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCallbacks& callbacks) {
@@ -149,6 +167,7 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   // The time from which the mass was at rest (start of the at-rest window).
   if (run.summary.reason == dem::StopReason::kAtRest) c["t_rest_s"] = run.residual_from_s;
   if (q.u_m_m_per_s) c["u_m_m_per_s"] = *q.u_m_m_per_s;
+  if (q.u_m_m_per_s && !q.u_m_source.empty()) c["u_m_source"] = q.u_m_source;
 
   ds.series = recorder.series();
   if (!run.deposit_x_m.empty()) ds.deposit = data::DepositProfile{run.deposit_x_m, run.deposit_z_m};

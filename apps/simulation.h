@@ -30,6 +30,7 @@ struct SimulationRequest {
   int threads = 0;  // 0: OpenMP's default
   std::uint64_t seed = 1;
   std::optional<double> u_m_m_per_s;  // measured compression-wave velocity, recorded if given
+  std::string u_m_source;             // where u_m comes from ("--um", "confined test ..."), recorded if given
 };
 
 struct SimulationPlan {
@@ -42,6 +43,18 @@ struct SimulationPlan {
 
 // Throws InputError with one line per problem (field, value, accepted range).
 SimulationPlan PlanSimulation(const SimulationRequest& request);
+
+// What a planned run will cost, before it runs, so that `campaign` can start
+// the largest cases first. particles = the grain count the packing will hold
+// (scene::SceneConfig::ExpectedParticleCount); dt_s = the engine's own rule
+// time_step_safety·sqrt(m(r_min)/k_max) (dem/src/engine.cc) over the extreme
+// grain sizes; steps = end_time_s / dt_s, an upper bound (a run that comes to
+// rest stops sooner); particle_steps = particles × steps, the cost measure
+// (the engine's cost per particle-step is about constant, docs/campaign.md).
+struct CostEstimate {
+  double particles = 0, dt_s = 0, steps = 0, particle_steps = 0;
+};
+CostEstimate EstimateCost(const SimulationPlan& plan);
 
 struct SimulationSummary {
   std::size_t particles = 0;

@@ -17,6 +17,7 @@ add_library(impactfit_data
   src/paths.cc
   src/particle_export.cc
   src/campaign_index.cc
+  src/wave_speed_file.cc
   src/text_table.cc)
 target_include_directories(impactfit_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_data

@@ -3,7 +3,8 @@ target_compile_definitions(cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactf
 add_dependencies(cli_test impactfit)
 impactfit_add_test(simulation_test SOURCES simulation_test.cc LIBS impactfit_cli)
 impactfit_add_test(sim_cli_test SOURCES sim_cli_test.cc LIBS impactfit_data nlohmann_json::nlohmann_json)
-target_compile_definitions(sim_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
+target_compile_definitions(sim_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>"
+  IMPACTFIT_TEST_HAVE_MPI=$<BOOL:${MPI_C_FOUND}>)
 add_dependencies(sim_cli_test impactfit)
 impactfit_add_test(sim_cli_slow_test SOURCES sim_cli_slow_test.cc
   LIBS impactfit_data nlohmann_json::nlohmann_json LABELS slow)
@@ -12,3 +13,16 @@ add_dependencies(sim_cli_slow_test impactfit)
 impactfit_add_test(wave_speed_cli_test SOURCES wave_speed_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(wave_speed_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(wave_speed_cli_test impactfit)
+impactfit_add_test(campaign_schedule_test SOURCES campaign_schedule_test.cc LIBS impactfit_cli)
+# `campaign --mpi` under mpirun, only when CMake found MPI (IMPACTFIT_MPI=ON).
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  set(_mpiexec_flags "")
+  if(MPI_C_LIBRARY_VERSION_STRING MATCHES "Open MPI")
+    # As root (CI containers) Open MPI refuses to start without this; 3 ranks on 2 cores.
+    set(_mpiexec_flags "--allow-run-as-root --oversubscribe")
+  endif()
+  impactfit_add_test(campaign_mpi_test SOURCES campaign_mpi_test.cc LIBS impactfit_data LABELS slow)
+  target_compile_definitions(campaign_mpi_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>"
+    MPIEXEC="${MPIEXEC_EXECUTABLE}" MPIEXEC_FLAGS="${_mpiexec_flags}")
+  add_dependencies(campaign_mpi_test impactfit)
+endif()

@@ -9,6 +9,8 @@
 
 #include "cli_fixture.h"
 #include "impactfit/data/dataset.h"
+#include "impactfit/data/features_csv.h"
+#include "impactfit/data/wave_speed_file.h"
 
 namespace impactfit::testing_cli {
 namespace {
@@ -136,6 +138,10 @@ TEST_F(SimRun, CampaignIndexAndResume) {
   EXPECT_EQ(index[3].substr(index[3].size() - 6), ",X3.h5");
   const data::Dataset x1 = data::ReadDataset(out / "X1.h5");
   EXPECT_EQ(std::get<double>(x1.config.at("u_m_m_per_s")), 150.0);
+  EXPECT_EQ(std::get<std::string>(x1.config.at("u_m_source")), "--um");
+  EXPECT_FALSE(fs::exists(out / "wave_speed"));  // --um: no confined test
+  EXPECT_NE(r.out.find("u_m = 150 m/s from --um for every case; no confined test"), std::string::npos)
+      << r.out;
   EXPECT_EQ(std::get<std::string>(x1.config.at("case_tag")), "T01");
 
   // Kill-like damage: X2 lost, X3 half-written (no completeness mark: a
@@ -172,6 +178,86 @@ TEST_F(SimRun, CampaignIndexAndResume) {
   ASSERT_EQ(one.code, 0) << one.err;
   EXPECT_TRUE(fs::exists(dir_ / "one" / "X1.h5"));
   EXPECT_FALSE(fs::exists(dir_ / "one" / "X2.h5"));
+}
+
+// Issue 4 item 6: without --um, the confined test runs once per porosity (at
+// the campaign's preset) and its impulse u_m reaches every case's config and
+// `extract`'s features (the u_m the u_r law fit uses). Two porosities, so a
+// case given the other porosity's u_m would fail. ~10 s (two quick confined
+// tests of ~4,800 grains, two tiny impacts).
+TEST_F(SimRun, CampaignConfinedTestPerPorosityFeedsUm) {
+  std::ofstream(dir_ / "c.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
+                                   "S1,A,1,60,3,0.45,4,\n"
+                                   "S2,A,1,60,6,0.5,4,\n";
+  const fs::path out = dir_ / "out";
+  const std::string cmd = "campaign " + (dir_ / "c.csv").string() +
+                          " --preset quick --t-end 0.02 --threads 1 --jobs 1 -o " + out.string();
+  const Result r = Run(cmd);
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("confined tests (preset quick): 2 porosities, 0 already complete, 2 to run"),
+            std::string::npos)
+      << r.out;
+  const auto lines = Lines(r.out);
+  // One summary line per confined test, before the cases; then the larger
+  // case (S2, L = 6 m) first although it comes second in the file.
+  std::vector<std::string> order;
+  for (const auto& l : lines)
+    if (l.rfind("[", 0) == 0) order.push_back(l.substr(l.find("] ") + 2, 24));
+  ASSERT_EQ(order.size(), 4u) << r.out;
+  EXPECT_EQ(order[0].rfind("confined test n0 = 0.45:", 0), 0u) << order[0];
+  EXPECT_EQ(order[1].rfind("confined test n0 = 0.5: ", 0), 0u) << order[1];
+  EXPECT_EQ(order[2].rfind("S2: done", 0), 0u) << order[2];
+  EXPECT_EQ(order[3].rfind("S1: done", 0), 0u) << order[3];
+
+  const data::WaveSpeedResult w45 = data::ReadWaveSpeedResult(out / "wave_speed" / "n0_0.45.json");
+  const data::WaveSpeedResult w50 = data::ReadWaveSpeedResult(out / "wave_speed" / "n0_0.5.json");
+  EXPECT_EQ(w45.preset, "quick");
+  EXPECT_EQ(w45.n0, 0.45);
+  EXPECT_EQ(std::get<double>(w45.config.at("D_m")), 0.3);  // the confined test's quick preset
+  EXPECT_EQ(std::get<std::string>(w45.config.at("material.stiffness_rule")), "series");
+  EXPECT_GT(w45.um_front_m_per_s, 0.0);
+  EXPECT_GT(w45.um_impulse_std_error_m_per_s, 0.0);
+  EXPECT_NE(w45.um_impulse_m_per_s, w50.um_impulse_m_per_s);
+  const auto wave_index = Lines(Slurp(out / "wave_speed" / "index.csv"));
+  ASSERT_EQ(wave_index.size(), 3u);
+  EXPECT_EQ(wave_index[0].rfind("n0,preset,status,um_impulse_m_per_s,", 0), 0u);
+  EXPECT_EQ(wave_index[1].rfind("0.45,quick,done,", 0), 0u) << wave_index[1];
+  EXPECT_EQ(wave_index[2].substr(wave_index[2].size() - 13), ",n0_0.5.json");
+
+  const data::Dataset s1 = data::ReadDataset(out / "S1.h5"), s2 = data::ReadDataset(out / "S2.h5");
+  EXPECT_EQ(std::get<double>(s1.config.at("u_m_m_per_s")), w45.um_impulse_m_per_s);
+  EXPECT_EQ(std::get<double>(s2.config.at("u_m_m_per_s")), w50.um_impulse_m_per_s);
+  EXPECT_EQ(std::get<std::string>(s1.config.at("u_m_source")),
+            "confined test n0=0.45 (impulse), preset quick, wave_speed/n0_0.45.json");
+
+  // `extract` takes u_m from the dataset config: the value the u_r law fit uses.
+  const Result ex = Run("extract " + (out / "S1.h5").string() + " " + (out / "S2.h5").string() +
+                        " -o " + (dir_ / "features.csv").string());
+  ASSERT_EQ(ex.code, 0) << ex.err;
+  const auto features = data::ReadFeaturesCsv(dir_ / "features.csv");
+  ASSERT_EQ(features.size(), 2u);
+  EXPECT_EQ(features[0].id, "S1");
+  EXPECT_DOUBLE_EQ(features[0].u_m_m_per_s, w45.um_impulse_m_per_s);
+  EXPECT_DOUBLE_EQ(features[1].u_m_m_per_s, w50.um_impulse_m_per_s);
+
+  // --resume reuses the complete confined tests (files untouched) and gives
+  // the rerun case the stored u_m.
+  const std::string w45_bytes = Slurp(out / "wave_speed" / "n0_0.45.json");
+  fs::remove(out / "S1.h5");
+  const Result again = Run(cmd + " --resume");
+  ASSERT_EQ(again.code, 0) << again.err << again.out;
+  EXPECT_NE(again.out.find("2 porosities, 2 already complete, 0 to run"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("2 cases, 1 already complete, 1 to run"), std::string::npos) << again.out;
+  EXPECT_EQ(again.out.find("] confined test"), std::string::npos) << again.out;
+  EXPECT_EQ(Slurp(out / "wave_speed" / "n0_0.45.json"), w45_bytes);
+  EXPECT_EQ(std::get<double>(data::ReadDataset(out / "S1.h5").config.at("u_m_m_per_s")),
+            w45.um_impulse_m_per_s);
+  EXPECT_NE(Slurp(out / "wave_speed" / "index.csv").find("0.45,quick,complete,"), std::string::npos);
+
+  // Another seed: the stored confined tests belong to other settings and run again.
+  const Result seed2 = Run(cmd + " --resume --seed 2");
+  ASSERT_EQ(seed2.code, 0) << seed2.err << seed2.out;
+  EXPECT_NE(seed2.out.find("2 porosities, 0 already complete, 2 to run"), std::string::npos) << seed2.out;
 }
 
 }  // namespace

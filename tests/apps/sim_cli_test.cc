@@ -79,5 +79,22 @@ TEST_F(SimCli, ExportAndCampaignInputs) {
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
+TEST_F(SimCli, CampaignMpiOptions) {
+  std::ofstream(dir_ / "c.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
+                                   "X1,A,1,60,3,0.45,4,\n";
+  const std::string base = "campaign " + (dir_ / "c.csv").string() + " -o " + (dir_ / "out").string();
+  const Result jobs = Run(base + " --mpi --jobs 2");
+  EXPECT_EQ(jobs.code, 2);
+  EXPECT_EQ(jobs.err,
+            "error: --jobs = '2': must be 1 with --mpi (each rank runs one case at a time; start "
+            "more ranks instead)\n");
+#if !IMPACTFIT_TEST_HAVE_MPI
+  const Result r = Run(base + " --mpi");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: --mpi: this impactfit was built without MPI"), std::string::npos) << r.err;
+#endif
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 }  // namespace
 }  // namespace impactfit::testing_cli

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "impactfit/core/error.h"
@@ -114,6 +115,29 @@ TEST(RunSimulation, DatasetHoldsEverythingAndRoundTrips) {
   for (double f : ds.series.Find(data::kForceChannel)->values) fmax = std::max(fmax, f);
   EXPECT_EQ(out.summary.f_max_kN_per_m, fmax);
   EXPECT_NEAR(out.summary.porosity, 0.45, 0.003);
+
+  // The cost estimate `campaign` schedules by, against the run: the engine
+  // takes dt from the packing's actual extreme radii, which lie inside the
+  // nominal [Dmin, Dmax] the estimate uses, so its dt is a little larger.
+  const CostEstimate cost = EstimateCost(plan);
+  EXPECT_LE(cost.dt_s, out.summary.dt_s);
+  EXPECT_GT(cost.dt_s, 0.9 * out.summary.dt_s);
+  EXPECT_NEAR(cost.particles, static_cast<double>(out.summary.particles), 0.02 * cost.particles);
+  EXPECT_NEAR(cost.steps, static_cast<double>(out.summary.steps), 0.1 * cost.steps);
+  EXPECT_DOUBLE_EQ(cost.particle_steps, cost.particles * cost.steps);
+}
+
+TEST(EstimateCost, GrowsWithLengthAndFinerGrains) {
+  SimulationRequest q = Tiny();
+  const double base = EstimateCost(PlanSimulation(q)).particle_steps;
+  q.L_m = 6.0;
+  EXPECT_NEAR(EstimateCost(PlanSimulation(q)).particle_steps / base, 2.0, 0.2);
+  q.L_m = 3.0;
+  q.D_m = 0.1;  // (0.15/0.1)^3 more grains, 1.5 times more steps (dt ~ D)
+  EXPECT_NEAR(EstimateCost(PlanSimulation(q)).particle_steps / base, std::pow(1.5, 4), 0.5);
+  q.D_m = 0.15;
+  q.t_end_s = 0.06;
+  EXPECT_NEAR(EstimateCost(PlanSimulation(q)).particle_steps / base, 2.0, 1e-9);
 }
 
 }  // namespace

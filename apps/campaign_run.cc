@@ -1,0 +1,484 @@
+#include "campaign_run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "confined_run.h"
+#include "impactfit/core/error.h"
+#include "impactfit/data/campaign_file.h"
+#include "impactfit/data/dataset.h"
+#include "impactfit/scene/scene_config.h"
+#include "sim_options.h"
+
+namespace impactfit::apps {
+namespace {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+std::vector<std::string> SplitList(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::optional<double> ProvenanceNumber(const data::Dataset& ds, const char* key) {
+  for (const auto& p : ds.provenance) {
+    const auto it = p.parameters.find(key);
+    if (it != p.parameters.end())
+      if (const auto* d = std::get_if<double>(&it->second)) return *d;
+  }
+  return std::nullopt;
+}
+
+void RemoveStaleTemps(const fs::path& dir, const std::string& file) {
+  const std::string prefix = "." + file + ".tmp.";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) == 0) fs::remove(e.path(), ec);
+  }
+}
+
+std::string Fmt(double v) { return scene::FormatNumber(v); }
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(digits);
+  o << v;
+  return o.str();
+}
+
+// The confined test's settings as stored in its file, minus the thread
+// count (which does not change what is measured), to decide on --resume
+// whether a stored result belongs to this campaign.
+data::ConfigMap ComparableConfig(const impact::ConfinedTestConfig& t, const std::string& preset) {
+  data::ConfigMap c = ToWaveSpeedResult(t, impact::ConfinedTestResult{}, preset, 0.0).config;
+  c.erase("threads");
+  return c;
+}
+
+std::string UmSource(const CampaignSetup& s, std::size_t k) {
+  return "confined test n0=" + Fmt(s.confined[k].scene.n0) + " (impulse), preset " + s.preset +
+         ", wave_speed/" + data::WaveSpeedFileName(s.confined[k].scene.n0);
+}
+
+json Opt(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+std::optional<double> OptFrom(const json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return std::nullopt;
+  return it->get<double>();
+}
+
+}  // namespace
+
+fs::path CampaignSetup::ConfinedFile(std::size_t k) const {
+  return WaveDir() / data::WaveSpeedFileName(confined[k].scene.n0);
+}
+
+CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node) {
+  Violations v;
+  CampaignSetup setup;
+  setup.campaign_path = fs::path(cfg.file);
+  setup.dir = fs::path(cfg.output);
+  setup.resume = cfg.resume;
+  const std::vector<data::CampaignCase> all = data::ReadCampaign(setup.campaign_path);
+  if (cfg.cases.empty()) {
+    setup.cases = all;
+  } else {
+    std::set<std::string> seen;
+    for (const std::string& key : SplitList(cfg.cases)) {
+      try {
+        const data::CampaignCase& c = data::FindCase(all, key, setup.campaign_path);
+        if (seen.insert(c.id).second) setup.cases.push_back(c);
+      } catch (const InputError& e) {
+        v.Add(e.what());
+      }
+    }
+    if (setup.cases.empty() && v.empty()) v.Add("--cases = '" + cfg.cases + "': no case named");
+  }
+  long long jobs = 0;
+  try {
+    std::size_t used = 0;
+    jobs = std::stoll(cfg.jobs, &used);
+    if (used != cfg.jobs.size() || jobs < 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    v.Add("--jobs = '" + cfg.jobs + "': must be an integer >= 1");
+    jobs = 1;
+  }
+  if (cfg.mpi && jobs != 1)
+    v.Add("--jobs = '" + cfg.jobs + "': must be 1 with --mpi (each rank runs one case at a time; "
+          "start more ranks instead)");
+  setup.jobs = static_cast<int>(jobs);
+  SimulationRequest base;
+  ApplyRunOptions(cfg.run, &base, &v);
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const int engines = mpi_ranks_per_node > 0 ? mpi_ranks_per_node : setup.jobs;
+  if (cfg.run.threads.empty()) base.threads = std::max(1, static_cast<int>(cores) / engines);
+  setup.threads = base.threads;
+  setup.preset = base.preset;
+  setup.user_um_m_per_s = base.u_m_m_per_s;
+  v.ThrowIfAny();
+
+  // Plan every task first: all input errors before any run.
+  for (const auto& c : setup.cases) {
+    SimulationRequest q = base;
+    q.id = c.id;
+    q.tag = c.tag;
+    q.h0_m = c.h0_m;
+    q.alpha0_deg = c.alpha0_deg;
+    q.u0_m_per_s = c.u0_m_per_s;
+    q.n0 = c.n0;
+    q.L_m = c.L_m;
+    try {
+      setup.plans.push_back(PlanSimulation(q));
+      setup.costs.push_back(EstimateCost(setup.plans.back()));
+    } catch (const InputError& e) {
+      std::stringstream lines(e.what());
+      std::string line;
+      while (std::getline(lines, line)) v.Add("case " + c.id + ": " + line);
+    }
+  }
+  // One confined test per porosity, at the campaign's preset, stiffness
+  // rule, seed and threads (the rest as `wave-speed` defaults: u0 = 8 m/s).
+  if (!setup.user_um_m_per_s) {
+    std::set<double> porosities;
+    for (const auto& c : setup.cases) porosities.insert(c.n0);
+    if (!IsConfinedPreset(setup.preset)) {
+      v.Add("--preset = '" + setup.preset + "': the confined test has no such preset (" +
+            ConfinedPresetNames() + "); give --um M/S to skip it");
+    } else {
+      for (double n0 : porosities) {
+        ConfinedTestOptions o;
+        o.n0 = Fmt(n0);
+        o.preset = setup.preset;
+        o.stiffness_rule = cfg.run.stiffness_rule;
+        o.threads = std::to_string(base.threads);
+        o.seed = std::to_string(base.seed);
+        try {
+          setup.confined.push_back(ResolveConfinedTest(o));
+        } catch (const InputError& e) {
+          std::stringstream lines(e.what());
+          std::string line;
+          while (std::getline(lines, line))
+            v.Add("confined test n0 = " + Fmt(n0) + ": " + line + " (or give --um M/S)");
+        }
+      }
+    }
+    for (const auto& c : setup.cases) {
+      std::size_t k = 0;
+      while (k < setup.confined.size() && setup.confined[k].scene.n0 != c.n0) ++k;
+      setup.confined_of_case.push_back(k);
+    }
+  }
+  v.ThrowIfAny();
+  return setup;
+}
+
+json ToJson(const TaskAssignment& a) {
+  return {{"task", a.task}, {"u_m_m_per_s", Opt(a.u_m_m_per_s)}, {"u_m_source", a.u_m_source}};
+}
+
+TaskAssignment AssignmentFromJson(const json& j) {
+  TaskAssignment a;
+  a.task = j.at("task").get<std::size_t>();
+  a.u_m_m_per_s = OptFrom(j, "u_m_m_per_s");
+  a.u_m_source = j.at("u_m_source").get<std::string>();
+  return a;
+}
+
+json ToJson(const TaskOutcome& o) {
+  return {{"task", o.task},
+          {"status", o.status},
+          {"line", o.line},
+          {"worker", o.worker},
+          {"wall_s", Opt(o.wall_s)},
+          {"f_max_kN_per_m", Opt(o.f_max_kN_per_m)},
+          {"f_res_kN_per_m", Opt(o.f_res_kN_per_m)},
+          {"um_impulse_m_per_s", Opt(o.um_impulse_m_per_s)},
+          {"um_impulse_std_error_m_per_s", Opt(o.um_impulse_std_error_m_per_s)},
+          {"um_front_m_per_s", Opt(o.um_front_m_per_s)},
+          {"um_front_std_error_m_per_s", Opt(o.um_front_std_error_m_per_s)}};
+}
+
+TaskOutcome OutcomeFromJson(const json& j) {
+  TaskOutcome o;
+  o.task = j.at("task").get<std::size_t>();
+  o.status = j.at("status").get<std::string>();
+  o.line = j.at("line").get<std::string>();
+  o.worker = j.at("worker").get<std::string>();
+  o.wall_s = OptFrom(j, "wall_s");
+  o.f_max_kN_per_m = OptFrom(j, "f_max_kN_per_m");
+  o.f_res_kN_per_m = OptFrom(j, "f_res_kN_per_m");
+  o.um_impulse_m_per_s = OptFrom(j, "um_impulse_m_per_s");
+  o.um_impulse_std_error_m_per_s = OptFrom(j, "um_impulse_std_error_m_per_s");
+  o.um_front_m_per_s = OptFrom(j, "um_front_m_per_s");
+  o.um_front_std_error_m_per_s = OptFrom(j, "um_front_std_error_m_per_s");
+  return o;
+}
+
+TaskOutcome RunTask(const CampaignSetup& setup, const TaskAssignment& a) {
+  TaskOutcome o;
+  o.task = a.task;
+  if (setup.IsConfined(a.task)) {
+    const impact::ConfinedTestConfig& t = setup.confined[a.task];
+    const std::string label = "confined test n0 = " + Fmt(t.scene.n0);
+    try {
+      const auto start = std::chrono::steady_clock::now();
+      const impact::ConfinedTestResult r = impact::RunConfinedTest(t);
+      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (!(std::isfinite(r.um_impulse_m_per_s) && r.um_impulse_m_per_s > 0))
+        throw std::runtime_error("u_m (impulse) = " + Fmt(r.um_impulse_m_per_s) + "; must be > 0");
+      data::WriteWaveSpeedResult(setup.ConfinedFile(a.task), ToWaveSpeedResult(t, r, setup.preset, wall_s));
+      o.status = "done";
+      o.wall_s = wall_s;
+      o.um_impulse_m_per_s = r.um_impulse_m_per_s;
+      o.um_impulse_std_error_m_per_s = r.um_impulse_std_error_m_per_s;
+      o.um_front_m_per_s = r.front.um_m_per_s;
+      o.um_front_std_error_m_per_s = r.front.um_std_error_m_per_s;
+      o.line = label + ": done, u_m = " + Fixed(r.um_impulse_m_per_s, 1) + " +- " +
+               Fixed(r.um_impulse_std_error_m_per_s, 1) + " m/s (impulse), " +
+               Fixed(r.front.um_m_per_s, 1) + " +- " + Fixed(r.front.um_std_error_m_per_s, 1) +
+               " m/s (front), " + std::to_string(r.particles) + " particles, wall " +
+               Fixed(wall_s, 1) + " s -> wave_speed/" + data::WaveSpeedFileName(t.scene.n0);
+    } catch (const std::exception& e) {
+      o.status = "failed";
+      o.line = label + ": failed: " + e.what();
+    }
+    return o;
+  }
+  const std::size_t i = setup.CaseOf(a.task);
+  const data::CampaignCase& c = setup.cases[i];
+  try {
+    SimulationPlan plan = setup.plans[i];
+    if (a.u_m_m_per_s) {
+      plan.request.u_m_m_per_s = a.u_m_m_per_s;
+      plan.request.u_m_source = a.u_m_source;
+    }
+    const SimulationOutput out = RunSimulation(plan, {});
+    data::WriteDataset(setup.CaseFile(i), out.dataset);
+    const SimulationSummary& s = out.summary;
+    o.status = s.stop_reason == "blow-up" ? "blow-up" : "done";
+    std::ostringstream line;
+    line << c.id << (c.tag.empty() ? "" : " (" + c.tag + ")") << ": " << o.status << ", "
+         << s.stop_reason << " at " << static_cast<double>(s.steps) * s.dt_s << " s, " << s.particles
+         << " particles, wall " << s.wall_s << " s; f_max = " << s.f_max_kN_per_m << " kN/m at "
+         << s.t_max_s << " s, f_res = " << s.f_res_kN_per_m << " kN/m, h_res = " << s.h_res_m << " m";
+    o.line = line.str();
+    o.wall_s = s.wall_s;
+    o.f_max_kN_per_m = s.f_max_kN_per_m;
+    o.f_res_kN_per_m = s.f_res_kN_per_m;
+  } catch (const std::exception& e) {
+    o.status = "failed";
+    o.line = c.id + ": failed: " + e.what();
+  }
+  return o;
+}
+
+CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& runners)
+    : setup_(setup) {
+  const fs::path& dir = setup.dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir)) throw InputError("-o = " + dir.string() + ": cannot create the folder");
+  if (!setup.confined.empty()) {
+    fs::create_directories(setup.WaveDir(), ec);
+    if (!fs::is_directory(setup.WaveDir()))
+      throw InputError("-o = " + dir.string() + ": cannot create " + setup.WaveDir().string());
+  }
+
+  std::vector<TaskQueue::Task> tasks(setup.TaskCount());
+  std::vector<bool> pending(setup.TaskCount(), true);
+  um_.assign(setup.confined.size(), std::nullopt);
+  std::size_t confined_complete = 0, cases_complete = 0;
+  for (std::size_t k = 0; k < setup.confined.size(); ++k) {
+    tasks[k].group = 0;
+    data::WaveSpeedIndexRow& w = wave_rows_.emplace_back();
+    w.n0 = setup.confined[k].scene.n0;
+    w.preset = setup.preset;
+    w.status = "pending";
+    w.file = data::WaveSpeedFileName(w.n0);
+    const fs::path path = setup.ConfinedFile(k);
+    if (setup.resume && fs::exists(path)) {
+      try {
+        const data::WaveSpeedResult r = data::ReadWaveSpeedResult(path);
+        data::ConfigMap stored = r.config;
+        stored.erase("threads");
+        if (stored == ComparableConfig(setup.confined[k], setup.preset)) {
+          w.status = "complete";
+          w.um_impulse_m_per_s = r.um_impulse_m_per_s;
+          w.um_impulse_std_error_m_per_s = r.um_impulse_std_error_m_per_s;
+          w.um_front_m_per_s = r.um_front_m_per_s;
+          w.um_front_std_error_m_per_s = r.um_front_std_error_m_per_s;
+          if (const auto it = r.measures.find("wall_s"); it != r.measures.end())
+            if (const double* x = std::get_if<double>(&it->second)) w.wall_s = *x;
+          um_[k] = r.um_impulse_m_per_s;
+          pending[k] = false;
+          ++confined_complete;
+        } else {
+          std::cout << "confined test n0 = " << Fmt(w.n0)
+                    << ": the stored result has other settings; run again\n";
+        }
+      } catch (const InputError& e) {
+        std::cout << "confined test n0 = " << Fmt(w.n0) << ": " << e.what() << "; run again\n";
+      }
+    }
+    if (pending[k]) RemoveStaleTemps(setup.WaveDir(), w.file);
+  }
+  for (std::size_t i = 0; i < setup.cases.size(); ++i) {
+    const std::size_t t = setup.confined.size() + i;
+    tasks[t].cost = setup.costs[i].particle_steps;
+    if (!setup.confined.empty()) tasks[t].prerequisite = setup.confined_of_case[i];
+    data::CampaignIndexRow& row = rows_.emplace_back();
+    row.inputs = setup.cases[i];
+    row.file = setup.cases[i].id + ".h5";
+    row.status = "pending";
+    const fs::path path = setup.CaseFile(i);
+    if (setup.resume && data::IsCompleteDataset(path)) {
+      row.status = "complete";
+      try {
+        const data::Dataset ds = data::ReadDataset(path);
+        row.wall_s = ProvenanceNumber(ds, "wall_s");
+        row.f_max_kN_per_m = ProvenanceNumber(ds, "f_max_kN_per_m");
+        row.f_res_kN_per_m = ProvenanceNumber(ds, "f_res_kN_per_m");
+        if (ds.stop_reason == "blow-up") row.status = "pending";  // run it again
+      } catch (const std::exception&) {
+        row.status = "pending";
+      }
+    }
+    if (row.status == "pending") {
+      RemoveStaleTemps(dir, row.file);
+    } else {
+      pending[t] = false;
+      ++cases_complete;
+    }
+  }
+  queue_.emplace(std::move(tasks), pending);
+  to_run_ = queue_->pending();
+
+  if (setup.user_um_m_per_s) {
+    std::cout << "u_m = " << Fmt(*setup.user_um_m_per_s)
+              << " m/s from --um for every case; no confined test\n";
+  } else {
+    std::cout << "confined tests (preset " << setup.preset << "): " << setup.confined.size()
+              << " porosit" << (setup.confined.size() == 1 ? "y" : "ies") << ", " << confined_complete
+              << " already complete, " << (setup.confined.size() - confined_complete) << " to run\n";
+  }
+  std::cout << "campaign " << setup.campaign_path.filename().string() << ": " << setup.cases.size()
+            << " cases, " << cases_complete << " already complete, "
+            << (setup.cases.size() - cases_complete) << " to run; preset " << setup.preset << ", "
+            << runners << "\n";
+  // The schedule's head and tail: largest first by estimated particles x steps.
+  std::vector<std::size_t> order;
+  for (std::size_t t : queue_->order())
+    if (!setup.IsConfined(t)) order.push_back(setup.CaseOf(t));
+  if (order.size() > 1) {
+    auto item = [&](std::size_t i) {
+      std::ostringstream o;
+      o.precision(2);
+      o << setup.cases[i].id << " " << setup.costs[i].particle_steps;
+      return o.str();
+    };
+    std::cout << "schedule (estimated particles x steps, largest first): ";
+    for (std::size_t k = 0; k < std::min<std::size_t>(3, order.size() - 1); ++k)
+      std::cout << item(order[k]) << ", ";
+    std::cout << (order.size() > 4 ? "..., " : "") << item(order.back()) << "\n";
+  }
+  std::cout << std::flush;
+  WriteIndexes();
+}
+
+TaskQueue::Kind CampaignLedger::Next(TaskAssignment* a) {
+  const TaskQueue::Next n = queue_->Take();
+  if (n.kind != TaskQueue::Kind::kRun) return n.kind;
+  a->task = n.task;
+  a->u_m_m_per_s.reset();
+  a->u_m_source.clear();
+  if (setup_.IsConfined(n.task)) {
+    wave_rows_[n.task].status = "running";
+  } else {
+    const std::size_t i = setup_.CaseOf(n.task);
+    rows_[i].status = "running";
+    if (!setup_.confined.empty()) {
+      const std::size_t k = setup_.confined_of_case[i];
+      a->u_m_m_per_s = um_[k];
+      a->u_m_source = UmSource(setup_, k);
+    }
+  }
+  return n.kind;
+}
+
+void CampaignLedger::Print(const std::string& line, const std::string& worker) {
+  ++finished_;
+  std::cout << "[" << finished_ << "/" << to_run_ << "] " << line
+            << (worker.empty() ? "" : " [" + worker + "]") << '\n'
+            << std::flush;
+}
+
+void CampaignLedger::Record(const TaskOutcome& o) {
+  const bool ok = o.status == "done";
+  if (setup_.IsConfined(o.task)) {
+    data::WaveSpeedIndexRow& w = wave_rows_[o.task];
+    w.status = o.status;
+    w.um_impulse_m_per_s = o.um_impulse_m_per_s;
+    w.um_impulse_std_error_m_per_s = o.um_impulse_std_error_m_per_s;
+    w.um_front_m_per_s = o.um_front_m_per_s;
+    w.um_front_std_error_m_per_s = o.um_front_std_error_m_per_s;
+    w.wall_s = o.wall_s;
+    if (ok) um_[o.task] = o.um_impulse_m_per_s;
+    if (!ok) failures_.push_back("confined test n0 = " + Fmt(w.n0));
+  } else {
+    data::CampaignIndexRow& row = rows_[setup_.CaseOf(o.task)];
+    row.status = o.status;
+    row.wall_s = o.wall_s;
+    row.f_max_kN_per_m = o.f_max_kN_per_m;
+    row.f_res_kN_per_m = o.f_res_kN_per_m;
+    if (!ok) failures_.push_back(row.inputs.id + " (" + o.status + ")");
+  }
+  Print(o.line, o.worker);
+  for (std::size_t t : queue_->Finish(o.task, ok)) {
+    data::CampaignIndexRow& row = rows_[setup_.CaseOf(t)];
+    row.status = "failed";
+    const std::string n0 = Fmt(row.inputs.n0);
+    failures_.push_back(row.inputs.id + " (not run: confined test n0 = " + n0 + " failed)");
+    Print(row.inputs.id + ": failed: not run, the confined test for n0 = " + n0 +
+              " failed (give --um M/S to run without it)",
+          "");
+  }
+  WriteIndexes();
+}
+
+void CampaignLedger::WriteIndexes() {
+  try {
+    data::WriteCampaignIndex(setup_.dir / "index.csv", rows_);
+    if (!wave_rows_.empty()) data::WriteWaveSpeedIndex(setup_.WaveDir() / "index.csv", wave_rows_);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    ++index_errors_;
+  }
+}
+
+int CampaignLedger::Finish() {
+  const fs::path index = setup_.dir / "index.csv";
+  std::cout << "index: " << index.string() << "\n";
+  if (!wave_rows_.empty()) std::cout << "confined tests: " << (setup_.WaveDir() / "index.csv").string() << "\n";
+  std::cout << std::flush;
+  if (failures_.empty() && index_errors_ == 0) return 0;
+  std::string list;
+  for (const auto& f : failures_) list += (list.empty() ? "" : ", ") + f;
+  if (!failures_.empty())
+    std::cerr << "error: " << failures_.size() << " task(s) failed or blew up: " << list << "; see "
+              << index.string() << '\n';
+  if (index_errors_ > 0) std::cerr << "error: " << index_errors_ << " index write(s) failed\n";
+  return 1;
+}
+
+}  // namespace impactfit::apps

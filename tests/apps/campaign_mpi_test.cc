@@ -1,0 +1,163 @@
+// `campaign --mpi` (issue 9) under mpirun with 3 ranks (rank 0 coordinates,
+// ranks 1-2 compute) on a small quick-preset campaign: the same per-case
+// results as the local runner (force series and t bitwise identical: the
+// engine is deterministic for a seed and a thread count, --threads 1 in
+// both), the same confined-test u_m, a complete index; then a run killed
+// (SIGTERM to mpirun) once the first case file exists, resumed with
+// --resume: the files written before the kill are not rewritten (bytes and
+// mtime unchanged), the rest is run, the index is complete. Built only when
+// CMake found MPI; labelled slow and mpi.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "cli_fixture.h"
+#include "impactfit/data/dataset.h"
+#include "impactfit/data/wave_speed_file.h"
+
+namespace impactfit::testing_cli {
+namespace {
+
+const char* const kCases[] = {"M1", "M2", "M3", "M4"};
+
+std::vector<std::string> Lines(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+class CampaignMpi : public CliFixture {
+ protected:
+  void SetUp() override {
+    CliFixture::SetUp();
+    // M4 (L = 12 m) costs about 4 times the others: it is handed out first.
+    std::ofstream(dir_ / "c.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
+                                     "M1,A,1,60,3,0.45,4,\n"
+                                     "M2,A,1,90,3,0.45,2,\n"
+                                     "M3,A,1,60,4,0.45,4,\n"
+                                     "M4,A,1,60,12,0.45,4,\n";
+  }
+  std::string Args(const fs::path& out) const {
+    return "campaign " + (dir_ / "c.csv").string() + " --preset quick --t-end 0.03 --threads 1 -o " +
+           out.string();
+  }
+  std::string Mpirun() const { return std::string(MPIEXEC) + " " + MPIEXEC_FLAGS + " -np 3 "; }
+  Result RunMpi(const std::string& args) {
+    const fs::path out = dir_ / "mpi_stdout.txt", err = dir_ / "mpi_stderr.txt";
+    const std::string cmd = Mpirun() + IMPACTFIT_BIN + " " + args + " >" + out.string() + " 2>" +
+                            err.string() + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = Slurp(out);
+    r.err = Slurp(err);
+    return r;
+  }
+};
+
+TEST_F(CampaignMpi, SameResultsAsLocalAndResumeAfterKill) {
+  const fs::path local = dir_ / "local", mpi = dir_ / "mpi", killed = dir_ / "killed";
+  const Result l = Run(Args(local) + " --jobs 1");
+  ASSERT_EQ(l.code, 0) << l.err << l.out;
+  const Result m = RunMpi(Args(mpi) + " --mpi");
+  ASSERT_EQ(m.code, 0) << m.err << m.out;
+  EXPECT_NE(m.out.find("MPI 3 ranks (rank 0 coordinates, 2 compute) x 1 thread(s)"), std::string::npos)
+      << m.out;
+  // Both compute ranks took work, and the largest case went out first.
+  EXPECT_NE(m.out.find("[rank 1]"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("[rank 2]"), std::string::npos) << m.out;
+
+  const auto wl = data::ReadWaveSpeedResult(local / "wave_speed" / "n0_0.45.json");
+  const auto wm = data::ReadWaveSpeedResult(mpi / "wave_speed" / "n0_0.45.json");
+  EXPECT_EQ(wm.um_impulse_m_per_s, wl.um_impulse_m_per_s);
+  EXPECT_EQ(wm.um_front_m_per_s, wl.um_front_m_per_s);
+  for (const char* id : kCases) {
+    const std::string file = std::string(id) + ".h5";
+    const data::Dataset a = data::ReadDataset(local / file), b = data::ReadDataset(mpi / file);
+    const data::Channel* fa = a.series.Find(data::kForceChannel);
+    const data::Channel* fb = b.series.Find(data::kForceChannel);
+    ASSERT_NE(fa, nullptr);
+    ASSERT_NE(fb, nullptr);
+    ASSERT_GT(fa->values.size(), 3u) << id;
+    EXPECT_EQ(a.series.t_s, b.series.t_s) << id;
+    EXPECT_EQ(fa->values, fb->values) << id;  // bitwise
+    EXPECT_EQ(a.packing->positions_m, b.packing->positions_m) << id;
+    EXPECT_EQ(std::get<double>(b.config.at("u_m_m_per_s")), wm.um_impulse_m_per_s) << id;
+  }
+  auto index = Lines(Slurp(mpi / "index.csv"));
+  ASSERT_EQ(index.size(), 5u);
+  for (std::size_t k = 1; k < index.size(); ++k)
+    EXPECT_NE(index[k].find(",done,"), std::string::npos) << index[k];
+
+  // Killed run: SIGTERM to mpirun once the first case file is there.
+  const fs::path pid_file = dir_ / "pid";
+  const std::string background = "sh -c '" + Mpirun() + IMPACTFIT_BIN + " " + Args(killed) +
+                                 " --mpi >" + (dir_ / "killed.out").string() + " 2>&1 & echo $! >" +
+                                 pid_file.string() + "'";
+  ASSERT_EQ(std::system(background.c_str()), 0);
+  const auto start = std::chrono::steady_clock::now();
+  auto first_case = [&]() {
+    for (const char* id : kCases)
+      if (fs::exists(killed / (std::string(id) + ".h5"))) return true;
+    return false;
+  };
+  while (!first_case() && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(first_case()) << Slurp(dir_ / "killed.out");
+  const pid_t pid = static_cast<pid_t>(std::stol(Slurp(pid_file)));
+  ASSERT_EQ(kill(pid, SIGTERM), 0);
+  while (kill(pid, 0) == 0 && std::chrono::steady_clock::now() - start < std::chrono::seconds(90))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the ranks exit after mpirun
+
+  std::map<std::string, std::pair<fs::file_time_type, std::string>> before;
+  for (const char* id : kCases) {
+    const fs::path p = killed / (std::string(id) + ".h5");
+    if (data::IsCompleteDataset(p)) before[id] = {fs::last_write_time(p), Slurp(p)};
+  }
+  const fs::path wave = killed / "wave_speed" / "n0_0.45.json";
+  ASSERT_TRUE(fs::exists(wave));  // the confined test runs before any case
+  const auto wave_time = fs::last_write_time(wave);
+  ASSERT_GE(before.size(), 1u);
+  ASSERT_LT(before.size(), 4u) << "the run finished before the kill: nothing left to resume";
+
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // distinct mtimes for rewritten files
+  const Result resumed = RunMpi(Args(killed) + " --mpi --resume");
+  ASSERT_EQ(resumed.code, 0) << resumed.err << resumed.out;
+  EXPECT_NE(resumed.out.find("1 porosity, 1 already complete, 0 to run"), std::string::npos)
+      << resumed.out;
+  EXPECT_NE(resumed.out.find("4 cases, " + std::to_string(before.size()) + " already complete, " +
+                             std::to_string(4 - before.size()) + " to run"),
+            std::string::npos)
+      << resumed.out;
+  EXPECT_EQ(fs::last_write_time(wave), wave_time);
+  for (const auto& [id, stamp] : before) {
+    EXPECT_EQ(resumed.out.find("] " + id + ":"), std::string::npos) << id << " was rerun";
+    EXPECT_EQ(fs::last_write_time(killed / (id + ".h5")), stamp.first) << id;
+    EXPECT_EQ(Slurp(killed / (id + ".h5")), stamp.second) << id;
+  }
+  index = Lines(Slurp(killed / "index.csv"));
+  ASSERT_EQ(index.size(), 5u);
+  for (std::size_t k = 1; k < index.size(); ++k) {
+    const std::string id = index[k].substr(0, 2);
+    const std::string status = before.count(id) ? ",complete," : ",done,";
+    EXPECT_NE(index[k].find(status), std::string::npos) << index[k];
+    EXPECT_TRUE(data::IsCompleteDataset(killed / (id + ".h5"))) << id;
+  }
+  // The resumed cases equal the uninterrupted run's.
+  for (const char* id : kCases) {
+    const std::string file = std::string(id) + ".h5";
+    EXPECT_EQ(data::ReadDataset(killed / file).series.Find(data::kForceChannel)->values,
+              data::ReadDataset(mpi / file).series.Find(data::kForceChannel)->values)
+        << id;
+  }
+}
+
+}  // namespace
+}  // namespace impactfit::testing_cli
