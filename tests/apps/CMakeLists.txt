@@ -17,7 +17,9 @@ impactfit_add_test(campaign_schedule_test SOURCES campaign_schedule_test.cc LIBS
 # `campaign --mpi` under mpirun, only when CMake found MPI (IMPACTFIT_MPI=ON).
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   set(_mpiexec_flags "")
-  if(MPI_C_LIBRARY_VERSION_STRING MATCHES "Open MPI")
+  execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE _mpiexec_version
+                  ERROR_QUIET RESULT_VARIABLE _mpiexec_result)
+  if(_mpiexec_version MATCHES "Open MPI|OpenRTE")
     # As root (CI containers) Open MPI refuses to start without this; 3 ranks on 2 cores.
     set(_mpiexec_flags "--allow-run-as-root --oversubscribe")
   endif()

@@ -1,5 +1,6 @@
 // `campaign --mpi` (issue 9) under mpirun with 3 ranks (rank 0 coordinates,
-// ranks 1-2 compute) on a small quick-preset campaign: the same per-case
+// ranks 1-2 compute) on a small quick-preset campaign (4 cases, h0 = 1 m,
+// t_end = 0.1 s, one confined test): the same per-case
 // results as the local runner (force series and t bitwise identical: the
 // engine is deterministic for a seed and a thread count, --threads 1 in
 // both), the same confined-test u_m, a complete index; then a run killed
@@ -9,9 +10,11 @@
 // CMake found MPI; labelled slow and mpi.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 
 #include <chrono>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -19,6 +22,8 @@
 #include "cli_fixture.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/wave_speed_file.h"
+
+extern char** environ;
 
 namespace impactfit::testing_cli {
 namespace {
@@ -32,19 +37,38 @@ std::vector<std::string> Lines(const std::string& s) {
   return out;
 }
 
+// Whether a process whose command line names `dir` (a rank of that run) is alive.
+bool RanksRunningIn(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "cmdline", std::ios::binary);
+    std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (cmdline.find(dir.string()) == std::string::npos) continue;
+    std::ifstream stat(e.path() / "stat");
+    std::string pid_text, comm, state;
+    stat >> pid_text >> comm >> state;
+    if (state != "Z") return true;  // a zombie has finished
+  }
+  return false;
+}
+
 class CampaignMpi : public CliFixture {
  protected:
   void SetUp() override {
     CliFixture::SetUp();
-    // M4 (L = 12 m) costs about 4 times the others: it is handed out first.
+    // M4 (L = 24 m) costs about 8 times the others: it is handed out first,
+    // and is still running when the first small case is written (the kill
+    // needs about a second to reach the ranks through mpirun).
     std::ofstream(dir_ / "c.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
                                      "M1,A,1,60,3,0.45,4,\n"
                                      "M2,A,1,90,3,0.45,2,\n"
                                      "M3,A,1,60,4,0.45,4,\n"
-                                     "M4,A,1,60,12,0.45,4,\n";
+                                     "M4,A,1,60,24,0.45,4,\n";
   }
   std::string Args(const fs::path& out) const {
-    return "campaign " + (dir_ / "c.csv").string() + " --preset quick --t-end 0.03 --threads 1 -o " +
+    return "campaign " + (dir_ / "c.csv").string() + " --preset quick --t-end 0.1 --threads 1 -o " +
            out.string();
   }
   std::string Mpirun() const { return std::string(MPIEXEC) + " " + MPIEXEC_FLAGS + " -np 3 "; }
@@ -95,12 +119,15 @@ TEST_F(CampaignMpi, SameResultsAsLocalAndResumeAfterKill) {
   for (std::size_t k = 1; k < index.size(); ++k)
     EXPECT_NE(index[k].find(",done,"), std::string::npos) << index[k];
 
-  // Killed run: SIGTERM to mpirun once the first case file is there.
-  const fs::path pid_file = dir_ / "pid";
-  const std::string background = "sh -c '" + Mpirun() + IMPACTFIT_BIN + " " + Args(killed) +
-                                 " --mpi >" + (dir_ / "killed.out").string() + " 2>&1 & echo $! >" +
-                                 pid_file.string() + "'";
-  ASSERT_EQ(std::system(background.c_str()), 0);
+  // Killed run: SIGTERM to mpirun (as Slurm's scancel does) once the first
+  // case file is there. mpirun is our own child (sh execs it), so we can
+  // reap it; then we wait until no rank of it is left.
+  std::string background = "exec " + Mpirun() + IMPACTFIT_BIN + " " + Args(killed) + " --mpi >" +
+                           (dir_ / "killed.out").string() + " 2>&1";
+  std::string sh = "/bin/sh", dash_c = "-c";
+  char* argv[] = {sh.data(), dash_c.data(), background.data(), nullptr};
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv, environ), 0);
   const auto start = std::chrono::steady_clock::now();
   auto first_case = [&]() {
     for (const char* id : kCases)
@@ -109,12 +136,21 @@ TEST_F(CampaignMpi, SameResultsAsLocalAndResumeAfterKill) {
   };
   while (!first_case() && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  ASSERT_TRUE(first_case()) << Slurp(dir_ / "killed.out");
-  const pid_t pid = static_cast<pid_t>(std::stol(Slurp(pid_file)));
+  const bool started = first_case();
   ASSERT_EQ(kill(pid, SIGTERM), 0);
-  while (kill(pid, 0) == 0 && std::chrono::steady_clock::now() - start < std::chrono::seconds(90))
+  // Reap mpirun; should it hang (Open MPI may when the signal meets its own
+  // shutdown), SIGKILL it after 20 s: its ranks have their own sessions, so
+  // they are waited for below.
+  int wait_status = 0;
+  const auto killed_at = std::chrono::steady_clock::now();
+  while (waitpid(pid, &wait_status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() - killed_at > std::chrono::seconds(20)) kill(pid, SIGKILL);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the ranks exit after mpirun
+  }
+  ASSERT_TRUE(started) << Slurp(dir_ / "killed.out");
+  while (RanksRunningIn(killed) && std::chrono::steady_clock::now() - start < std::chrono::seconds(90))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_FALSE(RanksRunningIn(killed));
 
   std::map<std::string, std::pair<fs::file_time_type, std::string>> before;
   for (const char* id : kCases) {

@@ -54,7 +54,7 @@ TEST(TaskQueue, DependantsWaitForARunningPrerequisite) {
   q.Finish(0, true);
   EXPECT_EQ(q.Take().task, 2u);
   EXPECT_EQ(q.Take().task, 3u);
-  EXPECT_EQ(q.Take().kind, Kind::kWait);  // 2, 3, 4 still running
+  EXPECT_EQ(q.Take().kind, Kind::kDone);  // nothing pending: 2, 3, 4 run elsewhere
   q.Finish(2, true);
   q.Finish(3, true);
   q.Finish(4, false);  // a failed impact case cancels nothing

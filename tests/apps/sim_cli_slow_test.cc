@@ -191,7 +191,7 @@ TEST_F(SimRun, CampaignConfinedTestPerPorosityFeedsUm) {
                                    "S2,A,1,60,6,0.5,4,\n";
   const fs::path out = dir_ / "out";
   const std::string cmd = "campaign " + (dir_ / "c.csv").string() +
-                          " --preset quick --t-end 0.02 --threads 1 --jobs 1 -o " + out.string();
+                          " --preset quick --t-end 0.05 --threads 1 --jobs 1 -o " + out.string();
   const Result r = Run(cmd);
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   EXPECT_NE(r.out.find("confined tests (preset quick): 2 porosities, 0 already complete, 2 to run"),
@@ -222,7 +222,7 @@ TEST_F(SimRun, CampaignConfinedTestPerPorosityFeedsUm) {
   ASSERT_EQ(wave_index.size(), 3u);
   EXPECT_EQ(wave_index[0].rfind("n0,preset,status,um_impulse_m_per_s,", 0), 0u);
   EXPECT_EQ(wave_index[1].rfind("0.45,quick,done,", 0), 0u) << wave_index[1];
-  EXPECT_EQ(wave_index[2].substr(wave_index[2].size() - 13), ",n0_0.5.json");
+  EXPECT_EQ(wave_index[2].substr(wave_index[2].size() - 12), ",n0_0.5.json");
 
   const data::Dataset s1 = data::ReadDataset(out / "S1.h5"), s2 = data::ReadDataset(out / "S2.h5");
   EXPECT_EQ(std::get<double>(s1.config.at("u_m_m_per_s")), w45.um_impulse_m_per_s);

@@ -133,8 +133,9 @@ TEST(EstimateCost, GrowsWithLengthAndFinerGrains) {
   q.L_m = 6.0;
   EXPECT_NEAR(EstimateCost(PlanSimulation(q)).particle_steps / base, 2.0, 0.2);
   q.L_m = 3.0;
-  q.D_m = 0.1;  // (0.15/0.1)^3 more grains, 1.5 times more steps (dt ~ D)
-  EXPECT_NEAR(EstimateCost(PlanSimulation(q)).particle_steps / base, std::pow(1.5, 4), 0.5);
+  // (0.15/0.1)^2 more grains (b = 8 D narrows with D), 1.5 times more steps (dt ~ D).
+  q.D_m = 0.1;
+  EXPECT_NEAR(EstimateCost(PlanSimulation(q)).particle_steps / base, std::pow(1.5, 3), 0.3);
   q.D_m = 0.15;
   q.t_end_s = 0.06;
   EXPECT_NEAR(EstimateCost(PlanSimulation(q)).particle_steps / base, 2.0, 1e-9);
