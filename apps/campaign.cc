@@ -90,6 +90,9 @@ void AddCampaignCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--mpi", cfg->mpi,
                 "Distribute the cases over MPI ranks (run under mpirun/srun; rank 0 coordinates)");
   AddRunOptions(cmd, &cfg->run);
+  cmd->get_option("--um")->description(
+      "Compression-wave velocity u_m [m/s] recorded in every case; skips the confined tests "
+      "(default: one confined test per porosity)");
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunCampaign(*cfg); }; });
 }
 

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "impactfit/core/error.h"
@@ -41,7 +42,8 @@ ConfigMap JsonMap(const json& j, const std::string& file, const std::string& whe
   if (!j.is_object()) throw InputError(file + ": " + where + ": expected an object");
   ConfigMap m;
   for (const auto& [k, v] : j.items()) {
-    if (v.is_number_integer()) m[k] = v.get<std::int64_t>();
+    if (v.is_null()) m[k] = std::numeric_limits<double>::quiet_NaN();  // JSON has no NaN
+    else if (v.is_number_integer()) m[k] = v.get<std::int64_t>();
     else if (v.is_number()) m[k] = v.get<double>();
     else if (v.is_string()) m[k] = v.get<std::string>();
     else throw InputError(file + ": " + where + "." + k + ": expected a number or a string");
@@ -90,6 +92,14 @@ WaveSpeedResult ReadWaveSpeedResult(const std::filesystem::path& path) {
     throw InputError(name + ": $.schema: expected \"" + std::string(kSchema) + "\"");
   if (member("schema_version") != kSchemaVersion)
     throw InputError(name + ": $.schema_version: expected " + std::to_string(kSchemaVersion));
+  // A standard error may be NaN (written as null): it is kept as NaN.
+  auto std_error = [&](const char* key) {
+    if (member(key).is_null()) return std::numeric_limits<double>::quiet_NaN();
+    const json& v = member(key);
+    if (!v.is_number() || !(v.get<double>() >= 0))
+      throw InputError(name + ": $." + key + ": expected a number >= 0 or null");
+    return v.get<double>();
+  };
   auto number = [&](const char* key, bool positive) {
     const json& v = member(key);
     if (!v.is_number()) throw InputError(name + ": $." + key + ": expected a number");
@@ -104,9 +114,9 @@ WaveSpeedResult ReadWaveSpeedResult(const std::filesystem::path& path) {
   if (!member("preset").is_string()) throw InputError(name + ": $.preset: expected a string");
   r.preset = member("preset").get<std::string>();
   r.um_impulse_m_per_s = number("um_impulse_m_per_s", true);
-  r.um_impulse_std_error_m_per_s = number("um_impulse_std_error_m_per_s", false);
+  r.um_impulse_std_error_m_per_s = std_error("um_impulse_std_error_m_per_s");
   r.um_front_m_per_s = number("um_front_m_per_s", true);
-  r.um_front_std_error_m_per_s = number("um_front_std_error_m_per_s", false);
+  r.um_front_std_error_m_per_s = std_error("um_front_std_error_m_per_s");
   r.measures = JsonMap(member("measures"), name, "$.measures");
   r.config = JsonMap(member("config"), name, "$.config");
   return r;

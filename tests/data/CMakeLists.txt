@@ -1,6 +1,7 @@
 impactfit_add_test(coefficient_file_test SOURCES coefficient_file_test.cc
   LIBS impactfit_data nlohmann_json::nlohmann_json)
 impactfit_add_test(campaign_file_test SOURCES campaign_file_test.cc LIBS impactfit_data)
+impactfit_add_test(wave_speed_file_test SOURCES wave_speed_file_test.cc LIBS impactfit_data)
 impactfit_add_test(features_csv_test SOURCES features_csv_test.cc LIBS impactfit_data)
 impactfit_add_test(dataset_test SOURCES dataset_test.cc LIBS impactfit_data)
 impactfit_add_test(measurement_csv_test SOURCES measurement_csv_test.cc LIBS impactfit_data)
