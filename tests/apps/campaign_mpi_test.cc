@@ -195,5 +195,24 @@ TEST_F(CampaignMpi, SameResultsAsLocalAndResumeAfterKill) {
   }
 }
 
+// A case that fails on its rank (its file cannot be written: a folder holds
+// the name) is reported, the other ranks go on, the summary lists it.
+TEST_F(CampaignMpi, AFailedCaseIsReportedAndTheOthersGoOn) {
+  const fs::path out = dir_ / "failing";
+  fs::create_directories(out / "M2.h5");
+  const Result r = RunMpi(Args(out) + " --mpi --um 150 --cases M1,M2,M3");
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("] M2: failed: "), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("error: 1 task(s) failed or blew up: M2 (failed); see "), std::string::npos)
+      << r.err;
+  for (const char* id : {"M1", "M3"}) {
+    EXPECT_NE(r.out.find(std::string("] ") + id + ": done"), std::string::npos) << r.out;
+    EXPECT_TRUE(data::IsCompleteDataset(out / (std::string(id) + ".h5"))) << id;
+  }
+  const auto index = Lines(Slurp(out / "index.csv"));
+  ASSERT_EQ(index.size(), 4u);
+  EXPECT_EQ(index[2].rfind("M2,,1,90,2,0.45,3,failed,", 0), 0u) << index[2];
+}
+
 }  // namespace
 }  // namespace impactfit::testing_cli
