@@ -3,7 +3,8 @@ target_compile_definitions(cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactf
 add_dependencies(cli_test impactfit)
 impactfit_add_test(simulation_test SOURCES simulation_test.cc LIBS impactfit_cli)
 impactfit_add_test(sim_cli_test SOURCES sim_cli_test.cc LIBS impactfit_data nlohmann_json::nlohmann_json)
-target_compile_definitions(sim_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
+target_compile_definitions(sim_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>"
+  IMPACTFIT_TEST_HAVE_MPI=$<BOOL:${MPI_C_FOUND}>)
 add_dependencies(sim_cli_test impactfit)
 impactfit_add_test(sim_cli_slow_test SOURCES sim_cli_slow_test.cc
   LIBS impactfit_data nlohmann_json::nlohmann_json LABELS slow)
@@ -16,3 +17,19 @@ impactfit_add_test(recalibration_chain_test SOURCES recalibration_chain_test.cc 
 impactfit_add_test(recalibrate_cli_test SOURCES recalibrate_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(recalibrate_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(recalibrate_cli_test impactfit)
+impactfit_add_test(campaign_schedule_test SOURCES campaign_schedule_test.cc LIBS impactfit_cli)
+# `campaign --mpi` under mpirun, only when CMake found MPI (IMPACTFIT_MPI=ON).
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  set(_mpiexec_flags "")
+  execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE _mpiexec_version
+                  ERROR_QUIET RESULT_VARIABLE _mpiexec_result)
+  if(_mpiexec_version MATCHES "Open MPI|OpenRTE")
+    # As root (CI containers) Open MPI refuses to start without this; 3 ranks on 2 cores.
+    set(_mpiexec_flags "--allow-run-as-root --oversubscribe")
+  endif()
+  impactfit_add_test(campaign_mpi_test SOURCES campaign_mpi_test.cc LIBS impactfit_data LABELS slow)
+  target_compile_definitions(campaign_mpi_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>"
+    MPIEXEC="${MPIEXEC_EXECUTABLE}" MPIEXEC_FLAGS="${_mpiexec_flags}")
+  add_dependencies(campaign_mpi_test impactfit)
+endif()
+impactfit_add_test(confined_run_test SOURCES confined_run_test.cc LIBS impactfit_cli)
