@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# Speed against error for T01: the quick and paper presets, one thread each,
+# run one after the other (so neither slows the other), then `extract`.
+# Writes OUT/T01_<preset>.h5, OUT/T01_<preset>.simulate.json, OUT/features.csv
+# and OUT/summary.csv (one row per preset: run cost from `simulate --json`,
+# features from `extract`), the table 04_speed_error.ipynb reads.
+#
+#   notebooks/speed_error.sh [--build-dir DIR] [--out DIR]
+#
+# The paper run costs ~2.5 CPU-minutes (~4.5 min wall on the shared 2-core
+# machine), too much for every CI run: notebooks/data/speed_error/ holds the
+# committed copy of summary.csv, features.csv and the simulate JSONs; refresh it with
+#   notebooks/speed_error.sh --out notebooks/data/speed_error
+# (the .h5 files there are not committed: see notebooks/.gitignore).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+build="$here/../build"
+out="$build/notebooks/inputs/speed"
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --build-dir) build="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    *) echo "error: unknown argument $1 (use --build-dir DIR, --out DIR)" >&2; exit 2 ;;
+  esac
+done
+bin="$(cd "$build" && pwd)/bin/impactfit"
+mkdir -p "$out"
+cd "$out"
+for preset in quick paper; do
+  if [[ ! -f "T01_$preset.h5" ]]; then
+    echo "== speed/error: simulate --case T01 --preset $preset --threads 1 =="
+    "$bin" simulate --case T01 --preset "$preset" --threads 1 --quiet -o "T01_$preset.h5" \
+      --json > "T01_$preset.simulate.json"
+  fi
+done
+"$bin" extract T01_quick.h5 T01_paper.h5 -o features.csv
+/usr/bin/python3 - <<'EOF'
+# Join the two CLI outputs per preset (no computation beyond copying fields).
+import csv, json
+feats = {r["id"]: r for r in csv.DictReader(open("features.csv"))}
+rows = []
+for preset in ("quick", "paper"):
+    sim = json.load(open(f"T01_{preset}.simulate.json"))
+    f = feats.get(f"T01_{preset}") or next(iter(
+        r for r in feats.values() if preset in r["id"]))
+    row = {"preset": preset, "file": f"T01_{preset}.h5"}
+    for k in ("particles", "steps", "dt_s", "wall_s", "ns_per_particle_step", "threads",
+              "stop_reason", "f_max_kN_per_m", "t_max_s", "f_res_kN_per_m", "h_res_m",
+              "energy_audit_error"):
+        row["sim_" + k] = sim[k]
+    row["D_m"] = f["D_m"]
+    for k in ("f_p_kN_per_m", "t_p_s", "period_s", "f_res_kN_per_m", "h_res_m",
+              "impulse_kNs_per_m", "t_bar_s"):
+        row[k], row[k + "_se"], row[k + "_quality"] = f[k], f[k + "_se"], f[k + "_quality"]
+    rows.append(row)
+with open("summary.csv", "w", newline="") as fh:
+    w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+    w.writeheader()
+    w.writerows(rows)
+print("summary.csv:", ", ".join(f"{r['preset']} {r['sim_wall_s']} s" for r in rows))
+EOF
