@@ -12,7 +12,7 @@
 #   features.csv                   impactfit extract runs
 #   coefficients.json, fit.txt     impactfit fit --include-outside (JSON + table)
 #   validate.json                  impactfit validate runs --coeffs coefficients.json
-#   predict/<tag>.<set>.csv|json   loading function per case, set = published|refitted
+#   predict/<tag>.<set>.csv|json   loading function for T01-T19, set = published|refitted
 #   laws/grid.json                 predict --json sweeps for the law curves and bands
 #   measured/source/<stem>.csv|json  a measurement-like record and its sidecar (made
 #                                  here from a DEM run unless NB_MEASURED_SRC is set)
@@ -76,9 +76,9 @@ if [[ ! -f validate.json ]]; then
   "$bin" validate runs --coeffs coefficients.json -o validate.json > validate.txt
 fi
 
-# Loading function per campaign case, published and refitted.
-IFS=, read -r -a case_list <<< "$cases"
-for c in "${case_list[@]}"; do
+# Loading function for every Table 3 test (cheap: a few ms each), published and
+# refitted, whether or not its DEM run is in NB_CASES.
+for c in T01 T02 T03 T04 T05 T06 T07 T08 T09 T10 T11 T12 T13 T14 T15 T16 T17 T18 T19; do
   for set in published refitted; do
     coeffs="$published"; [[ "$set" == refitted ]] && coeffs="$inputs/coefficients.json"
     if [[ ! -f "predict/$c.$set.csv" ]]; then

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Speed against error for T01: the quick and paper presets, one thread each,
 # run one after the other (so neither slows the other), then `extract`.
-# Writes OUT/T01_<preset>.h5, OUT/T01_<preset>.simulate.json, OUT/features.csv
+# Writes OUT/T01_<preset>.h5, .simulate.json, .csv (export), OUT/features_<preset>.csv
 # and OUT/summary.csv (one row per preset: run cost from `simulate --json`,
 # features from `extract`), the table 04_speed_error.ipynb reads.
 #
@@ -9,7 +9,7 @@
 #
 # The paper run costs ~2.5 CPU-minutes (~4.5 min wall on the shared 2-core
 # machine), too much for every CI run: notebooks/data/speed_error/ holds the
-# committed copy of summary.csv, features.csv and the simulate JSONs; refresh it with
+# committed copy of everything but the .h5 files; refresh it with
 #   notebooks/speed_error.sh --out notebooks/data/speed_error
 # (the .h5 files there are not committed: see notebooks/.gitignore).
 set -euo pipefail
@@ -33,16 +33,17 @@ for preset in quick paper; do
       --json > "T01_$preset.simulate.json"
   fi
 done
-"$bin" extract T01_quick.h5 T01_paper.h5 -o features.csv
+for preset in quick paper; do
+  "$bin" extract "T01_$preset.h5" -o "features_$preset.csv"
+  "$bin" export "T01_$preset.h5" -o "T01_$preset.csv"
+done
 /usr/bin/python3 - <<'EOF'
 # Join the two CLI outputs per preset (no computation beyond copying fields).
 import csv, json
-feats = {r["id"]: r for r in csv.DictReader(open("features.csv"))}
 rows = []
 for preset in ("quick", "paper"):
     sim = json.load(open(f"T01_{preset}.simulate.json"))
-    f = feats.get(f"T01_{preset}") or next(iter(
-        r for r in feats.values() if preset in r["id"]))
+    f = next(csv.DictReader(open(f"features_{preset}.csv")))
     row = {"preset": preset, "file": f"T01_{preset}.h5"}
     for k in ("particles", "steps", "dt_s", "wall_s", "ns_per_particle_step", "threads",
               "stop_reason", "f_max_kN_per_m", "t_max_s", "f_res_kN_per_m", "h_res_m",
