@@ -39,7 +39,24 @@ if(IMPACTFIT_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+  # Committed notebooks carry no outputs (standard library only, fast).
+  find_program(IMPACTFIT_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(IMPACTFIT_PYTHON3)
+    add_test(NAME notebooks_outputs_stripped
+             COMMAND "${IMPACTFIT_PYTHON3}" "${CMAKE_CURRENT_SOURCE_DIR}/notebooks/strip_outputs.py"
+                     --check)
+  endif()
 endif()
+# Notebooks (notebooks/README.md): `cmake --build build --target notebooks` builds their
+# inputs with the quick preset if missing and executes them headless (HTML and PNG
+# under build/notebooks/); needs the Debian python3-* and jupyter-nbconvert packages.
+add_custom_target(notebooks
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/notebooks/run.sh" --build-dir "${CMAKE_BINARY_DIR}"
+  WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
+  USES_TERMINAL
+  COMMENT "Executing the notebooks headless (notebooks/run.sh)")
+add_dependencies(notebooks impactfit)
+
 if(IMPACTFIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

@@ -14,6 +14,7 @@
 #   validate.json                  impactfit validate runs --coeffs coefficients.json
 #   predict/<tag>.<set>.csv|json   loading function for T01-T19, set = published|refitted
 #   laws/grid.json                 predict --json sweeps for the law curves and bands
+#   predict/features/<id>.json     predict --json at each features.csv row (its Fr0)
 #   measured/source/<stem>.csv|json  a measurement-like record and its sidecar (made
 #                                  here from a DEM run unless NB_MEASURED_SRC is set)
 #   measured/<stem>.h5             the ingested dataset; <stem>.<set>.csv|json its
@@ -58,7 +59,8 @@ if [[ ! -f runs/index.csv ]] || [[ "$(cat runs/.cases 2>/dev/null)" != "$cases" 
   step "campaign --preset quick --cases $cases --jobs $jobs"
   "$bin" campaign "$campaign" --preset quick --cases "$cases" --jobs "$jobs" -o runs --resume
   echo "$cases" > runs/.cases
-  rm -f features.csv coefficients.json fit.txt validate.json predict/*.refitted.* laws/grid.json
+  rm -rf features.csv coefficients.json fit.txt validate.json predict/*.refitted.* laws predict/features
+  mkdir -p laws
 fi
 if [[ ! -f features.csv ]]; then
   step "extract"
@@ -90,7 +92,8 @@ done
 
 if [[ ! -f laws/grid.json ]]; then
   step "predict sweeps for the laws"
-  "$py" "$here/predict_grid.py" "$bin" "$published" "$inputs/coefficients.json" laws/grid.json
+  "$py" "$here/predict_grid.py" "$bin" "$published" "$inputs/coefficients.json" laws/grid.json \
+    features.csv predict/features
 fi
 
 # A measurement-like record until data/examples/ lands: a DEM run at inputs

@@ -9,7 +9,11 @@ not re-implement the laws in Python, so the curves are the terms that
 c2, with Fr0) over three sweeps of the inputs. This script only runs the
 CLI and stores what it printed, verbatim, with the arguments used:
 
-    predict_grid.py IMPACTFIT PUBLISHED.json REFITTED.json OUT.json
+    predict_grid.py IMPACTFIT PUBLISHED.json REFITTED.json OUT.json [FEATURES.csv CASES_DIR]
+
+With FEATURES.csv (from `impactfit extract`), `predict --json` is also run at
+each row's inputs (published coefficients) and its output written verbatim to
+CASES_DIR/<id>.json: the notebook takes each case's Fr0 from there.
 
 The band comes from the delta method. `fit -o` writes each coefficient's
 standard error but no covariance matrix, so the coefficients are treated as
@@ -20,6 +24,7 @@ var(law) = sum_c (d law / d c)^2 se_c^2 from the finite differences.
 Standard library only; the predict calls run two at a time.
 """
 import concurrent.futures
+import csv
 import json
 import math
 import pathlib
@@ -60,10 +65,25 @@ def run_predict(impactfit, coeffs, point):
 
 
 def main(argv):
-    if len(argv) != 4:
+    if len(argv) not in (4, 6):
         print(__doc__, file=sys.stderr)
         return 2
-    impactfit, published, refitted, out_path = argv
+    impactfit, published, refitted, out_path = argv[:4]
+    if len(argv) == 6:
+        cases_dir = pathlib.Path(argv[5])
+        cases_dir.mkdir(parents=True, exist_ok=True)
+        with open(argv[4], newline="") as fh:
+            rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+        for r in rows:
+            args = [impactfit, "predict", "--h0", r["h0_m"], "--alpha0", r["alpha0_deg"],
+                    "--u0", r["u0_m_per_s"], "--n0", r["n0"], "--coeffs", published, "--json"]
+            if r.get("L_m"):
+                args += ["--L", r["L_m"]]
+            if r.get("D_m"):
+                args += ["--D", r["D_m"]]
+            p = subprocess.run(args, capture_output=True, text=True, check=True)
+            (cases_dir / f"{r['id']}.json").write_text(p.stdout)
+        print(f"{cases_dir}: predict --json for {len(rows)} cases")
     out_path = pathlib.Path(out_path)
     perturbed_dir = out_path.parent / "perturbed"
     perturbed_dir.mkdir(parents=True, exist_ok=True)
