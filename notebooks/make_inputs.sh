@@ -9,9 +9,9 @@
 # Layout (the names `impactfit recalibrate` will write, so that the notebooks
 # can later read a recalibration folder unchanged):
 #   runs/<id>.h5, runs/index.csv   quick-preset DEM runs of NB_CASES (campaign)
-#   features.csv                   impactfit extract runs
+#   features.csv                   impactfit extract runs/*.h5 (table: extract.txt)
 #   coefficients.json, fit.txt     impactfit fit --include-outside (JSON + table)
-#   validate.json                  impactfit validate runs --coeffs coefficients.json
+#   validate.json                  impactfit validate runs/*.h5 --coeffs coefficients.json
 #   predict/<tag>.<set>.csv|json   loading function for T01-T19, set = published|refitted
 #   laws/grid.json                 predict --json sweeps for the law curves and bands
 #   predict/features/<id>.json     predict --json at each features.csv row (its Fr0)
@@ -54,6 +54,19 @@ jobs="${NB_JOBS:-2}"
 mkdir -p "$inputs"/{runs,predict,laws,measured}
 cd "$inputs"
 step() { echo "== notebooks inputs: $* =="; }
+# try ERRFILE CMD...: run a CLI step whose failure is a result, not a broken input
+# build (refitted coefficients can leave a case outside where the function is
+# defined, e.g. c2 <= 0): its message goes to ERRFILE, which the notebooks show.
+try() {
+  local err="$1"; shift
+  rm -f "$err"
+  if ! "$@" 2> "$err.tmp"; then
+    mv "$err.tmp" "$err"
+    echo "   (failed, recorded in $err: $(head -1 "$err"))"
+  else
+    cat "$err.tmp" >&2; rm -f "$err.tmp"
+  fi
+}
 
 if [[ ! -f runs/index.csv ]] || [[ "$(cat runs/.cases 2>/dev/null)" != "$cases" ]]; then
   step "campaign --preset quick --cases $cases --jobs $jobs"
@@ -64,7 +77,7 @@ if [[ ! -f runs/index.csv ]] || [[ "$(cat runs/.cases 2>/dev/null)" != "$cases" 
 fi
 if [[ ! -f features.csv ]]; then
   step "extract"
-  "$bin" extract runs -o features.csv
+  "$bin" extract runs/*.h5 -o features.csv > extract.txt 2> extract.log
 fi
 if [[ ! -f coefficients.json ]]; then
   step "fit --include-outside"
@@ -75,7 +88,8 @@ if [[ ! -f coefficients.json ]]; then
 fi
 if [[ ! -f validate.json ]]; then
   step "validate"
-  "$bin" validate runs --coeffs coefficients.json -o validate.json > validate.txt
+  try validate.error "$bin" validate runs/*.h5 --coeffs coefficients.json -o validate.json \
+    > validate.txt
 fi
 
 # Loading function for every Table 3 test (cheap: a few ms each), published and
@@ -83,9 +97,9 @@ fi
 for c in T01 T02 T03 T04 T05 T06 T07 T08 T09 T10 T11 T12 T13 T14 T15 T16 T17 T18 T19; do
   for set in published refitted; do
     coeffs="$published"; [[ "$set" == refitted ]] && coeffs="$inputs/coefficients.json"
-    if [[ ! -f "predict/$c.$set.csv" ]]; then
-      "$bin" predict --case "$c" --coeffs "$coeffs" --t-end 3 --dt 1e-3 \
-        -o "predict/$c.$set.csv" --json > "predict/$c.$set.json"
+    if [[ ! -f "predict/$c.$set.json" ]]; then
+      try "predict/$c.$set.error" "$bin" predict --case "$c" --coeffs "$coeffs" --t-end 3 \
+        --dt 1e-3 -o "predict/$c.$set.csv" --json > "predict/$c.$set.json"
     fi
   done
 done
@@ -108,10 +122,10 @@ if [[ -z "${NB_MEASURED_SRC:-}" ]]; then
       > measured/source/dem_a70_u6.simulate.json
     "$bin" export measured/source/dem_a70_u6.run.h5 -o measured/source/dem_a70_u6.csv
     cat > measured/source/dem_a70_u6.json <<'EOF'
-{"h0_m": 3, "u0_m_per_s": 6, "alpha0_deg": 70, "n0": 0.45, "L_m": 60, "width_m": 4.0,
+{"h0_m": 3, "u0_m_per_s": 6, "alpha0_deg": 70, "n0": 0.45, "L_m": 60, "width_m": 4.0, "D_m": 0.5,
  "sampling_rate_Hz": 200, "source": "flume", "id": "dem_a70_u6",
  "material": "DEM quick preset (stand-in for a measured record)",
- "notes": "made by notebooks/make_inputs.sh: impactfit simulate + export; replace by data/examples"}
+ "notes": "made by notebooks/make_inputs.sh: impactfit simulate + export; D = h0/6 (quick preset), width = 8 D; replace by data/examples"}
 EOF
   fi
   measured_src="$inputs/measured/source"
@@ -141,8 +155,9 @@ g("u0_m_per_s","u0"), g("n0"), m.get("L_m", m.get("L", "")))' "$meta")"
     lopt=(); [[ -n "$L" ]] && lopt=(--L "$L")
     for set in published refitted; do
       coeffs="$published"; [[ "$set" == refitted ]] && coeffs="$inputs/coefficients.json"
-      "$bin" predict --h0 "$h0" --alpha0 "$alpha0" --u0 "$u0" --n0 "$n0" "${lopt[@]}" \
-        --coeffs "$coeffs" --t-end 3 -o "measured/$stem.$set.csv" --json > "measured/$stem.$set.json"
+      try "measured/$stem.$set.error" "$bin" predict --h0 "$h0" --alpha0 "$alpha0" --u0 "$u0" \
+        --n0 "$n0" "${lopt[@]}" --coeffs "$coeffs" --t-end 3 -o "measured/$stem.$set.csv" \
+        --json > "measured/$stem.$set.json"
     done
   fi
 done
@@ -150,8 +165,8 @@ ingested=(measured/*.h5)
 if [[ ! -f measured/validate.published.json && ${#ingested[@]} -gt 0 ]]; then
   step "validate measured records"
   "$bin" validate "${ingested[@]}" -o measured/validate.published.json > /dev/null
-  "$bin" validate "${ingested[@]}" --coeffs coefficients.json -o measured/validate.refitted.json \
-    > /dev/null
+  try measured/validate.refitted.error "$bin" validate "${ingested[@]}" \
+    --coeffs coefficients.json -o measured/validate.refitted.json > /dev/null
 fi
 
 if [[ "${IMPACTFIT_NB_PAPER:-0}" == 1 ]]; then

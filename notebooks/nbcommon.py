@@ -148,3 +148,22 @@ def savefig(fig, name):
     fig.savefig(path, bbox_inches="tight")
     print("saved", path)
     return path
+
+
+def read_prediction(stem):
+    """`predict` outputs for STEM (a path without suffix, e.g. INPUTS/"predict/T01.refitted"):
+    (summary dict, (t_s, force_kN_per_m)) or, when predict refused the inputs (its
+    message recorded by make_inputs.sh in STEM.error), (None, None, message)."""
+    stem = pathlib.Path(stem)
+    err = stem.with_name(stem.name + ".error")
+    if err.is_file():
+        return None, None, err.read_text().strip()
+    summary = json.loads(stem.with_name(stem.name + ".json").read_text())
+    return summary, read_curve(stem.with_name(stem.name + ".csv")), None
+
+
+def validity_status(validity):
+    """'fail', 'unknown' or 'pass' from a validity object of predict/validate."""
+    if validity.get("any_fail"):
+        return "fail"
+    return "unknown" if validity.get("any_unknown") else "pass"

@@ -4,7 +4,7 @@
 # by /usr/bin/python3, and write HTML and PNG figures. Fails if a notebook
 # carries committed outputs or if any cell fails.
 #
-#   notebooks/run.sh [--build-dir DIR]      (default: build/)
+#   notebooks/run.sh [--build-dir DIR] [NOTEBOOK.ipynb...]   (default: build/, all)
 #
 # Outputs: DIR/notebooks/inputs/ (see make_inputs.sh), DIR/notebooks/html/*.html,
 # DIR/notebooks/png/*.png, DIR/notebooks/timings.txt.
@@ -14,12 +14,15 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 build="$here/../build"
+selected=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build-dir) build="$2"; shift 2 ;;
-    *) echo "error: unknown argument $1 (use --build-dir DIR)" >&2; exit 2 ;;
+    *.ipynb) selected+=("$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"); shift ;;
+    *) echo "error: unknown argument $1 (use --build-dir DIR, NOTEBOOK.ipynb)" >&2; exit 2 ;;
   esac
 done
+[[ ${#selected[@]} -gt 0 ]] || selected=("$here"/[0-9][0-9]_*.ipynb)
 build="$(cd "$build" && pwd)"
 out="$build/notebooks"
 py=/usr/bin/python3
@@ -57,7 +60,7 @@ export MPLBACKEND=Agg
 export PYDEVD_DISABLE_FILE_VALIDATION=1
 
 status=0
-for nb in "$here"/[0-9][0-9]_*.ipynb; do
+for nb in "${selected[@]}"; do
   t=$(now)
   if ! "$py" -m jupyter nbconvert --to html --execute \
       --ExecutePreprocessor.kernel_name=impactfit-python3 \
