@@ -64,7 +64,7 @@ try() {
     mv "$err.tmp" "$err"
     echo "   (failed, recorded in $err: $(head -1 "$err"))"
   else
-    cat "$err.tmp" >&2; rm -f "$err.tmp"
+    mv "$err.tmp" "${err%.error}.log"   # solver chatter of a successful step
   fi
 }
 
@@ -164,7 +164,8 @@ done
 ingested=(measured/*.h5)
 if [[ ! -f measured/validate.published.json && ${#ingested[@]} -gt 0 ]]; then
   step "validate measured records"
-  "$bin" validate "${ingested[@]}" -o measured/validate.published.json > /dev/null
+  "$bin" validate "${ingested[@]}" -o measured/validate.published.json > /dev/null \
+    2> measured/validate.published.log
   try measured/validate.refitted.error "$bin" validate "${ingested[@]}" \
     --coeffs coefficients.json -o measured/validate.refitted.json > /dev/null
 fi
