@@ -33,12 +33,13 @@ import sys
 
 # The reference case of the sweeps: T01 (h0 3 m, n0 0.45, L 60 m).
 H0_M, N0, L_M = 3.0, 0.45, 60.0
-U0_SWEEP = [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 14.0, 16.0]
-ALPHA_SWEEP = [40.0, 45.0, 50.0, 55.0, 60.0, 65.0, 70.0, 75.0, 80.0, 85.0, 90.0]
-N0_SWEEP = [0.40, 0.4125, 0.425, 0.4375, 0.45, 0.4625, 0.475, 0.4875, 0.50, 0.5125, 0.525,
-            0.5375, 0.55]
+# Each call is a process start (~0.03 s CPU, 0.1 s wall on a loaded machine): the
+# sweeps are kept coarse (~230 calls) to fit the notebooks' time budget.
+U0_SWEEP = [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 11.0, 16.0]   # Fr0 0.18 to 2.9 at h0 = 3 m
+ALPHA_SWEEP = [40.0, 50.0, 60.0, 70.0, 80.0, 90.0]
+N0_SWEEP = [0.40, 0.425, 0.45, 0.475, 0.50, 0.525, 0.55]
 CURVE_ALPHAS = [40.0, 60.0, 80.0, 90.0]  # published and refitted curves against Fr0
-BAND_ALPHAS = [60.0, 90.0]  # the band needs perturbed sweeps: only these
+BAND_ALPHAS = [60.0]  # the band needs perturbed sweeps: only this one
 LAW_SWEEP = {"a1": "alpha0", "kres": "u0", "cn": "n0", "b": "u0", "ur": "u0", "c1": "u0",
              "c2": "u0"}
 
