@@ -53,7 +53,16 @@ cases="${NB_CASES:-T01,T02,T03,T04,T05,T06,T07,T08,T09,T10,T12,T13,T14,T15,T16,T
 jobs="${NB_JOBS:-2}"
 mkdir -p "$inputs"/{runs,predict,laws,measured}
 cd "$inputs"
-step() { echo "== notebooks inputs: $* =="; }
+t_step=$(date +%s.%N); what="start"
+# step NAME: announce a step; the previous one's wall time goes to timings.txt.
+step() {
+  local now; now=$(date +%s.%N)
+  awk -v a="$t_step" -v b="$now" -v n="$what" 'BEGIN { printf "  %-40s %7.1f s\n", n, b - a }' \
+    >> timings.txt
+  t_step=$now; what="$*"
+  [[ "$what" == done ]] || echo "== notebooks inputs: $* =="
+}
+: > timings.txt
 # try ERRFILE CMD...: run a CLI step whose failure is a result, not a broken input
 # build (refitted coefficients can leave a case outside where the function is
 # defined, e.g. c2 <= 0): its message goes to ERRFILE, which the notebooks show.
@@ -92,6 +101,7 @@ if [[ ! -f validate.json ]]; then
     > validate.txt
 fi
 
+step "predict T01-T19, published and refitted"
 # Loading function for every Table 3 test (cheap: a few ms each), published and
 # refitted, whether or not its DEM run is in NB_CASES.
 for c in T01 T02 T03 T04 T05 T06 T07 T08 T09 T10 T11 T12 T13 T14 T15 T16 T17 T18 T19; do
@@ -173,4 +183,5 @@ fi
 if [[ "${IMPACTFIT_NB_PAPER:-0}" == 1 ]]; then
   "$here/speed_error.sh" --build-dir "$build" --out "$inputs/speed"
 fi
-echo "== notebooks inputs ready in $inputs =="
+step done
+echo "== notebooks inputs ready in $inputs (step times: $inputs/timings.txt) =="

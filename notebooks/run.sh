@@ -44,6 +44,7 @@ t_all=$(now)
 t=$(now)
 "$here/make_inputs.sh" --build-dir "$build"
 lap "$t" "inputs (make_inputs.sh)"
+grep -v '^  start ' "$out/inputs/timings.txt" | tee -a "$timings" || true
 
 # A kernel of our own, so that no user or pyenv kernelspec named python3 can
 # take over: the notebooks run in /usr/bin/python3 (their first cell prints
