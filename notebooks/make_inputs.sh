@@ -9,9 +9,10 @@
 # Layout (the names `impactfit recalibrate` will write, so that the notebooks
 # can later read a recalibration folder unchanged):
 #   runs/<id>.h5, runs/index.csv   quick-preset DEM runs of NB_CASES (campaign)
-#   features.csv                   impactfit extract runs/*.h5 (table: extract.txt)
+#   features.csv                   impactfit extract RUNS (table: extract.txt); RUNS = the
+#                                  files runs/index.csv lists as done
 #   coefficients.json, fit.txt     impactfit fit --include-outside (JSON + table)
-#   validate.json                  impactfit validate runs/*.h5 --coeffs coefficients.json
+#   validate.json                  impactfit validate RUNS --coeffs coefficients.json
 #   predict/<tag>.<set>.csv|json   loading function for T01-T19, set = published|refitted
 #   laws/grid.json                 predict --json sweeps for the law curves and bands
 #   predict/features/<id>.json     predict --json at each features.csv row (its Fr0)
@@ -84,9 +85,14 @@ if [[ ! -f runs/index.csv ]] || [[ "$(cat runs/.cases 2>/dev/null)" != "$cases" 
   rm -rf features.csv coefficients.json fit.txt validate.json predict/*.refitted.* laws predict/features
   mkdir -p laws
 fi
+# The runs of this campaign (runs/ may hold older cases from another NB_CASES).
+mapfile -t run_files < <("$py" -c 'import csv,sys
+for r in csv.DictReader(open(sys.argv[1])):
+    if r["status"] == "done": print("runs/" + r["file"].split("/")[-1])' runs/index.csv)
+[[ ${#run_files[@]} -gt 0 ]] || { echo "error: runs/index.csv lists no finished run" >&2; exit 1; }
 if [[ ! -f features.csv ]]; then
   step "extract"
-  "$bin" extract runs/*.h5 -o features.csv > extract.txt 2> extract.log
+  "$bin" extract "${run_files[@]}" -o features.csv > extract.txt 2> extract.log
 fi
 if [[ ! -f coefficients.json ]]; then
   step "fit --include-outside"
@@ -97,7 +103,7 @@ if [[ ! -f coefficients.json ]]; then
 fi
 if [[ ! -f validate.json ]]; then
   step "validate"
-  try validate.error "$bin" validate runs/*.h5 --coeffs coefficients.json -o validate.json \
+  try validate.error "$bin" validate "${run_files[@]}" --coeffs coefficients.json -o validate.json \
     > validate.txt
 fi
 

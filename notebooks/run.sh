@@ -8,7 +8,8 @@
 #
 # Outputs: DIR/notebooks/inputs/ (see make_inputs.sh), DIR/notebooks/html/*.html,
 # DIR/notebooks/png/*.png, DIR/notebooks/timings.txt.
-# Environment: NB_CASES, NB_JOBS, NB_MEASURED_SRC (make_inputs.sh);
+# Environment: NB_CASES, NB_JOBS, NB_MEASURED_SRC (make_inputs.sh); IMPACTFIT_NB_INPUTS
+# (inputs folder, default DIR/notebooks/inputs);
 # IMPACTFIT_NB_PAPER=1 runs the T01 paper-preset comparison (~4.5 min) instead
 # of reading the committed notebooks/data/speed_error/summary.csv.
 set -euo pipefail
@@ -42,9 +43,10 @@ t_all=$(now)
 "$py" "$here/strip_outputs.py" --check "$here"/[0-9][0-9]_*.ipynb
 
 t=$(now)
-"$here/make_inputs.sh" --build-dir "$build"
+inputs="${IMPACTFIT_NB_INPUTS:-$out/inputs}"
+"$here/make_inputs.sh" --build-dir "$build" --inputs "$inputs"
 lap "$t" "inputs (make_inputs.sh)"
-grep -v '^  start ' "$out/inputs/timings.txt" | tee -a "$timings" || true
+grep -v '^  start ' "$inputs/timings.txt" | tee -a "$timings" || true
 
 # A kernel of our own, so that no user or pyenv kernelspec named python3 can
 # take over: the notebooks run in /usr/bin/python3 (their first cell prints
@@ -54,7 +56,7 @@ cat > "$out/jupyter/kernels/impactfit-python3/kernel.json" <<EOF
  "display_name": "ImpactFit (/usr/bin/python3)", "language": "python"}
 EOF
 export JUPYTER_PATH="$out/jupyter${JUPYTER_PATH:+:$JUPYTER_PATH}"
-export IMPACTFIT_NB_INPUTS="${IMPACTFIT_NB_INPUTS:-$out/inputs}"
+export IMPACTFIT_NB_INPUTS="$inputs"
 export IMPACTFIT_NB_PNG="$out/png"
 export IMPACTFIT_NB_BIN="$build/bin/impactfit"
 export MPLBACKEND=Agg
