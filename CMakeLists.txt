@@ -46,5 +46,5 @@ if(IMPACTFIT_BUILD_BENCH)
 endif()
 
 include(GNUInstallDirs)
-install(DIRECTORY data/coefficients data/campaigns
+install(DIRECTORY data/coefficients data/campaigns data/examples
         DESTINATION ${CMAKE_INSTALL_DATADIR}/impactfit)

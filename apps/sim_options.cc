@@ -15,6 +15,8 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
   cmd->add_option("--stiffness-rule", o->stiffness_rule,
                   "Contact stiffness rule: series, mean or constant (default series)");
   cmd->add_option("--t-end", o->t_end, "Time limit [s] (default: the preset's rule)");
+  cmd->add_option("--output-interval", o->output_interval,
+                  "Recording interval [s]: each sample averages this interval (default: the preset's)");
   cmd->add_option("--threads", o->threads, "OpenMP threads per run (0: all cores)");
   cmd->add_option("--seed", o->seed, "Packing seed (default 1)");
   cmd->add_option("--um", o->um,
@@ -39,6 +41,7 @@ void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
   q->preset = o.preset;
   q->D_m = number("--D", o.D);
   q->t_end_s = number("--t-end", o.t_end);
+  q->output_interval_s = number("--output-interval", o.output_interval);
   q->u_m_m_per_s = number("--um", o.um);
   if (const auto t = integer("--threads", o.threads, 0)) q->threads = static_cast<int>(*t);
   if (const auto s = integer("--seed", o.seed, 0)) q->seed = static_cast<std::uint64_t>(*s);

@@ -12,10 +12,10 @@ namespace impactfit::apps {
 
 struct RunOptions {
   std::string preset = "quick";
-  std::string D, stiffness_rule, t_end, threads, seed, um;
+  std::string D, stiffness_rule, t_end, output_interval, threads, seed, um;
 };
 
-// Adds --preset --D --stiffness-rule --t-end --threads --seed --um.
+// Adds --preset --D --stiffness-rule --t-end --output-interval --threads --seed --um.
 void AddRunOptions(CLI::App* cmd, RunOptions* o);
 
 // Applies the options to a request; appends a line per problem to *errors.

@@ -42,6 +42,13 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   st.u0_m_per_s = request.u0_m_per_s;
   st.engine.time_step_safety = preset->time_step_safety;
   st.engine.output_interval_s = preset->output_interval_s;
+  if (request.output_interval_s) {
+    if (!(std::isfinite(*request.output_interval_s) && *request.output_interval_s > 0))
+      v.Add("--output-interval = " + Fmt(*request.output_interval_s) +
+            "; must be a finite number > 0 (s)");
+    else
+      st.engine.output_interval_s = *request.output_interval_s;
+  }
   st.engine.max_overlap_fraction = preset->max_overlap_fraction;
   if (std::isfinite(s.D_m) && s.D_m > 0) st.engine.skin_m = preset->skin_over_D * s.D_m;
   st.engine.threads = request.threads;

@@ -12,3 +12,11 @@ add_dependencies(sim_cli_slow_test impactfit)
 impactfit_add_test(wave_speed_cli_test SOURCES wave_speed_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(wave_speed_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(wave_speed_cli_test impactfit)
+impactfit_add_test(lab_example_cli_test SOURCES lab_example_cli_test.cc
+  LIBS impactfit_data nlohmann_json::nlohmann_json)
+target_compile_definitions(lab_example_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
+add_dependencies(lab_example_cli_test impactfit)
+impactfit_add_test(fig6_trends_slow_test SOURCES fig6_trends_slow_test.cc
+  LIBS impactfit_data nlohmann_json::nlohmann_json LABELS slow)
+target_compile_definitions(fig6_trends_slow_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
+add_dependencies(fig6_trends_slow_test impactfit)
