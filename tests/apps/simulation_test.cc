@@ -55,6 +55,18 @@ TEST(PlanSimulation, EveryBadInputOneLineEach) {
   q = Tiny();
   q.t_end_s = -1;
   EXPECT_NE(Message(q).find("--t-end = -1; must be a finite number > 0"), std::string::npos);
+  q = Tiny();
+  q.output_interval_s = 0.0;
+  EXPECT_NE(Message(q).find("--output-interval = 0; must be a finite number > 0 (s)"),
+            std::string::npos)
+      << Message(q);
+}
+
+TEST(PlanSimulation, OutputIntervalOverridesThePreset) {
+  SimulationRequest q = Tiny();
+  EXPECT_EQ(PlanSimulation(q).settings.engine.output_interval_s, 5e-3);  // quick's
+  q.output_interval_s = 5e-4;
+  EXPECT_EQ(PlanSimulation(q).settings.engine.output_interval_s, 5e-4);
 }
 
 TEST(PlanSimulation, PresetsFillTheSettings) {
