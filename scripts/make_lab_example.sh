@@ -26,4 +26,11 @@ nice -n 10 "$BIN" simulate --h0 0.08 --alpha0 60 --u0 2.5 --n0 0.45 --L 0.8 \
   --resolution-n 0.1 --rate-hz 2000 --video-fps 250 --pixel-mm 1 --seed 20211 \
   --comment "DEM run: impactfit simulate --h0 0.08 --alpha0 60 --u0 2.5 --n0 0.45 --L 0.8 --D 0.01 --preset quick --output-interval 0.0005 --t-end 1.0 --threads 1 --seed 7" \
   --comment "DEM channel width 8 D = 0.08 m (plane strain): force per unit width scaled to the 0.2 m plate" \
-  --comment "grains: spheres 2600 kg/m^3, kn/D 300 MPa, mu 0.3 grain/base, 0.6 wall (paper Table 1); DEM summary: $(tr -d '\n ' < "$WORK/lab.json")"
+  --comment "grains: spheres 2600 kg/m^3, kn/D 300 MPa, mu 0.3 grain/base, 0.6 wall (paper Table 1)" \
+  --comment "DEM summary (simulate --json, host timings left out): $(/usr/bin/python3 -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+keys = ("particles", "steps", "dt_s", "stop_reason", "f_max_kN_per_m", "t_max_s",
+        "f_res_kN_per_m", "h_res_m", "porosity", "energy_audit_error")
+print(", ".join(f"{k} = {j[k]:.6g}" if isinstance(j[k], float) else f"{k} = {j[k]}" for k in keys))
+' "$WORK/lab.json")"

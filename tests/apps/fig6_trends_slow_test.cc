@@ -40,13 +40,12 @@ struct Row {
 
 class Fig6Trends : public CliFixture {
  protected:
-  std::map<std::string, Row> RunCases(const std::vector<std::string>& ids,
-                                      const std::string& extra = "") {
+  std::map<std::string, Row> RunCases(const std::vector<std::string>& ids) {
     std::string list;
     for (const auto& id : ids) list += (list.empty() ? "" : ",") + id;
-    const fs::path out = dir_ / ("runs" + extra);
+    const fs::path out = dir_ / "runs";
     const Result r = Run("campaign " + data::DefaultCampaignPath().string() +
-                         " --preset quick --jobs 2 --threads 1 " + extra + " --cases " + list +
+                         " --preset quick --jobs 2 --threads 1 --seed 1 --cases " + list +
                          " -o " + out.string());
     EXPECT_EQ(r.code, 0) << r.out << r.err;
     std::string files;
@@ -73,14 +72,29 @@ class Fig6Trends : public CliFixture {
   }
 };
 
-// Relative seed scatter of the reference case C23 at quick (seeds 1, 2, 3;
-// measured with the command in docs/campaign.md): f_res = FRES_SEEDS kN/m.
-// See SEED_SCATTER below for the tolerance derived from it.
-constexpr double kFresSeedSigmaRel = 0.05;  // PROVISIONAL: being measured
+// Seed scatter of the reference case C23 at quick, measured with
+//   impactfit campaign data/campaigns/paper80.csv --preset quick --cases C23
+//     --threads 1 --seed S -o seedS          (S = 1..5), then `impactfit extract`:
+//   f_res = 460.1, 560.1, 417.7, 430.6, 446.9 kN/m: mean 463, sd 56.6 (12.2 %)
+//   f_max = 2596, 2348, 1440, 1806, 1944 kN/m (sd ~22 %)
+//   t_p   = 0.067, 0.102, 0.061, 0.042, 0.055 s: sd 0.022 s
+//   h_res = 3.69, 4.12, 4.22, 3.54, 4.38 m: sd 0.36 m (9 %)
+// and of C19 (alpha0 40, seeds 1..3): t_p = 0.070, 0.111, 0.086 s (sd 0.021 s).
+// The L check compares two single runs, so the scatter of their ratio is
+// sqrt(2) x 12.2 % = 17.3 %; the tolerance is two of those (a 95 % band).
+constexpr double kFresSeedSigmaRel = 0.122;
+constexpr double kFresRatioTolerance = 2.0 * 1.4142 * kFresSeedSigmaRel;  // 0.345
 
 TEST_F(Fig6Trends, HoldOnAQuickSubsetOfTheCampaign) {
   const std::vector<std::string> ids = {"C21", "C22", "C23", "C24", "C19", "C27", "C31",
                                         "C39", "C55", "C66", "C67", "C68"};
+  // One seed (1) per case: every trend below holds on it, but not every step
+  // is resolved beyond the seed scatter above (docs/campaign.md, "Fig. 6
+  // trends", lists each margin): t_p between alpha0 40, 60 and 80 deg (3 and
+  // 16 ms apart, sd 21-22 ms) and between u0 8 and 12 (15 ms), and f_res
+  // between h0 4 and 5 m (125 kN/m, ~1 sd of a difference), are regression
+  // checks of this seed, not resolved trends. Resolving them needs several
+  // seeds per case (about 3x this test's cost) or a finer preset.
   const auto r = RunCases(ids);
   auto print = [&r](const std::string& id) {
     const Row& x = r.at(id);
@@ -110,10 +124,10 @@ TEST_F(Fig6Trends, HoldOnAQuickSubsetOfTheCampaign) {
     EXPECT_GT(r.at(h0[i]).h_res, r.at(h0[i - 1]).h_res) << all;
   }
   // Beyond L = 30 m the residual force no longer depends on L: L = 30 and
-  // 120 m within SEED_TOL of L = 60 m; below it, it does (L = 15 m well
+  // 120 m within the seed-scatter band of L = 60 m; below it, it does (L = 15 m well
   // under L = 30 m), so the check can tell the two regimes apart.
   const double ref = r.at("C23").f_res;
-  const double tol = 3.0 * kFresSeedSigmaRel;  // PROVISIONAL
+  const double tol = kFresRatioTolerance;
   EXPECT_NEAR(r.at("C67").f_res / ref, 1.0, tol) << all;
   EXPECT_NEAR(r.at("C68").f_res / ref, 1.0, tol) << all;
   EXPECT_LT(r.at("C66").f_res / ref, 1.0 - tol) << all;

@@ -119,30 +119,34 @@ TEST_F(LabExample, IngestFindsTheImpactValidateReportsTheDomainFitSaysNotIdentif
   EXPECT_GE(failed.size(), 2u) << validity.dump();
   EXPECT_NE(val.out.find("outside"), std::string::npos) << val.out;
 
-  // fit on one dataset: by default it is left out (outside the domain) ...
+  // fit on one dataset. By default the case is left out (outside the
+  // domain), so no law has a case: every coefficient is "not identifiable"
+  // and, no law having run, the exit code is 1 (FitLaws: not converged).
   const Result f0 = Run("fit " + h5.string());
+  EXPECT_EQ(f0.code, 1) << f0.out << f0.err;
   EXPECT_NE(f0.out.find("left out: 1 cases outside the validity domain"), std::string::npos)
       << f0.out << f0.err;
-  EXPECT_NE(f0.out.find("not identifiable"), std::string::npos) << f0.out;
-  // ... and kept with --include-outside, one case cannot identify any
-  // two-coefficient law: reported so, not printed as numbers.
+  EXPECT_NE(f0.out.find("lab_dem_flume: outside the validity domain: L/h0 = 10"),
+            std::string::npos)
+      << f0.out;
+  // Kept with --include-outside, one case still cannot identify any law
+  // (each needs 2 distinct values of alpha0, Fr0 or Psi0): every coefficient
+  // is reported not identifiable with its reason, none printed as a number.
   const fs::path cjson = dir_ / "coeffs.json";
   const Result f1 = Run("fit " + h5.string() + " --include-outside -o " + cjson.string());
-  EXPECT_EQ(f1.code, 0) << f1.out << f1.err;
+  EXPECT_EQ(f1.code, 1) << f1.out << f1.err;
   EXPECT_NE(f1.out.find("fit of 1 cases"), std::string::npos) << f1.out;
-  EXPECT_NE(f1.out.find("not identifiable"), std::string::npos) << f1.out;
+  EXPECT_NE(f1.out.find("not identifiable: only 1 distinct alpha0 value"), std::string::npos)
+      << f1.out;
+  EXPECT_NE(f1.out.find("not identifiable: only 1 distinct Fr0 value"), std::string::npos)
+      << f1.out;
   const auto coeffs = nlohmann::json::parse(Slurp(cjson));
-  int identifiable = 0, not_identifiable = 0;
+  ASSERT_EQ(coeffs["coefficients"].size(), 18u);
   for (const auto& c : coeffs["coefficients"]) {
-    if (c["identifiable"].get<bool>()) {
-      ++identifiable;
-    } else {
-      ++not_identifiable;
-      EXPECT_TRUE(c.contains("reason")) << c.dump();
-    }
+    EXPECT_FALSE(c["identifiable"].get<bool>()) << c.dump();
+    EXPECT_TRUE(c["value"].is_null()) << c.dump();
+    EXPECT_FALSE(c["reason"].get<std::string>().empty()) << c.dump();
   }
-  EXPECT_GE(not_identifiable, 14) << coeffs.dump(1);
-  EXPECT_EQ(identifiable + not_identifiable, 18);
 }
 
 }  // namespace
