@@ -1,6 +1,7 @@
 #include "feature_sources.h"
 
 #include <algorithm>
+#include <iostream>
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/dataset.h"
@@ -110,6 +111,23 @@ CaseCurves LoadCurves(const std::vector<fs::path>& files,
     out.curves.push_back(std::move(g));
   }
   return out;
+}
+
+int FitExitCode(const fit::FitChainResult& result) {
+  int fitted = 0, failed = 0;
+  for (const auto& c : result.coefficients) {
+    if (c.status == fit::EstimateStatus::kFitted) ++fitted;
+    if (c.status == fit::EstimateStatus::kNotConverged) ++failed;
+  }
+  if (failed > 0) {
+    std::cerr << "error: " << failed << " coefficient(s) not fitted: their law did not converge\n";
+    return 1;
+  }
+  if (fitted == 0) {
+    std::cerr << "error: the data identify no coefficient (see the table)\n";
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace impactfit::apps

@@ -12,6 +12,7 @@
 #include "impactfit/fit/cross_validation.h"
 #include "impactfit/fit/features.h"
 #include "impactfit/fit/global_fit.h"
+#include "impactfit/fit/law_fits.h"
 
 namespace impactfit::apps {
 
@@ -43,5 +44,10 @@ struct CaseCurves {
 CaseCurves LoadCurves(const std::vector<std::filesystem::path>& files,
                       const std::vector<fit::CaseFeatures>& cases, double default_u_m_m_per_s,
                       const std::string& needed_by);
+
+// The exit code of `fit` and `recalibrate`: 1 when a law's fit did not
+// converge or when no coefficient at all could be fitted (printing the
+// reason on stderr), else 0. A law the data cannot identify is a result.
+int FitExitCode(const fit::FitChainResult& result);
 
 }  // namespace impactfit::apps

@@ -109,9 +109,9 @@ int RunFit(const FitConfig& cfg) {
       std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves.curves, staged), staged);
     }
   }
-  bool all_converged = true;
-  for (const auto& law : result.laws) all_converged = all_converged && law.converged;
-  return all_converged ? 0 : 1;
+  // Exit 1 when a fit failed to converge or when the data identified no
+  // coefficient at all; a law the data cannot inform is a result (exit 0).
+  return FitExitCode(result);
 }
 
 }  // namespace

@@ -291,17 +291,12 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
               cases.size(), report.total_wall_s, report.campaign_wall_s, report.extraction_wall_s,
               report.fit_wall_s, report.validation_wall_s, report_path.string().c_str());
 
-  // A law its data cannot identify is a result; a fit that fails is not.
-  bool converged = true;
-  for (const auto& c : report.fit.coefficients)
-    converged = converged && c.status != fit::EstimateStatus::kNotConverged;
-  if (!converged) std::cerr << "error: a law fit did not converge; see the report\n";
   if (campaign_status != 0 || !report.failed_runs.empty()) {
     std::cerr << "error: " << report.failed_runs.size()
               << " case(s) could not be used; see the report\n";
     return 1;
   }
-  return converged ? 0 : 1;
+  return FitExitCode(report.fit);
 }
 
 }  // namespace

@@ -77,11 +77,21 @@ void LawTable(const fit::FitChainResult& fit, std::string* s) {
   *s += "| law | cases | termination | sigma | weights | bootstrap failures | excluded | note |\n"
         "|---|---|---|---|---|---|---|---|\n";
   for (const auto& law : fit.laws) {
+    // Reasons grouped by their text up to the first measured number, with
+    // the cases named: "no t_bar: h(t) never reaches h0 ...: C01, C05".
     std::string excluded;
-    std::map<std::string, int> reasons;
-    for (const auto& e : law.excluded) ++reasons[e.reason];
-    for (const auto& [why, n] : reasons)
-      excluded += (excluded.empty() ? "" : "; ") + std::to_string(n) + " (" + why + ")";
+    std::map<std::string, std::vector<std::string>> reasons;
+    for (const auto& e : law.excluded) {
+      std::string key = e.reason;
+      if (const auto cut = key.find(" = "); cut != std::string::npos) key = key.substr(0, cut) + " ...";
+      reasons[key].push_back(e.id);
+    }
+    for (const auto& [why, ids] : reasons) {
+      std::string list;
+      for (const auto& id : ids) list += (list.empty() ? "" : ", ") + id;
+      excluded += (excluded.empty() ? "" : "; ") + std::to_string(ids.size()) + " (" + why + ": " +
+                  list + ")";
+    }
     *s += "| " + law.law + " | " + std::to_string(law.cases_used.size()) + " | " +
           law.termination + (law.converged ? "" : " (**not converged**: " + Cell(law.message) + ")") +
           " | " + Num(law.sigma, 3) + " | " +

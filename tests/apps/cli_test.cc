@@ -159,10 +159,20 @@ TEST_F(Cli, SingleInclinationDesignCannotIdentifyA2) {
   }
   EXPECT_EQ(not_identifiable, 3);
   EXPECT_NE(fit.out.find("not identifiable"), std::string::npos) << fit.out;
-  // predict refuses a set without values, naming the coefficient.
-  const Result p = Run("predict --case T01 --coeffs " + coeffs);
-  EXPECT_EQ(p.code, 2);
-  EXPECT_NE(p.err.find("a2_quad"), std::string::npos) << p.err;
+  // predict uses the published value for each coefficient without one, and
+  // says so on stderr, one line each; the curve equals the published one.
+  const Result p = Run("predict --case T01 --json --coeffs " + coeffs);
+  EXPECT_EQ(p.code, 0) << p.err;
+  for (const char* name : {"a2_quad", "a2_lin", "a2_const"})
+    EXPECT_NE(p.err.find(std::string("warning: ") + coeffs + ": " + name + " has no fitted value"),
+              std::string::npos)
+        << p.err;
+  const Result pub = Run("predict --case T01 --json");
+  ASSERT_EQ(pub.code, 0);
+  const auto jp = nlohmann::json::parse(p.out), jq = nlohmann::json::parse(pub.out);
+  // b_decay was fitted (degree-reduced a2): only the a2 terms fall back.
+  EXPECT_GT(jp["b"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(jp["Fr0"].get<double>(), jq["Fr0"].get<double>());
 }
 
 TEST_F(Cli, IngestWritesDatasetAndRejectsBadInput) {

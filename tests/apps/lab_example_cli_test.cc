@@ -121,7 +121,7 @@ TEST_F(LabExample, IngestFindsTheImpactValidateReportsTheDomainFitSaysNotIdentif
 
   // fit on one dataset. By default the case is left out (outside the
   // domain), so no law has a case: every coefficient is "not identifiable"
-  // and, no law having run, the exit code is 1 (FitLaws: not converged).
+  // and, the data identifying no coefficient at all, the exit code is 1.
   const Result f0 = Run("fit " + h5.string());
   EXPECT_EQ(f0.code, 1) << f0.out << f0.err;
   EXPECT_NE(f0.out.find("left out: 1 cases outside the validity domain"), std::string::npos)
