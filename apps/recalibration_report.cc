@@ -101,6 +101,30 @@ void LawTable(const fit::FitChainResult& fit, std::string* s) {
   }
 }
 
+// Per law, the correlation matrix of its coefficients (from the covariance
+// scaled by SSR/(n - p)); "-" where a coefficient has no estimate.
+void CorrelationTables(const fit::FitChainResult& fit, std::string* s) {
+  for (const auto& law : fit.laws) {
+    const std::size_t n = law.coefficients.size();
+    if (law.correlation.size() != n || n < 2) continue;
+    *s += "\n" + law.law + ":\n\n|  |";
+    for (const auto& c : law.coefficients) *s += " `" + c.name + "` |";
+    *s += "\n|---|";
+    for (std::size_t j = 0; j < n; ++j) *s += "---|";
+    *s += "\n";
+    for (std::size_t i = 0; i < n; ++i) {
+      *s += "| `" + law.coefficients[i].name + "` |";
+      for (std::size_t j = 0; j < n; ++j) {
+        const double r = law.correlation[i][j];
+        char b[16];
+        std::snprintf(b, sizeof b, "%+.2f", r);
+        *s += std::string(" ") + (std::isfinite(r) ? b : "-") + " |";
+      }
+      *s += "\n";
+    }
+  }
+}
+
 void CrossValidationSection(const fit::CrossValidationResult& cv, std::string* s) {
   std::vector<double> np, nc;
   int better = 0, both = 0;
@@ -203,6 +227,8 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
        "number; its published value stays in `coefficients.json` (marked not fitted).\n\n";
   s += "### Per law\n\n";
   LawTable(r.fit, &s);
+  s += "\n### Correlation matrices of the coefficients, per law\n";
+  CorrelationTables(r.fit, &s);
 
   s += "\n## Validation: leave-one-case-out\n\n";
   if (r.cross_validation) CrossValidationSection(*r.cross_validation, &s);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "impactfit/core/error.h"
@@ -162,6 +163,36 @@ CoefficientFile ReadCoefficientFile(const std::filesystem::path& path, bool allo
   d.n0 = range("n0");
   d.u0_m_per_s = range("u0_m_per_s");
   d.L_m = range("L_m");
+
+  if (auto it = doc.find("laws"); it != doc.end()) {
+    if (!it->is_array()) r.Fail("$.laws", "expected a list");
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const json& l = (*it)[i];
+      const std::string where = "$.laws[" + std::to_string(i) + "]";
+      LawRecord rec;
+      rec.law = r.String(l, where, "law");
+      rec.cases = l.value("cases", 0);
+      rec.dof = l.value("dof", 0);
+      rec.termination = l.value("termination", std::string());
+      rec.sigma = l.value("sigma", 0.0);
+      rec.whitened = l.value("whitened", false);
+      rec.coefficients = l.value("coefficients", std::vector<std::string>());
+      if (auto c = l.find("correlation"); c != l.end() && c->is_array()) {
+        for (const json& row : *c) {
+          if (!row.is_array() || row.size() != rec.coefficients.size())
+            r.Fail(where + ".correlation", "expected one row of " +
+                                               std::to_string(rec.coefficients.size()) +
+                                               " numbers per coefficient");
+          std::vector<double> values;
+          for (const json& x : row)
+            values.push_back(x.is_number() ? x.get<double>()
+                                           : std::numeric_limits<double>::quiet_NaN());
+          rec.correlation.push_back(std::move(values));
+        }
+      }
+      out.laws.push_back(std::move(rec));
+    }
+  }
   return out;
 }
 
@@ -192,6 +223,26 @@ void WriteCoefficientFile(const std::filesystem::path& path, const CoefficientFi
     list.push_back(e);
   }
   doc["coefficients"] = list;
+  if (!file.laws.empty()) {
+    json laws = json::array();
+    for (const LawRecord& l : file.laws) {
+      json corr = json::array();
+      for (const auto& row : l.correlation) {
+        json jr = json::array();
+        for (double x : row) jr.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+        corr.push_back(jr);
+      }
+      laws.push_back({{"law", l.law},
+                      {"cases", l.cases},
+                      {"dof", l.dof},
+                      {"termination", l.termination},
+                      {"sigma", l.sigma},
+                      {"whitened", l.whitened},
+                      {"coefficients", l.coefficients},
+                      {"correlation", corr}});
+    }
+    doc["laws"] = laws;
+  }
   const auto& m = file.set.material;
   doc["constants"] = json::array({{{"name", "k_p"}, {"value", m.k_p}, {"unit", "-"}},
                                   {{"name", "n_cr"}, {"value", m.n_cr}, {"unit", "-"}},

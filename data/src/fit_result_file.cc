@@ -43,6 +43,13 @@ void WriteFitResultFile(const std::filesystem::path& path, const fit::FitChainRe
         break;
     }
   }
+  for (const fit::LawFitResult& law : result.laws) {
+    std::vector<std::string> names;
+    for (const auto& c : law.coefficients) names.push_back(c.name);
+    file.laws.push_back(LawRecord{law.law, static_cast<int>(law.cases_used.size()), law.dof,
+                                  law.termination, law.sigma, law.whitened, std::move(names),
+                                  law.correlation});
+  }
   WriteCoefficientFile(path, file);
 }
 

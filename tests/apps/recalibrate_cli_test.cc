@@ -28,13 +28,15 @@ TEST_F(Recalibrate, RunsTheChainWritesEveryFileAndResumes) {
   const std::string report = Slurp(out / "report.md");
   for (const char* section : {"# ImpactFit recalibration report", "## Run time", "## Cases",
                               "## Coefficients: refitted against published", "### Per law",
-                              "## Validation: leave-one-case-out", "D/h0 <= 0.067 waived"})
+                              "### Correlation matrices", "## Validation: leave-one-case-out",
+                              "D/h0 <= 0.067 waived"})
     EXPECT_NE(report.find(section), std::string::npos) << section;
   // Three cases of one geometry cannot identify the alpha0 laws: said, not a number.
   EXPECT_NE(report.find("not identifiable"), std::string::npos);
   std::ifstream in(out / "coefficients.json");
   const auto j = nlohmann::json::parse(in);
   ASSERT_EQ(j["coefficients"].size(), 18u);
+  ASSERT_EQ(j["laws"].size(), 7u);  // one summary per law, with its correlation matrix
   for (const auto& c : j["coefficients"])
     if (!c["identifiable"].get<bool>()) {
       EXPECT_TRUE(c["value"].is_null()) << c["name"];

@@ -53,6 +53,22 @@ TEST(FitResultFileTest, RoundTripsFittedNotIdentifiableAndNotRequested) {
   EXPECT_EQ(back.set.source, "test fit");
   EXPECT_DOUBLE_EQ(back.set.domain.alpha0_deg.lo, 60.0);
   EXPECT_DOUBLE_EQ(back.set.domain.h0_m.hi, 4.0);
+
+  // The law's summary and correlation matrix come back as written: b_decay
+  // has an estimate (diagonal 1), the a2 rows are null (NaN).
+  ASSERT_EQ(back.laws.size(), r.laws.size());
+  const LawRecord& law = back.laws.front();
+  EXPECT_EQ(law.law, "b");
+  EXPECT_EQ(law.cases, 12);
+  EXPECT_EQ(law.termination, "CONVERGENCE");
+  EXPECT_DOUBLE_EQ(law.sigma, r.laws.front().sigma);
+  ASSERT_EQ(law.coefficients.size(), 4u);
+  EXPECT_EQ(law.coefficients[0], "b_decay");
+  ASSERT_EQ(law.correlation.size(), 4u);
+  EXPECT_DOUBLE_EQ(law.correlation[0][0], 1.0);
+  EXPECT_TRUE(std::isnan(law.correlation[1][1]));
+  // The published file carries no law summaries.
+  EXPECT_TRUE(ReadCoefficientFile(PublishedCoefficientsPath()).laws.empty());
 }
 
 }  // namespace

@@ -37,9 +37,24 @@ struct CoefficientRecord {
   std::string termination;  // Ceres termination of the fit that produced it
 };
 
+// One law's fit, as `fit -o` writes it (key "laws", absent in the published
+// file): its cases, solver outcome, noise level and the correlation matrix
+// of its coefficients (rows/columns in `coefficients` order; null entries
+// where a coefficient has no estimate).
+struct LawRecord {
+  std::string law;
+  int cases = 0, dof = 0;
+  std::string termination;
+  double sigma = 0;
+  bool whitened = false;
+  std::vector<std::string> coefficients;
+  std::vector<std::vector<double>> correlation;  // NaN where null; empty when unavailable
+};
+
 struct CoefficientFile {
   fit::CoefficientSet set;                 // values (NaN where no value)
   std::vector<CoefficientRecord> records;  // in fit::Coef order
+  std::vector<LawRecord> laws;             // empty for the published set
 };
 
 // Reads and checks a coefficient file. Throws InputError naming the file and
