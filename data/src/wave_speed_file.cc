@@ -34,7 +34,10 @@ std::string Text(const std::string& s) {
 
 json MapJson(const ConfigMap& m) {
   json j = json::object();
-  for (const auto& [k, v] : m) std::visit([&j, &k](const auto& x) { j[k] = x; }, v);
+  for (const auto& kv : m) {  // no structured binding: clang 14 cannot capture one
+    const std::string& k = kv.first;
+    std::visit([&j, &k](const auto& x) { j[k] = x; }, kv.second);
+  }
   return j;
 }
 
