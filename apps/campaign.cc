@@ -25,7 +25,13 @@
 // removed. Without --resume every selected task is run and its file replaced.
 // Every task is planned (validated) before anything runs, so bad input stops
 // the command with exit 2 and writes nothing.
+//
+// `--plan [--ns-per-particle-step X] [--steps-ratio R]` (no -o needed) stops
+// after that planning and prints the cost of every case and of the campaign
+// (campaign_plan.h): nothing runs, no file or folder is written.
 #include <algorithm>
+#include <cmath>
+#include <iostream>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
@@ -34,14 +40,42 @@
 #include <vector>
 
 #include "campaign.h"
+#include "campaign_plan.h"
 #include "campaign_run.h"
+#include "case_options.h"
 #include "commands.h"
 #include "impactfit/core/error.h"
 #include "sim_options.h"
 
 namespace impactfit::apps {
 
+int PlanCampaign(const CampaignConfig& cfg) {
+  Violations v;
+  CampaignPlanOptions o;
+  if (const auto ns = ParseOptionalNumber("--ns-per-particle-step", cfg.ns_per_particle_step, &v)) {
+    if (!(std::isfinite(*ns) && *ns > 0))
+      v.Add("--ns-per-particle-step = " + cfg.ns_per_particle_step + "; must be a finite number > 0");
+    o.ns_per_particle_step = *ns;
+  }
+  if (const auto r = ParseOptionalNumber("--steps-ratio", cfg.steps_ratio, &v)) {
+    if (!(std::isfinite(*r) && *r > 0 && *r <= 1))
+      v.Add("--steps-ratio = " + cfg.steps_ratio + "; must be in (0, 1]");
+    o.steps_ratio = *r;
+  }
+  if (cfg.mpi) v.Add("--plan: cannot be combined with --mpi (the plan runs nothing)");
+  if (cfg.resume) v.Add("--plan: cannot be combined with --resume (the plan runs nothing)");
+  v.ThrowIfAny();
+  const CampaignSetup setup = PrepareCampaign(cfg);
+  PrintCampaignPlan(setup, o, std::cout);
+  std::cout << std::flush;
+  return 0;
+}
+
 int RunCampaign(const CampaignConfig& cfg) {
+  if (cfg.plan) return PlanCampaign(cfg);
+  if (cfg.output.empty()) throw InputError("-o/--output: required (the output folder), unless --plan");
+  if (!cfg.ns_per_particle_step.empty() || !cfg.steps_ratio.empty())
+    throw InputError("--ns-per-particle-step and --steps-ratio: only with --plan");
   if (cfg.mpi) {
     if (cfg.jobs != "1")  // before MPI starts, so that this is reported once
       throw InputError("--jobs = '" + cfg.jobs + "': must be 1 with --mpi (each rank runs one case "
@@ -84,11 +118,20 @@ void AddCampaignCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("file", cfg->file, "Campaign file (CSV, e.g. data/campaigns/paper80.csv)")
       ->required();
   cmd->add_option("--cases", cfg->cases, "Comma-separated row ids or Table 3 tags (default: all)");
-  cmd->add_option("-o,--output", cfg->output, "Output folder (created if missing)")->required();
+  cmd->add_option("-o,--output", cfg->output, "Output folder (created if missing; required unless --plan)");
   cmd->add_option("--jobs", cfg->jobs, "Cases run at once (default 1)");
   cmd->add_flag("--resume", cfg->resume, "Skip cases whose dataset is already complete");
   cmd->add_flag("--mpi", cfg->mpi,
                 "Distribute the cases over MPI ranks (run under mpirun/srun; rank 0 coordinates)");
+  cmd->add_flag("--plan", cfg->plan,
+                "Print each case's particles, dt, time limit and upper-bound particle-steps and the "
+                "campaign's estimated CPU time; run nothing, write nothing");
+  cmd->add_option("--ns-per-particle-step", cfg->ns_per_particle_step,
+                  "With --plan: CPU ns per particle-step (default 100, measured on the quick "
+                  "campaign, 1 thread per job; docs/performance.md)");
+  cmd->add_option("--steps-ratio", cfg->steps_ratio,
+                  "With --plan: steps run / upper-bound steps, as runs stop at rest (default 0.418, "
+                  "measured on the quick campaign; docs/performance.md)");
   AddRunOptions(cmd, &cfg->run);
   cmd->get_option("--um")->description(
       "Compression-wave velocity u_m [m/s] recorded in every case; skips the confined tests "

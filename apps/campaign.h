@@ -16,6 +16,9 @@ struct CampaignConfig {
   std::string jobs = "1";
   bool resume = false;
   bool mpi = false;  // distribute the cases over MPI ranks (campaign_mpi.cc)
+  // --plan: print the cost of every case and the totals (campaign_plan.h), run nothing.
+  bool plan = false;
+  std::string ns_per_particle_step, steps_ratio;  // --plan's CPU-time figures (text, parsed strictly)
 };
 
 // Runs the confined tests (unless --um) and the selected cases, locally with
@@ -23,5 +26,8 @@ struct CampaignConfig {
 // done, 1 a task failed or blew up). Throws InputError for bad input before
 // running anything (with --mpi: on rank 0 only).
 int RunCampaign(const CampaignConfig& cfg);
+
+// --plan: validates and plans like RunCampaign, prints the plan, writes nothing.
+int PlanCampaign(const CampaignConfig& cfg);
 
 }  // namespace impactfit::apps

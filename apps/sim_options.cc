@@ -21,6 +21,8 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
   cmd->add_option("--seed", o->seed, "Packing seed (default 1)");
   cmd->add_option("--um", o->um,
                   "Measured compression-wave velocity u_m [m/s], recorded in the dataset");
+  cmd->add_flag("--no-stop-at-rest", o->no_stop_at_rest,
+                "Run to the time limit even once the mass is at rest (default: stop at rest)");
 }
 
 void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
@@ -39,6 +41,7 @@ void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
     return x;
   };
   q->preset = o.preset;
+  q->stop_at_rest = !o.no_stop_at_rest;
   q->D_m = number("--D", o.D);
   q->t_end_s = number("--t-end", o.t_end);
   q->output_interval_s = number("--output-interval", o.output_interval);

@@ -13,9 +13,11 @@ namespace impactfit::apps {
 struct RunOptions {
   std::string preset = "quick";
   std::string D, stiffness_rule, t_end, output_interval, threads, seed, um;
+  bool no_stop_at_rest = false;  // run to the time limit (to measure what the at-rest stop saves)
 };
 
-// Adds --preset --D --stiffness-rule --t-end --output-interval --threads --seed --um.
+// Adds --preset --D --stiffness-rule --t-end --output-interval --threads --seed --um
+// --no-stop-at-rest.
 void AddRunOptions(CLI::App* cmd, RunOptions* o);
 
 // Applies the options to a request; appends a line per problem to *errors.

@@ -62,7 +62,7 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
     v.Add("--threads = " + std::to_string(request.threads) + "; must be >= 0 (0: all cores)");
 
   dem::StopRules& r = plan.rules;
-  r.at_rest_fraction = preset->at_rest_fraction;
+  r.at_rest_fraction = request.stop_at_rest ? preset->at_rest_fraction : 0.0;  // 0 disables the rule
   r.at_rest_duration_s = preset->at_rest_duration_s;
   if (request.t_end_s) {
     if (!(std::isfinite(*request.t_end_s) && *request.t_end_s > 0))
@@ -171,6 +171,7 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   c["end_time_source"] = std::string(q.t_end_s ? "--t-end" : "preset");
   c["at_rest_fraction"] = plan.rules.at_rest_fraction;
   c["at_rest_duration_s"] = plan.rules.at_rest_duration_s;
+  c["stop_at_rest"] = static_cast<std::int64_t>(q.stop_at_rest ? 1 : 0);
   // The time from which the mass was at rest (start of the at-rest window).
   if (run.summary.reason == dem::StopReason::kAtRest) c["t_rest_s"] = run.residual_from_s;
   if (q.u_m_m_per_s) c["u_m_m_per_s"] = *q.u_m_m_per_s;

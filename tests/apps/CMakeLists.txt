@@ -41,3 +41,7 @@ impactfit_add_test(fig6_trends_slow_test SOURCES fig6_trends_slow_test.cc
   LIBS impactfit_data nlohmann_json::nlohmann_json LABELS slow)
 target_compile_definitions(fig6_trends_slow_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(fig6_trends_slow_test impactfit)
+impactfit_add_test(campaign_plan_cli_test SOURCES campaign_plan_cli_test.cc
+  LIBS impactfit_data nlohmann_json::nlohmann_json)
+target_compile_definitions(campaign_plan_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
+add_dependencies(campaign_plan_cli_test impactfit)

@@ -1,0 +1,73 @@
+#include "campaign_plan.h"
+
+#include <cstdarg>
+#include <cstdio>
+#include <string>
+
+#include "impactfit/scene/scene_config.h"
+
+namespace impactfit::apps {
+namespace {
+
+__attribute__((format(printf, 1, 2))) std::string Printf(const char* format, ...) {
+  char buf[256];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  return buf;
+}
+
+std::string Duration(double s) {
+  if (s < 120) return Printf("%.0f s", s);
+  if (s < 7200) return Printf("%.1f min", s / 60);
+  return Printf("%.2f h", s / 3600);
+}
+
+}  // namespace
+
+CampaignPlanTotals PlanTotals(const CampaignSetup& setup, const CampaignPlanOptions& options) {
+  CampaignPlanTotals t;
+  for (const CostEstimate& c : setup.costs) {
+    t.particles += c.particles;
+    t.steps_upper_bound += c.steps;
+    t.particle_steps_upper_bound += c.particle_steps;
+  }
+  t.cpu_s_upper_bound = t.particle_steps_upper_bound * options.ns_per_particle_step * 1e-9;
+  t.cpu_s_expected = t.cpu_s_upper_bound * options.steps_ratio;
+  return t;
+}
+
+void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& options,
+                       std::ostream& out) {
+  out << "plan of campaign " << setup.campaign_path.filename().string() << ": "
+      << setup.cases.size() << " case(s), preset " << setup.preset << " (nothing is run)\n";
+  out << Printf("%-6s %-4s %10s %10s %9s %10s %12s\n", "id", "tag", "particles", "dt_s",
+                "t_limit_s", "steps_ub", "part_steps_ub");
+  for (std::size_t i = 0; i < setup.cases.size(); ++i) {
+    const CostEstimate& c = setup.costs[i];
+    out << Printf("%-6s %-4s %10.0f %10.3e %9.3f %10.0f %12.4e\n", setup.cases[i].id.c_str(),
+                  setup.cases[i].tag.empty() ? "-" : setup.cases[i].tag.c_str(), c.particles,
+                  c.dt_s, setup.plans[i].rules.end_time_s, c.steps, c.particle_steps);
+  }
+  const CampaignPlanTotals t = PlanTotals(setup, options);
+  out << Printf("total: %zu case(s), %.0f particles, %.4e steps, %.4e particle-steps (upper "
+                "bound: every case runs to its time limit)\n",
+                setup.cases.size(), t.particles, t.steps_upper_bound, t.particle_steps_upper_bound);
+  if (setup.user_um_m_per_s) {
+    out << "confined tests: none (--um)\n";
+  } else {
+    std::string n0s;
+    for (const auto& c : setup.confined) n0s += (n0s.empty() ? "" : ", ") + scene::FormatNumber(c.scene.n0);
+    out << "confined tests: " << setup.confined.size() << " (n0 = " << n0s
+        << "), not in the totals (a few per cent of a campaign)\n";
+  }
+  out << Printf("cpu time, upper bound: %.4e particle-steps x %g ns = %.0f s (%s)\n",
+                t.particle_steps_upper_bound, options.ns_per_particle_step, t.cpu_s_upper_bound,
+                Duration(t.cpu_s_upper_bound).c_str());
+  out << Printf("cpu time, expected: x %g (steps ratio: runs stop at rest) = %.0f s (%s); wall "
+                "with --jobs 2 on 2 free cores about half\n",
+                options.steps_ratio, t.cpu_s_expected, Duration(t.cpu_s_expected).c_str());
+}
+
+}  // namespace impactfit::apps

@@ -1,0 +1,48 @@
+// `impactfit campaign FILE --plan`: what a campaign will cost, before (and
+// instead of) running it. One row per selected case with the figures of
+// EstimateCost (simulation.h): particles, dt_s, the time limit, the
+// upper-bound steps (time limit / dt) and particle-steps; then the totals
+// and two CPU-time estimates:
+//
+//   upper bound = sum(particle-steps) x ns per particle-step
+//   expected    = upper bound x steps ratio
+//
+// The steps ratio is the measured fraction of the upper-bound particle-steps
+// that runs actually take, because they stop at rest before the time limit:
+// sum over cases of (steps run x particles) / sum of (upper-bound steps x
+// particles). Measured on the quick campaign of paper80 (80 cases, 59 at
+// rest, 21 at the time limit): 0.418; the paper preset's T01 stops at 0.374
+// of its time limit where quick's stops at 0.368 (docs/performance.md,
+// "Campaign wall times"), so the same ratio is used for both presets.
+//
+// The ns per particle-step default (100) is the CPU cost measured on that
+// same quick campaign: 5.51e9 particle-steps in 551 s of stepping (sum of
+// the runs' run_wall_s with 2 jobs x 1 thread on an idle 2-core machine).
+// The confined tests (one per porosity) are listed but not costed: a few per
+// cent of a campaign (docs/campaign.md).
+#pragma once
+
+#include <ostream>
+
+#include "campaign_run.h"
+
+namespace impactfit::apps {
+
+struct CampaignPlanOptions {
+  double ns_per_particle_step = 100.0;  // CPU ns per particle-step
+  double steps_ratio = 0.418;           // actual / upper-bound particle-steps
+};
+
+// Totals of a plan (for tests and callers).
+struct CampaignPlanTotals {
+  double particles = 0, steps_upper_bound = 0, particle_steps_upper_bound = 0;
+  double cpu_s_upper_bound = 0, cpu_s_expected = 0;
+};
+
+CampaignPlanTotals PlanTotals(const CampaignSetup& setup, const CampaignPlanOptions& options);
+
+// Prints the table and the totals; writes no file.
+void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& options,
+                       std::ostream& out);
+
+}  // namespace impactfit::apps
