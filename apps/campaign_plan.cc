@@ -18,10 +18,11 @@ __attribute__((format(printf, 1, 2))) std::string Printf(const char* format, ...
   return buf;
 }
 
+// " (12.3 min)" / " (2.05 h)" after a number of seconds, nothing below 2 minutes.
 std::string Duration(double s) {
-  if (s < 120) return Printf("%.0f s", s);
-  if (s < 7200) return Printf("%.1f min", s / 60);
-  return Printf("%.2f h", s / 3600);
+  if (s < 120) return "";
+  if (s < 7200) return Printf(" (%.1f min)", s / 60);
+  return Printf(" (%.2f h)", s / 3600);
 }
 
 }  // namespace
@@ -62,10 +63,10 @@ void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& op
     out << "confined tests: " << setup.confined.size() << " (n0 = " << n0s
         << "), not in the totals (a few per cent of a campaign)\n";
   }
-  out << Printf("cpu time, upper bound: %.4e particle-steps x %g ns = %.0f s (%s)\n",
+  out << Printf("cpu time, upper bound: %.4e particle-steps x %g ns = %.0f s%s\n",
                 t.particle_steps_upper_bound, options.ns_per_particle_step, t.cpu_s_upper_bound,
                 Duration(t.cpu_s_upper_bound).c_str());
-  out << Printf("cpu time, expected: x %g (steps ratio: runs stop at rest) = %.0f s (%s); wall "
+  out << Printf("cpu time, expected: x %g (steps ratio: runs stop at rest) = %.0f s%s; wall "
                 "with --jobs 2 on 2 free cores about half\n",
                 options.steps_ratio, t.cpu_s_expected, Duration(t.cpu_s_expected).c_str());
 }

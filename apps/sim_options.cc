@@ -23,6 +23,9 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
                   "Measured compression-wave velocity u_m [m/s], recorded in the dataset");
   cmd->add_flag("--no-stop-at-rest", o->no_stop_at_rest,
                 "Run to the time limit even once the mass is at rest (default: stop at rest)");
+  cmd->add_flag("--effective-length", o->effective_length,
+                "Simulate only the front min(L, 30 h0) of a long mass (opt-in economy; "
+                "docs/performance.md, Scene economy)");
 }
 
 void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
@@ -42,6 +45,7 @@ void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
   };
   q->preset = o.preset;
   q->stop_at_rest = !o.no_stop_at_rest;
+  q->effective_length = o.effective_length;
   q->D_m = number("--D", o.D);
   q->t_end_s = number("--t-end", o.t_end);
   q->output_interval_s = number("--output-interval", o.output_interval);

@@ -108,7 +108,11 @@ int RunSimulate(const SimulateConfig& cfg) {
   auto last = std::chrono::steady_clock::now() - std::chrono::hours(1);
   if (!cfg.quiet) {
     std::cerr << "simulate " << (q.tag.empty() ? q.id : q.tag + " (" + q.id + ")") << ": preset "
-              << plan.preset.name << ", D = " << plan.scene.D_m << " m, about "
+              << plan.preset.name << ", D = " << plan.scene.D_m << " m, "
+              << (plan.scene.L_m < q.L_m ? "effective length " + scene::FormatNumber(plan.scene.L_m) +
+                                               " of L = " + scene::FormatNumber(q.L_m) + " m, "
+                                         : std::string())
+              << "about "
               << static_cast<long long>(plan.scene.ExpectedParticleCount())
               << " grains, time limit " << plan.rules.end_time_s << " s; packing...\n";
     cb.progress = [&last, tty](const impact::RunProgress& p) {

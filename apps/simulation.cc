@@ -32,11 +32,13 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   scene::SceneConfig& s = plan.scene;
   s.h0_m = request.h0_m;
   s.alpha0_deg = request.alpha0_deg;
-  s.L_m = request.L_m;
+  s.L_m = request.effective_length && std::isfinite(request.h0_m) && request.h0_m > 0
+               ? impact::PresetEffectiveLength_m(*preset, request.h0_m, request.L_m)
+               : request.L_m;
   s.n0 = request.n0;
   s.seed = request.seed;
   s.D_m = request.D_m ? *request.D_m
-                      : impact::PresetDiameter_m(*preset, request.h0_m, request.L_m, request.n0,
+                      : impact::PresetDiameter_m(*preset, request.h0_m, s.L_m, request.n0,
                                                  s.width_factor);
   for (auto& m : s.Validate()) v.Add(std::move(m));
 
@@ -134,6 +136,11 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   c["u0_m_per_s"] = q.u0_m_per_s;
   c["n0"] = q.n0;
   c["L_m"] = q.L_m;
+  // The length of mass actually simulated and the rule that gave it.
+  c["effective_length_m"] = plan.scene.L_m;
+  c["effective_length_rule"] =
+      q.effective_length ? impact::PresetEffectiveLengthRule(plan.preset) + " (--effective-length)"
+                         : std::string("off (whole mass)");
   c["D_m"] = plan.scene.D_m;
   c["D_source"] = std::string(q.D_m ? "--D" : "preset");
   c["diameter_ratio"] = plan.scene.diameter_ratio;

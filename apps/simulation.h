@@ -28,7 +28,10 @@ struct SimulationRequest {
   std::optional<dem::StiffnessRule> stiffness_rule;
   std::optional<double> t_end_s;
   std::optional<double> output_interval_s;  // overrides the preset's (e.g. 0.5 ms for a lab-scale run)
-  bool stop_at_rest = true;  // false: the preset's at-rest rule is disabled, the run goes to its time limit
+  bool stop_at_rest = true;
+  // --effective-length: simulate only the front min(L, preset factor x h0)
+  // of the mass (impact/presets.h); L_m stays the case's nominal length.
+  bool effective_length = false;  // false: the preset's at-rest rule is disabled, the run goes to its time limit
   int threads = 0;  // 0: OpenMP's default
   std::uint64_t seed = 1;
   std::optional<double> u_m_m_per_s;  // measured compression-wave velocity, recorded if given

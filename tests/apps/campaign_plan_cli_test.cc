@@ -75,6 +75,24 @@ TEST_F(CampaignPlanCli, RowsTotalsAndCpuEstimate) {
   EXPECT_EQ(FileCount(), 0u) << "the plan writes nothing";
 }
 
+TEST_F(CampaignPlanCli, EffectiveLengthShrinksOnlyTheLongCases) {
+  const Result r = Run("campaign " + Campaign() + " --plan --cases C23,C68,C07 --effective-length");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rows = Rows(r.out);
+  ASSERT_EQ(rows.size(), 3u) << r.out;
+  const Result full = Run("campaign " + Campaign() + " --plan --cases C23,C68,C07");
+  ASSERT_EQ(full.code, 0) << full.err;
+  const auto whole = Rows(full.out);
+  // C68 (L 120 m, h0 3 m) is simulated over 90 m: 3/4 of the prism (the
+  // front wedge, 1.7 m long, is the same), so 0.74-0.76 of the grains.
+  const double ratio = rows.at("C68").particles / whole.at("C68").particles;
+  EXPECT_GT(ratio, 0.74);
+  EXPECT_LT(ratio, 0.76);
+  // L = 60 m rows at h0 2 and 3 m are not shorter than 30 h0: unchanged.
+  EXPECT_EQ(rows.at("C23").particles, whole.at("C23").particles);
+  EXPECT_EQ(rows.at("C07").particles, whole.at("C07").particles);
+}
+
 TEST_F(CampaignPlanCli, WholeCampaignNeedsNoOutputFolderAndDefaultsAreStated) {
   const Result r = Run("campaign " + Campaign() + " --plan");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -153,5 +153,54 @@ TEST(EstimateCost, GrowsWithLengthAndFinerGrains) {
   EXPECT_NEAR(EstimateCost(PlanSimulation(q)).particle_steps / base, 2.0, 1e-9);
 }
 
+TEST(PlanSimulation, EffectiveLengthIsOptInAndCapsTheMassAt30h0) {
+  SimulationRequest q;
+  q.h0_m = 3.0;
+  q.alpha0_deg = 60.0;
+  q.u0_m_per_s = 8.0;
+  q.n0 = 0.45;
+  q.L_m = 120.0;
+  EXPECT_EQ(PlanSimulation(q).scene.L_m, 120.0);  // off by default
+  q.effective_length = true;
+  const SimulationPlan c68 = PlanSimulation(q);
+  EXPECT_EQ(c68.scene.L_m, 90.0);
+  EXPECT_EQ(c68.request.L_m, 120.0);  // the nominal length is kept
+  q.L_m = 90.0;
+  EXPECT_DOUBLE_EQ(EstimateCost(c68).particle_steps, EstimateCost(PlanSimulation(q)).particle_steps);
+  q.L_m = 60.0;
+  EXPECT_EQ(PlanSimulation(q).scene.L_m, 60.0);  // T01: shorter than 30 h0, whole mass
+  q.h0_m = 2.0;
+  EXPECT_EQ(PlanSimulation(q).scene.L_m, 60.0);  // L = 30 h0: nothing dropped
+  q.h0_m = 1.5;
+  EXPECT_EQ(PlanSimulation(q).scene.L_m, 45.0);
+  q.L_m = 0.0;  // still reported as the case's input
+  EXPECT_NE(Message(q).find("L = 0; must be > 0"), std::string::npos) << Message(q);
+}
+
+TEST(RunSimulation, EffectiveLengthIsRecordedAndNoGrainLiesBehindIt) {
+  SimulationRequest q = Tiny();
+  q.L_m = 36.0;
+  q.D_m = 0.2;  // n0 = 0.45 reachable: n_min = 0.3325 + 0.3 x 0.2 (1 + 1/30 + 1/1.6) = 0.432
+  q.t_end_s = 0.01;
+  q.effective_length = true;
+  const SimulationOutput out = RunSimulation(PlanSimulation(q), {});
+  const data::Dataset& ds = out.dataset;
+  EXPECT_EQ(std::get<double>(ds.config.at("L_m")), 36.0);
+  EXPECT_EQ(ds.inputs.L_m, 36.0);
+  EXPECT_EQ(std::get<double>(ds.config.at("effective_length_m")), 30.0);
+  EXPECT_EQ(std::get<std::string>(ds.config.at("effective_length_rule")),
+            "min(L, 30 h0) (--effective-length)");
+  ASSERT_TRUE(ds.packing.has_value());
+  double x_min = 0;
+  for (const auto& p : ds.packing->positions_m) x_min = std::min(x_min, p[0]);
+  EXPECT_GE(x_min, -30.0);
+  EXPECT_LT(x_min, -29.0);  // the mass does reach back to the effective length
+  q.effective_length = false;
+  q.L_m = 3.0;
+  const SimulationOutput full = RunSimulation(PlanSimulation(q), {});
+  EXPECT_EQ(std::get<double>(full.dataset.config.at("effective_length_m")), 3.0);
+  EXPECT_EQ(std::get<std::string>(full.dataset.config.at("effective_length_rule")), "off (whole mass)");
+}
+
 }  // namespace
 }  // namespace impactfit::apps

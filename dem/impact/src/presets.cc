@@ -76,6 +76,15 @@ double PresetDiameter_m(const Preset& preset, double h0_m, double L_m, double n0
   return lo;
 }
 
+double PresetEffectiveLength_m(const Preset& preset, double h0_m, double L_m) {
+  const double cap = preset.effective_length_over_h0 * h0_m;
+  return cap > 0 && cap < L_m ? cap : L_m;
+}
+
+std::string PresetEffectiveLengthRule(const Preset& preset) {
+  return "min(L, " + scene::FormatNumber(preset.effective_length_over_h0) + " h0)";
+}
+
 double PresetTimeLimit_s(const Preset& preset, double u0_m_per_s, double base_friction,
                          double gravity_m_per_s2) {
   const double t_stop = base_friction > 0 ? u0_m_per_s / (base_friction * gravity_m_per_s2)

@@ -17,6 +17,26 @@
 // capped at max_time_s. The whole mass cannot move for longer than a block
 // braked by base friction alone (grain-grain friction and the obstacle only
 // brake it more), so the limit is reached only by a mass still trickling.
+//
+// Effective length (issue #8, item 2a; opt-in, `--effective-length`). A
+// mass longer than effective_length_over_h0 x h0 is simulated over its front
+// part only: L_sim = min(L, 30 h0). This is an empirical rule, measured, not a
+// proof that the dropped grains cannot reach the pile (docs/performance.md,
+// "Scene economy", quick preset, 2-4 seeds per length):
+//  - a bound from sliding and passive thrust, u0^2/(2 mu_b g) + k_p (h0 +
+//    u0^2/(2 g))/(2 mu_b), x 1.25, was rejected: at h0 3, u0 2 it cut L = 60
+//    to 25 m and lost 42 % of f_res and 35 % of the impulse (3 seeds, every
+//    seed lower). The residual thrust of a long deposit comes from the whole
+//    mass pushing, not from a passive wedge of a few h0;
+//  - 20 h0 (the paper's validity bound L/h0 > 20) was rejected: at h0 2 it
+//    cuts the L = 60 m rows to 40 m and loses ~10 % of the impulse at u0 = 8
+//    and 12 m/s (seed sd 6-7 %);
+//  - at h0 3, u0 8, cutting L = 120 m to 80 or 90 m keeps f_res, f_max and
+//    the impulse within the seed scatter (120 -> 80: f_res +6 +- 10 %, f_max
+//    -2 +- 14 %, impulse -1 +- 3 %, standard errors of 3-seed means).
+// 30 h0 is the shortest length supported by every measurement. On paper80
+// it touches only C68 (L 120 m at h0 3 m -> 90 m): about 0.5 % of the
+// campaign's particle-steps. Off by default.
 #pragma once
 
 #include <string>
@@ -49,6 +69,9 @@ struct Preset {
   double time_limit_factor = 1.5;
   double time_limit_extra_s = 1.0;
   double max_time_s = 20.0;
+  // Effective length: with --effective-length the mass is simulated over
+  // min(L, effective_length_over_h0 x h0) (see the essay above).
+  double effective_length_over_h0 = 30.0;
 };
 
 // The table: "quick", then "paper".
@@ -63,6 +86,11 @@ std::string PresetNames();
 // validation reports the infeasible n0.
 double PresetDiameter_m(const Preset& preset, double h0_m, double L_m, double n0,
                         double width_factor = 8.0);
+
+// Length of mass simulated [m] under the effective-length rule: min(L, factor x h0).
+double PresetEffectiveLength_m(const Preset& preset, double h0_m, double L_m);
+// The rule as recorded in a dataset's config, e.g. "min(L, 30 h0)".
+std::string PresetEffectiveLengthRule(const Preset& preset);
 
 // Time limit of a run [s] (see the essay above).
 double PresetTimeLimit_s(const Preset& preset, double u0_m_per_s, double base_friction,
