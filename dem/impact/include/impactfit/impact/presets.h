@@ -22,21 +22,25 @@
 // mass longer than effective_length_over_h0 x h0 is simulated over its front
 // part only: L_sim = min(L, 30 h0). This is an empirical rule, measured, not a
 // proof that the dropped grains cannot reach the pile (docs/performance.md,
-// "Scene economy", quick preset, 2-4 seeds per length):
+// "Scene economy": quick preset, 2-4 seeds per length, differences of the
+// seed means with their standard errors):
 //  - a bound from sliding and passive thrust, u0^2/(2 mu_b g) + k_p (h0 +
-//    u0^2/(2 g))/(2 mu_b), x 1.25, was rejected: at h0 3, u0 2 it cut L = 60
-//    to 25 m and lost 42 % of f_res and 35 % of the impulse (3 seeds, every
+//    u0^2/(2 g))/(2 mu_b), x 1.25, is wrong: at h0 3, u0 2 it cuts L = 60 to
+//    25 m and loses 42 +- 23 % of f_res and 35 +- 20 % of the impulse (every
 //    seed lower). The residual thrust of a long deposit comes from the whole
 //    mass pushing, not from a passive wedge of a few h0;
-//  - 20 h0 (the paper's validity bound L/h0 > 20) was rejected: at h0 2 it
-//    cuts the L = 60 m rows to 40 m and loses ~10 % of the impulse at u0 = 8
-//    and 12 m/s (seed sd 6-7 %);
-//  - at h0 3, u0 8, cutting L = 120 m to 80 or 90 m keeps f_res, f_max and
-//    the impulse within the seed scatter (120 -> 80: f_res +6 +- 10 %, f_max
-//    -2 +- 14 %, impulse -1 +- 3 %, standard errors of 3-seed means).
-// 30 h0 is the shortest length supported by every measurement. On paper80
-// it touches only C68 (L 120 m at h0 3 m -> 90 m): about 0.5 % of the
-// campaign's particle-steps. Off by default.
+//  - 20 h0 (the paper's validity bound L/h0 > 20; at h0 2 it cuts the L = 60
+//    rows to 40 m, half their cost) gave f_res +1 to +12 %, impulse -6 to
+//    +11 % (u0 2, 8, 12 m/s): not distinguishable from zero (< 1.4 SE) but
+//    one impulse difference exceeds the seed sd, and the L-dependence at
+//    low u0 reaches at least 8 h0, so it is not adopted;
+//  - at h0 3, u0 8, L = 120 m cut to 90, 80, 60 or 45 m stays within the
+//    seed scatter (120 -> 90: f_res +10 +- 11 %, impulse +2 +- 5 %).
+// 30 h0 is therefore kept: on paper80 it touches only C68 (L 120 m, h0 3 m
+// -> 90 m), about 0.5 % of the campaign's particle-steps. With quick's seed
+// scatter (f_res sd 7-29 %) no length here can be shown to be within 2 %.
+// Off by default. f_max cannot depend on the cut at all (it occurs before
+// t = 0.15 s, before any wave has gone to the rear of a 40 m mass and back).
 #pragma once
 
 #include <string>
