@@ -25,7 +25,7 @@
 // "Scene economy": quick preset, 2-4 seeds per length, differences of the
 // seed means with their standard errors):
 //  - a bound from sliding and passive thrust, u0^2/(2 mu_b g) + k_p (h0 +
-//    u0^2/(2 g))/(2 mu_b), x 1.25, is wrong: at h0 3, u0 2 it cuts L = 60 to
+//    u0^2/(2 g))/(2 mu_b), x 1.2, is wrong: at h0 3, u0 2 it cuts L = 60 to
 //    25 m and loses 42 +- 23 % of f_res and 35 +- 20 % of the impulse (every
 //    seed lower). The residual thrust of a long deposit comes from the whole
 //    mass pushing, not from a passive wedge of a few h0;
