@@ -31,8 +31,8 @@
 // (campaign_plan.h): nothing runs, no file or folder is written.
 #include <algorithm>
 #include <cmath>
-#include <iostream>
 #include <condition_variable>
+#include <iostream>
 #include <memory>
 #include <mutex>
 #include <string>

@@ -43,13 +43,14 @@ void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& op
                        std::ostream& out) {
   out << "plan of campaign " << setup.campaign_path.filename().string() << ": "
       << setup.cases.size() << " case(s), preset " << setup.preset << " (nothing is run)\n";
-  out << Printf("%-6s %-4s %10s %10s %9s %10s %12s\n", "id", "tag", "particles", "dt_s",
-                "t_limit_s", "steps_ub", "part_steps_ub");
+  out << Printf("%-6s %-4s %7s %10s %10s %9s %10s %12s\n", "id", "tag", "L_sim_m", "particles",
+                "dt_s", "t_limit_s", "steps_ub", "part_steps_ub");
   for (std::size_t i = 0; i < setup.cases.size(); ++i) {
     const CostEstimate& c = setup.costs[i];
-    out << Printf("%-6s %-4s %10.0f %10.3e %9.3f %10.0f %12.4e\n", setup.cases[i].id.c_str(),
-                  setup.cases[i].tag.empty() ? "-" : setup.cases[i].tag.c_str(), c.particles,
-                  c.dt_s, setup.plans[i].rules.end_time_s, c.steps, c.particle_steps);
+    out << Printf("%-6s %-4s %7.4g %10.0f %10.3e %9.3f %10.0f %12.4e\n", setup.cases[i].id.c_str(),
+                  setup.cases[i].tag.empty() ? "-" : setup.cases[i].tag.c_str(),
+                  setup.plans[i].scene.L_m, c.particles, c.dt_s, setup.plans[i].rules.end_time_s,
+                  c.steps, c.particle_steps);
   }
   const CampaignPlanTotals t = PlanTotals(setup, options);
   out << Printf("total: %zu case(s), %.0f particles, %.4e steps, %.4e particle-steps (upper "

@@ -1,5 +1,6 @@
 // `impactfit campaign FILE --plan`: what a campaign will cost, before (and
-// instead of) running it. One row per selected case with the figures of
+// instead of) running it. One row per selected case with the length of mass
+// simulated (L, or less with --effective-length) and the figures of
 // EstimateCost (simulation.h): particles, dt_s, the time limit, the
 // upper-bound steps (time limit / dt) and particle-steps; then the totals
 // and two CPU-time estimates:

@@ -11,8 +11,8 @@ import sys, csv
 plan = {}
 for line in open(sys.argv[1]):
     p = line.split()
-    if p and p[0].startswith('C') and len(p) == 7:
-        plan[p[0]] = dict(n=float(p[2]), dt=float(p[3]), tl=float(p[4]), ub=float(p[6]))
+    if p and p[0].startswith('C') and len(p) == 8:  # id tag L_sim_m particles dt_s t_limit_s steps_ub part_steps_ub
+        plan[p[0]] = dict(n=float(p[3]), dt=float(p[4]), tl=float(p[5]), ub=float(p[7]))
 quick = {r['id']: r for r in csv.DictReader(open(sys.argv[2]))}
 ns = float(sys.argv[3]) if len(sys.argv) > 3 else 107
 ub = sum(v['ub'] for v in plan.values())

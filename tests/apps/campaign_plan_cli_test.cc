@@ -15,7 +15,7 @@ namespace impactfit::testing_cli {
 namespace {
 
 struct PlanRow {
-  double particles = 0, dt_s = 0, t_limit_s = 0, steps = 0, particle_steps = 0;
+  double L_sim_m = 0, particles = 0, dt_s = 0, t_limit_s = 0, steps = 0, particle_steps = 0;
 };
 
 class CampaignPlanCli : public CliFixture {
@@ -29,8 +29,8 @@ class CampaignPlanCli : public CliFixture {
       std::istringstream in(line);
       std::string id, tag;
       PlanRow r;
-      if (line.rfind("C", 0) == 0 && in >> id >> tag >> r.particles >> r.dt_s >> r.t_limit_s >>
-                                         r.steps >> r.particle_steps)
+      if (line.rfind("C", 0) == 0 && in >> id >> tag >> r.L_sim_m >> r.particles >> r.dt_s >>
+                                         r.t_limit_s >> r.steps >> r.particle_steps)
         rows[id] = r;
     }
     return rows;
@@ -55,6 +55,8 @@ TEST_F(CampaignPlanCli, RowsTotalsAndCpuEstimate) {
   // (31,995 upper-bound steps to 4.577 s); C68 (L 120 m) 10,272 grains. The
   // packing hits n0 within 0.003 and the count estimate is within 2 % of it
   // (SimulationTest); dt is the engine's own rule, so it matches to 0.1 %.
+  EXPECT_EQ(c23.L_sim_m, 60.0);
+  EXPECT_EQ(c68.L_sim_m, 120.0);
   EXPECT_NEAR(c23.particles, 5099, 0.02 * 5099);
   EXPECT_NEAR(c68.particles, 10272, 0.02 * 10272);
   EXPECT_NEAR(c23.dt_s, 4.577 / 31995, 1e-3 * 4.577 / 31995);
@@ -85,6 +87,8 @@ TEST_F(CampaignPlanCli, EffectiveLengthShrinksOnlyTheLongCases) {
   const auto whole = Rows(full.out);
   // C68 (L 120 m, h0 3 m) is simulated over 90 m: 3/4 of the prism (the
   // front wedge, 1.7 m long, is the same), so 0.74-0.76 of the grains.
+  EXPECT_EQ(rows.at("C68").L_sim_m, 90.0);
+  EXPECT_EQ(whole.at("C68").L_sim_m, 120.0);
   const double ratio = rows.at("C68").particles / whole.at("C68").particles;
   EXPECT_GT(ratio, 0.74);
   EXPECT_LT(ratio, 0.76);
