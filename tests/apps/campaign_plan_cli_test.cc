@@ -61,7 +61,8 @@ TEST_F(CampaignPlanCli, RowsTotalsAndCpuEstimate) {
   EXPECT_NEAR(c68.particles, 10272, 0.02 * 10272);
   EXPECT_NEAR(c23.dt_s, 4.577 / 31995, 1e-3 * 4.577 / 31995);
   EXPECT_NEAR(c23.t_limit_s, 1.5 * 8 / (0.3 * 9.81) + 0.5, 1e-3);
-  EXPECT_NEAR(c23.steps, c23.t_limit_s / c23.dt_s, 1.0);
+  // dt is printed to 4 significant digits (%.3e): up to 5e-4 relative.
+  EXPECT_NEAR(c23.steps, c23.t_limit_s / c23.dt_s, 5e-4 * c23.steps);
   EXPECT_NEAR(c23.particle_steps, c23.particles * c23.steps, 1e-3 * c23.particle_steps);
   // Same inputs except L: the same D, dt and time limit, twice the length.
   EXPECT_DOUBLE_EQ(c68.dt_s, c23.dt_s);
