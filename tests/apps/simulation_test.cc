@@ -153,6 +153,19 @@ TEST(EstimateCost, GrowsWithLengthAndFinerGrains) {
   EXPECT_NEAR(EstimateCost(PlanSimulation(q)).particle_steps / base, 2.0, 1e-9);
 }
 
+TEST(PlanSimulation, NoStopAtRestDisablesOnlyTheAtRestRule) {
+  SimulationRequest q = Tiny();
+  q.t_end_s.reset();
+  const SimulationPlan stop = PlanSimulation(q);
+  EXPECT_EQ(stop.rules.at_rest_fraction, stop.preset.at_rest_fraction);
+  EXPECT_GT(stop.rules.at_rest_fraction, 0.0);
+  q.stop_at_rest = false;
+  const SimulationPlan run_on = PlanSimulation(q);
+  EXPECT_EQ(run_on.rules.at_rest_fraction, 0.0);  // the engine's "disabled"
+  EXPECT_EQ(run_on.rules.end_time_s, stop.rules.end_time_s);
+  EXPECT_EQ(run_on.rules.at_rest_duration_s, stop.rules.at_rest_duration_s);
+}
+
 TEST(PlanSimulation, EffectiveLengthIsOptInAndCapsTheMassAt30h0) {
   SimulationRequest q;
   q.h0_m = 3.0;
@@ -200,6 +213,7 @@ TEST(RunSimulation, EffectiveLengthIsRecordedAndNoGrainLiesBehindIt) {
   const SimulationOutput full = RunSimulation(PlanSimulation(q), {});
   EXPECT_EQ(std::get<double>(full.dataset.config.at("effective_length_m")), 3.0);
   EXPECT_EQ(std::get<std::string>(full.dataset.config.at("effective_length_rule")), "off (whole mass)");
+  EXPECT_EQ(std::get<std::int64_t>(full.dataset.config.at("stop_at_rest")), 1);
 }
 
 }  // namespace
