@@ -39,8 +39,8 @@
 // 30 h0 is therefore kept: on paper80 it touches only C68 (L 120 m, h0 3 m
 // -> 90 m), about 0.5 % of the campaign's particle-steps. With quick's seed
 // scatter (f_res sd 7-29 %) no length here can be shown to be within 2 %.
-// Off by default. f_max cannot depend on the cut at all (it occurs before
-// t = 0.15 s, before any wave has gone to the rear of a 40 m mass and back).
+// Off by default. f_max cannot depend on such a cut at all (it occurs before
+// t = 0.33 s, before any wave has gone to the rear of a 40 m mass and back).
 #pragma once
 
 #include <string>
