@@ -17,6 +17,30 @@
 // capped at max_time_s. The whole mass cannot move for longer than a block
 // braked by base friction alone (grain-grain friction and the obstacle only
 // brake it more), so the limit is reached only by a mass still trickling.
+//
+// Effective length (issue #8, item 2a; opt-in, `--effective-length`). A
+// mass longer than effective_length_over_h0 x h0 is simulated over its front
+// part only: L_sim = min(L, 30 h0). This is an empirical rule, measured, not a
+// proof that the dropped grains cannot reach the pile (docs/performance.md,
+// "Scene economy": quick preset, 2-4 seeds per length, differences of the
+// seed means with their standard errors):
+//  - a bound from sliding and passive thrust, u0^2/(2 mu_b g) + k_p (h0 +
+//    u0^2/(2 g))/(2 mu_b), x 1.2, is wrong: at h0 3, u0 2 it cuts L = 60 to
+//    25 m and loses 42 +- 23 % of f_res and 35 +- 20 % of the impulse (every
+//    seed lower). The residual thrust of a long deposit comes from the whole
+//    mass pushing, not from a passive wedge of a few h0;
+//  - 20 h0 (the paper's validity bound L/h0 > 20; at h0 2 it cuts the L = 60
+//    rows to 40 m, half their cost) gave f_res +1 to +12 %, impulse -6 to
+//    +11 % (u0 2, 8, 12 m/s): not distinguishable from zero (< 1.4 SE) but
+//    one impulse difference exceeds the seed sd, and the L-dependence at
+//    low u0 reaches at least 8 h0, so it is not adopted;
+//  - at h0 3, u0 8, L = 120 m cut to 90, 80, 60 or 45 m stays within the
+//    seed scatter (120 -> 90: f_res +10 +- 11 %, impulse +2 +- 5 %).
+// 30 h0 is therefore kept: on paper80 it touches only C68 (L 120 m, h0 3 m
+// -> 90 m), about 0.5 % of the campaign's particle-steps. With quick's seed
+// scatter (f_res sd 7-29 %) no length here can be shown to be within 2 %.
+// Off by default. f_max cannot depend on such a cut at all (it occurs before
+// t = 0.33 s, before any wave has gone to the rear of a 40 m mass and back).
 #pragma once
 
 #include <string>
@@ -49,6 +73,9 @@ struct Preset {
   double time_limit_factor = 1.5;
   double time_limit_extra_s = 1.0;
   double max_time_s = 20.0;
+  // Effective length: with --effective-length the mass is simulated over
+  // min(L, effective_length_over_h0 x h0) (see the essay above).
+  double effective_length_over_h0 = 30.0;
 };
 
 // The table: "quick", then "paper".
@@ -63,6 +90,11 @@ std::string PresetNames();
 // validation reports the infeasible n0.
 double PresetDiameter_m(const Preset& preset, double h0_m, double L_m, double n0,
                         double width_factor = 8.0);
+
+// Length of mass simulated [m] under the effective-length rule: min(L, factor x h0).
+double PresetEffectiveLength_m(const Preset& preset, double h0_m, double L_m);
+// The rule as recorded in a dataset's config, e.g. "min(L, 30 h0)".
+std::string PresetEffectiveLengthRule(const Preset& preset);
 
 // Time limit of a run [s] (see the essay above).
 double PresetTimeLimit_s(const Preset& preset, double u0_m_per_s, double base_friction,
