@@ -1,6 +1,5 @@
 #include "impactfit/data/wave_speed_file.h"
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -8,6 +7,7 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
+#include "impactfit/data/text_table.h"
 
 namespace impactfit::data {
 namespace {
@@ -15,22 +15,6 @@ using json = nlohmann::json;
 
 constexpr const char* kSchema = "impactfit.wave_speed";
 constexpr int kSchemaVersion = 1;
-
-std::string Num(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-std::string Opt(const std::optional<double>& v) { return v ? Num(*v) : std::string(); }
-std::string Text(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return q + '"';
-}
 
 json MapJson(const ConfigMap& m) {
   json j = json::object();
@@ -56,7 +40,7 @@ ConfigMap JsonMap(const json& j, const std::string& file, const std::string& whe
 
 }  // namespace
 
-std::string WaveSpeedFileName(double n0) { return "n0_" + Num(n0) + ".json"; }
+std::string WaveSpeedFileName(double n0) { return "n0_" + CsvNumber(n0) + ".json"; }
 
 void WriteWaveSpeedResult(const std::filesystem::path& path, const WaveSpeedResult& r) {
   json doc;
@@ -108,7 +92,7 @@ WaveSpeedResult ReadWaveSpeedResult(const std::filesystem::path& path) {
     if (!v.is_number()) throw InputError(name + ": $." + key + ": expected a number");
     const double x = v.get<double>();
     if (!std::isfinite(x) || (positive ? !(x > 0) : !(x >= 0)))
-      throw InputError(name + ": $." + key + " = " + Num(x) + "; must be " +
+      throw InputError(name + ": $." + key + " = " + CsvNumber(x) + "; must be " +
                        (positive ? "> 0" : ">= 0"));
     return x;
   };
@@ -130,10 +114,10 @@ void WriteWaveSpeedIndex(const std::filesystem::path& path, const std::vector<Wa
   auto& out = file.stream();
   out << kWaveSpeedIndexHeader << '\n';
   for (const auto& r : rows)
-    out << Num(r.n0) << ',' << Text(r.preset) << ',' << Text(r.status) << ','
-        << Opt(r.um_impulse_m_per_s) << ',' << Opt(r.um_impulse_std_error_m_per_s) << ','
-        << Opt(r.um_front_m_per_s) << ',' << Opt(r.um_front_std_error_m_per_s) << ','
-        << Opt(r.wall_s) << ',' << Text(r.file) << '\n';
+    out << CsvNumber(r.n0) << ',' << CsvText(r.preset) << ',' << CsvText(r.status) << ','
+        << CsvNumber(r.um_impulse_m_per_s) << ',' << CsvNumber(r.um_impulse_std_error_m_per_s) << ','
+        << CsvNumber(r.um_front_m_per_s) << ',' << CsvNumber(r.um_front_std_error_m_per_s) << ','
+        << CsvNumber(r.wall_s) << ',' << CsvText(r.file) << '\n';
   file.Commit();
 }
 
