@@ -2,8 +2,12 @@
 // commands (`recalibrate`) without going through the command line.
 #pragma once
 
+#include <filesystem>
 #include <string>
+#include <vector>
 
+#include "impactfit/core/error.h"
+#include "impactfit/data/campaign_file.h"
 #include "sim_options.h"
 
 namespace impactfit::apps {
@@ -20,6 +24,14 @@ struct CampaignConfig {
   bool plan = false;
   std::string ns_per_particle_step, steps_ratio;  // --plan's CPU-time figures (text, parsed strictly)
 };
+
+// The rows of `all` that `cases` names (comma-separated ids or Table 3 tags,
+// duplicates dropped, in the order given); every row when `cases` is empty.
+// Each unknown name, or none at all, is a line in *errors.
+std::vector<data::CampaignCase> SelectCases(const std::vector<data::CampaignCase>& all,
+                                            const std::string& cases,
+                                            const std::filesystem::path& campaign_path,
+                                            Violations* errors);
 
 // Runs the confined tests (unless --um) and the selected cases, locally with
 // --jobs threads or over MPI ranks with --mpi; returns the exit code (0 all

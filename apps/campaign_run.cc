@@ -84,27 +84,32 @@ fs::path CampaignSetup::ConfinedFile(std::size_t k) const {
   return WaveDir() / data::WaveSpeedFileName(confined[k].scene.n0);
 }
 
+std::vector<data::CampaignCase> SelectCases(const std::vector<data::CampaignCase>& all,
+                                            const std::string& cases,
+                                            const fs::path& campaign_path, Violations* errors) {
+  if (cases.empty()) return all;
+  std::vector<data::CampaignCase> out;
+  std::set<std::string> seen;
+  for (const std::string& key : SplitList(cases)) {
+    try {
+      const data::CampaignCase& c = data::FindCase(all, key, campaign_path);
+      if (seen.insert(c.id).second) out.push_back(c);
+    } catch (const InputError& e) {
+      errors->Add(e.what());
+    }
+  }
+  if (out.empty() && errors->empty()) errors->Add("--cases = '" + cases + "': no case named");
+  return out;
+}
+
 CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node) {
   Violations v;
   CampaignSetup setup;
   setup.campaign_path = fs::path(cfg.file);
   setup.dir = fs::path(cfg.output);
   setup.resume = cfg.resume;
-  const std::vector<data::CampaignCase> all = data::ReadCampaign(setup.campaign_path);
-  if (cfg.cases.empty()) {
-    setup.cases = all;
-  } else {
-    std::set<std::string> seen;
-    for (const std::string& key : SplitList(cfg.cases)) {
-      try {
-        const data::CampaignCase& c = data::FindCase(all, key, setup.campaign_path);
-        if (seen.insert(c.id).second) setup.cases.push_back(c);
-      } catch (const InputError& e) {
-        v.Add(e.what());
-      }
-    }
-    if (setup.cases.empty() && v.empty()) v.Add("--cases = '" + cfg.cases + "': no case named");
-  }
+  setup.cases = SelectCases(data::ReadCampaign(setup.campaign_path), cfg.cases,
+                            setup.campaign_path, &v);
   long long jobs = 0;
   try {
     std::size_t used = 0;
@@ -131,13 +136,7 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
   // Plan every task first: all input errors before any run.
   for (const auto& c : setup.cases) {
     SimulationRequest q = base;
-    q.id = c.id;
-    q.tag = c.tag;
-    q.h0_m = c.h0_m;
-    q.alpha0_deg = c.alpha0_deg;
-    q.u0_m_per_s = c.u0_m_per_s;
-    q.n0 = c.n0;
-    q.L_m = c.L_m;
+    SetCase(c, &q);
     try {
       setup.plans.push_back(PlanSimulation(q));
       setup.costs.push_back(EstimateCost(setup.plans.back()));

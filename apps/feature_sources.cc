@@ -40,6 +40,8 @@ std::vector<fs::path> ExpandInputs(const std::vector<std::string>& inputs) {
 
 fit::CaseFeatures ExtractDatasetFeatures(const fs::path& h5, const ExtractionSettings& settings) {
   const data::Dataset ds = data::ReadDataset(h5);
+  if (settings.refuse_blow_up && ds.stop_reason == "blow-up")
+    throw InputError(h5.string() + ": the run blew up; its record is not used");
   fit::ImpactRecord rec;
   rec.id = ds.id.empty() ? h5.stem().string() : ds.id;
   rec.source = data::ToString(ds.source);

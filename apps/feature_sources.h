@@ -23,6 +23,9 @@ struct ExtractionSettings {
   // "u_m_m_per_s", written by the DEM campaign from its confined tests).
   double default_u_m_m_per_s = 0;
   std::string default_u_m_source;  // for the note, e.g. "published coefficients"
+  // Throw InputError for a dataset whose run blew up (stop_reason "blow-up")
+  // instead of extracting its record.
+  bool refuse_blow_up = false;
 };
 
 // Per-case features of one dataset: its record through ExtractCaseFeatures.

@@ -19,7 +19,6 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <sstream>
 #include <thread>
 
 #include "campaign.h"
@@ -73,9 +72,13 @@ long long WholeNumber(const std::string& option, const std::string& text, long l
 
 // Features of the complete runs, extracted by `jobs` threads (HDF5 access is
 // serialized inside data/; the Ceres fits of each case run in parallel).
-std::vector<fit::CaseFeatures> ExtractAll(const std::vector<fs::path>& files,
+// A file that fails is dropped from *files (which stays aligned with the
+// result) and its message appended to *failures.
+std::vector<fit::CaseFeatures> ExtractAll(std::vector<fs::path>* files_in_out,
                                           const ExtractionSettings& settings, int jobs,
                                           std::vector<std::string>* failures) {
+  const std::vector<fs::path> files = std::move(*files_in_out);
+  files_in_out->clear();
   std::vector<std::optional<fit::CaseFeatures>> out(files.size());
   std::vector<std::string> errors(files.size());
   std::atomic<std::size_t> next{0};
@@ -94,8 +97,12 @@ std::vector<fit::CaseFeatures> ExtractAll(const std::vector<fs::path>& files,
   for (auto& t : team) t.join();
   std::vector<fit::CaseFeatures> cases;
   for (std::size_t i = 0; i < files.size(); ++i) {
-    if (out[i]) cases.push_back(std::move(*out[i]));
-    else failures->push_back(errors[i]);
+    if (out[i]) {
+      cases.push_back(std::move(*out[i]));
+      files_in_out->push_back(files[i]);
+    } else {
+      failures->push_back(errors[i]);
+    }
   }
   return cases;
 }
@@ -175,19 +182,10 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
 
   // The runs to use: every selected case whose dataset is complete and did
   // not blow up (a failed case is reported, the others go on).
-  std::vector<data::CampaignCase> selected = data::ReadCampaign(campaign_path);
-  if (!cfg.cases.empty()) {
-    std::vector<data::CampaignCase> keep;
-    std::stringstream ss(cfg.cases);
-    std::string key;
-    while (std::getline(ss, key, ','))
-      if (!key.empty()) {
-        const auto& c = data::FindCase(selected, key, campaign_path);
-        if (std::none_of(keep.begin(), keep.end(), [&](const auto& k) { return k.id == c.id; }))
-          keep.push_back(c);
-      }
-    selected = keep;
-  }
+  Violations selection;  // already checked by RunCampaign
+  const std::vector<data::CampaignCase> selected =
+      SelectCases(data::ReadCampaign(campaign_path), cfg.cases, campaign_path, &selection);
+  selection.ThrowIfAny();
   std::vector<fs::path> files;
   for (const auto& c : selected) {
     const fs::path f = runs / (c.id + ".h5");
@@ -203,19 +201,12 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   ExtractionSettings settings;
   settings.default_u_m_m_per_s = published.material.u_m_m_per_s;
   settings.default_u_m_source = "published coefficients";
+  settings.refuse_blow_up = true;  // a run that blew up is listed, not fitted
   std::vector<std::string> extraction_failures;
-  std::vector<fit::CaseFeatures> cases = ExtractAll(files, settings, jobs, &extraction_failures);
+  std::vector<fit::CaseFeatures> cases = ExtractAll(&files, settings, jobs, &extraction_failures);
   for (auto& e : extraction_failures) {
     std::cerr << "warning: " << e << " (case left out)\n";
     report.failed_runs.push_back(e);
-  }
-  {
-    // Keep files[] aligned with cases[] (LoadCurves needs one file per case).
-    std::vector<fs::path> kept;
-    for (const auto& c : cases)
-      for (const auto& f : files)
-        if (f.stem().string() == c.id) kept.push_back(f);
-    if (kept.size() == cases.size()) files = kept;
   }
   const fs::path features_path = dir / "features.csv";
   data::WriteFeaturesCsv(features_path, cases);

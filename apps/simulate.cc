@@ -71,13 +71,7 @@ int RunSimulate(const SimulateConfig& cfg) {
         cfg.campaign.empty() ? data::DefaultCampaignPath() : std::filesystem::path(cfg.campaign);
     const auto cases = data::ReadCampaign(path);
     const data::CampaignCase& c = data::FindCase(cases, cfg.case_id, path);
-    q.id = c.id;
-    q.tag = c.tag;
-    q.h0_m = c.h0_m;
-    q.alpha0_deg = c.alpha0_deg;
-    q.u0_m_per_s = c.u0_m_per_s;
-    q.n0 = c.n0;
-    q.L_m = c.L_m;
+    SetCase(c, &q);
   } else {
     if (!cfg.campaign.empty()) v.Add("--campaign: only meaningful with --case");
     q.h0_m = number("--h0", cfg.h0);

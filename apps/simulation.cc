@@ -19,6 +19,16 @@ std::string Fmt(double v) { return scene::FormatNumber(v); }
 
 }  // namespace
 
+void SetCase(const data::CampaignCase& c, SimulationRequest* q) {
+  q->id = c.id;
+  q->tag = c.tag;
+  q->h0_m = c.h0_m;
+  q->alpha0_deg = c.alpha0_deg;
+  q->u0_m_per_s = c.u0_m_per_s;
+  q->n0 = c.n0;
+  q->L_m = c.L_m;
+}
+
 SimulationPlan PlanSimulation(const SimulationRequest& request) {
   SimulationPlan plan;
   plan.request = request;

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "impactfit/data/campaign_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/dem/config.h"
 #include "impactfit/impact/impact_run.h"
@@ -37,6 +38,9 @@ struct SimulationRequest {
   std::optional<double> u_m_m_per_s;  // measured compression-wave velocity, recorded if given
   std::string u_m_source;             // where u_m comes from ("--um", "confined test ..."), recorded if given
 };
+
+// Copies a campaign row's id, tag and five inputs into `request`.
+void SetCase(const data::CampaignCase& c, SimulationRequest* request);
 
 struct SimulationPlan {
   SimulationRequest request;

@@ -1,46 +1,19 @@
 // `impactfit wave-speed`: the JSON contract on a tiny confined scene and the
 // one-line errors (exit 2) for bad options.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
+
+namespace impactfit::testing_cli {
 namespace {
-namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
+class WaveSpeedCli : public CliFixture {
+ protected:
+  Result RunWave(const std::string& args) { return Run("wave-speed " + args); }
 };
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-Result RunWave(const std::string& args) {
-  const fs::path dir = fs::temp_directory_path();
-  const std::string tag =
-      std::string("impactfit_wave_") + ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  const fs::path out = dir / (tag + ".out"), err = dir / (tag + ".err");
-  const std::string cmd = std::string(IMPACTFIT_BIN) + " wave-speed " + args + " >" +
-                          out.string() + " 2>" + err.string() + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
 
 void ExpectErrorLine(const Result& r, const std::string& fragment) {
   EXPECT_EQ(r.code, 2) << r.err;
@@ -49,7 +22,7 @@ void ExpectErrorLine(const Result& r, const std::string& fragment) {
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
-TEST(WaveSpeedCli, JsonHasTheContractKeysOnATinyScene) {
+TEST_F(WaveSpeedCli, JsonHasTheContractKeysOnATinyScene) {
   const Result r = RunWave("--n0 0.45 --D 0.1 --h0 1 --L 5 --threads 1 --quiet --json");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;  // --quiet
@@ -67,7 +40,7 @@ TEST(WaveSpeedCli, JsonHasTheContractKeysOnATinyScene) {
   }
 }
 
-TEST(WaveSpeedCli, BadInputsGiveOneLineErrorsAndExit2) {
+TEST_F(WaveSpeedCli, BadInputsGiveOneLineErrorsAndExit2) {
   ExpectErrorLine(RunWave("--n0 1.2"), "--n0 = 1.2; must be in (0, 1)");
   ExpectErrorLine(RunWave("--n0 abc"), "--n0 = 'abc'");
   ExpectErrorLine(RunWave(""), "--n0");
@@ -93,3 +66,4 @@ TEST(WaveSpeedCli, BadInputsGiveOneLineErrorsAndExit2) {
 }
 
 }  // namespace
+}  // namespace impactfit::testing_cli
