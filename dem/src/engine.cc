@@ -228,7 +228,7 @@ Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& part
       shortest_contact_s_ = std::min(shortest_contact_s_, kPi * std::sqrt(meff / kn_rule_.Evaluate(a, b)));
     }
     if (!walls.empty()) {
-      shortest_contact_s_ = std::min(shortest_contact_s_, kPi * std::sqrt(mass(a) / kn_rule_.Evaluate(a, a)));
+      shortest_contact_s_ = std::min(shortest_contact_s_, kPi * std::sqrt(mass(a) / kn_rule_.EvaluateWall(a)));
     }
   }
 
@@ -364,40 +364,94 @@ void Engine::Rebuild() {
   }
 
   // 4. Half list over a half stencil: the particle's own cell (later slots
-  // only) and the 13 cells after it in lexicographic (dx, dy, dz) order. Each
-  // pair is listed once, in the row of its "owner" i (j may be < i).
+  // only) and the 13 cells after it in lexicographic (dx, dy, dz) order,
+  // scanned as 6 runs of cells contiguous in memory (z is the fastest cell
+  // index): (0,0,+1); (0,+1,-1..+1); (+1,dy,-1..+1) for dy = -1, 0, +1. Each
+  // pair is listed once, in the row of its "owner" i (j may be < i). The
+  // candidates are read from a packed single-precision copy in cell order
+  // (positions relative to the grid origin); the test's cut-off is widened
+  // by a bound on the rounding, so every pair within r_i + r_j + skin is
+  // listed (a few more pairs do not change any result: a pair not in contact
+  // contributes exactly nothing).
   nbr_offset_.assign(n_ + 1, 0);
   wall_offset_.assign(n_ + 1, 0);
-  const std::int64_t n_signed = static_cast<std::int64_t>(n_);
   const std::size_t num_walls = walls_.size();
   const std::uint32_t* __restrict start = cell_start_.data();
   const std::uint32_t* __restrict items = cell_items_.data();
   const Vec3* __restrict pos = pos_.data();
   const double* __restrict rad = radius_.data();
-  auto visit_row = [&](std::size_t i, auto&& emit) {
+  GrowTo(cell_xyzr_, n_);
+  {
+    FloatVec4* __restrict packed = cell_xyzr_.data();
+    for (std::size_t k = 0; k < n_; ++k) {
+      const std::uint32_t j = items[k];
+      packed[k] = {static_cast<float>(pos[j].x - lo.x), static_cast<float>(pos[j].y - lo.y),
+                   static_cast<float>(pos[j].z - lo.z), static_cast<float>(rad[j])};
+    }
+  }
+  // Rounding: each coordinate (|x| <= extent) and radius carries a relative
+  // error <= 2^-24, the difference and the sum a few more; 8 x extent x 2^-24
+  // bounds them all with room to spare.
+  const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 2.0 * max_radius_m_ + skin});
+  const double slack = 8.0 * (extent + 2.0 * max_radius_m_ + skin) * 0x1p-24;
+  const FloatVec4* __restrict packed = cell_xyzr_.data();
+  // Candidates of row i appended to out (branch-free: out must hold the
+  // candidates of the row); returns the number appended.
+  auto scan_row = [&](std::size_t i, std::uint32_t* __restrict out) -> std::size_t {
     std::int64_t c[3];
     cell_coords(pos[i], c);
-    const Vec3 xi = pos[i];
-    const double ri = rad[i] + skin;
-    const std::size_t own = static_cast<std::size_t>((c[0] * ny + c[1]) * nz + c[2]);
+    const float xi = static_cast<float>(pos[i].x - lo.x);
+    const float yi = static_cast<float>(pos[i].y - lo.y);
+    const float zi = static_cast<float>(pos[i].z - lo.z);
+    const float ri = static_cast<float>(rad[i] + skin + slack);
+    std::size_t m = 0;
+    auto run = [&](std::uint32_t k_begin, std::uint32_t k_end) {
+      for (std::uint32_t k = k_begin; k < k_end; ++k) {
+        const float dx = xi - packed[k].x, dy = yi - packed[k].y, dz = zi - packed[k].z;
+        const float cut = ri + packed[k].r;
+        out[m] = items[k];
+        m += (dx * dx + dy * dy + dz * dz < cut * cut) ? 1 : 0;
+      }
+    };
+    auto cell_index = [&](std::int64_t ix, std::int64_t iy, std::int64_t iz) {
+      return static_cast<std::size_t>((ix * ny + iy) * nz + iz);
+    };
+    const std::size_t own = cell_index(c[0], c[1], c[2]);
+    // Own cell, later slots only (a pair with itself or an earlier slot of
+    // the same cell is listed by that slot's row).
     for (std::uint32_t k = start[own]; k < start[own + 1]; ++k) {
-      const std::uint32_t j = items[k];
-      if (j <= i) continue;
-      const double cut = ri + rad[j];
-      if (Norm2(xi - pos[j]) < cut * cut) emit(j);
+      if (items[k] <= i) continue;
+      const float dx = xi - packed[k].x, dy = yi - packed[k].y, dz = zi - packed[k].z;
+      const float cut = ri + packed[k].r;
+      out[m] = items[k];
+      m += (dx * dx + dy * dy + dz * dz < cut * cut) ? 1 : 0;
     }
-    for (int s = 0; s < 13; ++s) {
-      const std::int64_t ix = c[0] + kHalfStencil[s][0];
-      const std::int64_t iy = c[1] + kHalfStencil[s][1];
-      const std::int64_t iz = c[2] + kHalfStencil[s][2];
-      if (ix < 0 || ix >= nx || iy < 0 || iy >= ny || iz < 0 || iz >= nz) continue;
-      const std::size_t cell = static_cast<std::size_t>((ix * ny + iy) * nz + iz);
-      for (std::uint32_t k = start[cell]; k < start[cell + 1]; ++k) {
-        const std::uint32_t j = items[k];
-        const double cut = ri + rad[j];
-        if (Norm2(xi - pos[j]) < cut * cut) emit(j);
+    const std::int64_t z_lo = std::max<std::int64_t>(c[2] - 1, 0);
+    const std::int64_t z_hi = std::min<std::int64_t>(c[2] + 1, nz - 1);
+    if (c[2] + 1 < nz) run(start[own + 1], start[own + 2]);
+    if (c[1] + 1 < ny) {
+      run(start[cell_index(c[0], c[1] + 1, z_lo)], start[cell_index(c[0], c[1] + 1, z_hi) + 1]);
+    }
+    if (c[0] + 1 < nx) {
+      for (std::int64_t iy = std::max<std::int64_t>(c[1] - 1, 0); iy <= std::min<std::int64_t>(c[1] + 1, ny - 1); ++iy) {
+        run(start[cell_index(c[0] + 1, iy, z_lo)], start[cell_index(c[0] + 1, iy, z_hi) + 1]);
       }
     }
+    return m;
+  };
+  // Upper bound of a row's candidates: the grains of its 14 cells.
+  auto row_bound = [&](std::size_t i) -> std::size_t {
+    std::int64_t c[3];
+    cell_coords(pos[i], c);
+    std::size_t total = 0;
+    for (std::int64_t ix = c[0]; ix <= std::min<std::int64_t>(c[0] + 1, nx - 1); ++ix) {
+      for (std::int64_t iy = std::max<std::int64_t>(c[1] - 1, 0); iy <= std::min<std::int64_t>(c[1] + 1, ny - 1); ++iy) {
+        const std::size_t lo_c = static_cast<std::size_t>((ix * ny + iy) * nz + std::max<std::int64_t>(c[2] - 1, 0));
+        const std::size_t hi_c = static_cast<std::size_t>((ix * ny + iy) * nz + std::min<std::int64_t>(c[2] + 1, nz - 1));
+        total += start[hi_c + 1] - start[lo_c];
+      }
+    }
+    return total;
   };
   auto visit_walls = [&](std::size_t i, auto&& emit) {
     for (std::size_t w = 0; w < num_walls; ++w) {
@@ -411,24 +465,29 @@ void Engine::Rebuild() {
   const std::int64_t nb = static_cast<std::int64_t>(num_blocks());
   block_nbr_buf_.resize(num_blocks());
   block_wall_buf_.resize(num_blocks());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
-  for (std::int64_t bs = 0; bs < nb; ++bs) {
-    const std::size_t b = static_cast<std::size_t>(bs);
-    auto& buf = block_nbr_buf_[b];
-    auto& wbuf = block_wall_buf_[b];
-    buf.clear();
-    wbuf.clear();
-    const std::size_t end = std::min((b + 1) * kBlockSize, n_);
-    for (std::size_t i = b * kBlockSize; i < end; ++i) {
-      const std::size_t before = buf.size();
-      visit_row(i, [&](std::uint32_t j) { buf.push_back(j); });
-      nbr_offset_[i + 1] = static_cast<std::uint32_t>(buf.size() - before);
-      const std::size_t wbefore = wbuf.size();
-      visit_walls(i, [&](std::size_t w) { wbuf.push_back(static_cast<std::uint16_t>(w)); });
-      wall_offset_[i + 1] = static_cast<std::uint32_t>(wbuf.size() - wbefore);
+#pragma omp parallel num_threads(team_) if (team_ > 1)
+  {
+    std::vector<std::uint32_t> row;
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t bs = 0; bs < nb; ++bs) {
+      const std::size_t b = static_cast<std::size_t>(bs);
+      auto& buf = block_nbr_buf_[b];
+      auto& wbuf = block_wall_buf_[b];
+      buf.clear();
+      wbuf.clear();
+      const std::size_t end = std::min((b + 1) * kBlockSize, n_);
+      for (std::size_t i = b * kBlockSize; i < end; ++i) {
+        const std::size_t bound = row_bound(i);
+        if (row.size() < bound) row.resize(bound + bound / 2 + 64);
+        const std::size_t m = scan_row(i, row.data());
+        buf.insert(buf.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
+        nbr_offset_[i + 1] = static_cast<std::uint32_t>(m);
+        const std::size_t wbefore = wbuf.size();
+        visit_walls(i, [&](std::size_t w) { wbuf.push_back(static_cast<std::uint16_t>(w)); });
+        wall_offset_[i + 1] = static_cast<std::uint32_t>(wbuf.size() - wbefore);
+      }
     }
   }
-  (void)n_signed;
   for (std::size_t i = 0; i < n_; ++i) {
     nbr_offset_[i + 1] += nbr_offset_[i];
     wall_offset_[i + 1] += wall_offset_[i];
@@ -444,7 +503,6 @@ void Engine::Rebuild() {
   GrowTo(nbr_j_, num_pairs);
   GrowTo(pair_contact_, num_pairs);
   GrowTo(pair_spring_, num_pairs);
-  GrowTo(pair_force_, num_pairs);
   const std::size_t num_wall_pairs = wall_offset_[n_];
   GrowTo(wall_id_, num_wall_pairs);
   GrowTo(wall_contact_, num_wall_pairs);
@@ -467,7 +525,6 @@ void Engine::Rebuild() {
         nbr_j_[p] = j;
         pair_contact_[p] = 0;
         pair_spring_[p] = Vec3{};
-        pair_force_[p] = Vec3{};
         if (old_contact_offset_[n_] == 0) continue;
         const std::uint32_t bj = old_slot_of_new_[j];
         bool found = false;
@@ -504,16 +561,20 @@ void Engine::Rebuild() {
     }
   }
 
-  // 6. Reverse index: for each slot, the pairs where it is the second grain.
+  // 6. Reverse slots: the pairs where a slot is the second grain, grouped by
+  // that grain in pair-list order; the pair pass writes each contact force
+  // into its pair's reverse slot, so that the gather reads them in sequence.
   rev_offset_.assign(n_ + 1, 0);
   for (std::size_t p = 0; p < num_pairs; ++p) ++rev_offset_[nbr_j_[p] + 1];
   for (std::size_t i = 0; i < n_; ++i) rev_offset_[i + 1] += rev_offset_[i];
-  GrowTo(rev_pair_, num_pairs);
-  for (std::size_t p = 0; p < num_pairs; ++p) {
-    rev_pair_[rev_offset_[nbr_j_[p]]++] = static_cast<std::uint32_t>(p);
-  }
+  GrowTo(rev_slot_, num_pairs);
+  for (std::size_t p = 0; p < num_pairs; ++p) rev_slot_[p] = rev_offset_[nbr_j_[p]]++;
   for (std::size_t i = n_; i > 0; --i) rev_offset_[i] = rev_offset_[i - 1];
   rev_offset_[0] = 0;
+  GrowTo(rev_force_, num_pairs);
+  GrowTo(rev_contact_, num_pairs);
+  std::fill(rev_force_.begin(), rev_force_.end(), Vec3{});
+  std::fill(rev_contact_.begin(), rev_contact_.end(), std::uint8_t{0});
   for (std::size_t i = 0; i < n_; ++i) {
     ref_pos_[i] = {static_cast<float>(pos_[i].x), static_cast<float>(pos_[i].y),
                    static_cast<float>(pos_[i].z)};
@@ -611,7 +672,9 @@ void Engine::ComputePairForces() {
   const std::uint32_t* __restrict nbr = nbr_j_.data();
   std::uint8_t* __restrict contact = pair_contact_.data();
   Vec3* __restrict spring = pair_spring_.data();
-  Vec3* __restrict pforce = pair_force_.data();
+  const std::uint32_t* __restrict rev_slot = rev_slot_.data();
+  Vec3* __restrict rev_force = rev_force_.data();
+  std::uint8_t* __restrict rev_contact = rev_contact_.data();
   Vec3* __restrict own_force = force_.data();
   std::uint8_t* __restrict own_contacts = grain_contacts_.data();
 #pragma omp for schedule(static)
@@ -625,6 +688,21 @@ void Engine::ComputePairForces() {
     const std::size_t end = std::min(begin + kBlockSize, n_);
     // 1. Select the overlapping pairs of the block's rows into the batch;
     //    reset the pairs whose contact has just opened.
+    std::uint32_t* __restrict b_pair = batch.pair.data();
+    std::uint32_t* __restrict b_owner = batch.owner.data();
+    double* __restrict b_dx = batch.dx.data();
+    double* __restrict b_dy = batch.dy.data();
+    double* __restrict b_dz = batch.dz.data();
+    double* __restrict b_rs = batch.rs.data();
+    double* __restrict b_rr = batch.rr.data();
+    double* __restrict b_rmin = batch.rmin.data();
+    double* __restrict b_meff = batch.meff.data();
+    double* __restrict b_vx = batch.vx.data();
+    double* __restrict b_vy = batch.vy.data();
+    double* __restrict b_vz = batch.vz.data();
+    double* __restrict b_sx = batch.sx.data();
+    double* __restrict b_sy = batch.sy.data();
+    double* __restrict b_sz = batch.sz.data();
     std::size_t m = 0;
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3 xi = pos[i];
@@ -638,22 +716,22 @@ void Engine::ComputePairForces() {
         const double rj = rad[j];
         const double rs = ri + rj;
         if (Norm2(d) < rs * rs) {
-          batch.pair[m] = p;
-          batch.owner[m] = static_cast<std::uint32_t>(i);
-          batch.dx[m] = d.x;
-          batch.dy[m] = d.y;
-          batch.dz[m] = d.z;
-          batch.rs[m] = rs;
-          batch.rr[m] = ri * rj / rs;
-          batch.rmin[m] = std::min(ri, rj);
-          if (damping) batch.meff[m] = 1.0 / (inv_mass[i] + inv_mass[j]);
+          b_pair[m] = p;
+          b_owner[m] = static_cast<std::uint32_t>(i);
+          b_dx[m] = d.x;
+          b_dy[m] = d.y;
+          b_dz[m] = d.z;
+          b_rs[m] = rs;
+          b_rr[m] = ri * rj / rs;
+          b_rmin[m] = std::min(ri, rj);
+          if (damping) b_meff[m] = 1.0 / (inv_mass[i] + inv_mass[j]);
           const Vec3 v = vi - vel[j];
-          batch.vx[m] = v.x;
-          batch.vy[m] = v.y;
-          batch.vz[m] = v.z;
-          batch.sx[m] = spring[p].x;
-          batch.sy[m] = spring[p].y;
-          batch.sz[m] = spring[p].z;
+          b_vx[m] = v.x;
+          b_vy[m] = v.y;
+          b_vz[m] = v.z;
+          b_sx[m] = spring[p].x;
+          b_sy[m] = spring[p].y;
+          b_sz[m] = spring[p].z;
           ++m;
         } else if (contact[p]) {
           // The contact opened: its remaining tangential spring energy is lost.
@@ -661,8 +739,9 @@ void Engine::ComputePairForces() {
           const double ktp = kt.a_N_per_m2 * rr + kt.b_N_per_m2 * rs + kt.c_N_per_m;
           friction += 0.5 * ktp * Norm2(spring[p]);
           spring[p] = Vec3{};
-          pforce[p] = Vec3{};
           contact[p] = 0;
+          rev_force[rev_slot[p]] = Vec3{};
+          rev_contact[rev_slot[p]] = 0;
         }
       }
     }
@@ -677,7 +756,9 @@ void Engine::ComputePairForces() {
       const std::uint32_t p = batch.pair[k];
       const std::uint32_t i = batch.owner[k];
       const Vec3 f{batch.fx[k], batch.fy[k], batch.fz[k]};
-      pforce[p] = f;
+      const std::uint32_t q = rev_slot[p];
+      rev_force[q] = f;
+      rev_contact[q] = 1;
       spring[p] = {batch.sx[k], batch.sy[k], batch.sz[k]};
       contact[p] = 1;
       own_force[i] += f;
@@ -724,7 +805,7 @@ IMPACTFIT_SIMD_CLONES void IntegrateBlock(
     IntegrateScratch& s, std::size_t m3, double* __restrict force, double* __restrict vel,
     double* __restrict pos, const float* __restrict ref, double k1, double k2, double dt) {
   const double* __restrict g3 = s.g3.data();
-  const double* __restrict mass3 = s.mass3.data();
+  double* __restrict mass3 = s.mass3.data();
   const double* __restrict inv_mass3 = s.inv_mass3.data();
   double* __restrict v2 = s.v2.data();
   double* __restrict gx = s.gx.data();
@@ -733,7 +814,9 @@ IMPACTFIT_SIMD_CLONES void IntegrateBlock(
   for (std::size_t k = 0; k < m3; ++k) {
     const double f = force[k];
     const double a = g3[k] + inv_mass3[k] * f;
-    force[k] = f + mass3[k] * g3[k];
+    const double mass = 1.0 / inv_mass3[k];  // vectorised here, not per grain
+    mass3[k] = mass;
+    force[k] = f + mass * g3[k];
     const double v_full = vel[k] + k1 * a;
     v2[k] = v_full * v_full;
     const double x = pos[k];
@@ -770,9 +853,8 @@ void Engine::GatherIntegrate(bool first) {
   const double* __restrict rad = radius_.data();
   const double* __restrict inv_mass = inv_mass_.data();
   const std::uint32_t* __restrict rev_offset = rev_offset_.data();
-  const std::uint32_t* __restrict rev_pair = rev_pair_.data();
-  const std::uint8_t* __restrict contact = pair_contact_.data();
-  const Vec3* __restrict pforce = pair_force_.data();
+  const Vec3* __restrict rev_force = rev_force_.data();
+  const std::uint8_t* __restrict rev_contact = rev_contact_.data();
   std::uint8_t* __restrict grain_contacts = grain_contacts_.data();
   const std::uint32_t* __restrict wall_offset = wall_offset_.data();
   const std::uint16_t* __restrict wall_id = wall_id_.data();
@@ -803,20 +885,16 @@ void Engine::GatherIntegrate(bool first) {
       Vec3 f = force[i];
       const int own = grain_contacts[i];
       int gc = own;
-      // Only the pairs in contact are read (most listed pairs are not): the
-      // same sum as subtracting the zero force of the others.
+      // The reverse slots of the pairs not in contact hold +0 (the same sum
+      // as skipping them): read in sequence, without branches.
       const std::uint32_t q_end = rev_offset[i + 1];
       for (std::uint32_t q = rev_offset[i]; q < q_end; ++q) {
-        const std::uint32_t p = rev_pair[q];
-        if (contact[p]) {
-          f -= pforce[p];
-          ++gc;
-        }
+        f -= rev_force[q];
+        gc += rev_contact[q];
       }
       grain_contacts[i] = static_cast<std::uint8_t>(std::min(gc, 255));
       const Vec3 xi = pos[i];
       const double ri = rad[i];
-      const double mass = 1.0 / inv_mass[i];
       int wc = 0;
       for (std::uint32_t wp = wall_offset[i]; wp < wall_offset[i + 1]; ++wp) {
         const std::size_t w = wall_id[wp];
@@ -834,10 +912,11 @@ void Engine::GatherIntegrate(bool first) {
         if (touching) {
           const double overlap = ri - dist;
           ContactCoefficients c;
-          c.kn_N_per_m = kn.Evaluate(ri, ri);
-          c.kt_N_per_m = kt.Evaluate(ri, ri);
+          c.kn_N_per_m = kn.EvaluateWall(ri);
+          c.kt_N_per_m = kt.EvaluateWall(ri);
           c.friction = geo.friction;
           if (damping) {
+            const double mass = 1.0 / inv_mass[i];
             c.cn_N_s_per_m = zn2 * std::sqrt(mass * c.kn_N_per_m);
             c.ct_N_s_per_m = zt2 * std::sqrt(mass * c.kt_N_per_m);
           }
@@ -871,7 +950,7 @@ void Engine::GatherIntegrate(bool first) {
             s.trip_ratio = overlap / ri;
           }
         } else if (wall_contact[wp]) {
-          friction += 0.5 * kt.Evaluate(ri, ri) * Norm2(wall_spring[wp]);
+          friction += 0.5 * kt.EvaluateWall(ri) * Norm2(wall_spring[wp]);
           wall_spring[wp] = Vec3{};
           wall_contact[wp] = 0;
         }
@@ -887,7 +966,6 @@ void Engine::GatherIntegrate(bool first) {
       // The contact force; gravity and the kick-drift follow in IntegrateBlock.
       force[i] = f;
       const std::size_t k = 3 * (i - begin);
-      scratch.mass3[k] = scratch.mass3[k + 1] = scratch.mass3[k + 2] = mass;
       scratch.inv_mass3[k] = scratch.inv_mass3[k + 1] = scratch.inv_mass3[k + 2] = inv_mass[i];
     }
     // Kick and drift of the whole block over its 3·m contiguous components
@@ -1187,11 +1265,13 @@ double Engine::bytes_per_particle() const {
            Bytes(inv_mass_) + Bytes(id_) + Bytes(slot_of_id_) + Bytes(grain_contacts_) +
            Bytes(mark_);
   bytes += Bytes(nbr_offset_) + Bytes(nbr_j_) + Bytes(pair_contact_) + Bytes(pair_spring_) +
-           Bytes(pair_force_) + Bytes(rev_offset_) + Bytes(rev_pair_);
+           Bytes(rev_offset_) + Bytes(rev_slot_) +
+           Bytes(rev_force_) + Bytes(rev_contact_);
   bytes += Bytes(old_contact_offset_) + Bytes(old_contact_other_) + Bytes(old_contact_spring_);
   bytes += Bytes(wall_offset_) + Bytes(old_wall_offset_) + Bytes(wall_id_) + Bytes(old_wall_id_) +
            Bytes(wall_contact_) + Bytes(wall_spring_) + Bytes(old_wall_spring_);
-  bytes += Bytes(cell_of_) + Bytes(cell_start_) + Bytes(cell_items_) + Bytes(old_slot_of_new_);
+  bytes += Bytes(cell_of_) + Bytes(cell_start_) + Bytes(cell_items_) + Bytes(old_slot_of_new_) +
+           Bytes(cell_xyzr_);
   for (const auto& v : block_nbr_buf_) bytes += Bytes(v);
   for (const auto& v : block_wall_buf_) bytes += Bytes(v);
   for (const auto& b : batches_) bytes += b.Bytes();

@@ -64,6 +64,11 @@ struct StiffnessCoefficients {
     const double rs = r1_m + r2_m;
     return a_N_per_m2 * (r1_m * r2_m / rs) + b_N_per_m2 * rs + c_N_per_m;
   }
+  // A grain of radius r on a wall (a ball of its own size): r·r/(2r) = r/2,
+  // written without the division of Evaluate(r, r).
+  double EvaluateWall(double r_m) const {
+    return a_N_per_m2 * (0.5 * r_m) + b_N_per_m2 * (r_m + r_m) + c_N_per_m;
+  }
 };
 
 inline StiffnessCoefficients MakeStiffness(StiffnessRule rule, double stiffness_per_diameter_Pa,
@@ -88,7 +93,7 @@ inline double GrainGrainStiffness(StiffnessRule rule, double stiffness_per_diame
 // Contact stiffness between a grain of diameter d and a wall [N/m].
 inline double GrainWallStiffness(StiffnessRule rule, double stiffness_per_diameter_Pa, double d_m,
                                  double mean_diameter_m) {
-  return GrainGrainStiffness(rule, stiffness_per_diameter_Pa, d_m, d_m, mean_diameter_m);
+  return MakeStiffness(rule, stiffness_per_diameter_Pa, mean_diameter_m).EvaluateWall(0.5 * d_m);
 }
 
 // Damping ratio zeta that gives restitution e for a linear spring-dashpot:

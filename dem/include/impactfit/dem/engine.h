@@ -136,6 +136,9 @@ class Engine {
   struct FloatVec3 {
     float x, y, z;
   };
+  struct FloatVec4 {
+    float x, y, z, r;
+  };
 
   static constexpr std::size_t kBlockSize = 128;
 
@@ -233,9 +236,13 @@ class Engine {
   // Half neighbour list (CSR by owner slot) with per-pair state.
   std::vector<std::uint32_t> nbr_offset_, nbr_j_;
   std::vector<std::uint8_t> pair_contact_;
-  std::vector<Vec3> pair_spring_, pair_force_;
-  // Pairs where a slot is the second grain, in pair-list order.
-  std::vector<std::uint32_t> rev_offset_, rev_pair_;
+  std::vector<Vec3> pair_spring_;
+  // Reverse slots (CSR by the pair's second grain, in pair-list order): the
+  // slot of each pair, and per slot the pair's force on its owner (+0 when
+  // not in contact) and whether it is in contact.
+  std::vector<std::uint32_t> rev_offset_, rev_slot_;
+  std::vector<Vec3> rev_force_;
+  std::vector<std::uint8_t> rev_contact_;
   // History of the contacts at the last rebuild (CSR by owner slot), for the hand-over.
   std::vector<std::uint32_t> old_contact_offset_, old_contact_other_;
   std::vector<Vec3> old_contact_spring_;
@@ -255,6 +262,7 @@ class Engine {
   std::vector<IntegrateScratch> integrate_scratch_;  // one per thread
   // Cell list.
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_, old_slot_of_new_;
+  std::vector<FloatVec4> cell_xyzr_;  // grains in cell order: position - grid origin, radius
   Vec3 grid_origin_;
   double cell_size_ = 0.0;
   std::int64_t grid_dims_[3] = {1, 1, 1};
