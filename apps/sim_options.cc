@@ -17,6 +17,9 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
   cmd->add_option("--t-end", o->t_end, "Time limit [s] (default: the preset's rule)");
   cmd->add_option("--output-interval", o->output_interval,
                   "Recording interval [s]: each sample averages this interval (default: the preset's)");
+  cmd->add_option("--time-step-safety", o->time_step_safety,
+                  "Time-step safety factor, dt = factor x sqrt(m_min/k_max), in (0, 0.5] "
+                  "(default: the preset's, 0.2); impact runs only, not the confined tests");
   cmd->add_option("--threads", o->threads, "OpenMP threads per run (0: all cores)");
   cmd->add_option("--seed", o->seed, "Packing seed (default 1)");
   cmd->add_option("--um", o->um,
@@ -49,6 +52,7 @@ void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
   q->D_m = number("--D", o.D);
   q->t_end_s = number("--t-end", o.t_end);
   q->output_interval_s = number("--output-interval", o.output_interval);
+  q->time_step_safety = number("--time-step-safety", o.time_step_safety);
   q->u_m_m_per_s = number("--um", o.um);
   if (q->u_m_m_per_s) q->u_m_source = "--um";
   if (const auto t = integer("--threads", o.threads, 0)) q->threads = static_cast<int>(*t);

@@ -55,6 +55,14 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   impact::ImpactSettings& st = plan.settings;
   st.u0_m_per_s = request.u0_m_per_s;
   st.engine.time_step_safety = preset->time_step_safety;
+  if (request.time_step_safety) {
+    if (!(std::isfinite(*request.time_step_safety) && *request.time_step_safety > 0 &&
+          *request.time_step_safety <= kMaxTimeStepSafety))
+      v.Add("--time-step-safety = " + Fmt(*request.time_step_safety) + "; must be in (0, " +
+            Fmt(kMaxTimeStepSafety) + "]");
+    else
+      st.engine.time_step_safety = *request.time_step_safety;
+  }
   st.engine.output_interval_s = preset->output_interval_s;
   if (request.output_interval_s) {
     if (!(std::isfinite(*request.output_interval_s) && *request.output_interval_s > 0))
@@ -178,6 +186,7 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   c["gravity_y_m_per_s2"] = e.gravity_m_per_s2.y;
   c["gravity_z_m_per_s2"] = e.gravity_m_per_s2.z;
   c["time_step_safety"] = e.time_step_safety;
+  c["time_step_safety_source"] = std::string(q.time_step_safety ? "--time-step-safety" : "preset");
   c["dt_s"] = run.summary.time_step_s;
   c["skin_m"] = e.skin_m;
   c["reorder_every_rebuilds"] = static_cast<std::int64_t>(e.reorder_every_rebuilds);

@@ -29,6 +29,11 @@ struct SimulationRequest {
   std::optional<dem::StiffnessRule> stiffness_rule;
   std::optional<double> t_end_s;
   std::optional<double> output_interval_s;  // overrides the preset's (e.g. 0.5 ms for a lab-scale run)
+  // Overrides the preset's time-step safety factor, dt = safety·sqrt(m_min/k_max)
+  // (dem/config.h); (0, 0.5]: a contact then lasts at least pi/(sqrt(2)·0.5)
+  // = 4.4 steps, fewer would not resolve the linear spring (the resolution
+  // study, bench/resolution_study.cc, varies it).
+  std::optional<double> time_step_safety;
   bool stop_at_rest = true;
   // --effective-length: simulate only the front min(L, preset factor x h0)
   // of the mass (impact/presets.h); L_m stays the case's nominal length.
@@ -49,6 +54,9 @@ struct SimulationPlan {
   impact::ImpactSettings settings;
   dem::StopRules rules;
 };
+
+// The largest time-step safety factor a request may set.
+inline constexpr double kMaxTimeStepSafety = 0.5;
 
 // Throws InputError with one line per problem (field, value, accepted range).
 SimulationPlan PlanSimulation(const SimulationRequest& request);

@@ -98,6 +98,20 @@ TEST_F(CampaignPlanCli, EffectiveLengthShrinksOnlyTheLongCases) {
   EXPECT_EQ(rows.at("C07").particles, whole.at("C07").particles);
 }
 
+TEST_F(CampaignPlanCli, TimeStepSafetyScalesTheTimeStep) {
+  // dt = safety x sqrt(m_min/k_max): half the preset's 0.2 halves dt and
+  // doubles the upper-bound steps; the particles do not change.
+  const Result def = Run("campaign " + Campaign() + " --plan --preset paper --cases C23");
+  const Result half =
+      Run("campaign " + Campaign() + " --plan --preset paper --cases C23 --time-step-safety 0.1");
+  ASSERT_EQ(def.code, 0) << def.err;
+  ASSERT_EQ(half.code, 0) << half.err;
+  const PlanRow a = Rows(def.out).at("C23"), b = Rows(half.out).at("C23");
+  EXPECT_NEAR(b.dt_s / a.dt_s, 0.5, 1e-3);
+  EXPECT_NEAR(b.steps / a.steps, 2.0, 2e-3);
+  EXPECT_EQ(b.particles, a.particles);
+}
+
 TEST_F(CampaignPlanCli, WholeCampaignNeedsNoOutputFolderAndDefaultsAreStated) {
   const Result r = Run("campaign " + Campaign() + " --plan");
   ASSERT_EQ(r.code, 0) << r.err;

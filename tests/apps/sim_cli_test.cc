@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli_fixture.h"
+#include "impactfit/data/paths.h"
 
 namespace impactfit::testing_cli {
 namespace {
@@ -59,6 +60,22 @@ TEST_F(SimCli, MissingInputsAndBadNumbers) {
                  "error: --threads = '-1': must be an integer >= 0"});
   ExpectRefused("simulate --case T01 -o " + (dir_ / "nowhere" / "run.h5").string(),
                 {"does not exist"});
+}
+
+TEST_F(SimCli, TimeStepSafetyRange) {
+  ExpectRefused("simulate --case T01 --time-step-safety 0 -o " + Out(),
+                {"error: --time-step-safety = 0; must be in (0, 0.5]"});
+  ExpectRefused("simulate --case T01 --time-step-safety 0.6 -o " + Out(),
+                {"error: --time-step-safety = 0.6; must be in (0, 0.5]"});
+  ExpectRefused("simulate --case T01 --time-step-safety fast -o " + Out(),
+                {"error: --time-step-safety = 'fast': not a finite number"});
+  // campaign checks it per case while planning, before anything runs.
+  const Result r = Run("campaign " + data::DefaultCampaignPath().string() +
+                       " --cases C23 --um 160 --time-step-safety 0.7 -o " + (dir_ / "out").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: case C23: --time-step-safety = 0.7; must be in (0, 0.5]"),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
 TEST_F(SimCli, ExportAndCampaignInputs) {
