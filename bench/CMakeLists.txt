@@ -12,3 +12,15 @@ impactfit_add_bench(fit_bench SOURCES fit_bench.cc LIBS impactfit_fit impactfit_
 
 impactfit_add_bench(packing_bench SOURCES packing_bench.cc LIBS impactfit_scene)
 impactfit_add_bench(dem_bench SOURCES dem_bench.cc LIBS impactfit_dem)
+
+# The resolution study (issue 8 item 1): the table logic is a pure library
+# (tests/bench/resolution_table_test.cc), the study a library over the CLI's
+# simulation glue so that its smoke test can call it.
+add_library(impactfit_resolution_table STATIC resolution_table.cc)
+target_include_directories(impactfit_resolution_table PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(impactfit_resolution_table PRIVATE impactfit_warnings)
+add_library(impactfit_resolution_study STATIC resolution_study.cc)
+target_link_libraries(impactfit_resolution_study PUBLIC impactfit_resolution_table
+  PRIVATE impactfit_cli impactfit_warnings)
+impactfit_add_bench(resolution_study SOURCES resolution_study_main.cc
+  LIBS impactfit_resolution_study impactfit_core CLI11::CLI11)

@@ -20,3 +20,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 add_subdirectory(scene)
 add_subdirectory(impact)
+# The resolution study's libraries live in bench/ (built with IMPACTFIT_BUILD_BENCH).
+if(IMPACTFIT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,4 @@
+impactfit_add_test(resolution_table_test SOURCES resolution_table_test.cc
+  LIBS impactfit_resolution_table)
+impactfit_add_test(resolution_study_smoke_test SOURCES resolution_study_smoke_test.cc
+  LIBS impactfit_resolution_study impactfit_core)
