@@ -122,7 +122,10 @@ int main(int argc, char** argv) noexcept {
       if (t.size() == 1) cfg.t_end_s = t.front();
     }
     cfg.plan_only = plan;
-    v.ThrowIfAny();
+    if (!v.empty()) {  // report the range problems of the values that did parse too
+      for (auto& m : cfg.Validate()) v.Add(std::move(m));
+      v.ThrowIfAny();
+    }
     return impactfit::bench::RunResolutionStudy(cfg, std::cout, std::cerr);
   } catch (const InputError& e) {
     PrintErrorLines(e.what());

@@ -93,15 +93,23 @@ TEST_F(ResolutionStudySmoke, WritesTablesAndResumes) {
   EXPECT_EQ(Lines(dir_ / "resolution.csv"), res);
   EXPECT_NE(Lines(dir_ / "runs.csv")[1].find(",resumed,"), std::string::npos);
 
-  // Another time limit is another run: that file is not reused.
+  // The plan alone runs and rewrites nothing.
+  ResolutionStudyConfig plan = Config();
+  plan.plan_only = true;
+  std::ostringstream out3, err3;
+  ASSERT_EQ(RunResolutionStudy(plan, out3, err3), 0);
+  EXPECT_NE(out3.str().find("plan of the resolution study: 2 run(s)"), std::string::npos) << out3.str();
+  EXPECT_EQ(fs::last_write_time(f1), t1);
+
+  // Another time limit is another run: the file is not reused but run again.
   ResolutionStudyConfig other = Config();
   other.t_end_s = 0.3;
   other.d_over_h0 = {0.25};
-  other.plan_only = true;  // the plan alone: nothing is run or rewritten
-  std::ostringstream out3, err3;
-  ASSERT_EQ(RunResolutionStudy(other, out3, err3), 0);
-  EXPECT_NE(out3.str().find("plan of the resolution study: 1 run(s)"), std::string::npos) << out3.str();
-  EXPECT_EQ(fs::last_write_time(f1), t1);
+  std::ostringstream out4, err4;
+  ASSERT_EQ(RunResolutionStudy(other, out4, err4), 0) << err4.str();
+  EXPECT_NE(err4.str().find("it holds another run (end_time_s 0.4 (wanted 0.3))"), std::string::npos)
+      << err4.str();
+  EXPECT_EQ(Count(err4.str(), "done T01 D/h0 0.25"), 1u) << err4.str();
 }
 
 TEST_F(ResolutionStudySmoke, BadInputIsRefusedBeforeAnythingRuns) {
