@@ -5,6 +5,7 @@
 #include "resolution_study.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -35,7 +36,11 @@ std::size_t Count(const std::string& text, const std::string& what) {
 class ResolutionStudySmoke : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "impactfit_resolution_study_smoke";
+    // One folder per test and process: ctest runs the tests of this fixture at once.
+    dir_ = fs::temp_directory_path() /
+           ("impactfit_resolution_study_smoke_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(::getpid()));
     fs::remove_all(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
