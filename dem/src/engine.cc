@@ -38,11 +38,12 @@ std::size_t Bytes(const std::vector<T>& v) {
 
 Vec3 Normalized(const Vec3& a) { return (1.0 / Norm(a)) * a; }
 
-// Resizes, growing the capacity with 25 % headroom so that later rebuilds
-// rarely reallocate.
+// Resizes, growing the capacity with 1/16 headroom so that later rebuilds
+// rarely reallocate (the list sizes drift slowly; more headroom would be
+// memory held for nothing).
 template <class T>
 void GrowTo(std::vector<T>& v, std::size_t n) {
-  if (n > v.capacity()) v.reserve(n + n / 4 + 16);
+  if (n > v.capacity()) v.reserve(n + n / 16 + 16);
   v.resize(n);
 }
 
@@ -279,32 +280,51 @@ void Engine::Rebuild() {
   old_contact_offset_.assign(n_ + 1, 0);
   old_wall_offset_.assign(n_ + 1, 0);
   if (!nbr_j_.empty() || !wall_id_.empty()) {
-    for (std::size_t i = 0; i < n_; ++i) {
-      std::uint32_t c = 0;
-      for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) c += pair_contact_[p];
-      old_contact_offset_[i + 1] = old_contact_offset_[i] + c;
-      std::uint32_t w = 0;
-      for (std::uint32_t p = wall_offset_[i]; p < wall_offset_[i + 1]; ++p) w += wall_contact_[p];
-      old_wall_offset_[i + 1] = old_wall_offset_[i] + w;
-    }
-    GrowTo(old_contact_other_, old_contact_offset_[n_]);
-    GrowTo(old_contact_spring_, old_contact_offset_[n_]);
-    GrowTo(old_wall_id_, old_wall_offset_[n_]);
-    GrowTo(old_wall_spring_, old_wall_offset_[n_]);
-    for (std::size_t i = 0; i < n_; ++i) {
-      std::uint32_t q = old_contact_offset_[i];
-      for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
-        if (!pair_contact_[p]) continue;
-        old_contact_other_[q] = nbr_j_[p];
-        old_contact_spring_[q] = pair_spring_[p];
-        ++q;
+    const std::int64_t blocks = static_cast<std::int64_t>(num_blocks());
+#pragma omp parallel num_threads(team_) if (team_ > 1)
+    {
+#pragma omp for schedule(static)
+      for (std::int64_t bs = 0; bs < blocks; ++bs) {
+        const std::size_t end = std::min(static_cast<std::size_t>(bs + 1) * kBlockSize, n_);
+        for (std::size_t i = static_cast<std::size_t>(bs) * kBlockSize; i < end; ++i) {
+          std::uint32_t c = 0;
+          for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) c += pair_contact_[p];
+          old_contact_offset_[i + 1] = c;
+          std::uint32_t w = 0;
+          for (std::uint32_t p = wall_offset_[i]; p < wall_offset_[i + 1]; ++p) w += wall_contact_[p];
+          old_wall_offset_[i + 1] = w;
+        }
       }
-      std::uint32_t r = old_wall_offset_[i];
-      for (std::uint32_t p = wall_offset_[i]; p < wall_offset_[i + 1]; ++p) {
-        if (!wall_contact_[p]) continue;
-        old_wall_id_[r] = wall_id_[p];
-        old_wall_spring_[r] = wall_spring_[p];
-        ++r;
+#pragma omp single
+      {
+        for (std::size_t i = 0; i < n_; ++i) {
+          old_contact_offset_[i + 1] += old_contact_offset_[i];
+          old_wall_offset_[i + 1] += old_wall_offset_[i];
+        }
+        GrowTo(old_contact_other_, old_contact_offset_[n_]);
+        GrowTo(old_contact_spring_, old_contact_offset_[n_]);
+        GrowTo(old_wall_id_, old_wall_offset_[n_]);
+        GrowTo(old_wall_spring_, old_wall_offset_[n_]);
+      }  // implicit barrier
+#pragma omp for schedule(static)
+      for (std::int64_t bs = 0; bs < blocks; ++bs) {
+        const std::size_t end = std::min(static_cast<std::size_t>(bs + 1) * kBlockSize, n_);
+        for (std::size_t i = static_cast<std::size_t>(bs) * kBlockSize; i < end; ++i) {
+          std::uint32_t q = old_contact_offset_[i];
+          for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
+            if (!pair_contact_[p]) continue;
+            old_contact_other_[q] = nbr_j_[p];
+            old_contact_spring_[q] = pair_spring_[p];
+            ++q;
+          }
+          std::uint32_t r = old_wall_offset_[i];
+          for (std::uint32_t p = wall_offset_[i]; p < wall_offset_[i + 1]; ++p) {
+            if (!wall_contact_[p]) continue;
+            old_wall_id_[r] = wall_id_[p];
+            old_wall_spring_[r] = wall_spring_[p];
+            ++r;
+          }
+        }
       }
     }
   }
@@ -467,25 +487,28 @@ void Engine::Rebuild() {
   block_wall_buf_.resize(num_blocks());
 #pragma omp parallel num_threads(team_) if (team_ > 1)
   {
-    std::vector<std::uint32_t> row;
+    // Thread-local buffers: the blocks' vectors (adjacent in memory) are
+    // written once per block, not once per row (no false sharing).
+    std::vector<std::uint32_t> row, rows;
+    std::vector<std::uint16_t> wrows;
 #pragma omp for schedule(dynamic, 1)
     for (std::int64_t bs = 0; bs < nb; ++bs) {
       const std::size_t b = static_cast<std::size_t>(bs);
-      auto& buf = block_nbr_buf_[b];
-      auto& wbuf = block_wall_buf_[b];
-      buf.clear();
-      wbuf.clear();
+      rows.clear();
+      wrows.clear();
       const std::size_t end = std::min((b + 1) * kBlockSize, n_);
       for (std::size_t i = b * kBlockSize; i < end; ++i) {
         const std::size_t bound = row_bound(i);
         if (row.size() < bound) row.resize(bound + bound / 2 + 64);
         const std::size_t m = scan_row(i, row.data());
-        buf.insert(buf.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
+        rows.insert(rows.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
         nbr_offset_[i + 1] = static_cast<std::uint32_t>(m);
-        const std::size_t wbefore = wbuf.size();
-        visit_walls(i, [&](std::size_t w) { wbuf.push_back(static_cast<std::uint16_t>(w)); });
-        wall_offset_[i + 1] = static_cast<std::uint32_t>(wbuf.size() - wbefore);
+        const std::size_t wbefore = wrows.size();
+        visit_walls(i, [&](std::size_t w) { wrows.push_back(static_cast<std::uint16_t>(w)); });
+        wall_offset_[i + 1] = static_cast<std::uint32_t>(wrows.size() - wbefore);
       }
+      block_nbr_buf_[b].assign(rows.begin(), rows.end());
+      block_wall_buf_[b].assign(wrows.begin(), wrows.end());
     }
   }
   for (std::size_t i = 0; i < n_; ++i) {
@@ -573,11 +596,25 @@ void Engine::Rebuild() {
   rev_offset_[0] = 0;
   GrowTo(rev_force_, num_pairs);
   GrowTo(rev_contact_, num_pairs);
-  std::fill(rev_force_.begin(), rev_force_.end(), Vec3{});
-  std::fill(rev_contact_.begin(), rev_contact_.end(), std::uint8_t{0});
-  for (std::size_t i = 0; i < n_; ++i) {
-    ref_pos_[i] = {static_cast<float>(pos_[i].x), static_cast<float>(pos_[i].y),
-                   static_cast<float>(pos_[i].z)};
+  {
+    const std::int64_t np = static_cast<std::int64_t>(num_pairs);
+    const std::int64_t ng = static_cast<std::int64_t>(n_);
+    Vec3* __restrict rf = rev_force_.data();
+    std::uint8_t* __restrict rc = rev_contact_.data();
+    FloatVec3* __restrict ref = ref_pos_.data();
+#pragma omp parallel num_threads(team_) if (team_ > 1)
+    {
+#pragma omp for schedule(static) nowait
+      for (std::int64_t q = 0; q < np; ++q) {
+        rf[q] = Vec3{};
+        rc[q] = 0;
+      }
+#pragma omp for schedule(static)
+      for (std::int64_t i = 0; i < ng; ++i) {
+        ref[i] = {static_cast<float>(pos[i].x), static_cast<float>(pos[i].y),
+                  static_cast<float>(pos[i].z)};
+      }
+    }
   }
   max_disp2_ = 0.0;
 }
