@@ -528,6 +528,7 @@ void Engine::Rebuild() {
   GrowTo(pair_spring_, num_pairs);
   const std::size_t num_wall_pairs = wall_offset_[n_];
   GrowTo(wall_id_, num_wall_pairs);
+  GrowTo(wall_owner_, num_wall_pairs);
   GrowTo(wall_contact_, num_wall_pairs);
   GrowTo(wall_spring_, num_wall_pairs);
 
@@ -571,6 +572,7 @@ void Engine::Rebuild() {
       for (std::uint32_t wp = wall_offset_[i]; wp < wall_offset_[i + 1]; ++wp) {
         const std::uint16_t w = wbuf[wp - wbase];
         wall_id_[wp] = w;
+        wall_owner_[wp] = static_cast<std::uint32_t>(i);
         wall_contact_[wp] = 0;
         wall_spring_[wp] = Vec3{};
         for (std::uint32_t q = old_wall_offset_[a]; q < old_wall_offset_[a + 1]; ++q) {
@@ -895,6 +897,7 @@ void Engine::GatherIntegrate(bool first) {
   std::uint8_t* __restrict grain_contacts = grain_contacts_.data();
   const std::uint32_t* __restrict wall_offset = wall_offset_.data();
   const std::uint16_t* __restrict wall_id = wall_id_.data();
+  const std::uint32_t* __restrict wall_owner = wall_owner_.data();
   std::uint8_t* __restrict wall_contact = wall_contact_.data();
   Vec3* __restrict wall_spring = wall_spring_.data();
   BlockSums* blocks = block_.data();
@@ -917,91 +920,101 @@ void Engine::GatherIntegrate(bool first) {
     const std::size_t begin = b * kBlockSize;
     const std::size_t end = std::min(begin + kBlockSize, n);
     IntegrateScratch& scratch = integrate_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+    // (a) Reverse pairs: own pairs were summed by the pair pass; add the
+    //     reverse ones. The reverse slots of the pairs not in contact hold +0
+    //     (the same sum as skipping them): read in sequence, without branches.
     for (std::size_t i = begin; i < end; ++i) {
-      // Own pairs were summed by the pair pass; add the reverse ones.
       Vec3 f = force[i];
       const int own = grain_contacts[i];
       int gc = own;
-      // The reverse slots of the pairs not in contact hold +0 (the same sum
-      // as skipping them): read in sequence, without branches.
       const std::uint32_t q_end = rev_offset[i + 1];
       for (std::uint32_t q = rev_offset[i]; q < q_end; ++q) {
         f -= rev_force[q];
         gc += rev_contact[q];
       }
+      force[i] = f;
       grain_contacts[i] = static_cast<std::uint8_t>(std::min(gc, 255));
+      contacts += own;
+    }
+    // (b) Grain-wall contacts, over the block's candidates in list order
+    //     (grain by grain, as the forces and energies were summed before).
+    std::uint8_t wall_count[kBlockSize] = {};
+    const std::uint32_t wp_end = wall_offset[end];
+    for (std::uint32_t wp = wall_offset[begin]; wp < wp_end; ++wp) {
+      const std::size_t i = wall_owner[wp];
       const Vec3 xi = pos[i];
       const double ri = rad[i];
-      int wc = 0;
-      for (std::uint32_t wp = wall_offset[i]; wp < wall_offset[i + 1]; ++wp) {
-        const std::size_t w = wall_id[wp];
-        const WallGeometry& geo = walls[w];
-        Vec3 normal;
-        double dist;
-        bool touching;
-        if (!geo.bounded) {
-          normal = geo.normal;
-          dist = Dot(xi - geo.point, geo.normal);
-          touching = dist < ri;
+      const std::size_t w = wall_id[wp];
+      const WallGeometry& geo = walls[w];
+      Vec3 normal;
+      double dist;
+      bool touching;
+      if (!geo.bounded) {
+        normal = geo.normal;
+        dist = Dot(xi - geo.point, geo.normal);
+        touching = dist < ri;
+      } else {
+        touching = WallContact(geo, xi, &normal, &dist) && dist < ri;
+      }
+      if (touching) {
+        const double overlap = ri - dist;
+        ContactCoefficients c;
+        c.kn_N_per_m = kn.EvaluateWall(ri);
+        c.kt_N_per_m = kt.EvaluateWall(ri);
+        c.friction = geo.friction;
+        if (damping) {
+          const double mass = 1.0 / inv_mass[i];
+          c.cn_N_s_per_m = zn2 * std::sqrt(mass * c.kn_N_per_m);
+          c.ct_N_s_per_m = zt2 * std::sqrt(mass * c.kt_N_per_m);
+        }
+        ContactEnergy e;
+        Vec3 fw;
+        if (c.friction == 0.0 && !damping) {
+          // Smooth wall, no dashpot: a normal spring only (no history).
+          fw = (c.kn_N_per_m * overlap) * normal;
+          e.elastic_J = 0.5 * c.kn_N_per_m * overlap * overlap;
         } else {
-          touching = WallContact(geo, xi, &normal, &dist) && dist < ri;
+          fw = LinearContactForce(normal, overlap, vel[i], c, dt, wall_spring[wp], e);
         }
-        if (touching) {
-          const double overlap = ri - dist;
-          ContactCoefficients c;
-          c.kn_N_per_m = kn.EvaluateWall(ri);
-          c.kt_N_per_m = kt.EvaluateWall(ri);
-          c.friction = geo.friction;
-          if (damping) {
-            const double mass = 1.0 / inv_mass[i];
-            c.cn_N_s_per_m = zn2 * std::sqrt(mass * c.kn_N_per_m);
-            c.ct_N_s_per_m = zt2 * std::sqrt(mass * c.kt_N_per_m);
+        wall_contact[wp] = 1;
+        force[i] += fw;
+        wall_force[w] -= fw;
+        elastic += e.elastic_J;
+        friction += e.friction_J;
+        damp += e.damping_J;
+        ++wall_count[i - begin];
+        ++contacts;
+        if (grain_contacts[i] > 0) {
+          const double z = xi.z - dist * normal.z;
+          for (std::size_t h = 0; h < num_heights; ++h) {
+            if (height_wall[h] == w) height[h] = std::max(height[h], z);
           }
-          ContactEnergy e;
-          Vec3 fw;
-          if (c.friction == 0.0 && !damping) {
-            // Smooth wall, no dashpot: a normal spring only (no history).
-            fw = (c.kn_N_per_m * overlap) * normal;
-            e.elastic_J = 0.5 * c.kn_N_per_m * overlap * overlap;
-          } else {
-            fw = LinearContactForce(normal, overlap, vel[i], c, dt, wall_spring[wp], e);
-          }
-          wall_contact[wp] = 1;
-          f += fw;
-          wall_force[w] -= fw;
-          elastic += e.elastic_J;
-          friction += e.friction_J;
-          damp += e.damping_J;
-          ++wc;
-          if (gc > 0) {
-            const double z = xi.z - dist * normal.z;
-            for (std::size_t h = 0; h < num_heights; ++h) {
-              if (height_wall[h] == w) height[h] = std::max(height[h], z);
-            }
-          }
-          if (!(overlap <= guard * ri) && !tripped) {
-            tripped = true;
-            s.trip_wall = true;
-            s.trip_a = static_cast<std::uint32_t>(i);
-            s.trip_b = static_cast<std::uint32_t>(w);
-            s.trip_ratio = overlap / ri;
-          }
-        } else if (wall_contact[wp]) {
-          friction += 0.5 * kt.EvaluateWall(ri) * Norm2(wall_spring[wp]);
-          wall_spring[wp] = Vec3{};
-          wall_contact[wp] = 0;
         }
+        if (!(overlap <= guard * ri) && !tripped) {
+          tripped = true;
+          s.trip_wall = true;
+          s.trip_a = static_cast<std::uint32_t>(i);
+          s.trip_b = static_cast<std::uint32_t>(w);
+          s.trip_ratio = overlap / ri;
+        }
+      } else if (wall_contact[wp]) {
+        friction += 0.5 * kt.EvaluateWall(ri) * Norm2(wall_spring[wp]);
+        wall_spring[wp] = Vec3{};
+        wall_contact[wp] = 0;
       }
-      contacts += own + wc;
-      for (std::size_t k = 0; k < num_spheres; ++k) {
-        const double rad2 = spheres[k].radius_m * spheres[k].radius_m;
-        if (Norm2(xi - spheres[k].centre_m) <= rad2) {
+    }
+    // (c) Coordination spheres.
+    for (std::size_t k = 0; k < num_spheres; ++k) {
+      const double rad2 = spheres[k].radius_m * spheres[k].radius_m;
+      for (std::size_t i = begin; i < end; ++i) {
+        if (Norm2(pos[i] - spheres[k].centre_m) <= rad2) {
           sphere[2 * k] += 1;
-          sphere[2 * k + 1] += gc + wc;
+          sphere[2 * k + 1] += grain_contacts[i] + wall_count[i - begin];
         }
       }
-      // The contact force; gravity and the kick-drift follow in IntegrateBlock.
-      force[i] = f;
+    }
+    // The contact force is complete; gravity and the kick-drift follow.
+    for (std::size_t i = begin; i < end; ++i) {
       const std::size_t k = 3 * (i - begin);
       scratch.inv_mass3[k] = scratch.inv_mass3[k + 1] = scratch.inv_mass3[k + 2] = inv_mass[i];
     }
@@ -1305,7 +1318,7 @@ double Engine::bytes_per_particle() const {
            Bytes(rev_offset_) + Bytes(rev_slot_) +
            Bytes(rev_force_) + Bytes(rev_contact_);
   bytes += Bytes(old_contact_offset_) + Bytes(old_contact_other_) + Bytes(old_contact_spring_);
-  bytes += Bytes(wall_offset_) + Bytes(old_wall_offset_) + Bytes(wall_id_) + Bytes(old_wall_id_) +
+  bytes += Bytes(wall_offset_) + Bytes(old_wall_offset_) + Bytes(wall_id_) + Bytes(wall_owner_) + Bytes(old_wall_id_) +
            Bytes(wall_contact_) + Bytes(wall_spring_) + Bytes(old_wall_spring_);
   bytes += Bytes(cell_of_) + Bytes(cell_start_) + Bytes(cell_items_) + Bytes(old_slot_of_new_) +
            Bytes(cell_xyzr_);

@@ -252,6 +252,7 @@ class Engine {
   std::vector<std::string> wall_names_;
   std::vector<std::uint32_t> wall_offset_, old_wall_offset_;
   std::vector<std::uint16_t> wall_id_, old_wall_id_;
+  std::vector<std::uint32_t> wall_owner_;  // slot of each candidate's grain
   std::vector<std::uint8_t> wall_contact_;
   std::vector<Vec3> wall_spring_, old_wall_spring_;
 
