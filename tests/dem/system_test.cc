@@ -115,6 +115,34 @@ TEST(SystemTest, ContactHistorySurvivesRebuildsAndReorders) {
 }
 
 // Stated in engine.h: results are bitwise identical for any thread count.
+// The candidate scan runs in single precision with a widened cut-off: every
+// pair closer than r_i + r_j + skin must still be listed, here pairs 0.1 um
+// inside the cut-off, spread over 120 m far from the origin (where a float
+// carries ~4 um of rounding).
+TEST(SystemTest, NeighbourListHoldsEveryPairJustInsideTheCutOff) {
+  EngineConfig config;
+  config.threads = 1;
+  const double skin = config.skin_m;
+  std::vector<ParticleInit> grains;
+  std::size_t pairs = 0;
+  const Vec3 origin{5000.0, -3000.0, 200.0};
+  for (int a = 0; a < 40; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      // Pairs 3 m apart (isolated), radii varying, axis varying.
+      const double r1 = 0.05 + 0.01 * (a % 7), r2 = 0.06 + 0.013 * (b + a % 3);
+      const double gap = r1 + r2 + skin - 1e-7;
+      const Vec3 c = origin + Vec3{3.0 * a, 3.0 * b, 1.5 * (a % 2)};
+      const double t = 0.37 * a + 1.1 * b;
+      const Vec3 axis{std::cos(t) * 0.6, std::sin(t) * 0.6, 0.8};
+      grains.push_back({c, {0.0, 0.0, 0.0}, r1});
+      grains.push_back({c + gap * axis, {0.0, 0.0, 0.0}, r2});
+      ++pairs;
+    }
+  }
+  Engine e(config, grains, {});
+  EXPECT_EQ(e.neighbour_pairs(), pairs);
+}
+
 TEST(SystemTest, ResultsAreBitwiseIdenticalForAnyThreadCount) {
   Scene s = SettlingScene(0.5, 3, 2.0);
   s.config.reorder_every_rebuilds = 1;
