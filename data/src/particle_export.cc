@@ -76,10 +76,11 @@ void WriteLammpsData(const std::filesystem::path& path, const ParticleRows& p, c
     out << i + 1 << " 1 " << Num(2.0 * p.radii_m[i]) << ' ' << Num(density_kg_per_m3) << ' '
         << Num(p.positions_m[i][0]) << ' ' << Num(p.positions_m[i][1]) << ' '
         << Num(p.positions_m[i][2]) << '\n';
+  // atom_style sphere reads `id vx vy vz wx wy wz`; the grains do not rotate.
   out << "\nVelocities\n\n";
   for (std::size_t i = 0; i < n; ++i)
     out << i + 1 << ' ' << Num(p.velocities_m_per_s[i][0]) << ' ' << Num(p.velocities_m_per_s[i][1])
-        << ' ' << Num(p.velocities_m_per_s[i][2]) << '\n';
+        << ' ' << Num(p.velocities_m_per_s[i][2]) << " 0 0 0\n";
   file.Commit();
 }
 

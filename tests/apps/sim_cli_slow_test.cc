@@ -97,7 +97,7 @@ TEST_F(SimRun, ExportFormatsAndSnapshots) {
   EXPECT_EQ(lmp[6], "0 1.2 ylo yhi");       // b = 8 D
   EXPECT_EQ(lmp[11 + n + 1], "Velocities");
   EXPECT_EQ(lmp.size(), 11 + n + 3 + n);
-  EXPECT_EQ(lmp[11 + n + 3].substr(0, 6), "1 4 0 ");  // id vx vy vz: u0 = 4 m/s
+  EXPECT_EQ(lmp[11 + n + 3].substr(0, 6), "1 4 0 ");  // id vx vy vz wx wy wz: u0 = 4 m/s
 
   ASSERT_EQ(Run("export " + run + " --format vtk -o " + (dir_ / "p.vtk").string()).code, 0);
   const auto vtk = Lines(Slurp(dir_ / "p.vtk"));

@@ -68,8 +68,8 @@ TEST_F(ExportTest, LammpsDataSphereAtomsAndVelocities) {
   EXPECT_EQ(l[11], "1 1 0.2 2600 -1 0.5 0.25");  // id type diameter density x y z
   EXPECT_EQ(l[12], "2 1 0.1 2600 -0.5 0.75 0.125");
   EXPECT_EQ(l[14], "Velocities");
-  EXPECT_EQ(l[16], "1 8 0 0");
-  EXPECT_EQ(l[17], "2 8 0.5 -1");
+  EXPECT_EQ(l[16], "1 8 0 0 0 0 0");  // id vx vy vz wx wy wz, as LAMMPS's read_data wants
+  EXPECT_EQ(l[17], "2 8 0.5 -1 0 0 0");
   // A grain outside the box is refused, and nothing is written.
   box.hi_m[1] = 0.6;
   EXPECT_THROW(WriteLammpsData(dir_ / "q.data", rows_, box, 2600.0, "x"), InputError);

@@ -4,7 +4,8 @@
 //   precision (shortest round-trip form);
 // - LAMMPS data file for `atom_style sphere` (LAMMPS and LIGGGHTS read it with
 //   read_data): box bounds, one atom type, "Atoms # sphere" rows
-//   `id type diameter density x y z` and a "Velocities" section `id vx vy vz`,
+//   `id type diameter density x y z` and a "Velocities" section
+//   `id vx vy vz wx wy wz` (angular velocities 0: the grains do not rotate),
 //   SI values (use `units si`);
 // - legacy VTK POLYDATA (ASCII) of the particles for ParaView: points, one
 //   vertex cell per particle, point data `radius` (m) and `velocity` (m/s).
