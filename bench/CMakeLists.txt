@@ -11,4 +11,4 @@ impactfit_add_bench(loading_function_bench SOURCES loading_function_bench.cc
 impactfit_add_bench(fit_bench SOURCES fit_bench.cc LIBS impactfit_fit impactfit_data)
 
 impactfit_add_bench(packing_bench SOURCES packing_bench.cc LIBS impactfit_scene)
-impactfit_add_bench(dem_bench SOURCES dem_bench.cc LIBS impactfit_dem)
+impactfit_add_bench(dem_bench SOURCES dem_bench.cc LIBS impactfit_dem impactfit_data)

@@ -11,10 +11,24 @@
 // bit for bit.
 //
 // Usage: dem_bench [--steps S] [--late W] [--threads 1,2] [--length L_m]
-//                  [--skin m] [--reorder k]
+//                  [--skin m] [--reorder k] [--stiffness-rule series|mean|constant]
+//                  [--write-lammps FILE [--time]] [--trace K]
 // Times S steps from t = 0 and S steps from step W (0 or W <= S: skip).
+//
+// --stiffness-rule: the engine's contact stiffness rule (default series, the
+//   engine's default); `constant` (k = (k/D)·D_mean for every contact) is the
+//   law of LAMMPS's gran/hooke/history.
+// --write-lammps FILE: writes the initial state as a LAMMPS data file
+//   (atom_style sphere, units si) and, beside it, FILE.params: LAMMPS
+//   `variable` commands with the time step, stiffnesses, frictions and wall
+//   positions of this scene under the constant rule (bench/lammps/impact.in
+//   includes it); then exits, unless --time is given too.
+// --trace K: instead of timing, runs S steps on 1 thread under the chosen rule
+//   and prints every K steps the obstacle force and the kinetic energy, for
+//   comparison with LAMMPS (bench/lammps/run.sh).
 #include <time.h>
 
+#include <charconv>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -24,6 +38,8 @@
 #include <string>
 #include <vector>
 
+#include "impactfit/data/atomic_file.h"
+#include "impactfit/data/particle_export.h"
 #include "impactfit/dem/engine.h"
 #include "impactfit/dem/packing.h"
 
@@ -42,12 +58,27 @@ struct Options {
   double length_m = 28.0;
   double skin_m = 0.03;  // 0.15 D: fewer rebuilds than the engine's 0.02 m default
   int reorder = 4;
+  impactfit::dem::StiffnessRule rule = impactfit::dem::StiffnessRule::kSeries;
+  std::string write_lammps;  // data file to write ("" = none)
+  bool time_too = false;     // with --write-lammps: time as well
+  long trace_every = 0;      // > 0: print obstacle force and kinetic energy instead of timing
 };
+
+constexpr const char* kUsage =
+    "usage: dem_bench [--steps S] [--late W] [--threads 1,2] [--length L_m] [--skin m] "
+    "[--reorder k] [--stiffness-rule series|mean|constant] [--write-lammps FILE [--time]] "
+    "[--trace K]";
 
 std::string Ns(double seconds, double grains, long steps) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f", seconds * 1e9 / (grains * static_cast<double>(steps)));
   return buf;
+}
+
+std::string Num(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 Options Parse(int argc, char** argv) {
@@ -68,6 +99,18 @@ Options Parse(int argc, char** argv) {
       o.reorder = std::atoi(next());
     } else if (a == "--length") {
       o.length_m = std::atof(next());
+    } else if (a == "--stiffness-rule") {
+      const std::string name = next();
+      const auto rule = impactfit::dem::StiffnessRuleFromString(name);
+      if (!rule) throw std::runtime_error("--stiffness-rule " + name + ": must be series, mean or constant");
+      o.rule = *rule;
+    } else if (a == "--write-lammps") {
+      o.write_lammps = next();
+    } else if (a == "--time") {
+      o.time_too = true;
+    } else if (a == "--trace") {
+      o.trace_every = std::atol(next());
+      if (o.trace_every < 1) throw std::runtime_error("--trace must be >= 1");
     } else if (a == "--threads") {
       o.threads.clear();
       std::string list = next();
@@ -79,9 +122,7 @@ Options Parse(int argc, char** argv) {
         pos = comma + 1;
       }
     } else {
-      throw std::runtime_error("unknown option " + a +
-                               " (usage: dem_bench [--steps S] [--late W] [--threads 1,2] "
-                               "[--length L_m] [--skin m] [--reorder k])");
+      throw std::runtime_error("unknown option " + a + " (" + kUsage + ")");
     }
   }
   if (o.steps < 1 || o.late < 0 || o.threads.empty() || !(o.length_m > 1.0)) {
@@ -120,8 +161,88 @@ int main(int argc, char** argv) noexcept {
                                       obstacle_height, 0.0, width, 0.6)};
     std::printf("packing: %zu grains, porosity %.4f, %d sweeps, %.2f s, min gap %.3g m\n",
                 grains.size(), packing.porosity, packing.sweeps, pack_s, packing.min_gap_m);
-    std::printf("command: dem_bench --steps %ld --late %ld --length %g --skin %g --reorder %d\n",
-                opt.steps, opt.late, opt.length_m, opt.skin_m, opt.reorder);
+    std::printf("command: dem_bench --steps %ld --late %ld --length %g --skin %g --reorder %d "
+                "--stiffness-rule %s\n",
+                opt.steps, opt.late, opt.length_m, opt.skin_m, opt.reorder,
+                std::string(impactfit::dem::ToString(opt.rule)).c_str());
+    auto make_config = [&](int threads, impactfit::dem::StiffnessRule rule) {
+      EngineConfig cfg;
+      cfg.threads = threads;
+      cfg.time_step_safety = 0.2;
+      cfg.skin_m = opt.skin_m;
+      cfg.reorder_every_rebuilds = opt.reorder;
+      cfg.material.stiffness_rule = rule;
+      return cfg;
+    };
+    if (!opt.write_lammps.empty()) {
+      // The LAMMPS scene is the constant rule's: gran/hooke/history has one
+      // kn and one kt for every contact, grain-grain and grain-wall.
+      const EngineConfig cfg = make_config(1, impactfit::dem::StiffnessRule::kConstant);
+      const Engine probe(cfg, grains, walls);
+      const auto& m = cfg.material;
+      const double kn = m.normal_stiffness_per_diameter_Pa * probe.mean_diameter_m();
+      const double kt = m.shear_stiffness_per_diameter_Pa * probe.mean_diameter_m();
+      impactfit::data::ParticleRows rows;
+      for (const ParticleInit& g : grains) {
+        rows.positions_m.push_back({g.position_m.x, g.position_m.y, g.position_m.z});
+        rows.radii_m.push_back(g.radius_m);
+        rows.velocities_m_per_s.push_back(
+            {g.velocity_m_per_s.x, g.velocity_m_per_s.y, g.velocity_m_per_s.z});
+      }
+      // Fixed LAMMPS boundaries: the box only has to hold the grain centres
+      // for the steps run (walls are fix wall/gran planes inside it).
+      impactfit::data::LammpsBox box;
+      box.lo_m = {-opt.length_m - 0.5, -0.05, -0.05};
+      box.hi_m = {0.5, width + 0.05, 2.0 * height};
+      impactfit::data::WriteLammpsData(opt.write_lammps, rows, box, m.density_kg_per_m3,
+                                       "dem_bench impact scene, " + std::to_string(grains.size()) +
+                                           " grains, length " + Num(opt.length_m) + " m");
+      impactfit::data::AtomicTextFile params(opt.write_lammps + ".params");
+      auto& out = params.stream();
+      auto var = [&](const char* name, double v, const char* what) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "variable %-12s string %s", name, Num(v).c_str());
+        out << buf << "  # " << what << '\n';
+      };
+      out << "# Written by dem_bench --write-lammps (constant stiffness rule); SI units.\n";
+      var("dt", probe.time_step_s(), "engine time step 0.2*sqrt(m_min/k_max) [s]");
+      var("kn", kn, "normal stiffness (kn/D)*D_mean [N/m]");
+      var("kt", kt, "tangential stiffness (ks/D)*D_mean [N/m]");
+      var("mu_grain", m.grain_friction, "grain-grain friction");
+      var("mu_base", walls[0].friction, "base z = 0");
+      var("mu_side", walls[1].friction, "side walls y = 0 and y = width");
+      var("mu_obstacle", walls[3].friction, "obstacle x = 0");
+      var("width", width, "channel width [m]");
+      var("skin", opt.skin_m, "Verlet skin [m]");
+      var("gravity", -cfg.gravity_m_per_s2.z, "gravity along -z [m/s^2]");
+      var("d_mean", probe.mean_diameter_m(), "mean grain diameter [m]");
+      var("grains", static_cast<double>(grains.size()), "grains");
+      params.Commit();
+      std::printf("lammps: wrote %s and %s.params (dt = %.17g s, kn = %.17g N/m, kt = %.17g N/m, "
+                  "D_mean = %.17g m)\n",
+                  opt.write_lammps.c_str(), opt.write_lammps.c_str(), probe.time_step_s(), kn, kt,
+                  probe.mean_diameter_m());
+      if (!opt.time_too && opt.trace_every == 0) return 0;
+    }
+    if (opt.trace_every > 0) {
+      // Values the engine reports after Advance() belong to the last
+      // completed step (engine.step() - 1): forces at x_n, velocities v_n,
+      // what LAMMPS's thermo output prints at step n.
+      Engine engine(make_config(1, opt.rule), grains, walls);
+      std::printf("trace: dt = %.17g s, rule %s\n", engine.time_step_s(),
+                  std::string(impactfit::dem::ToString(opt.rule)).c_str());
+      std::printf("trace step t_s obstacle_fx_N base_fz_N kinetic_J contacts_per_grain\n");
+      for (long s = 0; s <= opt.steps; ++s) {
+        const auto status = engine.Advance(1);
+        if (!status.ok) throw std::runtime_error(status.message);
+        if (s % opt.trace_every != 0) continue;
+        std::printf("trace %ld %.9g %.9g %.9g %.9g %.6f\n", s,
+                    static_cast<double>(s) * engine.time_step_s(), engine.wall_force_N(3).x,
+                    engine.wall_force_N(0).z, engine.energy().kinetic_J,
+                    engine.contacts_per_particle());
+      }
+      return 0;
+    }
     double steps_per_contact = 0.0, dt = 0.0;
     std::vector<Vec3> reference;
     bool identical = true;
@@ -138,12 +259,7 @@ int main(int argc, char** argv) noexcept {
     std::vector<double> base_ns(windows.size(), 0.0);
     std::string table;
     for (int threads : opt.threads) {
-      EngineConfig cfg;
-      cfg.threads = threads;
-      cfg.time_step_safety = 0.2;
-      cfg.skin_m = opt.skin_m;
-      cfg.reorder_every_rebuilds = opt.reorder;
-      Engine engine(cfg, grains, walls);
+      Engine engine(make_config(threads, opt.rule), grains, walls);
       for (std::size_t w = 0; w < windows.size(); ++w) {
         auto status = engine.Advance(windows[w].start - engine.step());
         if (!status.ok) throw std::runtime_error(status.message);
