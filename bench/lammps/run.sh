@@ -165,14 +165,17 @@ for steps in $steps_list; do
 done
 
 echo
-echo "## LAMMPS time breakdown (% of loop time, best runs)"
+echo "## LAMMPS time breakdown, best runs: % of loop time (ns per particle-step)"
 echo
-echo "| ranks | steps | Pair | Neigh | Comm | Modify | Output | Other |"
+echo "| run | steps | Pair | Neigh | Comm | Modify (walls, gravity, nve) | Output | Other |"
 echo "|---|---|---|---|---|---|---|---|"
 for steps in $steps_list; do
   for cfg in "${configs[@]}"; do
-    read -r _ procs st _ _ pair neigh comm modify output other _ <<< "$(lmp_summary "${best_log[$cfg-$steps]}")"
-    echo "| $cfg | $st | $pair | $neigh | $comm | $modify | $output | $other |"
+    lmp_summary "${best_log[$cfg-$steps]}" | awk -v cfg="$cfg" '{
+      ns = $1 / ($4 * $3) * 1e9
+      printf "| %s | %d", cfg, $3
+      for (k = 6; k <= 11; ++k) printf " | %.1f %% (%.1f)", $k, $k * ns / 100
+      printf " |\n" }'
   done
 done
 
