@@ -16,12 +16,12 @@
 #    per grain every TRACE steps for TRACE_STEPS steps (agreement check).
 # Prints Markdown tables (best of the repeats: the fastest run is the one
 # least disturbed by other work on the machine). Every run goes under
-# nice -n 19. Logs go to OUT.
+# nice -n 19 unless NICE=0 (for an idle machine). Logs go to OUT.
 #
 # Environment: BUILD (default build), OUT (default BUILD/lammps-bench),
 # STEPS (default "500 1000"), REPEATS (2), TRACE (50), TRACE_STEPS (500),
 # LMP (LAMMPS binary; default: lmp, lmp_serial or lmp_stable on PATH),
-# LENGTH (block length, default dem_bench's 28 m).
+# LENGTH (block length, default dem_bench's 28 m), NICE (0: run at normal priority).
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -34,6 +34,7 @@ trace=${TRACE:-50}
 trace_steps=${TRACE_STEPS:-500}
 bench=$build/bin/dem_bench
 nice_=(nice -n 19)
+[ "${NICE:-1}" = 0 ] && nice_=(env)
 length_args=()
 [ -n "${LENGTH:-}" ] && length_args=(--length "$LENGTH")
 
