@@ -1,22 +1,13 @@
 #include "campaign_plan.h"
 
-#include <cstdarg>
 #include <cstdio>
 #include <string>
 
+#include "impactfit/core/format.h"
 #include "impactfit/scene/scene_config.h"
 
 namespace impactfit::apps {
 namespace {
-
-__attribute__((format(printf, 1, 2))) std::string Printf(const char* format, ...) {
-  char buf[256];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  return buf;
-}
 
 // " (12.3 min)" / " (2.05 h)" after a number of seconds, nothing below 2 minutes.
 std::string Duration(double s) {

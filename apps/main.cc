@@ -9,22 +9,13 @@
 
 #include "commands.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/core/version.h"
 
 namespace {
 
 constexpr int kExitRuntime = 1;
 constexpr int kExitUsage = 2;
-
-void PrintErrorLines(const std::string& message) {
-  std::size_t start = 0;
-  while (start <= message.size()) {
-    const std::size_t end = message.find('\n', start);
-    std::cerr << "error: " << message.substr(start, end - start) << '\n';
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
-}
 
 }  // namespace
 
@@ -63,10 +54,10 @@ int main(int argc, char** argv) noexcept {
     }
     return runner ? runner() : kExitUsage;
   } catch (const impactfit::InputError& e) {
-    PrintErrorLines(e.what());
+    impactfit::PrintErrorLines(std::cerr, e.what());
     return kExitUsage;
   } catch (const std::exception& e) {
-    PrintErrorLines(e.what());
+    impactfit::PrintErrorLines(std::cerr, e.what());
     return kExitRuntime;
   } catch (...) {
     std::cerr << "error: unknown failure\n";

@@ -18,7 +18,7 @@ impactfit_add_bench(dem_bench SOURCES dem_bench.cc LIBS impactfit_dem impactfit_
 # simulation glue so that its smoke test can call it.
 add_library(impactfit_resolution_table STATIC resolution_table.cc)
 target_include_directories(impactfit_resolution_table PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(impactfit_resolution_table PRIVATE impactfit_warnings)
+target_link_libraries(impactfit_resolution_table PRIVATE impactfit_core impactfit_warnings)
 add_library(impactfit_resolution_study STATIC resolution_study.cc)
 target_link_libraries(impactfit_resolution_study PUBLIC impactfit_resolution_table
   PRIVATE impactfit_cli impactfit_warnings)

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <exception>
 #include <limits>
@@ -16,6 +15,7 @@
 #include "campaign_schedule.h"
 #include "feature_sources.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/coefficient_file.h"
@@ -29,15 +29,6 @@
 namespace impactfit::bench {
 namespace fs = std::filesystem;
 namespace {
-
-__attribute__((format(printf, 1, 2))) std::string Printf(const char* format, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  return buf;
-}
 
 std::string Duration(double s) {
   if (s < 120) return Printf("%.0f s", s);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "resolution_study.h"
 
 namespace {
@@ -58,16 +59,6 @@ std::vector<std::uint64_t> Seeds(const std::string& list, Violations* v) {
       out.push_back(x);
   }
   return out;
-}
-
-void PrintErrorLines(const std::string& message) {
-  std::size_t start = 0;
-  while (start <= message.size()) {
-    const std::size_t end = message.find('\n', start);
-    std::cerr << "error: " << message.substr(start, end - start) << '\n';
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
 }
 
 }  // namespace
@@ -128,10 +119,10 @@ int main(int argc, char** argv) noexcept {
     }
     return impactfit::bench::RunResolutionStudy(cfg, std::cout, std::cerr);
   } catch (const InputError& e) {
-    PrintErrorLines(e.what());
+    impactfit::PrintErrorLines(std::cerr, e.what());
     return 2;
   } catch (const std::exception& e) {
-    PrintErrorLines(e.what());
+    impactfit::PrintErrorLines(std::cerr, e.what());
     return 1;
   } catch (...) {
     std::cerr << "error: unknown failure\n";

@@ -2,9 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <map>
+
+#include "impactfit/core/format.h"
 
 namespace impactfit::bench {
 namespace {
@@ -17,15 +18,6 @@ constexpr std::array<QuantityInfo, kQuantityCount> kInfo{{
     {"h_res", "m", "m"},
     {"impulse", "kN s/m", "kNs_per_m"},
 }};
-
-__attribute__((format(printf, 1, 2))) std::string Printf(const char* format, ...) {
-  char buf[64];
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(buf, sizeof buf, format, args);
-  va_end(args);
-  return buf;
-}
 
 // Mean and sample sd of the values present.
 void Moments(const std::vector<double>& x, QuantityStats* s) {
