@@ -83,6 +83,7 @@ std::vector<StudyCase> ResolveCases(const std::vector<std::string>& names, const
 
 struct StudyRun {
   std::size_t case_index = 0;
+  std::string preset = "paper";
   double d_over_h0 = 0, D_m = 0, safety = 0;
   std::uint64_t seed = 0;
   std::string name;  // file stem
@@ -93,7 +94,7 @@ struct StudyRun {
 };
 
 std::string Describe(const StudyCase& c, const StudyRun& r) {
-  return c.name + " D/h0 " + SettingLabel(r.d_over_h0) + " safety " + SettingLabel(r.safety) +
+  return c.name + (r.preset == "paper" ? "" : " " + r.preset) + " D/h0 " + SettingLabel(r.d_over_h0) + " safety " + SettingLabel(r.safety) +
          " seed " + std::to_string(r.seed);
 }
 
@@ -210,7 +211,8 @@ std::string Num(double v) {
 
 void PrintPlan(const std::vector<StudyCase>& cases, const std::vector<StudyRun>& runs,
                const ResolutionStudyConfig& cfg, std::ostream& out) {
-  out << "plan of the resolution study: " << runs.size() << " run(s), preset paper, 1 thread "
+  out << "plan of the resolution study: " << runs.size() << " run(s), preset paper"
+      << (cfg.quick_rows ? " (and quick: case/q rows)" : "") << ", 1 thread "
       << "each, --jobs " << cfg.jobs << " (nothing is run)\n";
   for (const StudyCase& c : cases)
     out << "  " << c.name << " (" << c.row_label << "): h0 " << c.inputs.h0_m << " m, alpha0 "
@@ -224,7 +226,8 @@ void PrintPlan(const std::vector<StudyCase>& cases, const std::vector<StudyRun>&
     const double cpu = r.cost.particle_steps * cfg.ns_per_particle_step * 1e-9 * cfg.steps_ratio;
     ps += r.cost.particle_steps;
     out << Printf("%-5s %6s %6.4g %6s %4llu %10.0f %10.3e %9.3f %10.0f %12.4e %10.0f\n",
-                  cases[r.case_index].name.c_str(), SettingLabel(r.d_over_h0).c_str(), r.D_m,
+                  (cases[r.case_index].name + (r.preset == "paper" ? "" : "/q")).c_str(),
+                  SettingLabel(r.d_over_h0).c_str(), r.D_m,
                   SettingLabel(r.safety).c_str(), static_cast<unsigned long long>(r.seed),
                   r.cost.particles, r.cost.dt_s, r.plan.rules.end_time_s, r.cost.steps,
                   r.cost.particle_steps, cpu);
@@ -333,6 +336,33 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
         }
         runs.push_back(std::move(r));
       }
+    }
+    if (!cfg.quick_rows) continue;
+    for (std::uint64_t seed : cfg.seeds) {
+      StudyRun r;
+      r.case_index = ci;
+      r.preset = "quick";
+      r.seed = seed;
+      r.name = cases[ci].name + "_quick_seed" + std::to_string(seed);
+      r.file = run_dir / (r.name + ".h5");
+      apps::SimulationRequest q;
+      apps::SetCase(cases[ci].inputs, &q);
+      q.id = r.name;
+      q.preset = "quick";
+      q.t_end_s = cfg.t_end_s;
+      q.seed = seed;
+      q.threads = 1;
+      try {
+        r.plan = apps::PlanSimulation(q);
+        r.cost = apps::EstimateCost(r.plan);
+        r.D_m = r.plan.scene.D_m;
+        r.d_over_h0 = r.D_m / cases[ci].inputs.h0_m;
+        r.safety = r.plan.settings.engine.time_step_safety;
+      } catch (const InputError& e) {
+        std::stringstream lines(e.what());
+        for (std::string line; std::getline(lines, line);) v.Add(Describe(cases[ci], r) + ": " + line);
+      }
+      runs.push_back(std::move(r));
     }
   }
   v.ThrowIfAny();
@@ -448,6 +478,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
     }
     RunRecord rec;
     rec.case_name = cases[r.case_index].name;
+    rec.preset = r.preset;
     rec.d_over_h0 = r.d_over_h0;
     rec.D_m = r.D_m;
     rec.time_step_safety = r.safety;
@@ -500,7 +531,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
   }
 
   // resolution.csv: one row per case x D/h0 x safety.
-  std::string csv = "case,campaign_row,d_over_h0,D_m,time_step_safety,is_reference,seeds,particles,"
+  std::string csv = "case,campaign_row,preset,d_over_h0,D_m,time_step_safety,is_reference,seeds,particles,"
                     "steps,wall_s,ns_per_particle_step";
   for (std::size_t k = 0; k < kQuantityCount; ++k) {
     const QuantityInfo& in = Info(QuantityAt(k));
@@ -514,7 +545,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
     const CaseTable& t = tables[ci];
     for (const TableRow& row : t.rows) {
       csv += data::CsvText(t.case_name) + "," + data::CsvText(cases[ci].row_label) + "," +
-             data::CsvNumber(row.d_over_h0) + "," + data::CsvNumber(row.D_m) + "," +
+             data::CsvText(row.preset) + "," + data::CsvNumber(row.d_over_h0) + "," + data::CsvNumber(row.D_m) + "," +
              data::CsvNumber(row.time_step_safety) + "," + (row.is_reference ? "1" : "0") + "," +
              std::to_string(row.seeds) + "," + Num(row.particles) + "," + Num(row.steps) + "," +
              Num(row.wall_s) + "," + Num(row.ns_per_particle_step);
@@ -535,7 +566,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
   data::WriteTextFileAtomic(cfg.output_dir / "resolution.csv", csv);
 
   // runs.csv: one row per run.
-  std::string rc = "case,campaign_row,d_over_h0,D_m,time_step_safety,seed,file,status,stop_reason,"
+  std::string rc = "case,campaign_row,preset,d_over_h0,D_m,time_step_safety,seed,file,status,stop_reason,"
                    "particles,steps,dt_s,wall_s,ns_per_particle_step,record_end_s,"
                    "f_max_raw_kN_per_m,t_max_raw_s";
   for (std::size_t k = 0; k < kQuantityCount; ++k) {
@@ -554,7 +585,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
     std::string status = r.status.empty() ? std::string("not run") : r.status;
     if (!m.ok && !m.problem.empty()) status += "; unreadable: " + m.problem;
     rc += data::CsvText(cases[r.case_index].name) + "," + data::CsvText(cases[r.case_index].row_label) +
-          "," + data::CsvNumber(r.d_over_h0) + "," + data::CsvNumber(r.D_m) + "," +
+          "," + data::CsvText(r.preset) + "," + data::CsvNumber(r.d_over_h0) + "," + data::CsvNumber(r.D_m) + "," +
           data::CsvNumber(r.safety) + "," + std::to_string(r.seed) + "," +
           data::CsvText(r.file.lexically_relative(cfg.output_dir).string()) + "," + data::CsvText(status) +
           "," + data::CsvText(m.stop_reason) + "," + Num(m.particles) + "," + Num(m.steps) + "," +

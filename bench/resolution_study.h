@@ -49,6 +49,10 @@ struct ResolutionStudyConfig {
   std::vector<double> extra_safety{0.1, 0.3};  // run at safety_d_over_h0
   double safety_d_over_h0 = 0.067;
   std::vector<std::uint64_t> seeds{1, 2};
+  // --quick: also run every case and seed at the quick preset as it is (its
+  // own D, safety factor, output interval and at-rest rule): a row
+  // "(quick)" per case, so that quick's error is stated per quantity.
+  bool quick_rows = false;
   int jobs = 2;
   std::optional<double> t_end_s;
   bool plan_only = false;

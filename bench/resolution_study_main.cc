@@ -71,7 +71,7 @@ int main(int argc, char** argv) noexcept {
     std::string output = "resolution-study", cases = "T01,high,low",
                 d_over_h0 = "0.2,0.133,0.1,0.067,0.05", safety = "0.1,0.3", safety_at = "0.067",
                 seeds = "1,2", jobs = "2", t_end;
-    bool plan = false;
+    bool plan = false, cfg_quick = false;
     app.add_option("-o,--output", output, "Output folder (default resolution-study/)");
     app.add_option("--cases", cases, "Cases: T01, high (alpha0 90, u0 12), low (u0 2)");
     app.add_option("--d-over-h0", d_over_h0,
@@ -83,6 +83,9 @@ int main(int argc, char** argv) noexcept {
     app.add_option("--seeds", seeds, "Packing seeds, the same at every resolution (default 1,2)");
     app.add_option("--jobs", jobs, "Runs at once, each with 1 OpenMP thread (default 2)");
     app.add_option("--t-end", t_end, "Time limit of every run [s] (default: the preset's rule)");
+    app.add_flag("--quick", cfg_quick,
+                 "Also run every case and seed at the quick preset as it is (its own D, safety, "
+                 "output interval and at-rest rule): a row '(quick)' per case");
     app.add_flag("--plan", plan,
                  "Print every run's particles, particle-steps and estimated CPU time (100 ns per "
                  "particle-step x steps ratio 0.418); run nothing");
@@ -113,6 +116,7 @@ int main(int argc, char** argv) noexcept {
       if (t.size() == 1) cfg.t_end_s = t.front();
     }
     cfg.plan_only = plan;
+    cfg.quick_rows = cfg_quick;
     if (!v.empty()) {  // report the range problems of the values that did parse too
       for (auto& m : cfg.Validate()) v.Add(std::move(m));
       v.ThrowIfAny();

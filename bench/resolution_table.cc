@@ -33,8 +33,12 @@ void Moments(const std::vector<double>& x, QuantityStats* s) {
   s->sd = std::sqrt(ss / static_cast<double>(x.size() - 1));
 }
 
+std::string PresetSuffix(const std::string& preset) {
+  return preset == "paper" ? std::string() : " (" + preset + ")";
+}
+
 std::string RowLabel(const RunRecord& r) {
-  return "D/h0 " + SettingLabel(r.d_over_h0) + " safety " + SettingLabel(r.time_step_safety) +
+  return "D/h0 " + SettingLabel(r.d_over_h0) + PresetSuffix(r.preset) + " safety " + SettingLabel(r.time_step_safety) +
          " seed " + std::to_string(r.seed);
 }
 
@@ -122,7 +126,7 @@ std::vector<CaseTable> BuildTables(const std::vector<RunRecord>& runs, const Stu
     for (const RunRecord& r : runs) {
       if (r.case_name != name) continue;
       auto it = std::find_if(groups.begin(), groups.end(), [&r](const auto& g) {
-        return SameSetting(g.front()->d_over_h0, r.d_over_h0) &&
+        return g.front()->preset == r.preset && SameSetting(g.front()->d_over_h0, r.d_over_h0) &&
                SameSetting(g.front()->time_step_safety, r.time_step_safety);
       });
       if (it == groups.end()) groups.push_back({&r});
@@ -136,11 +140,12 @@ std::vector<CaseTable> BuildTables(const std::vector<RunRecord>& runs, const Stu
     for (const auto& g : groups) {
       TableRow row;
       const RunRecord& first = *g.front();
+      row.preset = first.preset;
       row.d_over_h0 = first.d_over_h0;
       row.D_m = first.D_m;
       row.time_step_safety = first.time_step_safety;
       row.seeds = static_cast<int>(g.size());
-      row.is_reference = SameSetting(row.d_over_h0, finest) &&
+      row.is_reference = row.preset == "paper" && SameSetting(row.d_over_h0, finest) &&
                          SameSetting(row.time_step_safety, grid.default_safety);
       const double n = static_cast<double>(g.size());
       for (const RunRecord* r : g) {
@@ -159,7 +164,8 @@ std::vector<CaseTable> BuildTables(const std::vector<RunRecord>& runs, const Stu
     }
     std::sort(t.rows.begin(), t.rows.end(), [](const TableRow& a, const TableRow& b) {
       if (!SameSetting(a.d_over_h0, b.d_over_h0)) return a.d_over_h0 > b.d_over_h0;
-      return a.time_step_safety < b.time_step_safety;
+      if (!SameSetting(a.time_step_safety, b.time_step_safety)) return a.time_step_safety < b.time_step_safety;
+      return a.preset < b.preset;  // "paper" before "quick"
     });
     const auto ref = std::find_if(t.rows.begin(), t.rows.end(),
                                   [](const TableRow& r) { return r.is_reference; });
@@ -194,7 +200,7 @@ std::string FormatMarkdown(const CaseTable& t) {
   for (std::size_t k = 0; k < kQuantityCount; ++k) out += "---|";
   out += '\n';
   for (const TableRow& r : t.rows) {
-    out += "| " + SettingLabel(r.d_over_h0) + " | " + Printf("%.4g", r.D_m) + " | " +
+    out += "| " + SettingLabel(r.d_over_h0) + PresetSuffix(r.preset) + " | " + Printf("%.4g", r.D_m) + " | " +
            SettingLabel(r.time_step_safety) + " | " + std::to_string(r.seeds) + " | " +
            Printf("%.0f", r.particles) + " | " + Printf("%.0f", r.steps) + " | " +
            Printf("%.1f", r.wall_s) + " | " + Printf("%.1f", r.ns_per_particle_step) + " |";

@@ -50,6 +50,10 @@ Quantity QuantityAt(std::size_t index);
 // One run (one case, D/h0, safety factor and seed) as measured.
 struct RunRecord {
   std::string case_name;  // "T01", "high", "low"
+  // The preset the run used: "paper" (the grid: D and safety set), or
+  // "quick" (--quick: the quick preset as it is, its own D, safety, output
+  // interval and at-rest rule), which is a row of its own.
+  std::string preset = "paper";
   double d_over_h0 = 0, D_m = 0, time_step_safety = 0;
   std::uint64_t seed = 0;
   double particles = 0, steps = 0, wall_s = 0, ns_per_particle_step = 0;
@@ -82,6 +86,7 @@ struct QuantityStats {
 };
 
 struct TableRow {
+  std::string preset = "paper";
   double d_over_h0 = 0, D_m = 0, time_step_safety = 0;
   int seeds = 0;
   bool is_reference = false;
@@ -108,7 +113,8 @@ bool SameSetting(double a, double b);
 // an empty table and a problem).
 std::vector<CaseTable> BuildTables(const std::vector<RunRecord>& runs, const StudyGrid& grid);
 
-// The table as Markdown: columns D/h0, D [m], safety, seeds, particles,
+// The table as Markdown (a row of another preset than paper is labelled
+// "0.167 (quick)" in the D/h0 column): columns D/h0, D [m], safety, seeds, particles,
 // steps, wall s, ns/p-s, then per quantity "err % (sd %) mark", mark one of
 // "ref", "ok" (within scatter), "ERR" (error), "n/a"; an empty cell when the
 // quantity is missing. Followed by the reference values, the problem and the

@@ -74,11 +74,11 @@ TEST_F(ResolutionStudySmoke, WritesTablesAndResumes) {
 
   const auto res = Lines(dir_ / "resolution.csv");
   ASSERT_EQ(res.size(), 3u);  // header + D/h0 0.25 and 0.2
-  EXPECT_EQ(res[0].rfind("case,campaign_row,d_over_h0,D_m,time_step_safety,is_reference,seeds,", 0), 0u);
+  EXPECT_EQ(res[0].rfind("case,campaign_row,preset,d_over_h0,D_m,time_step_safety,is_reference,seeds,", 0), 0u);
   EXPECT_NE(res[0].find("f_max_mean_kN_per_m"), std::string::npos);
   EXPECT_NE(res[0].find("impulse_error_percent"), std::string::npos);
-  EXPECT_EQ(res[1].rfind("T01,\"C23, T01\",0.25,0.75,0.2,0,1,", 0), 0u) << res[1];
-  EXPECT_EQ(res[2].rfind("T01,\"C23, T01\",0.2,0.6,0.2,1,1,", 0), 0u)
+  EXPECT_EQ(res[1].rfind("T01,\"C23, T01\",paper,0.25,0.75,0.2,0,1,", 0), 0u) << res[1];
+  EXPECT_EQ(res[2].rfind("T01,\"C23, T01\",paper,0.2,0.6,0.2,1,1,", 0), 0u)
       << res[2];
   const auto runs = Lines(dir_ / "runs.csv");
   ASSERT_EQ(runs.size(), 3u);

@@ -164,5 +164,29 @@ TEST(ResolutionTable, LabelsAndFractions) {
   EXPECT_NEAR(SnapToFraction(0.067) * 3, 0.2, 1e-15);
 }
 
+// A quick-preset row is a row of its own, never merged with a paper row of
+// the same D/h0 and safety, never the reference even at the finest D/h0,
+// and labelled "(quick)".
+TEST(ResolutionTable, AQuickPresetRowStandsApartAndIsNeverTheReference) {
+  std::vector<RunRecord> runs = {bench::Run("A", 0.05, 0.2, 1, 100), bench::Run("A", 0.05, 0.2, 2, 102)};
+  for (std::uint64_t seed : {1u, 2u}) {
+    RunRecord q = bench::Run("A", 0.05, 0.2, seed, seed == 1 ? 120.0 : 124.0);
+    q.preset = "quick";
+    runs.push_back(q);
+  }
+  const auto tables = BuildTables(runs, Grid());
+  const CaseTable& a = tables[0];
+  ASSERT_EQ(a.rows.size(), 2u);
+  EXPECT_EQ(a.rows[0].preset, "paper");
+  EXPECT_TRUE(a.rows[0].is_reference);
+  EXPECT_EQ(a.rows[1].preset, "quick");
+  EXPECT_FALSE(a.rows[1].is_reference);
+  // Mean 122 against 101: +20.79 %; combined SE sqrt(8/2 + 2/2) = 2.236: an error.
+  ASSERT_TRUE(a.rows[1].q[kF].error_rel.has_value());
+  EXPECT_NEAR(*a.rows[1].q[kF].error_rel, 21.0 / 101.0, 1e-12);
+  EXPECT_EQ(a.rows[1].q[kF].verdict, Verdict::kError);
+  EXPECT_NE(FormatMarkdown(a).find("| 0.05 (quick) |"), std::string::npos) << FormatMarkdown(a);
+}
+
 }  // namespace
 }  // namespace impactfit::bench
