@@ -16,9 +16,12 @@
 // of its time limit where quick's stops at 0.368 (docs/performance.md,
 // "Campaign wall times"), so the same ratio is used for both presets.
 //
-// The ns per particle-step default (100) is the CPU cost measured on that
-// same quick campaign: 5.51e9 particle-steps in 551 s of stepping (sum of
-// the runs' run_wall_s with 2 jobs x 1 thread on an idle 2-core machine).
+// The ns per particle-step default (81) is the CPU cost measured on that
+// same quick campaign with the engine of session 3: 5.47e9 particle-steps in
+// 445 s of stepping (sum of the runs' run_wall_s with 2 jobs x 1 thread on
+// an idle 2-core machine; session 2's engine: 100). The paper preset's runs
+// cost about the same (84.6 ns on T01, 80-92 ns over the resolution study's
+// D/h0 0.067 runs: docs/performance.md).
 // The confined tests (one per porosity) are listed but not costed: a few per
 // cent of a campaign (docs/campaign.md).
 #pragma once
@@ -30,7 +33,7 @@
 namespace impactfit::apps {
 
 struct CampaignPlanOptions {
-  double ns_per_particle_step = 100.0;  // CPU ns per particle-step
+  double ns_per_particle_step = 81.0;   // CPU ns per particle-step
   double steps_ratio = 0.418;           // actual / upper-bound particle-steps
 };
 

@@ -58,7 +58,7 @@ struct ResolutionStudyConfig {
   bool plan_only = false;
   std::filesystem::path campaign_path;  // empty: the packaged paper80.csv
   // For --plan, as `campaign --plan` (apps/campaign_plan.h).
-  double ns_per_particle_step = 100.0;
+  double ns_per_particle_step = 81.0;
   double steps_ratio = 0.418;
 
   // "field = value; must be ..." for each violated rule.
