@@ -12,10 +12,13 @@
 //
 // Neighbour search. A cell list (cells at least as wide as the largest
 // cut-off 2·r_max + skin) builds a half Verlet list over a half stencil (a
-// grain's own cell, later slots only, and the 13 cells after it): each pair
-// closer than r_i + r_j + skin is listed once, in the row of its "owner" i,
-// in a fixed order; grain-wall candidates likewise. The lists are rebuilt
-// when a grain has moved more than skin/2 since the last build; every
+// grain's own cell, later slots only, and the 13 cells after it, scanned as
+// 6 runs of cells contiguous in memory from a packed single-precision copy of
+// positions and radii in cell order, with the cut-off widened by a bound on
+// the rounding): each pair closer than r_i + r_j + skin is listed once, in
+// the row of its "owner" i, in a fixed order; grain-wall candidates
+// likewise. The lists are rebuilt (in parallel, per block) when a grain has
+// moved more than skin/2 since the last build; every
 // `reorder_every_rebuilds` rebuilds the grains are first sorted by cell (a
 // stable counting sort, cell rows x-major), so that neighbours are near in
 // memory. The contact history (tangential spring) of every pair in contact
@@ -24,16 +27,18 @@
 //
 // Force pass. Per block of grains, the overlapping pairs are gathered into a
 // structure-of-arrays batch and the contact law is evaluated on it with SIMD
-// (contact_law.h is branch-free for this); the pair forces are stored per
-// pair and summed into the owner's force in list order. The gather pass then
-// subtracts, for each grain, the forces of the pairs it does not own and
-// that are in contact (in pair-list order), adds its wall contacts, and
-// integrates the block: the kick and drift run over the block's 3·m
-// contiguous position/velocity/force components with SIMD (the Vec3 arrays
-// viewed as flat double arrays), the per-grain sums after them in the scalar
-// order. Both passes are worksharing loops of one thread team per step
-// (static schedule: each thread one contiguous range of blocks, the same in
-// both passes).
+// (contact_law.h is branch-free for this); each pair force is summed into the
+// owner's force in list order and written into the pair's reverse slot (the
+// reverse slots list, per grain, the pairs where it is the second grain, in
+// pair-list order; a slot not in contact holds +0). The gather pass then, per
+// block, subtracts for each grain its reverse slots in order (read in
+// sequence, no branch), adds its wall contacts (the block's candidates in
+// list order), and integrates the block: the kick and drift run over the
+// block's 3·m contiguous position/velocity/force components with SIMD (the
+// Vec3 arrays viewed as flat double arrays), the per-grain sums after them in
+// the scalar order. Both passes are worksharing loops of one thread team per
+// step (static schedule: each thread one contiguous range of blocks, the same
+// in both passes).
 //
 // Determinism. Results are bitwise identical for any number of threads: the
 // grains are split into fixed blocks of kBlockSize (independent of the thread
