@@ -305,6 +305,31 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
 
   std::vector<StudyRun> runs;
   const fs::path run_dir = cfg.output_dir / "runs";
+  // Plans run r (case, preset, seed and name set; for paper also D/h0, D and
+  // safety) with the study's common settings; a quick run takes its D and
+  // safety from its plan. Planning errors are collected, not thrown.
+  auto add_run = [&](StudyRun r, apps::SimulationRequest q) {
+    const StudyCase& c = cases[r.case_index];
+    r.file = run_dir / (r.name + ".h5");
+    q.id = r.name;
+    q.preset = r.preset;
+    q.t_end_s = cfg.t_end_s;
+    q.seed = r.seed;
+    q.threads = 1;
+    try {
+      r.plan = apps::PlanSimulation(q);
+      r.cost = apps::EstimateCost(r.plan);
+      if (r.preset != "paper") {
+        r.D_m = r.plan.scene.D_m;
+        r.d_over_h0 = r.D_m / c.inputs.h0_m;
+        r.safety = r.plan.settings.engine.time_step_safety;
+      }
+    } catch (const InputError& e) {
+      std::stringstream lines(e.what());
+      for (std::string line; std::getline(lines, line);) v.Add(Describe(c, r) + ": " + line);
+    }
+    runs.push_back(std::move(r));
+  };
   for (std::size_t ci = 0; ci < cases.size(); ++ci) {
     for (const auto& [dh, safety] : settings) {
       for (std::uint64_t seed : cfg.seeds) {
@@ -315,26 +340,13 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
         r.seed = seed;
         r.name = cases[ci].name + "_Dh" + SettingLabel(dh) + "_s" + SettingLabel(safety) + "_seed" +
                  std::to_string(seed);
-        r.file = run_dir / (r.name + ".h5");
         apps::SimulationRequest q;
         apps::SetCase(cases[ci].inputs, &q);
-        q.id = r.name;
-        q.preset = "paper";
         // Rounded to 1 nm so that 1/15 x 3 m is the paper preset's 0.2 m exactly.
         r.D_m = std::round(dh * cases[ci].inputs.h0_m * 1e9) / 1e9;
         q.D_m = r.D_m;
         if (!SameSetting(safety, default_safety)) q.time_step_safety = safety;
-        q.t_end_s = cfg.t_end_s;
-        q.seed = seed;
-        q.threads = 1;
-        try {
-          r.plan = apps::PlanSimulation(q);
-          r.cost = apps::EstimateCost(r.plan);
-        } catch (const InputError& e) {
-          std::stringstream lines(e.what());
-          for (std::string line; std::getline(lines, line);) v.Add(Describe(cases[ci], r) + ": " + line);
-        }
-        runs.push_back(std::move(r));
+        add_run(std::move(r), q);
       }
     }
     if (!cfg.quick_rows) continue;
@@ -344,25 +356,9 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
       r.preset = "quick";
       r.seed = seed;
       r.name = cases[ci].name + "_quick_seed" + std::to_string(seed);
-      r.file = run_dir / (r.name + ".h5");
       apps::SimulationRequest q;
       apps::SetCase(cases[ci].inputs, &q);
-      q.id = r.name;
-      q.preset = "quick";
-      q.t_end_s = cfg.t_end_s;
-      q.seed = seed;
-      q.threads = 1;
-      try {
-        r.plan = apps::PlanSimulation(q);
-        r.cost = apps::EstimateCost(r.plan);
-        r.D_m = r.plan.scene.D_m;
-        r.d_over_h0 = r.D_m / cases[ci].inputs.h0_m;
-        r.safety = r.plan.settings.engine.time_step_safety;
-      } catch (const InputError& e) {
-        std::stringstream lines(e.what());
-        for (std::string line; std::getline(lines, line);) v.Add(Describe(cases[ci], r) + ": " + line);
-      }
-      runs.push_back(std::move(r));
+      add_run(std::move(r), q);
     }
   }
   v.ThrowIfAny();

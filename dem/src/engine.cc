@@ -415,63 +415,57 @@ void Engine::Rebuild() {
   const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 2.0 * max_radius_m_ + skin});
   const double slack = 8.0 * (extent + 2.0 * max_radius_m_ + skin) * 0x1p-24;
   const FloatVec4* __restrict packed = cell_xyzr_.data();
-  // Candidates of row i appended to out (branch-free: out must hold the
-  // candidates of the row); returns the number appended.
-  auto scan_row = [&](std::size_t i, std::uint32_t* __restrict out) -> std::size_t {
+  // Appends row i's pairs to `rows` and returns their number. The candidate
+  // runs are listed first (their total bounds the row), then scanned with a
+  // branch-free append into `scratch` (grown to the bound, never shrunk).
+  struct CellRun {
+    std::uint32_t begin, end;
+    bool later_only;  // own cell: only slots after i (earlier ones list the pair)
+  };
+  auto scan_row = [&](std::size_t i, std::vector<std::uint32_t>& scratch,
+                      std::vector<std::uint32_t>& rows) -> std::size_t {
     std::int64_t c[3];
     cell_coords(pos[i], c);
+    auto cell_index = [&](std::int64_t ix, std::int64_t iy, std::int64_t iz) {
+      return static_cast<std::size_t>((ix * ny + iy) * nz + iz);
+    };
+    CellRun runs[6];
+    int num_runs = 0;
+    std::size_t bound = 0;
+    auto add = [&](std::size_t cell_lo, std::size_t cell_hi, bool later_only) {
+      runs[num_runs++] = {start[cell_lo], start[cell_hi + 1], later_only};
+      bound += start[cell_hi + 1] - start[cell_lo];
+    };
+    const std::size_t own = cell_index(c[0], c[1], c[2]);
+    const std::int64_t z_lo = std::max<std::int64_t>(c[2] - 1, 0);
+    const std::int64_t z_hi = std::min<std::int64_t>(c[2] + 1, nz - 1);
+    add(own, own, true);
+    if (c[2] + 1 < nz) add(own + 1, own + 1, false);
+    if (c[1] + 1 < ny) add(cell_index(c[0], c[1] + 1, z_lo), cell_index(c[0], c[1] + 1, z_hi), false);
+    if (c[0] + 1 < nx) {
+      for (std::int64_t iy = std::max<std::int64_t>(c[1] - 1, 0); iy <= std::min<std::int64_t>(c[1] + 1, ny - 1); ++iy) {
+        add(cell_index(c[0] + 1, iy, z_lo), cell_index(c[0] + 1, iy, z_hi), false);
+      }
+    }
     const float xi = static_cast<float>(pos[i].x - lo.x);
     const float yi = static_cast<float>(pos[i].y - lo.y);
     const float zi = static_cast<float>(pos[i].z - lo.z);
     const float ri = static_cast<float>(rad[i] + skin + slack);
+    if (scratch.size() < bound) scratch.resize(2 * bound);
+    std::uint32_t* __restrict out = scratch.data();
     std::size_t m = 0;
-    auto run = [&](std::uint32_t k_begin, std::uint32_t k_end) {
-      for (std::uint32_t k = k_begin; k < k_end; ++k) {
+    for (int r = 0; r < num_runs; ++r) {
+      const bool later_only = runs[r].later_only;
+      for (std::uint32_t k = runs[r].begin; k < runs[r].end; ++k) {
         const float dx = xi - packed[k].x, dy = yi - packed[k].y, dz = zi - packed[k].z;
         const float cut = ri + packed[k].r;
+        const bool hit = dx * dx + dy * dy + dz * dz < cut * cut && (!later_only || items[k] > i);
         out[m] = items[k];
-        m += (dx * dx + dy * dy + dz * dz < cut * cut) ? 1 : 0;
-      }
-    };
-    auto cell_index = [&](std::int64_t ix, std::int64_t iy, std::int64_t iz) {
-      return static_cast<std::size_t>((ix * ny + iy) * nz + iz);
-    };
-    const std::size_t own = cell_index(c[0], c[1], c[2]);
-    // Own cell, later slots only (a pair with itself or an earlier slot of
-    // the same cell is listed by that slot's row).
-    for (std::uint32_t k = start[own]; k < start[own + 1]; ++k) {
-      if (items[k] <= i) continue;
-      const float dx = xi - packed[k].x, dy = yi - packed[k].y, dz = zi - packed[k].z;
-      const float cut = ri + packed[k].r;
-      out[m] = items[k];
-      m += (dx * dx + dy * dy + dz * dz < cut * cut) ? 1 : 0;
-    }
-    const std::int64_t z_lo = std::max<std::int64_t>(c[2] - 1, 0);
-    const std::int64_t z_hi = std::min<std::int64_t>(c[2] + 1, nz - 1);
-    if (c[2] + 1 < nz) run(start[own + 1], start[own + 2]);
-    if (c[1] + 1 < ny) {
-      run(start[cell_index(c[0], c[1] + 1, z_lo)], start[cell_index(c[0], c[1] + 1, z_hi) + 1]);
-    }
-    if (c[0] + 1 < nx) {
-      for (std::int64_t iy = std::max<std::int64_t>(c[1] - 1, 0); iy <= std::min<std::int64_t>(c[1] + 1, ny - 1); ++iy) {
-        run(start[cell_index(c[0] + 1, iy, z_lo)], start[cell_index(c[0] + 1, iy, z_hi) + 1]);
+        m += hit ? 1 : 0;
       }
     }
+    rows.insert(rows.end(), out, out + m);
     return m;
-  };
-  // Upper bound of a row's candidates: the grains of its 14 cells.
-  auto row_bound = [&](std::size_t i) -> std::size_t {
-    std::int64_t c[3];
-    cell_coords(pos[i], c);
-    std::size_t total = 0;
-    for (std::int64_t ix = c[0]; ix <= std::min<std::int64_t>(c[0] + 1, nx - 1); ++ix) {
-      for (std::int64_t iy = std::max<std::int64_t>(c[1] - 1, 0); iy <= std::min<std::int64_t>(c[1] + 1, ny - 1); ++iy) {
-        const std::size_t lo_c = static_cast<std::size_t>((ix * ny + iy) * nz + std::max<std::int64_t>(c[2] - 1, 0));
-        const std::size_t hi_c = static_cast<std::size_t>((ix * ny + iy) * nz + std::min<std::int64_t>(c[2] + 1, nz - 1));
-        total += start[hi_c + 1] - start[lo_c];
-      }
-    }
-    return total;
   };
   auto visit_walls = [&](std::size_t i, auto&& emit) {
     for (std::size_t w = 0; w < num_walls; ++w) {
@@ -498,11 +492,7 @@ void Engine::Rebuild() {
       wrows.clear();
       const std::size_t end = std::min((b + 1) * kBlockSize, n_);
       for (std::size_t i = b * kBlockSize; i < end; ++i) {
-        const std::size_t bound = row_bound(i);
-        if (row.size() < bound) row.resize(bound + bound / 2 + 64);
-        const std::size_t m = scan_row(i, row.data());
-        rows.insert(rows.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(m));
-        nbr_offset_[i + 1] = static_cast<std::uint32_t>(m);
+        nbr_offset_[i + 1] = static_cast<std::uint32_t>(scan_row(i, row, rows));
         const std::size_t wbefore = wrows.size();
         visit_walls(i, [&](std::size_t w) { wrows.push_back(static_cast<std::uint16_t>(w)); });
         wall_offset_[i + 1] = static_cast<std::uint32_t>(wrows.size() - wbefore);
