@@ -732,38 +732,27 @@ void Engine::ComputePairForces() {
     double* __restrict b_sx = batch.sx.data();
     double* __restrict b_sy = batch.sy.data();
     double* __restrict b_sz = batch.sz.data();
+    // 1a. Branch-free: every listed pair is written at slot m, and m moves on
+    //     only for an overlapping one (in piles a third of the pairs overlap,
+    //     so a branch on the test is mispredicted often). The rare branch
+    //     left is the contact that has just opened.
     std::size_t m = 0;
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3 xi = pos[i];
-      const Vec3 vi = vel[i];
       const double ri = rad[i];
       own_force[i] = Vec3{};
       own_contacts[i] = 0;
       for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
         const std::uint32_t j = nbr[p];
         const Vec3 d = xi - pos[j];
-        const double rj = rad[j];
-        const double rs = ri + rj;
-        if (Norm2(d) < rs * rs) {
-          b_pair[m] = p;
-          b_owner[m] = static_cast<std::uint32_t>(i);
-          b_dx[m] = d.x;
-          b_dy[m] = d.y;
-          b_dz[m] = d.z;
-          b_rs[m] = rs;
-          b_rr[m] = ri * rj / rs;
-          b_rmin[m] = std::min(ri, rj);
-          if (damping) b_meff[m] = 1.0 / (inv_mass[i] + inv_mass[j]);
-          const Vec3 v = vi - vel[j];
-          b_vx[m] = v.x;
-          b_vy[m] = v.y;
-          b_vz[m] = v.z;
-          b_sx[m] = spring[p].x;
-          b_sy[m] = spring[p].y;
-          b_sz[m] = spring[p].z;
-          ++m;
-        } else if (contact[p]) {
+        const double rs = ri + rad[j];
+        const bool overlapping = Norm2(d) < rs * rs;
+        b_pair[m] = p;
+        b_owner[m] = static_cast<std::uint32_t>(i);
+        m += overlapping ? 1 : 0;
+        if (!overlapping & (contact[p] != 0)) {
           // The contact opened: its remaining tangential spring energy is lost.
+          const double rj = rad[j];
           const double rr = ri * rj / rs;
           const double ktp = kt.a_N_per_m2 * rr + kt.b_N_per_m2 * rs + kt.c_N_per_m;
           friction += 0.5 * ktp * Norm2(spring[p]);
@@ -773,6 +762,29 @@ void Engine::ComputePairForces() {
           rev_contact[rev_slot[p]] = 0;
         }
       }
+    }
+    // 1b. The overlapping pairs' data into the batch (no data-dependent branch).
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t p = b_pair[k];
+      const std::uint32_t i = b_owner[k];
+      const std::uint32_t j = nbr[p];
+      const Vec3 d = pos[i] - pos[j];
+      const double ri = rad[i], rj = rad[j];
+      const double rs = ri + rj;
+      b_dx[k] = d.x;
+      b_dy[k] = d.y;
+      b_dz[k] = d.z;
+      b_rs[k] = rs;
+      b_rr[k] = ri * rj / rs;
+      b_rmin[k] = std::min(ri, rj);
+      if (damping) b_meff[k] = 1.0 / (inv_mass[i] + inv_mass[j]);
+      const Vec3 v = vel[i] - vel[j];
+      b_vx[k] = v.x;
+      b_vy[k] = v.y;
+      b_vz[k] = v.z;
+      b_sx[k] = spring[p].x;
+      b_sy[k] = spring[p].y;
+      b_sz[k] = spring[p].z;
     }
     // 2. The contact law, vectorised over the batch.
     if (damping) {
