@@ -24,6 +24,11 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
   cmd->add_option("--seed", o->seed, "Packing seed (default 1)");
   cmd->add_option("--um", o->um,
                   "Measured compression-wave velocity u_m [m/s], recorded in the dataset");
+  cmd->add_option("--width-factor", o->width_factor,
+                  "Channel width b = factor x D, in [" + scene::FormatNumber(kMinWidthFactor) + ", " +
+                      scene::FormatNumber(kMaxWidthFactor) +
+                      "] (default 8, the paper's; narrower is an economy, docs/performance.md, "
+                      "Scene economy)");
   cmd->add_flag("--no-stop-at-rest", o->no_stop_at_rest,
                 "Run to the time limit even once the mass is at rest (default: stop at rest)");
   cmd->add_flag("--effective-length", o->effective_length,
@@ -53,6 +58,7 @@ void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
   q->t_end_s = number("--t-end", o.t_end);
   q->output_interval_s = number("--output-interval", o.output_interval);
   q->time_step_safety = number("--time-step-safety", o.time_step_safety);
+  q->width_factor = number("--width-factor", o.width_factor);
   q->u_m_m_per_s = number("--um", o.um);
   if (q->u_m_m_per_s) q->u_m_source = "--um";
   if (const auto t = integer("--threads", o.threads, 0)) q->threads = static_cast<int>(*t);

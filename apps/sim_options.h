@@ -12,13 +12,13 @@ namespace impactfit::apps {
 
 struct RunOptions {
   std::string preset = "quick";
-  std::string D, stiffness_rule, t_end, output_interval, time_step_safety, threads, seed, um;
+  std::string D, stiffness_rule, t_end, output_interval, time_step_safety, threads, seed, um, width_factor;
   bool no_stop_at_rest = false;
   bool effective_length = false;  // simulate only the front min(L, 30 h0) of the mass  // run to the time limit (to measure what the at-rest stop saves)
 };
 
 // Adds --preset --D --stiffness-rule --t-end --output-interval --time-step-safety --threads --seed --um
-// --no-stop-at-rest --effective-length.
+// --width-factor --no-stop-at-rest --effective-length.
 void AddRunOptions(CLI::App* cmd, RunOptions* o);
 
 // Applies the options to a request; appends a line per problem to *errors.

@@ -47,6 +47,14 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
                : request.L_m;
   s.n0 = request.n0;
   s.seed = request.seed;
+  if (request.width_factor) {
+    if (!(std::isfinite(*request.width_factor) && *request.width_factor >= kMinWidthFactor &&
+          *request.width_factor <= kMaxWidthFactor))
+      v.Add("--width-factor = " + Fmt(*request.width_factor) + "; must be in [" +
+            Fmt(kMinWidthFactor) + ", " + Fmt(kMaxWidthFactor) + "] (channel width / D)");
+    else
+      s.width_factor = *request.width_factor;
+  }
   s.D_m = request.D_m ? *request.D_m
                       : impact::PresetDiameter_m(*preset, request.h0_m, s.L_m, request.n0,
                                                  s.width_factor);

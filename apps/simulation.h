@@ -34,6 +34,10 @@ struct SimulationRequest {
   // = 4.4 steps, fewer would not resolve the linear spring (the resolution
   // study, bench/resolution_study.cc, varies it).
   std::optional<double> time_step_safety;
+  // Overrides the channel width b = factor·D (the paper's 8, scene_config.h);
+  // the lateral walls are smooth, so f = F_x/b is per unit width at any b, and
+  // a narrower channel is an economy (docs/performance.md, Scene economy).
+  std::optional<double> width_factor;
   bool stop_at_rest = true;
   // --effective-length: simulate only the front min(L, preset factor x h0)
   // of the mass (impact/presets.h); L_m stays the case's nominal length.
@@ -57,6 +61,10 @@ struct SimulationPlan {
 
 // The largest time-step safety factor a request may set.
 inline constexpr double kMaxTimeStepSafety = 0.5;
+// The channel widths a request may set, in D: at least ~2 of the largest
+// grains (D_max = 1.41 D) side by side; at most twice the paper's 8 D.
+inline constexpr double kMinWidthFactor = 3.0;
+inline constexpr double kMaxWidthFactor = 16.0;
 
 // Throws InputError with one line per problem (field, value, accepted range).
 SimulationPlan PlanSimulation(const SimulationRequest& request);

@@ -1,12 +1,20 @@
 #!/usr/bin/python3
-# Usage: scripts/economy/length_table.py RUNS_DIR   (the folder of run_length.sh)
-# Effective-length study: per (case, L) mean +- sd over seeds of f_res, f_max, impulse over a common
-# window, and CPU user time; then truncated vs full differences with their standard errors.
+# Usage: scripts/economy/length_table.py RUNS_DIR           (the folder of run_length.sh)
+#        scripts/economy/length_table.py --width RUNS_DIR   (the folder of run_width.sh)
+# Effective-length (or channel-width) study: per (case, L) (or per (case, width factor)) mean +- sd
+# over seeds of f_res, f_max, impulse over a common window, and CPU user time; then economy vs full
+# differences with their standard errors. The "full" scene is the longest L (the widest channel).
 import h5py, json, glob, os, re, statistics as st, sys, collections, math
+width = sys.argv[1] == '--width'
+folder = sys.argv[2] if width else sys.argv[1]
+var = 'width factor' if width else 'L'
 runs = collections.defaultdict(list)
-for fn in sorted(glob.glob(os.path.join(sys.argv[1], '*.json'))):
+for fn in sorted(glob.glob(os.path.join(folder, '*.json'))):
     name = fn.split('/')[-1][:-5]
-    m = re.match(r'h(\S+?)_a(\S+?)_u(\S+?)_L(\S+?)_s(\d+)(_norest)?$', name)
+    if width:
+        m = re.match(r'h(\S+?)_a(\S+?)_u(\S+?)_L\S+?_w(\S+?)_s(\d+)()$', name)
+    else:
+        m = re.match(r'h(\S+?)_a(\S+?)_u(\S+?)_L(\S+?)_s(\d+)(_norest)?$', name)
     if not m: continue
     j = json.load(open(fn))
     f = h5py.File(fn[:-5] + '.h5', 'r')
@@ -31,7 +39,7 @@ for key, rs in sorted(runs.items()):
             v = [r[k] for r in rr]; return st.mean(v), (st.stdev(v) if len(v) > 1 else float('nan')), len(v)
         stats[L] = {k: ms(k) for k in ('fres', 'fmax', 'imp', 'user', 'n', 'tend')}
         s = stats[L]
-        print(f'  L {L:6.1f}: seeds {sorted(r["seed"] for r in rr)} particles {s["n"][0]:.0f}  stop {[round(r["tend"],2) for r in rr]} {set(r["stop"] for r in rr)}')
+        print(f'  {var} {L:6.1f}: seeds {sorted(r["seed"] for r in rr)} particles {s["n"][0]:.0f}  stop {[round(r["tend"],2) for r in rr]} {set(r["stop"] for r in rr)}')
         print(f'     f_res {s["fres"][0]:7.1f} +- {s["fres"][1]:5.1f}   f_max {s["fmax"][0]:7.1f} +- {s["fmax"][1]:6.1f}   impulse {s["imp"][0]:7.1f} +- {s["imp"][1]:5.1f}   cpu {s["user"][0]:6.2f} s')
         print('     per seed f_res', [round(r['fres'],1) for r in sorted(rr,key=lambda r:r['seed'])], 'f_max', [round(r['fmax']) for r in sorted(rr,key=lambda r:r['seed'])], 'imp', [round(r['imp'],1) for r in sorted(rr,key=lambda r:r['seed'])])
     Lf = max(stats)
@@ -42,10 +50,10 @@ for key, rs in sorted(runs.items()):
             a, sa, na = stats[L][k]; b, sb, nb = stats[Lf][k]
             se = math.sqrt(sa**2 / na + sb**2 / nb) if na > 1 and nb > 1 else float('nan')
             out.append(f'{k} {100*(a/b-1):+6.1f} % (SE {100*se/b:4.1f} %, seed sd {100*sb/b:4.1f} %)')
-        print(f'  L {L} vs {Lf}: ' + '; '.join(out) + f'; cpu saving {100*(1-stats[L]["user"][0]/stats[Lf]["user"][0]):.0f} %')
+        print(f'  {var} {L} vs {Lf}: ' + '; '.join(out) + f'; cpu saving {100*(1-stats[L]["user"][0]/stats[Lf]["user"][0]):.0f} %')
 
 # Markdown rows: each cut length against the longest of its group.
-print('\n| h0, u0 | L full -> cut | seeds | grains full / cut | CPU s full / cut (saving) | f_res full / cut kN/m | f_res diff ± SE (seed sd) | f_max diff ± SE | impulse [0, t_c] diff ± SE (seed sd) |')
+print(f'\n| h0, u0 | {var} full -> economy | seeds | grains full / cut | CPU s full / cut (saving) | f_res full / cut kN/m | f_res diff ± SE (seed sd) | f_max diff ± SE | impulse [0, t_c] diff ± SE (seed sd) |')
 print('|---|---|---|---|---|---|---|---|---|')
 for key, rs in sorted(runs.items()):
     if key[3]: continue

@@ -112,6 +112,19 @@ TEST_F(CampaignPlanCli, TimeStepSafetyScalesTheTimeStep) {
   EXPECT_EQ(b.particles, a.particles);
 }
 
+TEST_F(CampaignPlanCli, WidthFactorScalesTheGrainCount) {
+  // b = factor x D: at the same D (paper preset: D = min(0.2 m, h0/15)), 6 D
+  // instead of 8 D holds 3/4 of the grains; dt does not change.
+  const Result def = Run("campaign " + Campaign() + " --plan --preset paper --cases C23");
+  const Result narrow =
+      Run("campaign " + Campaign() + " --plan --preset paper --cases C23 --width-factor 6");
+  ASSERT_EQ(def.code, 0) << def.err;
+  ASSERT_EQ(narrow.code, 0) << narrow.err;
+  const PlanRow a = Rows(def.out).at("C23"), b = Rows(narrow.out).at("C23");
+  EXPECT_NEAR(b.particles / a.particles, 0.75, 0.01);
+  EXPECT_EQ(b.dt_s, a.dt_s);
+}
+
 TEST_F(CampaignPlanCli, WholeCampaignNeedsNoOutputFolderAndDefaultsAreStated) {
   const Result r = Run("campaign " + Campaign() + " --plan");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -78,6 +78,21 @@ TEST_F(SimCli, TimeStepSafetyRange) {
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
+TEST_F(SimCli, WidthFactorRange) {
+  ExpectRefused("simulate --case T01 --width-factor 2.5 -o " + Out(),
+                {"error: --width-factor = 2.5; must be in [3, 16] (channel width / D)"});
+  ExpectRefused("simulate --case T01 --width-factor 17 -o " + Out(),
+                {"error: --width-factor = 17; must be in [3, 16] (channel width / D)"});
+  ExpectRefused("simulate --case T01 --width-factor nan -o " + Out(),
+                {"error: --width-factor = 'nan': not a finite number"});
+  const Result r = Run("campaign " + data::DefaultCampaignPath().string() +
+                       " --cases C23 --um 160 --width-factor 1 -o " + (dir_ / "out").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: case C23: --width-factor = 1; must be in [3, 16]"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 TEST_F(SimCli, ExportAndCampaignInputs) {
   ExpectRefused("export " + Out(), {"error: "});
   ExpectRefused("campaign " + (dir_ / "none.csv").string() + " -o " + (dir_ / "out").string(),
