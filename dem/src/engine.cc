@@ -3,7 +3,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <set>
@@ -587,7 +589,8 @@ void Engine::Rebuild() {
   for (std::size_t i = n_; i > 0; --i) rev_offset_[i] = rev_offset_[i - 1];
   rev_offset_[0] = 0;
   GrowTo(rev_force_, num_pairs);
-  GrowTo(rev_contact_, num_pairs);
+  // 8 bytes of padding: the gather reads the contact flags 8 at a time.
+  GrowTo(rev_contact_, num_pairs + 8);
   {
     const std::int64_t np = static_cast<std::int64_t>(num_pairs);
     const std::int64_t ng = static_cast<std::int64_t>(n_);
@@ -922,17 +925,39 @@ void Engine::GatherIntegrate(bool first) {
     const std::size_t begin = b * kBlockSize;
     const std::size_t end = std::min(begin + kBlockSize, n);
     IntegrateScratch& scratch = integrate_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
-    // (a) Reverse pairs: own pairs were summed by the pair pass; add the
-    //     reverse ones. The reverse slots of the pairs not in contact hold +0
-    //     (the same sum as skipping them): read in sequence, without branches.
+    static_assert(std::endian::native == std::endian::little, "the flag words are read little-endian");
+    // (a) Reverse pairs: own pairs were summed by the pair pass; subtract
+    //     the reverse ones in slot order. The slots of the pairs not in
+    //     contact hold +0, and f - (+0) = f exactly, so visiting all slots or
+    //     only those in contact gives the same bits; the block picks the
+    //     faster way from its contacts at the previous step. Sparse (e.g. a
+    //     loose flow: 0.17 contacts per grain for 3.55 slots): the contact
+    //     flags are read 8 at a time as one word (the flag array is padded)
+    //     and only the set bytes are visited. Dense (a pile): every slot, in
+    //     sequence, without branches.
+    const bool sparse = 8 * s.contacts < static_cast<std::int64_t>(rev_offset[end] - rev_offset[begin]);
     for (std::size_t i = begin; i < end; ++i) {
       Vec3 f = force[i];
       const int own = grain_contacts[i];
       int gc = own;
       const std::uint32_t q_end = rev_offset[i + 1];
-      for (std::uint32_t q = rev_offset[i]; q < q_end; ++q) {
-        f -= rev_force[q];
-        gc += rev_contact[q];
+      if (sparse) {
+        for (std::uint32_t q = rev_offset[i]; q < q_end; q += 8) {
+          std::uint64_t flags;
+          std::memcpy(&flags, rev_contact + q, sizeof flags);  // bytes 0 or 1, little-endian
+          const std::uint32_t count = q_end - q;
+          if (count < 8) flags &= (std::uint64_t{1} << (8 * count)) - 1;
+          gc += std::popcount(flags);
+          while (flags != 0) {
+            f -= rev_force[q + static_cast<std::uint32_t>(std::countr_zero(flags)) / 8];
+            flags &= flags - 1;
+          }
+        }
+      } else {
+        for (std::uint32_t q = rev_offset[i]; q < q_end; ++q) {
+          f -= rev_force[q];
+          gc += rev_contact[q];
+        }
       }
       force[i] = f;
       grain_contacts[i] = static_cast<std::uint8_t>(std::min(gc, 255));
