@@ -12,7 +12,7 @@
 //
 // Usage: dem_bench [--steps S] [--late W] [--threads 1,2] [--length L_m]
 //                  [--skin m] [--reorder k] [--stiffness-rule series|mean|constant]
-//                  [--write-lammps FILE [--time]] [--trace K]
+//                  [--write-lammps FILE [--time]] [--trace K] [--scalar-selection]
 // Times S steps from t = 0 and S steps from step W (0 or W <= S: skip).
 //
 // --stiffness-rule: the engine's contact stiffness rule (default series, the
@@ -23,6 +23,8 @@
 //   `variable` commands with the time step, stiffnesses, frictions and wall
 //   positions of this scene under the constant rule (bench/lammps/impact.in
 //   includes it); then exits, unless --time is given too.
+// --scalar-selection: the pair pass's scalar overlap test even on a CPU with
+//   AVX-512 (EngineConfig::vector_pair_selection = false; the same bits).
 // --trace K: instead of timing, runs S steps on 1 thread under the chosen rule
 //   and prints every K steps the obstacle force and the kinetic energy, for
 //   comparison with LAMMPS (bench/lammps/run.sh).
@@ -62,12 +64,13 @@ struct Options {
   std::string write_lammps;  // data file to write ("" = none)
   bool time_too = false;     // with --write-lammps: time as well
   long trace_every = 0;      // > 0: print obstacle force and kinetic energy instead of timing
+  bool scalar_selection = false;
 };
 
 constexpr const char* kUsage =
     "usage: dem_bench [--steps S] [--late W] [--threads 1,2] [--length L_m] [--skin m] "
     "[--reorder k] [--stiffness-rule series|mean|constant] [--write-lammps FILE [--time]] "
-    "[--trace K]";
+    "[--trace K] [--scalar-selection]";
 
 std::string Ns(double seconds, double grains, long steps) {
   char buf[32];
@@ -108,6 +111,8 @@ Options Parse(int argc, char** argv) {
       o.write_lammps = next();
     } else if (a == "--time") {
       o.time_too = true;
+    } else if (a == "--scalar-selection") {
+      o.scalar_selection = true;
     } else if (a == "--trace") {
       o.trace_every = std::atol(next());
       if (o.trace_every < 1) throw std::runtime_error("--trace must be >= 1");
@@ -172,6 +177,7 @@ int main(int argc, char** argv) noexcept {
       cfg.skin_m = opt.skin_m;
       cfg.reorder_every_rebuilds = opt.reorder;
       cfg.material.stiffness_rule = rule;
+      cfg.vector_pair_selection = !opt.scalar_selection;
       return cfg;
     };
     if (!opt.write_lammps.empty()) {
@@ -260,6 +266,8 @@ int main(int argc, char** argv) noexcept {
     std::string table;
     for (int threads : opt.threads) {
       Engine engine(make_config(threads, opt.rule), grains, walls);
+      if (threads == opt.threads.front())
+        std::printf("pair selection: %s\n", engine.vector_pair_selection() ? "AVX-512" : "scalar");
       for (std::size_t w = 0; w < windows.size(); ++w) {
         auto status = engine.Advance(windows[w].start - engine.step());
         if (!status.ok) throw std::runtime_error(status.message);

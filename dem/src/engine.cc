@@ -21,6 +21,16 @@
 #define IMPACTFIT_SIMD_CLONES
 #endif
 
+// The overlap test of the pair pass with AVX-512 gathers and compress-stores
+// (x86-64 with GCC or Clang; chosen at run time when the CPU has AVX-512
+// F/VL/BW, scalar otherwise). It evaluates the same IEEE expressions as the
+// scalar loop (|xi - xj|^2 < (ri + rj)^2, no FMA), so it selects the same pairs
+// in the same order: the results do not depend on the path.
+#if defined(__GNUC__) && defined(__x86_64__)
+#define IMPACTFIT_AVX512_SELECT 1
+#include <immintrin.h>
+#endif
+
 namespace impactfit::dem {
 namespace {
 
@@ -194,6 +204,10 @@ Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& part
   id_.resize(n_);
   slot_of_id_.resize(n_);
   grain_contacts_.assign(n_, 0);
+#if IMPACTFIT_AVX512_SELECT
+  avx512_select_ = config.vector_pair_selection && __builtin_cpu_supports("avx512f") &&
+                   __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw");
+#endif
   double r_min = std::numeric_limits<double>::infinity();
   double sum_d = 0.0;
   for (std::size_t i = 0; i < n_; ++i) {
@@ -517,6 +531,7 @@ void Engine::Rebuild() {
   for (ContactBatch& batch : batches_) batch.Reserve(max_block_pairs);
   GrowTo(nbr_j_, num_pairs);
   GrowTo(pair_contact_, num_pairs);
+  GrowTo(pair_owner_, num_pairs);
   GrowTo(pair_spring_, num_pairs);
   const std::size_t num_wall_pairs = wall_offset_[n_];
   GrowTo(wall_id_, num_wall_pairs);
@@ -539,6 +554,7 @@ void Engine::Rebuild() {
       for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
         const std::uint32_t j = buf[p - base];
         nbr_j_[p] = j;
+        pair_owner_[p] = static_cast<std::uint32_t>(i);
         pair_contact_[p] = 0;
         pair_spring_[p] = Vec3{};
         if (old_contact_offset_[n_] == 0) continue;
@@ -688,6 +704,59 @@ IMPACTFIT_SIMD_CLONES void ContactBatchKernel(ContactBatch& b, std::size_t m, co
   }
 }
 
+#if IMPACTFIT_AVX512_SELECT
+// Pairs [p_begin, p_end) of a block: writes the overlapping ones' slots and
+// owners at b_pair/b_owner (in pair order) and returns their number; the
+// slots of pairs not overlapping but still flagged in contact (just opened)
+// go to `opened` (in pair order), their number to *num_opened.
+__attribute__((target("avx512f,avx512vl,avx512bw"))) std::size_t SelectOverlapsAvx512(
+    std::uint32_t p_begin, std::uint32_t p_end, const std::uint32_t* __restrict nbr,
+    const std::uint32_t* __restrict owner, const Vec3* __restrict pos, const double* __restrict rad,
+    const std::uint8_t* __restrict contact, std::uint32_t* __restrict b_pair,
+    std::uint32_t* __restrict b_owner, std::uint32_t* __restrict opened, std::size_t* num_opened) {
+  const double* base = &pos[0].x;
+  const __m256i three = _mm256_set1_epi32(3);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  std::size_t m = 0, o = 0;
+  for (std::uint32_t p = p_begin; p < p_end; p += 8) {
+    const std::uint32_t rem = p_end - p;
+    const __mmask8 live = rem >= 8 ? __mmask8{0xFF} : static_cast<__mmask8>((1u << rem) - 1u);
+    const __m256i j = _mm256_maskz_loadu_epi32(live, nbr + p);
+    const __m256i i = _mm256_maskz_loadu_epi32(live, owner + p);
+    const __m256i j3 = _mm256_mullo_epi32(j, three);
+    const __m256i i3 = _mm256_mullo_epi32(i, three);
+    const __m512d zero = _mm512_setzero_pd();
+    const __m512d dx = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, live, i3, base, 8),
+                                     _mm512_mask_i32gather_pd(zero, live, j3, base, 8));
+    const __m512d dy = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, live, i3, base + 1, 8),
+                                     _mm512_mask_i32gather_pd(zero, live, j3, base + 1, 8));
+    const __m512d dz = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, live, i3, base + 2, 8),
+                                     _mm512_mask_i32gather_pd(zero, live, j3, base + 2, 8));
+    const __m512d rs = _mm512_add_pd(_mm512_mask_i32gather_pd(zero, live, i, rad, 8),
+                                     _mm512_mask_i32gather_pd(zero, live, j, rad, 8));
+    // (dx*dx + dy*dy) + dz*dz, as Norm2 evaluates it.
+    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                     _mm512_mul_pd(dz, dz));
+    const __mmask8 hit = _mm512_mask_cmp_pd_mask(live, d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
+    const __m256i slots = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(p)), lane);
+    _mm256_mask_compressstoreu_epi32(b_pair + m, hit, slots);
+    _mm256_mask_compressstoreu_epi32(b_owner + m, hit, i);
+    m += static_cast<std::size_t>(__builtin_popcount(hit));
+    std::uint64_t flags = 0;
+    std::memcpy(&flags, contact + p, rem >= 8 ? 8 : rem);
+    const __mmask8 in_contact = static_cast<__mmask8>(
+        _mm_test_epi8_mask(_mm_cvtsi64_si128(static_cast<long long>(flags)), _mm_set1_epi8(1)) & live);
+    const __mmask8 open = static_cast<__mmask8>(in_contact & ~hit);
+    if (open != 0) {
+      _mm256_mask_compressstoreu_epi32(opened + o, open, slots);
+      o += static_cast<std::size_t>(__builtin_popcount(open));
+    }
+  }
+  *num_opened = o;
+  return m;
+}
+#endif
+
 void Engine::ComputePairForces() {
   const double dt = dt_;
   const double mu = config_.material.grain_friction;
@@ -709,6 +778,8 @@ void Engine::ComputePairForces() {
   std::uint8_t* __restrict rev_contact = rev_contact_.data();
   Vec3* __restrict own_force = force_.data();
   std::uint8_t* __restrict own_contacts = grain_contacts_.data();
+  [[maybe_unused]] const std::uint32_t* __restrict owner = pair_owner_.data();
+  [[maybe_unused]] const bool avx512 = avx512_select_;
 #pragma omp for schedule(static)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t blk = static_cast<std::size_t>(bs);
@@ -739,7 +810,34 @@ void Engine::ComputePairForces() {
     //     only for an overlapping one (in piles a third of the pairs overlap,
     //     so a branch on the test is mispredicted often). The rare branch
     //     left is the contact that has just opened.
+    // A contact that opened: its remaining tangential spring energy is lost.
+    auto open_contact = [&](std::uint32_t p, double ri, double rj) {
+      const double rs = ri + rj;
+      const double rr = ri * rj / rs;
+      const double ktp = kt.a_N_per_m2 * rr + kt.b_N_per_m2 * rs + kt.c_N_per_m;
+      friction += 0.5 * ktp * Norm2(spring[p]);
+      spring[p] = Vec3{};
+      contact[p] = 0;
+      rev_force[rev_slot[p]] = Vec3{};
+      rev_contact[rev_slot[p]] = 0;
+    };
     std::size_t m = 0;
+#if IMPACTFIT_AVX512_SELECT
+    if (avx512) {
+      for (std::size_t i = begin; i < end; ++i) {
+        own_force[i] = Vec3{};
+        own_contacts[i] = 0;
+      }
+      std::size_t num_opened = 0;
+      std::uint32_t* opened = batch.opened.data();
+      m = SelectOverlapsAvx512(offset[begin], offset[end], nbr, owner, pos, rad, contact, b_pair,
+                               b_owner, opened, &num_opened);
+      for (std::size_t k = 0; k < num_opened; ++k) {
+        const std::uint32_t p = opened[k];
+        open_contact(p, rad[owner[p]], rad[nbr[p]]);
+      }
+    } else
+#endif
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3 xi = pos[i];
       const double ri = rad[i];
@@ -753,17 +851,7 @@ void Engine::ComputePairForces() {
         b_pair[m] = p;
         b_owner[m] = static_cast<std::uint32_t>(i);
         m += overlapping ? 1 : 0;
-        if (!overlapping & (contact[p] != 0)) {
-          // The contact opened: its remaining tangential spring energy is lost.
-          const double rj = rad[j];
-          const double rr = ri * rj / rs;
-          const double ktp = kt.a_N_per_m2 * rr + kt.b_N_per_m2 * rs + kt.c_N_per_m;
-          friction += 0.5 * ktp * Norm2(spring[p]);
-          spring[p] = Vec3{};
-          contact[p] = 0;
-          rev_force[rev_slot[p]] = Vec3{};
-          rev_contact[rev_slot[p]] = 0;
-        }
+        if (!overlapping & (contact[p] != 0)) open_contact(p, ri, rad[j]);
       }
     }
     // 1b. The overlapping pairs' data into the batch (no data-dependent branch).
@@ -1341,7 +1429,7 @@ double Engine::bytes_per_particle() const {
   bytes += Bytes(pos_) + Bytes(vel_) + Bytes(force_) + Bytes(ref_pos_) + Bytes(radius_) +
            Bytes(inv_mass_) + Bytes(id_) + Bytes(slot_of_id_) + Bytes(grain_contacts_) +
            Bytes(mark_);
-  bytes += Bytes(nbr_offset_) + Bytes(nbr_j_) + Bytes(pair_contact_) + Bytes(pair_spring_) +
+  bytes += Bytes(nbr_offset_) + Bytes(nbr_j_) + Bytes(pair_owner_) + Bytes(pair_contact_) + Bytes(pair_spring_) +
            Bytes(rev_offset_) + Bytes(rev_slot_) +
            Bytes(rev_force_) + Bytes(rev_contact_);
   bytes += Bytes(old_contact_offset_) + Bytes(old_contact_other_) + Bytes(old_contact_spring_);

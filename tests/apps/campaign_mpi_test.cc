@@ -58,14 +58,15 @@ class CampaignMpi : public CliFixture {
  protected:
   void SetUp() override {
     CliFixture::SetUp();
-    // M4 (L = 24 m) costs about 8 times the others: it is handed out first,
-    // and is still running when the first small case is written (the kill
-    // needs about a second to reach the ranks through mpirun).
+    // M4 (L = 60 m, 15,445 grains, ~2.3 s) costs about 20 times the others:
+    // it is handed out first, and is still running when the first small case
+    // is written (the kill needs about a second to reach the ranks through
+    // mpirun; at L = 24 m, ~1 s since the engine of session 4, it was not).
     std::ofstream(dir_ / "c.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
                                      "M1,A,1,60,3,0.45,4,\n"
                                      "M2,A,1,90,3,0.45,2,\n"
                                      "M3,A,1,60,4,0.45,4,\n"
-                                     "M4,A,1,60,24,0.45,4,\n";
+                                     "M4,A,1,60,60,0.45,4,\n";
   }
   std::string Args(const fs::path& out) const {
     return "campaign " + (dir_ / "c.csv").string() + " --preset quick --t-end 0.1 --threads 1 -o " +

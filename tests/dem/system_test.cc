@@ -172,6 +172,46 @@ TEST(SystemTest, ResultsAreBitwiseIdenticalForAnyThreadCount) {
   }
 }
 
+TEST(SystemTest, VectorPairSelectionGivesTheScalarBits) {
+  // The AVX-512 overlap test (engine.cc) against the scalar loop, with
+  // contacts closing and opening (the packing thrown sideways into a wall),
+  // rebuilds and reorders, on 1 and 2 threads. On a CPU without AVX-512
+  // both runs take the scalar path (recorded as a property).
+  Scene s = SettlingScene(0.5, 3, 2.0);
+  s.config.reorder_every_rebuilds = 1;
+  s.config.time_step_safety = 0.2;
+  s.config.skin_m = 0.006;
+  for (auto& g : s.grains) g.velocity_m_per_s = {3.0, 0.0, -1.0};
+  for (int threads : {1, 2}) {
+    s.config.threads = threads;
+    std::vector<std::vector<Vec3>> finals;
+    std::vector<double> energies;
+    std::vector<std::int64_t> contacts;
+    for (bool vector : {true, false}) {
+      s.config.vector_pair_selection = vector;
+      Engine e(s.config, s.grains, s.walls);
+      if (vector) {
+        ::testing::Test::RecordProperty("avx512_selection", e.vector_pair_selection() ? 1 : 0);
+      } else {
+        EXPECT_FALSE(e.vector_pair_selection());
+      }
+      ASSERT_TRUE(e.Advance(200).ok);
+      EXPECT_GT(e.neighbour_rebuilds(), 3);
+      std::vector<Vec3> x(e.size());
+      for (std::size_t i = 0; i < e.size(); ++i) x[i] = e.position(i);
+      finals.push_back(x);
+      energies.push_back(e.energy().friction_dissipated_J);
+      contacts.push_back(e.contacts());
+    }
+    EXPECT_GT(contacts[0], 0);
+    EXPECT_GT(energies[0], 0.0);  // contacts slid (and opened, losing their spring energy)
+    EXPECT_EQ(std::memcmp(finals[1].data(), finals[0].data(), finals[0].size() * sizeof(Vec3)), 0)
+        << threads << " thread(s)";
+    EXPECT_EQ(energies[1], energies[0]);
+    EXPECT_EQ(contacts[1], contacts[0]);
+  }
+}
+
 TEST(SystemTest, BlowUpGuardFiresOnATooLargeTimeStep) {
   Scene s = SettlingScene(0.5, 5);
   for (auto& g : s.grains) g.velocity_m_per_s = {0.0, 0.0, -5.0};

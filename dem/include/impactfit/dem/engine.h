@@ -74,7 +74,7 @@ struct WallGeometry {
 // Per-thread scratch of the force pass: one block's overlapping pairs in
 // structure-of-arrays form (see ComputePairForces).
 struct ContactBatch {
-  std::vector<std::uint32_t> pair, owner;
+  std::vector<std::uint32_t> pair, owner, opened;
   std::vector<double> dx, dy, dz, rs, rr, rmin, meff, vx, vy, vz, sx, sy, sz;
   std::vector<double> fx, fy, fz, overlap, elastic, friction, damping;
   // Grows (never shrinks) to hold n pairs; sizes are capacities here.
@@ -83,12 +83,13 @@ struct ContactBatch {
     const std::size_t c = n + n / 4 + 16;
     pair.resize(c);
     owner.resize(c);
+    opened.resize(c);
     for (auto* v : {&dx, &dy, &dz, &rs, &rr, &rmin, &meff, &vx, &vy, &vz, &sx, &sy, &sz, &fx, &fy,
                     &fz, &overlap, &elastic, &friction, &damping}) {
       v->resize(c);
     }
   }
-  std::size_t Bytes() const { return pair.size() * (2 * sizeof(std::uint32_t) + 20 * sizeof(double)); }
+  std::size_t Bytes() const { return pair.size() * (3 * sizeof(std::uint32_t) + 20 * sizeof(double)); }
 };
 
 // Per-thread scratch of the integration of one block: per-component copies
@@ -186,6 +187,8 @@ class Engine {
   }
   std::size_t neighbour_pairs() const { return nbr_j_.size(); }
   std::int64_t neighbour_rebuilds() const { return rebuilds_; }
+  // True when the pair pass runs its AVX-512 overlap test (config.h).
+  bool vector_pair_selection() const { return avx512_select_; }
   std::int64_t reorders() const { return reorders_; }
   const PhaseTimes& phase_times() const { return phase_times_; }
   // Heap bytes held by the engine (vector capacities), per particle.
@@ -242,6 +245,8 @@ class Engine {
   std::vector<std::uint32_t> nbr_offset_, nbr_j_;
   std::vector<std::uint8_t> pair_contact_;
   std::vector<Vec3> pair_spring_;
+  std::vector<std::uint32_t> pair_owner_;  // the row (grain i) of each listed pair
+  bool avx512_select_ = false;             // the pair selection's AVX-512 path (run-time check)
   // Reverse slots (CSR by the pair's second grain, in pair-list order): the
   // slot of each pair, and per slot the pair's force on its owner (+0 when
   // not in contact) and whether it is in contact.
