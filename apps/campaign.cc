@@ -127,7 +127,7 @@ void AddCampaignCommand(CLI::App& app, Runner* runner) {
                 "Print each case's particles, dt, time limit and upper-bound particle-steps and the "
                 "campaign's estimated CPU time; run nothing, write nothing");
   cmd->add_option("--ns-per-particle-step", cfg->ns_per_particle_step,
-                  "With --plan: CPU ns per particle-step (default 81, measured on the quick "
+                  "With --plan: CPU ns per particle-step (default 60, measured on the quick "
                   "campaign, 1 thread per job; docs/performance.md)");
   cmd->add_option("--steps-ratio", cfg->steps_ratio,
                   "With --plan: steps run / upper-bound steps, as runs stop at rest (default 0.418, "

@@ -16,12 +16,12 @@
 // of its time limit where quick's stops at 0.368 (docs/performance.md,
 // "Campaign wall times"), so the same ratio is used for both presets.
 //
-// The ns per particle-step default (81) is the CPU cost measured on that
-// same quick campaign with the engine of session 3: 5.47e9 particle-steps in
-// 445 s of stepping (sum of the runs' run_wall_s with 2 jobs x 1 thread on
-// an idle 2-core machine; session 2's engine: 100). The paper preset's runs
-// cost about the same (84.6 ns on T01, 80-92 ns over the resolution study's
-// D/h0 0.067 runs: docs/performance.md).
+// The ns per particle-step default (60) is the CPU cost measured on that
+// same quick campaign with the engine of session 4: 5.47e9 particle-steps in
+// 327 s of stepping (sum of the runs' run_wall_s with 2 jobs x 1 thread on
+// an idle 2-core machine; session 3's engine: 81, session 2's: 100). The
+// paper preset's runs cost about the same (docs/performance.md, "Campaign
+// wall times").
 // The confined tests (one per porosity) are listed but not costed: a few per
 // cent of a campaign (docs/campaign.md).
 #pragma once
@@ -33,7 +33,7 @@
 namespace impactfit::apps {
 
 struct CampaignPlanOptions {
-  double ns_per_particle_step = 81.0;   // CPU ns per particle-step
+  double ns_per_particle_step = 60.0;   // CPU ns per particle-step
   double steps_ratio = 0.418;           // actual / upper-bound particle-steps
 };
 

@@ -130,7 +130,7 @@ TEST_F(CampaignPlanCli, WholeCampaignNeedsNoOutputFolderAndDefaultsAreStated) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(Rows(r.out).size(), 80u);
   EXPECT_NE(r.out.find("preset quick"), std::string::npos);
-  EXPECT_NE(r.out.find("x 81 ns = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("x 60 ns = "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("x 0.418 (steps ratio"), std::string::npos) << r.out;
   EXPECT_EQ(FileCount(), 0u);
 }
