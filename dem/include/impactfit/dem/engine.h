@@ -30,9 +30,14 @@
 // (contact_law.h is branch-free for this); each pair force is summed into the
 // owner's force in list order and written into the pair's reverse slot (the
 // reverse slots list, per grain, the pairs where it is the second grain, in
-// pair-list order; a slot not in contact holds +0). The gather pass then, per
-// block, subtracts for each grain its reverse slots in order (read in
-// sequence, no branch), adds its wall contacts (the block's candidates in
+// pair-list order; a slot not in contact holds +0). The overlap test that
+// picks the batch's pairs runs 8 pairs at a time with AVX-512 gathers and
+// compress-stores when the CPU has AVX-512 (scalar and branch-free
+// otherwise; the same pairs in the same order either way). The gather pass
+// then, per block, subtracts for each grain its reverse slots in order (all
+// of them in sequence in a dense block; in a block that was sparse at the
+// previous step only those whose contact flag is set, found 8 flags at a
+// time: f - (+0) = f, so the same bits), adds its wall contacts (the block's candidates in
 // list order), and integrates the block: the kick and drift run over the
 // block's 3·m contiguous position/velocity/force components with SIMD (the
 // Vec3 arrays viewed as flat double arrays), the per-grain sums after them in
