@@ -206,7 +206,8 @@ Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& part
   grain_contacts_.assign(n_, 0);
 #if IMPACTFIT_AVX512_SELECT
   avx512_select_ = config.vector_pair_selection && __builtin_cpu_supports("avx512f") &&
-                   __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw");
+                   __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
+                   __builtin_cpu_supports("popcnt");
 #endif
   double r_min = std::numeric_limits<double>::infinity();
   double sum_d = 0.0;
@@ -709,7 +710,7 @@ IMPACTFIT_SIMD_CLONES void ContactBatchKernel(ContactBatch& b, std::size_t m, co
 // owners at b_pair/b_owner (in pair order) and returns their number; the
 // slots of pairs not overlapping but still flagged in contact (just opened)
 // go to `opened` (in pair order), their number to *num_opened.
-__attribute__((target("avx512f,avx512vl,avx512bw"))) std::size_t SelectOverlapsAvx512(
+__attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t SelectOverlapsAvx512(
     std::uint32_t p_begin, std::uint32_t p_end, const std::uint32_t* __restrict nbr,
     const std::uint32_t* __restrict owner, const Vec3* __restrict pos, const double* __restrict rad,
     const std::uint8_t* __restrict contact, std::uint32_t* __restrict b_pair,
@@ -1035,7 +1036,10 @@ void Engine::GatherIntegrate(bool first) {
           std::memcpy(&flags, rev_contact + q, sizeof flags);  // bytes 0 or 1, little-endian
           const std::uint32_t count = q_end - q;
           if (count < 8) flags &= (std::uint64_t{1} << (8 * count)) - 1;
-          gc += std::popcount(flags);
+          // The flags are bytes 0 or 1: their sum is the top byte of
+          // flags x 0x0101...01 (a multiply, not a library popcount on
+          // baseline x86-64).
+          gc += static_cast<int>((flags * 0x0101010101010101ULL) >> 56);
           while (flags != 0) {
             f -= rev_force[q + static_cast<std::uint32_t>(std::countr_zero(flags)) / 8];
             flags &= flags - 1;
