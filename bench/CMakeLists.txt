@@ -20,7 +20,9 @@ add_library(impactfit_resolution_table STATIC resolution_table.cc)
 target_include_directories(impactfit_resolution_table PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(impactfit_resolution_table PRIVATE impactfit_core impactfit_warnings)
 add_library(impactfit_resolution_study STATIC resolution_study.cc)
-target_link_libraries(impactfit_resolution_study PUBLIC impactfit_resolution_table
-  PRIVATE impactfit_cli impactfit_warnings)
+# impactfit_cli is public: the study's config takes its cost defaults from
+# apps/campaign_plan.h (CampaignPlanOptions), as `campaign --plan` does.
+target_link_libraries(impactfit_resolution_study PUBLIC impactfit_resolution_table impactfit_cli
+  PRIVATE impactfit_warnings)
 impactfit_add_bench(resolution_study SOURCES resolution_study_main.cc
   LIBS impactfit_resolution_study impactfit_core CLI11::CLI11)

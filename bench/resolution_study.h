@@ -40,6 +40,8 @@
 #include <string>
 #include <vector>
 
+#include "campaign_plan.h"
+
 namespace impactfit::bench {
 
 struct ResolutionStudyConfig {
@@ -58,8 +60,8 @@ struct ResolutionStudyConfig {
   bool plan_only = false;
   std::filesystem::path campaign_path;  // empty: the packaged paper80.csv
   // For --plan, as `campaign --plan` (apps/campaign_plan.h).
-  double ns_per_particle_step = 81.0;
-  double steps_ratio = 0.418;
+  double ns_per_particle_step = apps::CampaignPlanOptions{}.ns_per_particle_step;
+  double steps_ratio = apps::CampaignPlanOptions{}.steps_ratio;
 
   // "field = value; must be ..." for each violated rule.
   std::vector<std::string> Validate() const;

@@ -807,10 +807,6 @@ void Engine::ComputePairForces() {
     double* __restrict b_sx = batch.sx.data();
     double* __restrict b_sy = batch.sy.data();
     double* __restrict b_sz = batch.sz.data();
-    // 1a. Branch-free: every listed pair is written at slot m, and m moves on
-    //     only for an overlapping one (in piles a third of the pairs overlap,
-    //     so a branch on the test is mispredicted often). The rare branch
-    //     left is the contact that has just opened.
     // A contact that opened: its remaining tangential spring energy is lost.
     auto open_contact = [&](std::uint32_t p, double ri, double rj) {
       const double rs = ri + rj;
@@ -822,13 +818,19 @@ void Engine::ComputePairForces() {
       rev_force[rev_slot[p]] = Vec3{};
       rev_contact[rev_slot[p]] = 0;
     };
+    for (std::size_t i = begin; i < end; ++i) {
+      own_force[i] = Vec3{};
+      own_contacts[i] = 0;
+    }
+    // 1a. The overlapping pairs' slots and owners, in pair order: 8 pairs at a
+    //     time with AVX-512, or a scalar loop. Both are branch-free: every
+    //     listed pair is written at slot m, and m moves on only for an
+    //     overlapping one (in piles a third of the pairs overlap, so a branch
+    //     on the test is mispredicted often). The rare branch left is the
+    //     contact that has just opened.
     std::size_t m = 0;
 #if IMPACTFIT_AVX512_SELECT
     if (avx512) {
-      for (std::size_t i = begin; i < end; ++i) {
-        own_force[i] = Vec3{};
-        own_contacts[i] = 0;
-      }
       std::size_t num_opened = 0;
       std::uint32_t* opened = batch.opened.data();
       m = SelectOverlapsAvx512(offset[begin], offset[end], nbr, owner, pos, rad, contact, b_pair,
@@ -842,8 +844,6 @@ void Engine::ComputePairForces() {
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3 xi = pos[i];
       const double ri = rad[i];
-      own_force[i] = Vec3{};
-      own_contacts[i] = 0;
       for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
         const std::uint32_t j = nbr[p];
         const Vec3 d = xi - pos[j];
@@ -963,6 +963,9 @@ IMPACTFIT_SIMD_CLONES void IntegrateBlock(
   }
 }
 
+static_assert(std::endian::native == std::endian::little,
+              "GatherIntegrate reads the contact flags as little-endian words");
+
 void Engine::GatherIntegrate(bool first) {
   const double dt = dt_;
   const double k1 = first ? 0.0 : 0.5 * dt;
@@ -1014,7 +1017,6 @@ void Engine::GatherIntegrate(bool first) {
     const std::size_t begin = b * kBlockSize;
     const std::size_t end = std::min(begin + kBlockSize, n);
     IntegrateScratch& scratch = integrate_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
-    static_assert(std::endian::native == std::endian::little, "the flag words are read little-endian");
     // (a) Reverse pairs: own pairs were summed by the pair pass; subtract
     //     the reverse ones in slot order. The slots of the pairs not in
     //     contact hold +0, and f - (+0) = f exactly, so visiting all slots or
