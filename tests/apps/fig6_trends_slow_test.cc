@@ -16,7 +16,9 @@
 //   alpha0 series C19, C23, C27, C31   alpha0 = 40, 60, 80, 90 deg
 //   h0 series     C23, C39, C55        h0 = 3, 4, 5 m (h0 = 2 m left out: its
 //                                      quick rows cost 3-9x a reference run)
-//   L series      C66, C67, C23, C68   L = 15, 30, 60, 120 m
+//   L series      C66, C67, C23, C68   L = 15, 30, 60, 120 m, seeds 1-5 (the
+//                                      f_res plateau is a statement about
+//                                      means: one quick run of C23 scatters 14 %)
 // Measured values and the command: docs/campaign.md, "Fig. 6 trends".
 #include <gtest/gtest.h>
 
@@ -40,13 +42,13 @@ struct Row {
 
 class Fig6Trends : public CliFixture {
  protected:
-  std::map<std::string, Row> RunCases(const std::vector<std::string>& ids) {
+  std::map<std::string, Row> RunCases(const std::vector<std::string>& ids, int seed) {
     std::string list;
     for (const auto& id : ids) list += (list.empty() ? "" : ",") + id;
-    const fs::path out = dir_ / "runs";
+    const fs::path out = dir_ / ("runs_seed" + std::to_string(seed));
     const Result r = Run("campaign " + data::DefaultCampaignPath().string() +
-                         " --preset quick --jobs 2 --threads 1 --seed 1 --cases " + list +
-                         " -o " + out.string());
+                         " --preset quick --jobs 2 --threads 1 --seed " + std::to_string(seed) +
+                         " --cases " + list + " -o " + out.string());
     EXPECT_EQ(r.code, 0) << r.out << r.err;
     std::string files;
     for (const auto& id : ids) files += " " + (out / (id + ".h5")).string();
@@ -72,30 +74,30 @@ class Fig6Trends : public CliFixture {
   }
 };
 
-// Seed scatter of the reference case C23 at quick, measured with
-//   impactfit campaign data/campaigns/paper80.csv --preset quick --cases C23
-//     --threads 1 --seed S -o seedS          (S = 1..5), then `impactfit extract`:
-//   f_res = 460.1, 560.1, 417.7, 430.6, 446.9 kN/m: mean 463, sd 56.6 (12.2 %)
-//   f_max = 2596, 2348, 1440, 1806, 1944 kN/m (sd ~22 %)
-//   t_p   = 0.067, 0.102, 0.061, 0.042, 0.055 s: sd 0.022 s
-//   h_res = 3.69, 4.12, 4.22, 3.54, 4.38 m: sd 0.36 m (9 %)
-// and of C19 (alpha0 40, seeds 1..3): t_p = 0.070, 0.111, 0.086 s (sd 0.021 s).
-// The L check compares two single runs, so the scatter of their ratio is
-// sqrt(2) x 12.2 % = 17.3 %; the tolerance is two of those (a 95 % band).
-constexpr double kFresSeedSigmaRel = 0.122;
-constexpr double kFresRatioTolerance = 2.0 * 1.4142 * kFresSeedSigmaRel;  // 0.345
+// Seed scatter of f_res at quick, measured on the reference case C23 with
+//   impactfit simulate --case C23 --preset quick --threads 1 --seed S   (S = 1..5)
+// (f_res = 470.5, 534.5, 383.8, 385.5, 440.6 kN/m: mean 443.0, sd 63.1, i.e.
+// 14.3 %; docs/campaign.md "Fig. 6 trends"). The L checks compare means over
+// seeds 1-5 of two cases, so the scatter of their ratio is
+// sqrt(2) x sigma / sqrt(5); the tolerance is two of those (a 95 % band):
+// 1.265 sigma.
+constexpr double kFresSeedSigmaRel = 0.143;
+constexpr int kLSeeds = 5;
+constexpr double kFresMeanRatioTolerance =
+    2.0 * 1.4142 * kFresSeedSigmaRel / 2.2361;  // / sqrt(kLSeeds): 0.181
 
 TEST_F(Fig6Trends, HoldOnAQuickSubsetOfTheCampaign) {
   const std::vector<std::string> ids = {"C21", "C22", "C23", "C24", "C19", "C27", "C31",
                                         "C39", "C55", "C66", "C67", "C68"};
-  // One seed (1) per case: every trend below holds on it, but not every step
-  // is resolved beyond the seed scatter above (docs/campaign.md, "Fig. 6
-  // trends", lists each margin): t_p between alpha0 40, 60 and 80 deg (3 and
-  // 16 ms apart, sd 21-22 ms) and between u0 8 and 12 (15 ms), and f_res
-  // between h0 4 and 5 m (125 kN/m, ~1 sd of a difference), are regression
-  // checks of this seed, not resolved trends. Resolving them needs several
-  // seeds per case (about 3x this test's cost) or a finer preset.
-  const auto r = RunCases(ids);
+  // One seed (1) per case for the u0, alpha0 and h0 series: every trend there
+  // holds on it, but not every step is resolved beyond the seed scatter
+  // (docs/campaign.md, "Fig. 6 trends", lists each margin): t_p between
+  // alpha0 40, 60 and 80 deg (3 and 16 ms apart, sd 21-22 ms) and between u0
+  // 8 and 12 (15 ms), and f_res between h0 4 and 5 m (119 kN/m, ~1 sd of a
+  // difference), are regression checks of this seed, not resolved trends. Resolving them needs several
+  // seeds per case (about 3x this test's cost) or a finer preset. The L series
+  // runs seeds 2-5 as well (below).
+  const auto r = RunCases(ids, 1);
   auto print = [&r](const std::string& id) {
     const Row& x = r.at(id);
     return id + ": f_max " + std::to_string(x.f_max) + " t_p " + std::to_string(x.t_p) +
@@ -123,14 +125,39 @@ TEST_F(Fig6Trends, HoldOnAQuickSubsetOfTheCampaign) {
     EXPECT_GT(r.at(h0[i]).f_res, r.at(h0[i - 1]).f_res) << all;
     EXPECT_GT(r.at(h0[i]).h_res, r.at(h0[i - 1]).h_res) << all;
   }
-  // Beyond L = 30 m the residual force no longer depends on L: L = 30 and
-  // 120 m within the seed-scatter band of L = 60 m; below it, it does (L = 15 m well
-  // under L = 30 m), so the check can tell the two regimes apart.
-  const double ref = r.at("C23").f_res;
-  const double tol = kFresRatioTolerance;
-  EXPECT_NEAR(r.at("C67").f_res / ref, 1.0, tol) << all;
-  EXPECT_NEAR(r.at("C68").f_res / ref, 1.0, tol) << all;
-  EXPECT_LT(r.at("C66").f_res / ref, 1.0 - tol) << all;
+  // The paper (Sect. 3.2, Fig. 6e): the residual force increases with L,
+  // "although this dependency vanishes for L sufficiently large (L > 30 m)".
+  // On means over seeds 1-5 of the L series: L = 120 m within the band of
+  // L = 60 m (the plateau); L = 15 m well under L = 30 m and under L = 60 m
+  // (the dependence below it); L = 30 m not above the plateau. (Whether
+  // L = 30 m itself is on the plateau is not claimed: at quick it sits about
+  // 12 % under L = 60 m, docs/campaign.md.)
+  const std::vector<std::string> l_series = {"C66", "C67", "C23", "C68"};
+  static_assert(kLSeeds == 5, "the tolerance divides by sqrt(5)");
+  std::map<std::string, std::vector<double>> f_res;
+  for (const auto& id : l_series) f_res[id].push_back(r.at(id).f_res);
+  for (int seed = 2; seed <= kLSeeds; ++seed) {
+    const auto rs = RunCases(l_series, seed);
+    for (const auto& id : l_series) {
+      f_res[id].push_back(rs.at(id).f_res);
+      all += "seed " + std::to_string(seed) + " " + id + ": f_res " +
+             std::to_string(rs.at(id).f_res) + "\n";
+    }
+  }
+  std::map<std::string, double> mean;
+  for (const auto& [id, v] : f_res) {
+    double sum = 0;
+    for (const double x : v) sum += x;
+    mean[id] = sum / static_cast<double>(v.size());
+    all += id + ": mean f_res over seeds 1-5 " + std::to_string(mean[id]) + "\n";
+  }
+  std::cout << all;
+  const double tol = kFresMeanRatioTolerance;
+  const double ref = mean.at("C23");
+  EXPECT_NEAR(mean.at("C68") / ref, 1.0, tol) << all;
+  EXPECT_LT(mean.at("C66") / ref, 1.0 - tol) << all;
+  EXPECT_LT(mean.at("C66") / mean.at("C67"), 1.0 - tol) << all;
+  EXPECT_LT(mean.at("C67") / ref, 1.0 + tol) << all;
 }
 
 }  // namespace
