@@ -66,6 +66,7 @@ int PlanCampaign(const CampaignConfig& cfg) {
   if (cfg.resume) v.Add("--plan: cannot be combined with --resume (the plan runs nothing)");
   v.ThrowIfAny();
   const CampaignSetup setup = PrepareCampaign(cfg);
+  if (cfg.ns_per_particle_step.empty()) o.ns_per_particle_step = DefaultNsPerParticleStep(setup.preset);
   PrintCampaignPlan(setup, o, std::cout);
   std::cout << std::flush;
   return 0;
@@ -127,8 +128,8 @@ void AddCampaignCommand(CLI::App& app, Runner* runner) {
                 "Print each case's particles, dt, time limit and upper-bound particle-steps and the "
                 "campaign's estimated CPU time; run nothing, write nothing");
   cmd->add_option("--ns-per-particle-step", cfg->ns_per_particle_step,
-                  "With --plan: CPU ns per particle-step (default 60, measured on the quick "
-                  "campaign, 1 thread per job; docs/performance.md)");
+                  "With --plan: CPU ns per particle-step (default: the preset's, quick 60, paper 85, "
+                  "measured with 2 jobs x 1 thread; docs/performance.md)");
   cmd->add_option("--steps-ratio", cfg->steps_ratio,
                   "With --plan: steps run / upper-bound steps, as runs stop at rest (default 0.418, "
                   "measured on the quick campaign; docs/performance.md)");

@@ -18,6 +18,8 @@ std::string Duration(double s) {
 
 }  // namespace
 
+double DefaultNsPerParticleStep(const std::string& preset) { return preset == "paper" ? 85.0 : 60.0; }
+
 CampaignPlanTotals PlanTotals(const CampaignSetup& setup, const CampaignPlanOptions& options) {
   CampaignPlanTotals t;
   for (const CostEstimate& c : setup.costs) {

@@ -16,24 +16,37 @@
 // of its time limit where quick's stops at 0.368 (docs/performance.md,
 // "Campaign wall times"), so the same ratio is used for both presets.
 //
-// The ns per particle-step default (60) is the CPU cost measured on that
-// same quick campaign with the engine of session 4: 5.47e9 particle-steps in
-// 327 s of stepping (sum of the runs' run_wall_s with 2 jobs x 1 thread on
-// an idle 2-core machine; session 3's engine: 81, session 2's: 100). The
-// paper preset's runs cost about the same (docs/performance.md, "Campaign
-// wall times").
+// The ns per particle-step default depends on the preset, because the cost
+// per particle-step grows with the scene (the engine is memory-bound once
+// a scene outgrows the cache, and two jobs share it):
+//  - quick, 60: the CPU cost measured on that same quick campaign with the
+//    engine of session 4: 5.47e9 particle-steps in 327 s of stepping (sum of
+//    the runs' run_wall_s with 2 jobs x 1 thread on an idle 2-core machine;
+//    session 3's engine: 81, session 2's: 100); its scenes hold 3,500-20,000
+//    grains;
+//  - paper, 85: the same engine and host on paper-preset scenes of
+//    30,000-50,000 grains, 2 jobs x 1 thread: 85-88 ns on the 48,000-grain
+//    h0 = 2 m rows, 63-74 ns on T01 (31,866 grains); a slower host
+//    (session 5) gave 112-131 ns on those rows (docs/performance.md,
+//    "Campaign wall times").
+// `--ns-per-particle-step` replaces the default with one figure.
 // The confined tests (one per porosity) are listed but not costed: a few per
 // cent of a campaign (docs/campaign.md).
 #pragma once
 
 #include <ostream>
+#include <string>
 
 #include "campaign_run.h"
 
 namespace impactfit::apps {
 
+// The default CPU ns per particle-step of a preset's runs (above): 85 for
+// "paper", 60 for "quick" and anything else.
+double DefaultNsPerParticleStep(const std::string& preset);
+
 struct CampaignPlanOptions {
-  double ns_per_particle_step = 60.0;   // CPU ns per particle-step
+  double ns_per_particle_step = 60.0;   // CPU ns per particle-step (campaign --plan: the preset's default)
   double steps_ratio = 0.418;           // actual / upper-bound particle-steps
 };
 

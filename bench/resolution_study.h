@@ -60,7 +60,7 @@ struct ResolutionStudyConfig {
   bool plan_only = false;
   std::filesystem::path campaign_path;  // empty: the packaged paper80.csv
   // For --plan, as `campaign --plan` (apps/campaign_plan.h).
-  double ns_per_particle_step = apps::CampaignPlanOptions{}.ns_per_particle_step;
+  double ns_per_particle_step = apps::DefaultNsPerParticleStep("paper");  // the study's runs are paper-sized
   double steps_ratio = apps::CampaignPlanOptions{}.steps_ratio;
 
   // "field = value; must be ..." for each violated rule.

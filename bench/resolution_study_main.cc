@@ -89,7 +89,7 @@ int main(int argc, char** argv) noexcept {
                  "output interval and at-rest rule): a row '(quick)' per case");
     app.add_flag("--plan", plan,
                  "Print every run's particles, particle-steps and estimated CPU time (" +
-                     impactfit::scene::FormatNumber(plan_defaults.ns_per_particle_step) +
+                     impactfit::scene::FormatNumber(impactfit::apps::DefaultNsPerParticleStep("paper")) +
                      " ns per particle-step x steps ratio " +
                      impactfit::scene::FormatNumber(plan_defaults.steps_ratio) +
                      ", as campaign --plan); run nothing");

@@ -135,6 +135,22 @@ TEST_F(CampaignPlanCli, WholeCampaignNeedsNoOutputFolderAndDefaultsAreStated) {
   EXPECT_EQ(FileCount(), 0u);
 }
 
+TEST_F(CampaignPlanCli, TheCpuCostPerParticleStepIsThePresets) {
+  // Paper-sized scenes cost more per particle-step than quick ones (the
+  // engine is memory-bound on them): the plan costs each preset at its own
+  // measured figure, and --ns-per-particle-step overrides it.
+  const Result quick = Run("campaign " + Campaign() + " --plan --preset quick --cases C23");
+  const Result paper = Run("campaign " + Campaign() + " --plan --preset paper --cases C23");
+  const Result given =
+      Run("campaign " + Campaign() + " --plan --preset paper --cases C23 --ns-per-particle-step 120");
+  ASSERT_EQ(quick.code, 0) << quick.err;
+  ASSERT_EQ(paper.code, 0) << paper.err;
+  ASSERT_EQ(given.code, 0) << given.err;
+  EXPECT_NE(quick.out.find("x 60 ns = "), std::string::npos) << quick.out;
+  EXPECT_NE(paper.out.find("x 85 ns = "), std::string::npos) << paper.out;
+  EXPECT_NE(given.out.find("x 120 ns = "), std::string::npos) << given.out;
+}
+
 TEST_F(CampaignPlanCli, BadOptionsAreRefused) {
   const Result ns = Run("campaign " + Campaign() + " --plan --ns-per-particle-step -3 --steps-ratio 2");
   EXPECT_EQ(ns.code, 2);
