@@ -17,8 +17,8 @@
 // "Campaign wall times"), so the same ratio is used for both presets.
 //
 // The ns per particle-step default depends on the preset, because the cost
-// per particle-step grows with the scene (the engine is memory-bound once
-// a scene outgrows the cache, and two jobs share it):
+// per particle-step grows with the scene (bigger scenes outgrow the cache,
+// and their compacted piles hold more contacts per grain):
 //  - quick, 60: the CPU cost measured on that same quick campaign with the
 //    engine of session 4: 5.47e9 particle-steps in 327 s of stepping (sum of
 //    the runs' run_wall_s with 2 jobs x 1 thread on an idle 2-core machine;
