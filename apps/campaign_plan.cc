@@ -4,6 +4,7 @@
 #include <string>
 
 #include "impactfit/core/format.h"
+#include "impactfit/impact/presets.h"
 #include "impactfit/scene/scene_config.h"
 
 namespace impactfit::apps {
@@ -18,7 +19,10 @@ std::string Duration(double s) {
 
 }  // namespace
 
-double DefaultNsPerParticleStep(const std::string& preset) { return preset == "paper" ? 85.0 : 60.0; }
+double DefaultNsPerParticleStep(const std::string& preset) {
+  const impact::Preset* p = impact::FindPreset(preset);
+  return p != nullptr ? p->plan_ns_per_particle_step : CampaignPlanOptions{}.ns_per_particle_step;
+}
 
 CampaignPlanTotals PlanTotals(const CampaignSetup& setup, const CampaignPlanOptions& options) {
   CampaignPlanTotals t;

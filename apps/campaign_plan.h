@@ -41,8 +41,9 @@
 
 namespace impactfit::apps {
 
-// The default CPU ns per particle-step of a preset's runs (above): 85 for
-// "paper", 60 for "quick" and anything else.
+// The default CPU ns per particle-step of a preset's runs (above): the
+// preset table's plan_ns_per_particle_step (quick 60, paper 85); 60 for an
+// unknown name.
 double DefaultNsPerParticleStep(const std::string& preset);
 
 struct CampaignPlanOptions {

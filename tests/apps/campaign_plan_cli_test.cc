@@ -136,9 +136,9 @@ TEST_F(CampaignPlanCli, WholeCampaignNeedsNoOutputFolderAndDefaultsAreStated) {
 }
 
 TEST_F(CampaignPlanCli, TheCpuCostPerParticleStepIsThePresets) {
-  // Paper-sized scenes cost more per particle-step than quick ones (the
-  // engine is memory-bound on them): the plan costs each preset at its own
-  // measured figure, and --ns-per-particle-step overrides it.
+  // Paper-sized scenes cost more per particle-step than quick ones (bigger
+  // scenes, more contacts per grain in their piles): the plan costs each
+  // preset at its own measured figure, and --ns-per-particle-step overrides it.
   const Result quick = Run("campaign " + Campaign() + " --plan --preset quick --cases C23");
   const Result paper = Run("campaign " + Campaign() + " --plan --preset paper --cases C23");
   const Result given =

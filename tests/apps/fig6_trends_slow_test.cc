@@ -83,8 +83,7 @@ class Fig6Trends : public CliFixture {
 // 1.265 sigma.
 constexpr double kFresSeedSigmaRel = 0.143;
 constexpr int kLSeeds = 5;
-constexpr double kFresMeanRatioTolerance =
-    2.0 * 1.4142 * kFresSeedSigmaRel / 2.2361;  // / sqrt(kLSeeds): 0.181
+const double kFresMeanRatioTolerance = 2.0 * std::sqrt(2.0 / kLSeeds) * kFresSeedSigmaRel;  // 0.181
 
 TEST_F(Fig6Trends, HoldOnAQuickSubsetOfTheCampaign) {
   const std::vector<std::string> ids = {"C21", "C22", "C23", "C24", "C19", "C27", "C31",
@@ -94,9 +93,9 @@ TEST_F(Fig6Trends, HoldOnAQuickSubsetOfTheCampaign) {
   // (docs/campaign.md, "Fig. 6 trends", lists each margin): t_p between
   // alpha0 40, 60 and 80 deg (3 and 16 ms apart, sd 21-22 ms) and between u0
   // 8 and 12 (15 ms), and f_res between h0 4 and 5 m (119 kN/m, ~1 sd of a
-  // difference), are regression checks of this seed, not resolved trends. Resolving them needs several
-  // seeds per case (about 3x this test's cost) or a finer preset. The L series
-  // runs seeds 2-5 as well (below).
+  // difference), are regression checks of this seed, not resolved trends.
+  // Resolving them needs several seeds per case (about 3x this test's cost)
+  // or a finer preset. The L series runs seeds 2-5 as well (below).
   const auto r = RunCases(ids, 1);
   auto print = [&r](const std::string& id) {
     const Row& x = r.at(id);
@@ -133,7 +132,6 @@ TEST_F(Fig6Trends, HoldOnAQuickSubsetOfTheCampaign) {
   // L = 30 m itself is on the plateau is not claimed: at quick it sits about
   // 12 % under L = 60 m, docs/campaign.md.)
   const std::vector<std::string> l_series = {"C66", "C67", "C23", "C68"};
-  static_assert(kLSeeds == 5, "the tolerance divides by sqrt(5)");
   std::map<std::string, std::vector<double>> f_res;
   for (const auto& id : l_series) f_res[id].push_back(r.at(id).f_res);
   for (int seed = 2; seed <= kLSeeds; ++seed) {
