@@ -138,6 +138,15 @@ Options Parse(int argc, char** argv) {
 
 }  // namespace
 
+// "a+b+..": the number of blocks of each thread's range.
+std::string Counts(const std::vector<std::size_t>& bounds) {
+  std::string s;
+  for (std::size_t t = 0; t + 1 < bounds.size(); ++t) {
+    s += (t ? "+" : "") + std::to_string(bounds[t + 1] - bounds[t]);
+  }
+  return s;
+}
+
 int main(int argc, char** argv) noexcept {
   try {
     const Options opt = Parse(argc, argv);
@@ -306,7 +315,9 @@ int main(int argc, char** argv) noexcept {
                        Ns(ph.rebuild_s - phases0.rebuild_s, n, opt.steps) + " | " +
                        Ns(ph.pair_forces_s - phases0.pair_forces_s, n, opt.steps) + " | " +
                        Ns(ph.gather_integrate_s - phases0.gather_integrate_s, n, opt.steps) +
-                       " | " + Ns(ph.measure_s - phases0.measure_s, n, opt.steps) + " |\n";
+                       " | " + Ns(ph.measure_s - phases0.measure_s, n, opt.steps) + " | " +
+                       Counts(engine.pair_block_bounds()) + " / " +
+                       Counts(engine.gather_block_bounds()) + " |\n";
       }
       std::vector<Vec3> final_pos(engine.size());
       for (std::size_t i = 0; i < engine.size(); ++i) final_pos[i] = engine.position(i);
@@ -323,7 +334,7 @@ int main(int argc, char** argv) noexcept {
     std::printf("dt = %.4g s, %.1f steps per contact (shortest contact)\n\n", dt, steps_per_contact);
     std::printf("| window | threads | steps | wall s | cpu s | ns/particle-step (wall) | cpu ns/particle-step/thread | speed-up (wall) | contacts/grain | pairs/grain | bytes/grain | rebuilds |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n%s", table.c_str());
-    std::printf("\nns per particle-step by phase:\n\n| window | threads | rebuild | pair forces | gather+walls+integrate | reductions |\n|---|---|---|---|---|---|\n%s", phase_lines.c_str());
+    std::printf("\nns per particle-step by phase:\n\n| window | threads | rebuild | pair forces | gather+walls+integrate | reductions | blocks per thread at the end (pair / gather pass) |\n|---|---|---|---|---|---|---|\n%s", phase_lines.c_str());
     std::printf("\nfinal positions bitwise identical across thread counts: %s\n",
                 identical ? "yes" : "NO");
     // FNV-1a over the final positions' bytes: compares builds of the engine

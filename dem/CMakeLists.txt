@@ -2,6 +2,7 @@
 # walls, neighbour search, integrator, probes. Knows nothing of files or fits.
 add_library(impactfit_dem
   src/config.cc
+  src/block_balance.cc
   src/engine.cc
   src/packing.cc)
 target_include_directories(impactfit_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <utility>
 
+#include "impactfit/dem/block_balance.h"
+
 // AVX2/AVX-512 clones with run-time dispatch (GCC). Clang 14 cannot clone
 // function templates, so a clang build (the fuzz build) uses one baseline
 // version; the results are the same bits either way (-ffp-contract=off).
@@ -629,6 +631,9 @@ void Engine::Rebuild() {
     }
   }
   max_disp2_ = 0.0;
+  const std::size_t team = static_cast<std::size_t>(team_);
+  BalanceBlocks(pair_blocks_, pair_busy_, num_blocks(), team);
+  BalanceBlocks(gather_blocks_, gather_busy_, num_blocks(), team);
 }
 
 void Engine::Reorder() {
@@ -765,7 +770,6 @@ void Engine::ComputePairForces() {
   const StiffnessCoefficients kn = kn_rule_, kt = kt_rule_;
   const bool damping = damping_;
   const double zn2 = 2.0 * zeta_n_, zt2 = 2.0 * zeta_t_;
-  const std::int64_t nb = static_cast<std::int64_t>(num_blocks());
   const Vec3* __restrict pos = pos_.data();
   const Vec3* __restrict vel = vel_.data();
   const double* __restrict rad = radius_.data();
@@ -781,11 +785,13 @@ void Engine::ComputePairForces() {
   std::uint8_t* __restrict own_contacts = grain_contacts_.data();
   [[maybe_unused]] const std::uint32_t* __restrict owner = pair_owner_.data();
   [[maybe_unused]] const bool avx512 = avx512_select_;
-#pragma omp for schedule(static)
-  for (std::int64_t bs = 0; bs < nb; ++bs) {
-    const std::size_t blk = static_cast<std::size_t>(bs);
+  const int thread = omp_get_thread_num();
+  const std::size_t first_block = pair_blocks_[static_cast<std::size_t>(thread)];
+  const std::size_t last_block = pair_blocks_[static_cast<std::size_t>(thread) + 1];
+  const double busy_start = omp_get_wtime();
+  for (std::size_t blk = first_block; blk < last_block; ++blk) {
     BlockSums& s = block_[blk];
-    ContactBatch& batch = batches_[static_cast<std::size_t>(omp_get_thread_num())];
+    ContactBatch& batch = batches_[static_cast<std::size_t>(thread)];
     double elastic = 0.0, friction = 0.0, damp = 0.0;
     s.tripped = false;
     const std::size_t begin = blk * kBlockSize;
@@ -911,6 +917,9 @@ void Engine::ComputePairForces() {
     s.friction = friction;
     s.damping = damp;
   }
+  pair_busy_[static_cast<std::size_t>(thread)] += omp_get_wtime() - busy_start;
+  // Every pair force is written before any thread gathers.
+#pragma omp barrier
 }
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are viewed as flat double arrays");
@@ -980,7 +989,6 @@ void Engine::GatherIntegrate(bool first) {
   const CoordinationProbe* spheres = config_.probes.coordination.data();
   const std::size_t* height_wall = height_wall_.data();
   const WallGeometry* walls = walls_.data();
-  const std::int64_t nb = static_cast<std::int64_t>(num_blocks());
   const std::size_t n = n_;
   Vec3* __restrict pos = pos_.data();
   Vec3* __restrict vel = vel_.data();
@@ -1001,9 +1009,11 @@ void Engine::GatherIntegrate(bool first) {
   Vec3* block_wall_force = block_wall_force_.data();
   double* block_height = block_height_.data();
   std::int64_t* block_sphere = block_sphere_.data();
-#pragma omp for schedule(static)
-  for (std::int64_t bs = 0; bs < nb; ++bs) {
-    const std::size_t b = static_cast<std::size_t>(bs);
+  const int thread = omp_get_thread_num();
+  const std::size_t first_block = gather_blocks_[static_cast<std::size_t>(thread)];
+  const std::size_t last_block = gather_blocks_[static_cast<std::size_t>(thread) + 1];
+  const double busy_start = omp_get_wtime();
+  for (std::size_t b = first_block; b < last_block; ++b) {
     BlockSums& s = blocks[b];
     double kinetic = 0.0, grav = 0.0, max_disp2 = 0.0, friction = 0.0, damp = 0.0, elastic = 0.0;
     std::int64_t contacts = 0;
@@ -1016,7 +1026,7 @@ void Engine::GatherIntegrate(bool first) {
     for (std::size_t k = 0; k < 2 * num_spheres; ++k) sphere[k] = 0;
     const std::size_t begin = b * kBlockSize;
     const std::size_t end = std::min(begin + kBlockSize, n);
-    IntegrateScratch& scratch = integrate_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
+    IntegrateScratch& scratch = integrate_scratch_[static_cast<std::size_t>(thread)];
     // (a) Reverse pairs: own pairs were summed by the pair pass; subtract
     //     the reverse ones in slot order. The slots of the pairs not in
     //     contact hold +0, and f - (+0) = f exactly, so visiting all slots or
@@ -1161,6 +1171,7 @@ void Engine::GatherIntegrate(bool first) {
     s.friction += friction;
     s.damping += damp;
   }
+  gather_busy_[static_cast<std::size_t>(thread)] += omp_get_wtime() - busy_start;
 }
 
 void Engine::Measure() {
@@ -1265,11 +1276,11 @@ StepStatus Engine::StepOnce() {
     phase_times_.rebuild_s += t1 - t0;
     t0 = t1;
   }
-  // One thread team for both passes (one fork/join per step). Each pass is
-  // a worksharing loop over the fixed blocks with a static schedule: every
-  // thread takes one contiguous range of blocks, the same in both passes
-  // (its grains stay in its cache); the implicit barrier of the pair pass
-  // makes every pair force visible to the gather.
+  // One thread team for both passes (one fork/join per step). In each pass
+  // every thread takes one contiguous range of blocks, kept from one rebuild
+  // to the next (its grains stay in its cache) and balanced at each rebuild
+  // (Rebuild, BalanceBlocks); the barrier that ends the pair pass makes
+  // every pair force visible to the gather.
   double t1 = t0;
   const bool first = first_step_;
 #pragma omp parallel num_threads(team_) if (team_ > 1)

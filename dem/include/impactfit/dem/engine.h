@@ -41,9 +41,12 @@
 // list order), and integrates the block: the kick and drift run over the
 // block's 3·m contiguous position/velocity/force components with SIMD (the
 // Vec3 arrays viewed as flat double arrays), the per-grain sums after them in
-// the scalar order. Both passes are worksharing loops of one thread team per
-// step (static schedule: each thread one contiguous range of blocks, the same
-// in both passes).
+// the scalar order. Both passes run in one thread team per step, each thread
+// over one contiguous range of blocks per pass; the ranges are re-balanced
+// at every list rebuild from each thread's busy time in that pass since the
+// last one (block_balance.h), so that neither thread waits long at the barrier
+// between the passes when the contacts crowd at one end of the grain order
+// or one core runs slower.
 //
 // Determinism. Results are bitwise identical for any number of threads: the
 // grains are split into fixed blocks of kBlockSize (independent of the thread
@@ -196,6 +199,10 @@ class Engine {
   bool vector_pair_selection() const { return avx512_select_; }
   std::int64_t reorders() const { return reorders_; }
   const PhaseTimes& phase_times() const { return phase_times_; }
+  // The blocks (of kBlockSize grains, in slot order) each thread runs in the
+  // pair pass and in the gather pass: thread t has [b[t], b[t + 1]).
+  const std::vector<std::size_t>& pair_block_bounds() const { return pair_blocks_; }
+  const std::vector<std::size_t>& gather_block_bounds() const { return gather_blocks_; }
   // Heap bytes held by the engine (vector capacities), per particle.
   double bytes_per_particle() const;
 
@@ -213,8 +220,9 @@ class Engine {
 
   void Rebuild();
   void Reorder();
-  // The two passes of a step; called by every thread of StepOnce's team
-  // (orphaned worksharing loops over the blocks, static schedule).
+  // The two passes of a step; called by every thread of StepOnce's team,
+  // each thread over its range of blocks (pair_blocks_, gather_blocks_).
+  // ComputePairForces ends with a barrier.
   void ComputePairForces();
   void GatherIntegrate(bool first);
   bool CheckGuards(std::string* message);
@@ -285,6 +293,12 @@ class Engine {
 
   // Per-block reductions (fixed blocks => deterministic sums).
   std::vector<BlockSums> block_;
+  // Thread t runs blocks [pair_blocks_[t], pair_blocks_[t + 1]) in the pair
+  // pass and [gather_blocks_[t], gather_blocks_[t + 1]) in the gather pass;
+  // *_busy_[t] is its time in that pass since the ranges were set (at the
+  // last rebuild: BalanceBlocks in engine.cc).
+  std::vector<std::size_t> pair_blocks_, gather_blocks_;
+  std::vector<double> pair_busy_, gather_busy_;
   std::vector<Vec3> block_wall_force_;    // [block * walls + w]
   std::vector<double> block_height_;      // [block * height probes + h]
   std::vector<std::int64_t> block_sphere_;  // [block * spheres + s] * 2: grains, contacts
