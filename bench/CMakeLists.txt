@@ -26,3 +26,7 @@ target_link_libraries(impactfit_resolution_study PUBLIC impactfit_resolution_tab
   PRIVATE impactfit_warnings)
 impactfit_add_bench(resolution_study SOURCES resolution_study_main.cc
   LIBS impactfit_resolution_study impactfit_core CLI11::CLI11)
+
+# The machine's own 2-thread ceiling (trivially parallel work), to read
+# dem_bench's speed-up against.
+impactfit_add_bench(scaling_probe SOURCES scaling_probe.cc LIBS OpenMP::OpenMP_CXX)

@@ -6,7 +6,7 @@
 namespace impactfit::dem {
 
 void BalanceBlocks(std::vector<std::size_t>& bounds, std::vector<double>& busy,
-                   std::size_t num_blocks, std::size_t team) {
+                   std::size_t num_blocks, std::size_t team, double tolerance) {
   const bool measured =
       bounds.size() == team + 1 && bounds.front() == 0 && bounds.back() == num_blocks &&
       busy.size() == team &&
@@ -19,6 +19,11 @@ void BalanceBlocks(std::vector<std::size_t>& bounds, std::vector<double>& busy,
   }
   std::vector<double> cumulative(team + 1, 0.0);
   for (std::size_t t = 0; t < team; ++t) cumulative[t + 1] = cumulative[t] + busy[t];
+  const double busiest = *std::max_element(busy.begin(), busy.end());
+  if (busiest <= (1.0 + tolerance) * cumulative[team] / static_cast<double>(team)) {
+    busy.assign(team, 0.0);
+    return;
+  }
   std::vector<std::size_t> next(team + 1, 0);
   next[team] = num_blocks;
   std::size_t r = 0;  // the old range holding the new boundary

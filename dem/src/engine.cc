@@ -632,8 +632,9 @@ void Engine::Rebuild() {
   }
   max_disp2_ = 0.0;
   const std::size_t team = static_cast<std::size_t>(team_);
-  BalanceBlocks(pair_blocks_, pair_busy_, num_blocks(), team);
-  BalanceBlocks(gather_blocks_, gather_busy_, num_blocks(), team);
+  // Each pass's split moves only if its busiest thread ran 3 % over the mean.
+  BalanceBlocks(pair_blocks_, pair_busy_, num_blocks(), team, 0.03);
+  BalanceBlocks(gather_blocks_, gather_busy_, num_blocks(), team, 0.03);
 }
 
 void Engine::Reorder() {
