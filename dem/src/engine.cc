@@ -289,6 +289,41 @@ Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& part
   Rebuild();
 }
 
+#if IMPACTFIT_AVX512_SELECT
+// The candidate test of the list build over the slots [begin, end) of a run
+// of cells, 16 at a time: the same single-precision expressions as the
+// scalar loop in Rebuild, |x_i - x_k|^2 < (r_i' + r_k)^2 with the squares
+// summed (dx dx + dy dy) + dz dz, and, for the grain's own cell, only the
+// grains after it (items[k] > i). Writes the hits' slots at `out` in order
+// (storing 16 lanes: out has room past the bound) and returns their number.
+__attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t ScanCellRunAvx512(
+    std::uint32_t begin, std::uint32_t end, bool later_only, const float* __restrict px,
+    const float* __restrict py, const float* __restrict pz, const float* __restrict pr,
+    const std::uint32_t* __restrict items, std::uint32_t i, float xi, float yi, float zi, float ri,
+    std::uint32_t* __restrict out) {
+  const __m512 vx = _mm512_set1_ps(xi), vy = _mm512_set1_ps(yi), vz = _mm512_set1_ps(zi);
+  const __m512 vr = _mm512_set1_ps(ri);
+  const __m512i vi = _mm512_set1_epi32(static_cast<int>(i));
+  std::size_t m = 0;
+  for (std::uint32_t k = begin; k < end; k += 16) {
+    const std::uint32_t rem = end - k;
+    const __mmask16 live = rem >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << rem) - 1u);
+    const __m512 dx = _mm512_sub_ps(vx, _mm512_maskz_loadu_ps(live, px + k));
+    const __m512 dy = _mm512_sub_ps(vy, _mm512_maskz_loadu_ps(live, py + k));
+    const __m512 dz = _mm512_sub_ps(vz, _mm512_maskz_loadu_ps(live, pz + k));
+    const __m512 cut = _mm512_add_ps(vr, _mm512_maskz_loadu_ps(live, pr + k));
+    const __m512 d2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)),
+                                    _mm512_mul_ps(dz, dz));
+    __mmask16 hit = _mm512_mask_cmp_ps_mask(live, d2, _mm512_mul_ps(cut, cut), _CMP_LT_OQ);
+    const __m512i slots = _mm512_maskz_loadu_epi32(live, items + k);
+    if (later_only) hit = static_cast<__mmask16>(hit & _mm512_cmpgt_epu32_mask(slots, vi));
+    _mm512_storeu_si512(out + m, _mm512_maskz_compress_epi32(hit, slots));
+    m += static_cast<std::size_t>(__builtin_popcount(hit));
+  }
+  return m;
+}
+#endif
+
 void Engine::Rebuild() {
   ++rebuilds_;
   const bool reorder = config_.reorder_every_rebuilds > 0 &&
@@ -419,21 +454,23 @@ void Engine::Rebuild() {
   const std::uint32_t* __restrict items = cell_items_.data();
   const Vec3* __restrict pos = pos_.data();
   const double* __restrict rad = radius_.data();
-  GrowTo(cell_xyzr_, n_);
-  {
-    FloatVec4* __restrict packed = cell_xyzr_.data();
-    for (std::size_t k = 0; k < n_; ++k) {
-      const std::uint32_t j = items[k];
-      packed[k] = {static_cast<float>(pos[j].x - lo.x), static_cast<float>(pos[j].y - lo.y),
-                   static_cast<float>(pos[j].z - lo.z), static_cast<float>(rad[j])};
-    }
+  GrowTo(cell_xyzr_, 4 * n_);
+  float* __restrict px = cell_xyzr_.data();
+  float* __restrict py = px + n_;
+  float* __restrict pz = py + n_;
+  float* __restrict pr = pz + n_;
+  for (std::size_t k = 0; k < n_; ++k) {
+    const std::uint32_t j = items[k];
+    px[k] = static_cast<float>(pos[j].x - lo.x);
+    py[k] = static_cast<float>(pos[j].y - lo.y);
+    pz[k] = static_cast<float>(pos[j].z - lo.z);
+    pr[k] = static_cast<float>(rad[j]);
   }
   // Rounding: each coordinate (|x| <= extent) and radius carries a relative
   // error <= 2^-24, the difference and the sum a few more; 8 x extent x 2^-24
   // bounds them all with room to spare.
   const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 2.0 * max_radius_m_ + skin});
   const double slack = 8.0 * (extent + 2.0 * max_radius_m_ + skin) * 0x1p-24;
-  const FloatVec4* __restrict packed = cell_xyzr_.data();
   // Appends row i's pairs to `rows` and returns their number. The candidate
   // runs are listed first (their total bounds the row), then scanned with a
   // branch-free append into `scratch` (grown to the bound, never shrunk).
@@ -470,17 +507,28 @@ void Engine::Rebuild() {
     const float yi = static_cast<float>(pos[i].y - lo.y);
     const float zi = static_cast<float>(pos[i].z - lo.z);
     const float ri = static_cast<float>(rad[i] + skin + slack);
-    if (scratch.size() < bound) scratch.resize(2 * bound);
+    // Room for a whole vector past the bound (the AVX-512 scan stores 16).
+    if (scratch.size() < bound + 16) scratch.resize(2 * bound + 16);
     std::uint32_t* __restrict out = scratch.data();
     std::size_t m = 0;
-    for (int r = 0; r < num_runs; ++r) {
-      const bool later_only = runs[r].later_only;
-      for (std::uint32_t k = runs[r].begin; k < runs[r].end; ++k) {
-        const float dx = xi - packed[k].x, dy = yi - packed[k].y, dz = zi - packed[k].z;
-        const float cut = ri + packed[k].r;
-        const bool hit = dx * dx + dy * dy + dz * dz < cut * cut && (!later_only || items[k] > i);
-        out[m] = items[k];
-        m += hit ? 1 : 0;
+#if IMPACTFIT_AVX512_SELECT
+    if (avx512_select_) {
+      for (int r = 0; r < num_runs; ++r) {
+        m += ScanCellRunAvx512(runs[r].begin, runs[r].end, runs[r].later_only, px, py, pz, pr, items,
+                               static_cast<std::uint32_t>(i), xi, yi, zi, ri, out + m);
+      }
+    } else
+#endif
+    {
+      for (int r = 0; r < num_runs; ++r) {
+        const bool later_only = runs[r].later_only;
+        for (std::uint32_t k = runs[r].begin; k < runs[r].end; ++k) {
+          const float dx = xi - px[k], dy = yi - py[k], dz = zi - pz[k];
+          const float cut = ri + pr[k];
+          const bool hit = dx * dx + dy * dy + dz * dz < cut * cut && (!later_only || items[k] > i);
+          out[m] = items[k];
+          m += hit ? 1 : 0;
+        }
       }
     }
     rows.insert(rows.end(), out, out + m);
@@ -543,7 +591,7 @@ void Engine::Rebuild() {
   GrowTo(wall_spring_, num_wall_pairs);
 
   // 5. Copy, carrying the history over from the pairs' previous slots.
-#pragma omp parallel for schedule(dynamic, 1) num_threads(team_) if (team_ > 1)
+#pragma omp parallel for schedule(static) num_threads(team_) if (team_ > 1)
   for (std::int64_t bs = 0; bs < nb; ++bs) {
     const std::size_t b = static_cast<std::size_t>(bs);
     const std::size_t begin = b * kBlockSize;

@@ -71,9 +71,10 @@ struct EngineConfig {
   // Particles are sorted along cells every this many rebuilds (0: never).
   int reorder_every_rebuilds = 4;
   // The pair pass tests the listed pairs for overlap 8 at a time with AVX-512
-  // gathers when the CPU has AVX-512 F/VL/BW (x86-64, GCC or Clang builds);
-  // false forces the scalar loop. Both select the same pairs in the same
-  // order: the results are the same bits (SystemTest.VectorPairSelection...).
+  // gathers, and the list build tests its candidates 16 at a time, when the
+  // CPU has AVX-512 F/VL/BW (x86-64, GCC or Clang builds); false forces the
+  // scalar loops. Both select the same pairs in the same order: the results
+  // are the same bits (SystemTest.VectorPairSelection...).
   bool vector_pair_selection = true;
   // Guard rail: an overlap beyond this fraction of the smaller radius stops
   // the run (a sign that the time step is too large).

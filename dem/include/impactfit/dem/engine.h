@@ -14,8 +14,9 @@
 // cut-off 2·r_max + skin) builds a half Verlet list over a half stencil (a
 // grain's own cell, later slots only, and the 13 cells after it, scanned as
 // 6 runs of cells contiguous in memory from a packed single-precision copy of
-// positions and radii in cell order, with the cut-off widened by a bound on
-// the rounding): each pair closer than r_i + r_j + skin is listed once, in
+// positions and radii in cell order (structure of arrays; 16 candidates at a
+// time with AVX-512 when the CPU has it, the same test as the scalar loop),
+// with the cut-off widened by a bound on the rounding): each pair closer than r_i + r_j + skin is listed once, in
 // the row of its "owner" i, in a fixed order; grain-wall candidates
 // likewise. The lists are rebuilt (in parallel, per block) when a grain has
 // moved more than skin/2 since the last build; every
@@ -286,7 +287,9 @@ class Engine {
   std::vector<IntegrateScratch> integrate_scratch_;  // one per thread
   // Cell list.
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_, old_slot_of_new_;
-  std::vector<FloatVec4> cell_xyzr_;  // grains in cell order: position - grid origin, radius
+  // Grains in cell order, single precision, structure of arrays: x, y, z
+  // (position - grid origin) and radius, n_ floats each.
+  std::vector<float> cell_xyzr_;
   Vec3 grid_origin_;
   double cell_size_ = 0.0;
   std::int64_t grid_dims_[3] = {1, 1, 1};
