@@ -1086,35 +1086,55 @@ void Engine::GatherIntegrate(bool first) {
     //     and only the set bytes are visited. Dense (a pile): every slot, in
     //     sequence, without branches.
     const bool sparse = 8 * s.contacts < static_cast<std::int64_t>(rev_offset[end] - rev_offset[begin]);
-    for (std::size_t i = begin; i < end; ++i) {
-      Vec3 f = force[i];
-      const int own = grain_contacts[i];
-      int gc = own;
-      const std::uint32_t q_end = rev_offset[i + 1];
-      if (sparse) {
-        for (std::uint32_t q = rev_offset[i]; q < q_end; q += 8) {
-          std::uint64_t flags;
-          std::memcpy(&flags, rev_contact + q, sizeof flags);  // bytes 0 or 1, little-endian
-          const std::uint32_t count = q_end - q;
-          if (count < 8) flags &= (std::uint64_t{1} << (8 * count)) - 1;
-          // The flags are bytes 0 or 1: their sum is the top byte of
-          // flags x 0x0101...01 (a multiply, not a library popcount on
-          // baseline x86-64).
-          gc += static_cast<int>((flags * 0x0101010101010101ULL) >> 56);
-          while (flags != 0) {
-            f -= rev_force[q + static_cast<std::uint32_t>(std::countr_zero(flags)) / 8];
-            flags &= flags - 1;
+    // A sparse block whose reverse slots are all out of contact (a block of
+    // grains in free flight) has nothing to subtract: one OR over its flags
+    // (8 bytes at a time) instead of a pass per grain.
+    bool any_reverse = true;
+    if (sparse) {
+      std::uint64_t any = 0;
+      const std::uint32_t q_end = rev_offset[end];
+      std::uint32_t q = rev_offset[begin];
+      for (; q + 8 <= q_end; q += 8) {
+        std::uint64_t flags;
+        std::memcpy(&flags, rev_contact + q, sizeof flags);
+        any |= flags;
+      }
+      for (; q < q_end; ++q) any |= rev_contact[q];
+      any_reverse = any != 0;
+    }
+    if (!any_reverse) {
+      for (std::size_t i = begin; i < end; ++i) contacts += grain_contacts[i];
+    } else {
+      for (std::size_t i = begin; i < end; ++i) {
+        Vec3 f = force[i];
+        const int own = grain_contacts[i];
+        int gc = own;
+        const std::uint32_t q_end = rev_offset[i + 1];
+        if (sparse) {
+          for (std::uint32_t q = rev_offset[i]; q < q_end; q += 8) {
+            std::uint64_t flags;
+            std::memcpy(&flags, rev_contact + q, sizeof flags);  // bytes 0 or 1, little-endian
+            const std::uint32_t count = q_end - q;
+            if (count < 8) flags &= (std::uint64_t{1} << (8 * count)) - 1;
+            // The flags are bytes 0 or 1: their sum is the top byte of
+            // flags x 0x0101...01 (a multiply, not a library popcount on
+            // baseline x86-64).
+            gc += static_cast<int>((flags * 0x0101010101010101ULL) >> 56);
+            while (flags != 0) {
+              f -= rev_force[q + static_cast<std::uint32_t>(std::countr_zero(flags)) / 8];
+              flags &= flags - 1;
+            }
+          }
+        } else {
+          for (std::uint32_t q = rev_offset[i]; q < q_end; ++q) {
+            f -= rev_force[q];
+            gc += rev_contact[q];
           }
         }
-      } else {
-        for (std::uint32_t q = rev_offset[i]; q < q_end; ++q) {
-          f -= rev_force[q];
-          gc += rev_contact[q];
-        }
+        force[i] = f;
+        grain_contacts[i] = static_cast<std::uint8_t>(std::min(gc, 255));
+        contacts += own;
       }
-      force[i] = f;
-      grain_contacts[i] = static_cast<std::uint8_t>(std::min(gc, 255));
-      contacts += own;
     }
     // (b) Grain-wall contacts, over the block's candidates in list order
     //     (grain by grain, as the forces and energies were summed before).

@@ -38,7 +38,8 @@
 // then, per block, subtracts for each grain its reverse slots in order (all
 // of them in sequence in a dense block; in a block that was sparse at the
 // previous step only those whose contact flag is set, found 8 flags at a
-// time: f - (+0) = f, so the same bits), adds its wall contacts (the block's candidates in
+// time, and none when the block's flags are all clear: f - (+0) = f, so the
+// same bits), adds its wall contacts (the block's candidates in
 // list order), and integrates the block: the kick and drift run over the
 // block's 3·m contiguous position/velocity/force components with SIMD (the
 // Vec3 arrays viewed as flat double arrays), the per-grain sums after them in
