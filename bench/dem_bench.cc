@@ -136,8 +136,6 @@ Options Parse(int argc, char** argv) {
   return o;
 }
 
-}  // namespace
-
 // "a+b+..": the number of blocks of each thread's range.
 std::string Counts(const std::vector<std::size_t>& bounds) {
   std::string s;
@@ -146,6 +144,8 @@ std::string Counts(const std::vector<std::size_t>& bounds) {
   }
   return s;
 }
+
+}  // namespace
 
 int main(int argc, char** argv) noexcept {
   try {

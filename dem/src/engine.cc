@@ -290,6 +290,7 @@ Engine::Engine(const EngineConfig& config, const std::vector<ParticleInit>& part
 }
 
 #if IMPACTFIT_AVX512_SELECT
+namespace {
 // The candidate test of the list build over the slots [begin, end) of a run
 // of cells, 16 at a time: the same single-precision expressions as the
 // scalar loop in Rebuild, |x_i - x_k|^2 < (r_i' + r_k)^2 with the squares
@@ -322,6 +323,7 @@ __attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t ScanCell
   }
   return m;
 }
+}  // namespace
 #endif
 
 void Engine::Rebuild() {

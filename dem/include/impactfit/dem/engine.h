@@ -16,8 +16,9 @@
 // 6 runs of cells contiguous in memory from a packed single-precision copy of
 // positions and radii in cell order (structure of arrays; 16 candidates at a
 // time with AVX-512 when the CPU has it, the same test as the scalar loop),
-// with the cut-off widened by a bound on the rounding): each pair closer than r_i + r_j + skin is listed once, in
-// the row of its "owner" i, in a fixed order; grain-wall candidates
+// with the cut-off widened by a bound on the rounding): each pair closer
+// than r_i + r_j + skin is listed once, in the row of its "owner" i, in a
+// fixed order; grain-wall candidates
 // likewise. The lists are rebuilt (in parallel, per block) when a grain has
 // moved more than skin/2 since the last build; every
 // `reorder_every_rebuilds` rebuilds the grains are first sorted by cell (a
@@ -151,9 +152,6 @@ class Engine {
  public:
   struct FloatVec3 {
     float x, y, z;
-  };
-  struct FloatVec4 {
-    float x, y, z, r;
   };
 
   static constexpr std::size_t kBlockSize = 128;
