@@ -473,6 +473,17 @@ void Engine::Rebuild() {
   // bounds them all with room to spare.
   const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 2.0 * max_radius_m_ + skin});
   const double slack = 8.0 * (extent + 2.0 * max_radius_m_ + skin) * 0x1p-24;
+  // The pair pass's single-precision pre-test (SelectCandidatesAvx512) works
+  // on absolute coordinates, which stay within skin/2 of this box until the
+  // next build: |x| <= X. Each coordinate and radius then carries an error
+  // <= 2^-24 X (2^-24 r), a difference <= 3 x 2^-24 X more, the distance
+  // <= 7 x 2^-24 X, and the squares and the sums a few 2^-24 relative: a cut
+  // widened by 32 x 2^-24 (X + 2 r_max) keeps every pair that overlaps.
+  {
+    const double x_abs = std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), std::abs(hi.x),
+                                   std::abs(hi.y), std::abs(hi.z)}) + skin;
+    select_slack_ = static_cast<float>(32.0 * (x_abs + 2.0 * max_radius_m_) * 0x1p-24);
+  }
   // Appends row i's pairs to `rows` and returns their number. The candidate
   // runs are listed first (their total bounds the row), then scanned with a
   // branch-free append into `scratch` (grown to the bound, never shrunk).
@@ -666,6 +677,12 @@ void Engine::Rebuild() {
     Vec3* __restrict rf = rev_force_.data();
     std::uint8_t* __restrict rc = rev_contact_.data();
     FloatVec3* __restrict ref = ref_pos_.data();
+    // The single-precision copies the pair pass pre-tests with (padded by 16
+    // grains: its AVX-512 path loads 16 consecutive grains at a time).
+    pos_f_.resize(n_ + 16, FloatVec3{});
+    radius_f_.resize(n_ + 16, 0.0f);
+    FloatVec3* __restrict pf = pos_f_.data();
+    float* __restrict rf32 = radius_f_.data();
 #pragma omp parallel num_threads(team_) if (team_ > 1)
     {
 #pragma omp for schedule(static) nowait
@@ -677,6 +694,8 @@ void Engine::Rebuild() {
       for (std::int64_t i = 0; i < ng; ++i) {
         ref[i] = {static_cast<float>(pos[i].x), static_cast<float>(pos[i].y),
                   static_cast<float>(pos[i].z)};
+        pf[i] = ref[i];
+        rf32[i] = static_cast<float>(rad[i]);
       }
     }
   }
@@ -762,54 +781,82 @@ IMPACTFIT_SIMD_CLONES void ContactBatchKernel(ContactBatch& b, std::size_t m, co
 }
 
 #if IMPACTFIT_AVX512_SELECT
-// Pairs [p_begin, p_end) of a block: writes the overlapping ones' slots and
-// owners at b_pair/b_owner (in pair order) and returns their number; the
-// slots of pairs not overlapping but still flagged in contact (just opened)
-// go to `opened` (in pair order), their number to *num_opened.
-__attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t SelectOverlapsAvx512(
+// Pairs [p_begin, p_end) of a block, 16 at a time: writes the slots and
+// owners of the candidates (in pair order) at b_pair/b_owner and returns
+// their number. A candidate is a pair that may overlap by the single-
+// precision test |x_i - x_j|^2 < (r_i + r_j + slack)^2 on the copies pos_f,
+// rad_f (the slack bounds their rounding: Rebuild), or that is flagged in
+// contact (it may have just opened). Every overlapping pair is a candidate;
+// the caller decides each candidate with the exact double-precision test.
+// Owner i's data come from 16 consecutive grains loaded at once and permuted
+// into the lanes when the 16 pairs' owners span fewer than 16 slots (owners
+// do not decrease along the list), from gathers otherwise; pos_f and rad_f
+// are padded by 16 grains.
+__attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t SelectCandidatesAvx512(
     std::uint32_t p_begin, std::uint32_t p_end, const std::uint32_t* __restrict nbr,
-    const std::uint32_t* __restrict owner, const Vec3* __restrict pos, const double* __restrict rad,
-    const std::uint8_t* __restrict contact, std::uint32_t* __restrict b_pair,
-    std::uint32_t* __restrict b_owner, std::uint32_t* __restrict opened, std::size_t* num_opened) {
-  const double* base = &pos[0].x;
-  const __m256i three = _mm256_set1_epi32(3);
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  std::size_t m = 0, o = 0;
-  for (std::uint32_t p = p_begin; p < p_end; p += 8) {
+    const std::uint32_t* __restrict owner, const float* __restrict pos_f, const float* __restrict rad_f,
+    float slack, const std::uint8_t* __restrict contact, std::uint32_t* __restrict b_pair,
+    std::uint32_t* __restrict b_owner) {
+  const __m512i three = _mm512_set1_epi32(3);
+  const __m512i k32 = _mm512_set1_epi32(32);
+  const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512 zero = _mm512_setzero_ps();
+  const __m512 widen = _mm512_set1_ps(slack);
+  std::size_t m = 0;
+  for (std::uint32_t p = p_begin; p < p_end; p += 16) {
     const std::uint32_t rem = p_end - p;
-    const __mmask8 live = rem >= 8 ? __mmask8{0xFF} : static_cast<__mmask8>((1u << rem) - 1u);
-    const __m256i j = _mm256_maskz_loadu_epi32(live, nbr + p);
-    const __m256i i = _mm256_maskz_loadu_epi32(live, owner + p);
-    const __m256i j3 = _mm256_mullo_epi32(j, three);
-    const __m256i i3 = _mm256_mullo_epi32(i, three);
-    const __m512d zero = _mm512_setzero_pd();
-    const __m512d dx = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, live, i3, base, 8),
-                                     _mm512_mask_i32gather_pd(zero, live, j3, base, 8));
-    const __m512d dy = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, live, i3, base + 1, 8),
-                                     _mm512_mask_i32gather_pd(zero, live, j3, base + 1, 8));
-    const __m512d dz = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, live, i3, base + 2, 8),
-                                     _mm512_mask_i32gather_pd(zero, live, j3, base + 2, 8));
-    const __m512d rs = _mm512_add_pd(_mm512_mask_i32gather_pd(zero, live, i, rad, 8),
-                                     _mm512_mask_i32gather_pd(zero, live, j, rad, 8));
-    // (dx*dx + dy*dy) + dz*dz, as Norm2 evaluates it.
-    const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                                     _mm512_mul_pd(dz, dz));
-    const __mmask8 hit = _mm512_mask_cmp_pd_mask(live, d2, _mm512_mul_pd(rs, rs), _CMP_LT_OQ);
-    const __m256i slots = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(p)), lane);
-    _mm256_mask_compressstoreu_epi32(b_pair + m, hit, slots);
-    _mm256_mask_compressstoreu_epi32(b_owner + m, hit, i);
-    m += static_cast<std::size_t>(__builtin_popcount(hit));
-    std::uint64_t flags = 0;
-    std::memcpy(&flags, contact + p, rem >= 8 ? 8 : rem);
-    const __mmask8 in_contact = static_cast<__mmask8>(
-        _mm_test_epi8_mask(_mm_cvtsi64_si128(static_cast<long long>(flags)), _mm_set1_epi8(1)) & live);
-    const __mmask8 open = static_cast<__mmask8>(in_contact & ~hit);
-    if (open != 0) {
-      _mm256_mask_compressstoreu_epi32(opened + o, open, slots);
-      o += static_cast<std::size_t>(__builtin_popcount(open));
+    const std::uint32_t count = rem >= 16 ? 16 : rem;
+    const __mmask16 live = rem >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << rem) - 1u);
+    const __m512i j = _mm512_maskz_loadu_epi32(live, nbr + p);
+    const __m512i i = _mm512_maskz_loadu_epi32(live, owner + p);
+    const __m512i j3 = _mm512_mullo_epi32(j, three);
+    const __m512 xj = _mm512_mask_i32gather_ps(zero, live, j3, pos_f, 4);
+    const __m512 yj = _mm512_mask_i32gather_ps(zero, live, j3, pos_f + 1, 4);
+    const __m512 zj = _mm512_mask_i32gather_ps(zero, live, j3, pos_f + 2, 4);
+    const __m512 rj = _mm512_mask_i32gather_ps(zero, live, j, rad_f, 4);
+    const std::uint32_t i0 = owner[p];
+    __m512 xi, yi, zi, ri;
+    if (owner[p + count - 1] - i0 < 16) {
+      // Lanes past the end hold i = 0: any index they produce is masked off.
+      const __m512i rel = _mm512_sub_epi32(i, _mm512_set1_epi32(static_cast<int>(i0)));
+      const float* src = pos_f + 3 * static_cast<std::size_t>(i0);
+      const __m512 r0 = _mm512_loadu_ps(src);
+      const __m512 r1 = _mm512_loadu_ps(src + 16);
+      const __m512 r2 = _mm512_loadu_ps(src + 32);
+      // Float t of the 48 loaded: from r0|r1 by t's low 5 bits, from r2 (t >= 32)
+      // by t - 32 (two-source permutes: GCC 12's one-source form warns).
+      const __m512i tx = _mm512_mullo_epi32(rel, three);
+      const __m512i ty = _mm512_add_epi32(tx, _mm512_set1_epi32(1));
+      const __m512i tz = _mm512_add_epi32(tx, _mm512_set1_epi32(2));
+      xi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(tx, k32), _mm512_permutex2var_ps(r0, tx, r1),
+                                _mm512_permutex2var_ps(r2, tx, r2));
+      yi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(ty, k32), _mm512_permutex2var_ps(r0, ty, r1),
+                                _mm512_permutex2var_ps(r2, ty, r2));
+      zi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(tz, k32), _mm512_permutex2var_ps(r0, tz, r1),
+                                _mm512_permutex2var_ps(r2, tz, r2));
+      const __m512 rr = _mm512_loadu_ps(rad_f + i0);
+      ri = _mm512_permutex2var_ps(rr, rel, rr);
+    } else {
+      const __m512i i3 = _mm512_mullo_epi32(i, three);
+      xi = _mm512_mask_i32gather_ps(zero, live, i3, pos_f, 4);
+      yi = _mm512_mask_i32gather_ps(zero, live, i3, pos_f + 1, 4);
+      zi = _mm512_mask_i32gather_ps(zero, live, i3, pos_f + 2, 4);
+      ri = _mm512_mask_i32gather_ps(zero, live, i, rad_f, 4);
     }
+    const __m512 dx = _mm512_sub_ps(xi, xj);
+    const __m512 dy = _mm512_sub_ps(yi, yj);
+    const __m512 dz = _mm512_sub_ps(zi, zj);
+    const __m512 d2 = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)),
+                                    _mm512_mul_ps(dz, dz));
+    const __m512 cut = _mm512_add_ps(_mm512_add_ps(ri, rj), widen);
+    const __mmask16 near = _mm512_mask_cmp_ps_mask(live, d2, _mm512_mul_ps(cut, cut), _CMP_LT_OQ);
+    const __m128i flags = _mm_maskz_loadu_epi8(live, contact + p);
+    const __mmask16 cand = static_cast<__mmask16>(near | _mm_test_epi8_mask(flags, _mm_set1_epi8(1)));
+    const __m512i slots = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(p)), lane);
+    _mm512_mask_compressstoreu_epi32(b_pair + m, cand, slots);
+    _mm512_mask_compressstoreu_epi32(b_owner + m, cand, i);
+    m += static_cast<std::size_t>(__builtin_popcount(cand));
   }
-  *num_opened = o;
   return m;
 }
 #endif
@@ -836,6 +883,9 @@ void Engine::ComputePairForces() {
   std::uint8_t* __restrict own_contacts = grain_contacts_.data();
   [[maybe_unused]] const std::uint32_t* __restrict owner = pair_owner_.data();
   [[maybe_unused]] const bool avx512 = avx512_select_;
+  [[maybe_unused]] const FloatVec3* __restrict pos_f = pos_f_.data();
+  [[maybe_unused]] const float* __restrict rad_f = radius_f_.data();
+  [[maybe_unused]] const float slack = select_slack_;
   const int thread = omp_get_thread_num();
   const std::size_t first_block = pair_blocks_[static_cast<std::size_t>(thread)];
   const std::size_t last_block = pair_blocks_[static_cast<std::size_t>(thread) + 1];
@@ -885,41 +935,11 @@ void Engine::ComputePairForces() {
     //     overlapping one (in piles a third of the pairs overlap, so a branch
     //     on the test is mispredicted often). The rare branch left is the
     //     contact that has just opened.
-    std::size_t m = 0;
-#if IMPACTFIT_AVX512_SELECT
-    if (avx512) {
-      std::size_t num_opened = 0;
-      std::uint32_t* opened = batch.opened.data();
-      m = SelectOverlapsAvx512(offset[begin], offset[end], nbr, owner, pos, rad, contact, b_pair,
-                               b_owner, opened, &num_opened);
-      for (std::size_t k = 0; k < num_opened; ++k) {
-        const std::uint32_t p = opened[k];
-        open_contact(p, rad[owner[p]], rad[nbr[p]]);
-      }
-    } else
-#endif
-    for (std::size_t i = begin; i < end; ++i) {
-      const Vec3 xi = pos[i];
-      const double ri = rad[i];
-      for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
-        const std::uint32_t j = nbr[p];
-        const Vec3 d = xi - pos[j];
-        const double rs = ri + rad[j];
-        const bool overlapping = Norm2(d) < rs * rs;
-        b_pair[m] = p;
-        b_owner[m] = static_cast<std::uint32_t>(i);
-        m += overlapping ? 1 : 0;
-        if (!overlapping & (contact[p] != 0)) open_contact(p, ri, rad[j]);
-      }
-    }
-    // 1b. The overlapping pairs' data into the batch (no data-dependent branch).
-    for (std::size_t k = 0; k < m; ++k) {
-      const std::uint32_t p = b_pair[k];
-      const std::uint32_t i = b_owner[k];
-      const std::uint32_t j = nbr[p];
-      const Vec3 d = pos[i] - pos[j];
-      const double ri = rad[i], rj = rad[j];
-      const double rs = ri + rj;
+    // The overlapping pair (p, owner i) as batch row k.
+    auto fill = [&](std::size_t k, std::uint32_t p, std::uint32_t i, std::uint32_t j, const Vec3& d,
+                    double ri, double rj, double rs) {
+      b_pair[k] = p;
+      b_owner[k] = i;
       b_dx[k] = d.x;
       b_dy[k] = d.y;
       b_dz[k] = d.z;
@@ -934,6 +954,59 @@ void Engine::ComputePairForces() {
       b_sx[k] = spring[p].x;
       b_sy[k] = spring[p].y;
       b_sz[k] = spring[p].z;
+    };
+    std::size_t m = 0;
+#if IMPACTFIT_AVX512_SELECT
+    if (avx512) {
+      // 1a. The candidates (a superset of the overlapping pairs, plus the
+      //     pairs flagged in contact) by the single-precision pre-test; then
+      //     each decided by the exact test, written to the batch (compacted
+      //     in place: row m <= candidate k) and m moved on only if it
+      //     overlaps; a flagged one that does not has just opened.
+      const std::size_t num = SelectCandidatesAvx512(offset[begin], offset[end], nbr, owner, &pos_f[0].x,
+                                                     rad_f, slack, contact, b_pair, b_owner);
+      for (std::size_t k = 0; k < num; ++k) {
+        const std::uint32_t p = b_pair[k];
+        const std::uint32_t i = b_owner[k];
+        const std::uint32_t j = nbr[p];
+        const Vec3 d = pos[i] - pos[j];
+        const double ri = rad[i], rj = rad[j];
+        const double rs = ri + rj;
+        const bool overlapping = Norm2(d) < rs * rs;
+        fill(m, p, i, j, d, ri, rj, rs);
+        m += overlapping ? 1 : 0;
+        if (!overlapping & (contact[p] != 0)) open_contact(p, ri, rj);
+      }
+    } else
+#endif
+    {
+      // 1a. The overlapping pairs' slots and owners, in pair order,
+      //     branch-free: every listed pair is written at slot m, and m moves
+      //     on only for an overlapping one (in piles a third of the pairs
+      //     overlap, so a branch on the test is mispredicted often). The rare
+      //     branch left is the contact that has just opened.
+      for (std::size_t i = begin; i < end; ++i) {
+        const Vec3 xi = pos[i];
+        const double ri = rad[i];
+        for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
+          const std::uint32_t j = nbr[p];
+          const Vec3 d = xi - pos[j];
+          const double rs = ri + rad[j];
+          const bool overlapping = Norm2(d) < rs * rs;
+          b_pair[m] = p;
+          b_owner[m] = static_cast<std::uint32_t>(i);
+          m += overlapping ? 1 : 0;
+          if (!overlapping & (contact[p] != 0)) open_contact(p, ri, rad[j]);
+        }
+      }
+      // 1b. The overlapping pairs' data into the batch.
+      for (std::size_t k = 0; k < m; ++k) {
+        const std::uint32_t p = b_pair[k];
+        const std::uint32_t i = b_owner[k];
+        const std::uint32_t j = nbr[p];
+        const double ri = rad[i], rj = rad[j];
+        fill(k, p, i, j, pos[i] - pos[j], ri, rj, ri + rj);
+      }
     }
     // 2. The contact law, vectorised over the batch.
     if (damping) {
@@ -996,7 +1069,8 @@ void IntegrateScratch::Prepare(const Vec3& g) {
 // contraction), so the vector width does not change any bit.
 IMPACTFIT_SIMD_CLONES void IntegrateBlock(
     IntegrateScratch& s, std::size_t m3, double* __restrict force, double* __restrict vel,
-    double* __restrict pos, const float* __restrict ref, double k1, double k2, double dt) {
+    double* __restrict pos, const float* __restrict ref, float* __restrict pos_f, double k1, double k2,
+    double dt) {
   const double* __restrict g3 = s.g3.data();
   double* __restrict mass3 = s.mass3.data();
   const double* __restrict inv_mass3 = s.inv_mass3.data();
@@ -1018,6 +1092,7 @@ IMPACTFIT_SIMD_CLONES void IntegrateBlock(
     vel[k] = v_half;
     const double x_new = x + dt * v_half;
     pos[k] = x_new;
+    pos_f[k] = static_cast<float>(x_new);
     const double d = x_new - static_cast<double>(ref[k]);
     d2[k] = d * d;
   }
@@ -1045,6 +1120,7 @@ void Engine::GatherIntegrate(bool first) {
   Vec3* __restrict vel = vel_.data();
   Vec3* __restrict force = force_.data();
   const FloatVec3* __restrict ref = ref_pos_.data();
+  FloatVec3* __restrict pos_f = pos_f_.data();
   const double* __restrict rad = radius_.data();
   const double* __restrict inv_mass = inv_mass_.data();
   const std::uint32_t* __restrict rev_offset = rev_offset_.data();
@@ -1225,7 +1301,7 @@ void Engine::GatherIntegrate(bool first) {
     // (kinetic += 0.5·m·|v|^2, grav -= m·(g·x), max |x - ref|^2): the same
     // bits as one grain at a time.
     IntegrateBlock(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
-                   &ref[begin].x, k1, k2, dt);
+                   &ref[begin].x, &pos_f[begin].x, k1, k2, dt);
     for (std::size_t i = begin; i < end; ++i) {
       const std::size_t k = 3 * (i - begin);
       const double mass = scratch.mass3[k];
@@ -1514,7 +1590,7 @@ RunSummary Engine::Run(const StopRules& rules, RecordSink* sink) {
 
 double Engine::bytes_per_particle() const {
   std::size_t bytes = 0;
-  bytes += Bytes(pos_) + Bytes(vel_) + Bytes(force_) + Bytes(ref_pos_) + Bytes(radius_) +
+  bytes += Bytes(pos_) + Bytes(vel_) + Bytes(force_) + Bytes(ref_pos_) + Bytes(pos_f_) + Bytes(radius_f_) + Bytes(radius_) +
            Bytes(inv_mass_) + Bytes(id_) + Bytes(slot_of_id_) + Bytes(grain_contacts_) +
            Bytes(mark_);
   bytes += Bytes(nbr_offset_) + Bytes(nbr_j_) + Bytes(pair_owner_) + Bytes(pair_contact_) + Bytes(pair_spring_) +

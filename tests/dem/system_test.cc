@@ -212,6 +212,62 @@ TEST(SystemTest, VectorPairSelectionGivesTheScalarBits) {
   }
 }
 
+TEST(SystemTest, PairPreTestKeepsEveryPairAtTheThreshold) {
+  // The AVX-512 pair pass pre-tests in single precision with a widened cut
+  // (engine.cc, SelectCandidatesAvx512); a pair it wrongly dropped would lose
+  // its force. Grains set within 1e-11 m of touching (either side), far from
+  // the origin (|x| ~ 300 m, where a float's ulp is 3e-5 m), must give the
+  // scalar path's forces bit for bit: the same pairs in contact, the same
+  // sums. A jittered cubic lattice (3 pairs per owner: the 16 pairs of a
+  // window come from a few consecutive owners, the permute path) and sparse
+  // pairs 0.7 m apart (a window's owners span more than 16 slots: the gather
+  // fallback).
+  EngineConfig config;
+  config.threads = 1;
+  config.gravity_m_per_s2 = {0.0, 0.0, 0.0};
+  config.skin_m = 0.01;
+  std::vector<ParticleInit> grains;
+  const Vec3 origin{300.0, -250.0, 200.0};
+  int k = 0;
+  for (int a = 0; a < 8; ++a) {
+    for (int b = 0; b < 8; ++b) {
+      for (int c = 0; c < 8; ++c, ++k) {
+        const Vec3 jitter{1e-12 * (k % 5 - 2), 1e-12 * (k % 7 - 3), 1e-12 * (k % 3 - 1)};
+        grains.push_back({origin + Vec3{-2.0 - 0.1 * a, 0.1 * b, 0.1 * c} + jitter, {0.0, 0.0, 0.0}, 0.05});
+      }
+    }
+  }
+  for (int row = 0; row < 40; ++row) {
+    for (int col = 0; col < 12; ++col, ++k) {
+      const double ri = 0.05 + 0.001 * (k % 7), rj = 0.04 + 0.0013 * (k % 5);
+      const double d = ri + rj + 1e-12 * (k % 17 - 8);  // gaps -8e-12 to +8e-12 m
+      const double ang = 0.37 * k;
+      const Vec3 dir{std::cos(ang) * 0.6, std::sin(ang) * 0.6, 0.8};
+      const Vec3 x = origin + Vec3{0.7 * col, 0.7 * row, 0.0};
+      grains.push_back({x, {0.0, 0.0, 0.0}, ri});
+      grains.push_back({x + (d / Norm(dir)) * dir, {0.0, 0.0, 0.0}, rj});
+    }
+  }
+  std::vector<std::vector<Vec3>> forces;
+  std::vector<std::int64_t> contacts;
+  for (bool vector : {true, false}) {
+    config.vector_pair_selection = vector;
+    Engine e(config, grains, {});
+    if (vector) ::testing::Test::RecordProperty("avx512_selection", e.vector_pair_selection() ? 1 : 0);
+    ASSERT_TRUE(e.Advance(1).ok);
+    std::vector<Vec3> f(e.size());
+    for (std::size_t i = 0; i < e.size(); ++i) f[i] = e.force(i);
+    forces.push_back(f);
+    contacts.push_back(e.contacts());
+  }
+  // Of the lattice's 1,344 neighbour pairs and the 480 sparse pairs, a good
+  // share starts overlapping and a good share not.
+  EXPECT_GT(contacts[1], 300);
+  EXPECT_LT(contacts[1], 1500);
+  EXPECT_EQ(contacts[0], contacts[1]);
+  EXPECT_EQ(std::memcmp(forces[0].data(), forces[1].data(), forces[0].size() * sizeof(Vec3)), 0);
+}
+
 TEST(SystemTest, BlowUpGuardFiresOnATooLargeTimeStep) {
   Scene s = SettlingScene(0.5, 5);
   for (auto& g : s.grains) g.velocity_m_per_s = {0.0, 0.0, -5.0};

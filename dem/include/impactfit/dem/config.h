@@ -70,11 +70,13 @@ struct EngineConfig {
   double skin_m = 0.02;
   // Particles are sorted along cells every this many rebuilds (0: never).
   int reorder_every_rebuilds = 4;
-  // The pair pass tests the listed pairs for overlap 8 at a time with AVX-512
-  // gathers, and the list build tests its candidates 16 at a time, when the
-  // CPU has AVX-512 F/VL/BW (x86-64, GCC or Clang builds); false forces the
-  // scalar loops. Both select the same pairs in the same order: the results
-  // are the same bits (SystemTest.VectorPairSelection...).
+  // The pair pass pre-tests the listed pairs 16 at a time with AVX-512 in
+  // single precision (a cut widened by a bound on the rounding, then the exact
+  // double test on the few that pass), and the list build tests its
+  // candidates 16 at a time, when the CPU has AVX-512 F/VL/BW (x86-64, GCC or
+  // Clang builds); false forces the scalar loops. Both select the same pairs
+  // in the same order: the results are the same bits
+  // (SystemTest.VectorPairSelection..., SystemTest.PairPreTest...).
   bool vector_pair_selection = true;
   // Guard rail: an overlap beyond this fraction of the smaller radius stops
   // the run (a sign that the time step is too large).

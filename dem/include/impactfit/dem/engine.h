@@ -85,7 +85,7 @@ struct WallGeometry {
 // Per-thread scratch of the force pass: one block's overlapping pairs in
 // structure-of-arrays form (see ComputePairForces).
 struct ContactBatch {
-  std::vector<std::uint32_t> pair, owner, opened;
+  std::vector<std::uint32_t> pair, owner;
   std::vector<double> dx, dy, dz, rs, rr, rmin, meff, vx, vy, vz, sx, sy, sz;
   std::vector<double> fx, fy, fz, overlap, elastic, friction, damping;
   // Grows (never shrinks) to hold n pairs; sizes are capacities here.
@@ -94,13 +94,12 @@ struct ContactBatch {
     const std::size_t c = n + n / 4 + 16;
     pair.resize(c);
     owner.resize(c);
-    opened.resize(c);
     for (auto* v : {&dx, &dy, &dz, &rs, &rr, &rmin, &meff, &vx, &vy, &vz, &sx, &sy, &sz, &fx, &fy,
                     &fz, &overlap, &elastic, &friction, &damping}) {
       v->resize(c);
     }
   }
-  std::size_t Bytes() const { return pair.size() * (3 * sizeof(std::uint32_t) + 20 * sizeof(double)); }
+  std::size_t Bytes() const { return pair.size() * (2 * sizeof(std::uint32_t) + 20 * sizeof(double)); }
 };
 
 // Per-thread scratch of the integration of one block: per-component copies
@@ -248,6 +247,11 @@ class Engine {
   // Particles (structure of arrays), in slot order.
   std::vector<Vec3> pos_, vel_, force_;
   std::vector<FloatVec3> ref_pos_;         // positions at the last build (for the skin test)
+  // Single-precision copies for the pair pass's pre-test (n_ + 16 entries,
+  // the last 16 padding): positions now (written by every step) and radii.
+  std::vector<FloatVec3> pos_f_;
+  std::vector<float> radius_f_;
+  float select_slack_ = 0.0f;  // the pre-test's widening of r_i + r_j (Rebuild)
   std::vector<double> radius_, inv_mass_;
   std::vector<std::uint32_t> id_;          // input index of the particle in each slot
   std::vector<std::uint32_t> slot_of_id_;  // inverse of id_
