@@ -84,11 +84,6 @@ void PermuteInPlace(std::vector<T>& a, const std::vector<std::uint32_t>& order,
   }
 }
 
-// The 13 neighbour cells after a cell in lexicographic (dx, dy, dz) order.
-constexpr std::int64_t kHalfStencil[13][3] = {
-    {0, 0, 1},  {0, 1, -1}, {0, 1, 0},  {0, 1, 1},  {1, -1, -1}, {1, -1, 0}, {1, -1, 1},
-    {1, 0, -1}, {1, 0, 0},  {1, 0, 1},  {1, 1, -1}, {1, 1, 0},   {1, 1, 1}};
-
 // Distance from a grain centre to a wall and the unit normal from the wall to
 // the centre; false when undefined (a centre exactly on a plate's edge).
 [[gnu::always_inline]] inline bool WallContact(const WallGeometry& w, const Vec3& x, Vec3* normal,

@@ -317,7 +317,6 @@ class Engine {
   std::vector<double> height_now_;
   std::vector<double> coordination_now_;
   std::int64_t contacts_now_ = 0;
-  double kinetic_now_ = 0.0;
   double friction_total_ = 0.0, damping_total_ = 0.0;
   double max_disp2_ = 0.0;      // largest squared displacement since the last build
   double peak_kinetic_ = 0.0;
