@@ -672,10 +672,15 @@ void Engine::Rebuild() {
     Vec3* __restrict rf = rev_force_.data();
     std::uint8_t* __restrict rc = rev_contact_.data();
     FloatVec3* __restrict ref = ref_pos_.data();
-    // The single-precision copies the pair pass pre-tests with (padded by 16
-    // grains: its AVX-512 path loads 16 consecutive grains at a time).
-    pos_f_.resize(n_ + 16, FloatVec3{});
-    radius_f_.resize(n_ + 16, 0.0f);
+    // The single-precision copies the AVX-512 pair pass pre-tests with
+    // (padded by 16 grains: it loads 16 consecutive grains at a time), set
+    // here because a reorder has moved the grains; between builds the
+    // integration keeps the positions current. Not kept on the scalar path.
+    const bool float_copy = avx512_select_;
+    if (float_copy) {
+      pos_f_.resize(n_ + 16, FloatVec3{});
+      radius_f_.resize(n_ + 16, 0.0f);
+    }
     FloatVec3* __restrict pf = pos_f_.data();
     float* __restrict rf32 = radius_f_.data();
 #pragma omp parallel num_threads(team_) if (team_ > 1)
@@ -689,8 +694,10 @@ void Engine::Rebuild() {
       for (std::int64_t i = 0; i < ng; ++i) {
         ref[i] = {static_cast<float>(pos[i].x), static_cast<float>(pos[i].y),
                   static_cast<float>(pos[i].z)};
-        pf[i] = ref[i];
-        rf32[i] = static_cast<float>(rad[i]);
+        if (float_copy) {
+          pf[i] = ref[i];
+          rf32[i] = static_cast<float>(rad[i]);
+        }
       }
     }
   }
@@ -924,12 +931,6 @@ void Engine::ComputePairForces() {
       own_force[i] = Vec3{};
       own_contacts[i] = 0;
     }
-    // 1a. The overlapping pairs' slots and owners, in pair order: 8 pairs at a
-    //     time with AVX-512, or a scalar loop. Both are branch-free: every
-    //     listed pair is written at slot m, and m moves on only for an
-    //     overlapping one (in piles a third of the pairs overlap, so a branch
-    //     on the test is mispredicted often). The rare branch left is the
-    //     contact that has just opened.
     // The overlapping pair (p, owner i) as batch row k.
     auto fill = [&](std::size_t k, std::uint32_t p, std::uint32_t i, std::uint32_t j, const Vec3& d,
                     double ri, double rj, double rs) {
@@ -1062,6 +1063,9 @@ void IntegrateScratch::Prepare(const Vec3& g) {
 // the terms of the per-grain sums (v_n^2, g·x_n, (x_{n+1} - ref)^2) left in
 // the scratch. Each component runs exactly the scalar arithmetic (no FMA
 // contraction), so the vector width does not change any bit.
+// kFloatCopy: also writes the new positions in single precision to pos_f
+// (the AVX-512 pair pass's pre-test copy).
+template <bool kFloatCopy>
 IMPACTFIT_SIMD_CLONES void IntegrateBlock(
     IntegrateScratch& s, std::size_t m3, double* __restrict force, double* __restrict vel,
     double* __restrict pos, const float* __restrict ref, float* __restrict pos_f, double k1, double k2,
@@ -1087,7 +1091,7 @@ IMPACTFIT_SIMD_CLONES void IntegrateBlock(
     vel[k] = v_half;
     const double x_new = x + dt * v_half;
     pos[k] = x_new;
-    pos_f[k] = static_cast<float>(x_new);
+    if constexpr (kFloatCopy) pos_f[k] = static_cast<float>(x_new);
     const double d = x_new - static_cast<double>(ref[k]);
     d2[k] = d * d;
   }
@@ -1115,7 +1119,7 @@ void Engine::GatherIntegrate(bool first) {
   Vec3* __restrict vel = vel_.data();
   Vec3* __restrict force = force_.data();
   const FloatVec3* __restrict ref = ref_pos_.data();
-  FloatVec3* __restrict pos_f = pos_f_.data();
+  FloatVec3* __restrict pos_f = avx512_select_ ? pos_f_.data() : nullptr;
   const double* __restrict rad = radius_.data();
   const double* __restrict inv_mass = inv_mass_.data();
   const std::uint32_t* __restrict rev_offset = rev_offset_.data();
@@ -1295,8 +1299,13 @@ void Engine::GatherIntegrate(bool first) {
     // (SIMD), then the per-grain sums in the order of the scalar expressions
     // (kinetic += 0.5·m·|v|^2, grav -= m·(g·x), max |x - ref|^2): the same
     // bits as one grain at a time.
-    IntegrateBlock(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
-                   &ref[begin].x, &pos_f[begin].x, k1, k2, dt);
+    if (pos_f != nullptr) {
+      IntegrateBlock<true>(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
+                           &ref[begin].x, &pos_f[begin].x, k1, k2, dt);
+    } else {
+      IntegrateBlock<false>(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
+                            &ref[begin].x, nullptr, k1, k2, dt);
+    }
     for (std::size_t i = begin; i < end; ++i) {
       const std::size_t k = 3 * (i - begin);
       const double mass = scratch.mass3[k];

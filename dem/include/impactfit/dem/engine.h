@@ -247,8 +247,9 @@ class Engine {
   // Particles (structure of arrays), in slot order.
   std::vector<Vec3> pos_, vel_, force_;
   std::vector<FloatVec3> ref_pos_;         // positions at the last build (for the skin test)
-  // Single-precision copies for the pair pass's pre-test (n_ + 16 entries,
-  // the last 16 padding): positions now (written by every step) and radii.
+  // Single-precision copies for the AVX-512 pair pass's pre-test (n_ + 16
+  // entries, the last 16 padding; empty on the scalar path): positions now
+  // (written by every step) and radii.
   std::vector<FloatVec3> pos_f_;
   std::vector<float> radius_f_;
   float select_slack_ = 0.0f;  // the pre-test's widening of r_i + r_j (Rebuild)
