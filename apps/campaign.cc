@@ -67,6 +67,7 @@ int PlanCampaign(const CampaignConfig& cfg) {
   v.ThrowIfAny();
   const CampaignSetup setup = PrepareCampaign(cfg);
   if (cfg.ns_per_particle_step.empty()) o.ns_per_particle_step = DefaultNsPerParticleStep(setup.preset);
+  if (cfg.steps_ratio.empty()) o.steps_ratio = DefaultStepsRatio(setup.preset);
   PrintCampaignPlan(setup, o, std::cout);
   std::cout << std::flush;
   return 0;
@@ -128,11 +129,11 @@ void AddCampaignCommand(CLI::App& app, Runner* runner) {
                 "Print each case's particles, dt, time limit and upper-bound particle-steps and the "
                 "campaign's estimated CPU time; run nothing, write nothing");
   cmd->add_option("--ns-per-particle-step", cfg->ns_per_particle_step,
-                  "With --plan: CPU ns per particle-step (default: the preset's, quick 60, paper 85, "
+                  "With --plan: CPU ns per particle-step (default: the preset's, quick 60, paper 111, "
                   "measured with 2 jobs x 1 thread; docs/performance.md)");
   cmd->add_option("--steps-ratio", cfg->steps_ratio,
-                  "With --plan: steps run / upper-bound steps, as runs stop at rest (default 0.418, "
-                  "measured on the quick campaign; docs/performance.md)");
+                  "With --plan: steps run / upper-bound steps, as runs stop at rest (default: the "
+                  "preset's, quick 0.418, paper 0.470, measured on whole campaigns; docs/performance.md)");
   AddRunOptions(cmd, &cfg->run);
   cmd->get_option("--um")->description(
       "Compression-wave velocity u_m [m/s] recorded in every case; skips the confined tests "

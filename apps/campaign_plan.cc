@@ -24,6 +24,11 @@ double DefaultNsPerParticleStep(const std::string& preset) {
   return p != nullptr ? p->plan_ns_per_particle_step : CampaignPlanOptions{}.ns_per_particle_step;
 }
 
+double DefaultStepsRatio(const std::string& preset) {
+  const impact::Preset* p = impact::FindPreset(preset);
+  return p != nullptr ? p->plan_steps_ratio : CampaignPlanOptions{}.steps_ratio;
+}
+
 CampaignPlanTotals PlanTotals(const CampaignSetup& setup, const CampaignPlanOptions& options) {
   CampaignPlanTotals t;
   for (const CostEstimate& c : setup.costs) {

@@ -11,10 +11,10 @@
 // The steps ratio is the measured fraction of the upper-bound particle-steps
 // that runs actually take, because they stop at rest before the time limit:
 // sum over cases of (steps run x particles) / sum of (upper-bound steps x
-// particles). Measured on the quick campaign of paper80 (80 cases, 59 at
-// rest, 21 at the time limit): 0.418; the paper preset's T01 stops at 0.374
-// of its time limit where quick's stops at 0.368 (docs/performance.md,
-// "Campaign wall times"), so the same ratio is used for both presets.
+// particles). Measured on the whole paper80 campaign at each preset: quick
+// 0.418 (80 cases, 59 at rest, 21 at the time limit; session 4), paper 0.470
+// (68 at rest, 12 at the time limit; session 8, docs/performance.md,
+// "Campaign wall times").
 //
 // The ns per particle-step default depends on the preset, because the cost
 // per particle-step grows with the scene (bigger scenes outgrow the cache,
@@ -24,11 +24,12 @@
 //    the runs' run_wall_s with 2 jobs x 1 thread on an idle 2-core machine;
 //    session 3's engine: 81, session 2's: 100); its scenes hold 3,500-20,000
 //    grains;
-//  - paper, 85: the same engine and host on paper-preset scenes of
-//    30,000-50,000 grains, 2 jobs x 1 thread: 85-88 ns on the 48,000-grain
-//    h0 = 2 m rows, 63-74 ns on T01 (31,866 grains); a slower host
-//    (session 5) gave 112-131 ns on those rows (docs/performance.md,
-//    "Campaign wall times").
+//  - paper, 111: the whole paper campaign of session 8 (80 cases of
+//    3,575-53,889 grains, 1.574e11 particle-steps in 17,418 s of stepping,
+//    2 jobs x 1 thread, 2 h 26 min wall; engine of fff7e97, on a host whose
+//    quick recalibration ran about 10 % slower than session 4's); per case
+//    53-162 ns, the 48,000-54,000-grain rows 105-135 (docs/performance.md,
+//    "Campaign wall times"). Session 4 had estimated 85 from parts of runs.
 // `--ns-per-particle-step` replaces the default with one figure.
 // The confined tests (one per porosity) are listed but not costed: a few per
 // cent of a campaign (docs/campaign.md).
@@ -42,9 +43,12 @@
 namespace impactfit::apps {
 
 // The default CPU ns per particle-step of a preset's runs (above): the
-// preset table's plan_ns_per_particle_step (quick 60, paper 85); 60 for an
+// preset table's plan_ns_per_particle_step (quick 60, paper 111); 60 for an
 // unknown name.
 double DefaultNsPerParticleStep(const std::string& preset);
+// The default steps ratio of a preset's campaign (above): quick 0.418, paper
+// 0.470; 0.418 for an unknown name.
+double DefaultStepsRatio(const std::string& preset);
 
 struct CampaignPlanOptions {
   double ns_per_particle_step = 60.0;   // CPU ns per particle-step (campaign --plan: the preset's default)

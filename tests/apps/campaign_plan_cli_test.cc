@@ -147,7 +147,10 @@ TEST_F(CampaignPlanCli, TheCpuCostPerParticleStepIsThePresets) {
   ASSERT_EQ(paper.code, 0) << paper.err;
   ASSERT_EQ(given.code, 0) << given.err;
   EXPECT_NE(quick.out.find("x 60 ns = "), std::string::npos) << quick.out;
-  EXPECT_NE(paper.out.find("x 85 ns = "), std::string::npos) << paper.out;
+  EXPECT_NE(paper.out.find("x 111 ns = "), std::string::npos) << paper.out;
+  // Each preset's own steps ratio, measured on its whole campaign.
+  EXPECT_NE(quick.out.find("x 0.418 (steps ratio"), std::string::npos) << quick.out;
+  EXPECT_NE(paper.out.find("x 0.47 (steps ratio"), std::string::npos) << paper.out;
   EXPECT_NE(given.out.find("x 120 ns = "), std::string::npos) << given.out;
 }
 

@@ -24,6 +24,7 @@ const std::vector<Preset>& Presets() {
     quick.time_limit_extra_s = 0.5;
     quick.max_time_s = 10.0;
     quick.plan_ns_per_particle_step = 60.0;
+    quick.plan_steps_ratio = 0.418;
     Preset paper;
     paper.name = "paper";
     paper.description = "paper-grade: D = min(0.2 m, h0/15) (D/h0 <= 0.067), dt safety 0.2, 1 ms output";
@@ -37,7 +38,8 @@ const std::vector<Preset>& Presets() {
     paper.time_limit_factor = 1.5;
     paper.time_limit_extra_s = 1.0;
     paper.max_time_s = 20.0;
-    paper.plan_ns_per_particle_step = 85.0;
+    paper.plan_ns_per_particle_step = 111.0;
+    paper.plan_steps_ratio = 0.470;
     return std::vector<Preset>{quick, paper};
   }();
   return table;
