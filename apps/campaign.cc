@@ -66,8 +66,9 @@ int PlanCampaign(const CampaignConfig& cfg) {
   if (cfg.resume) v.Add("--plan: cannot be combined with --resume (the plan runs nothing)");
   v.ThrowIfAny();
   const CampaignSetup setup = PrepareCampaign(cfg);
-  if (cfg.ns_per_particle_step.empty()) o.ns_per_particle_step = DefaultNsPerParticleStep(setup.preset);
-  if (cfg.steps_ratio.empty()) o.steps_ratio = DefaultStepsRatio(setup.preset);
+  const CampaignPlanOptions preset = DefaultPlanOptions(setup.preset);
+  if (cfg.ns_per_particle_step.empty()) o.ns_per_particle_step = preset.ns_per_particle_step;
+  if (cfg.steps_ratio.empty()) o.steps_ratio = preset.steps_ratio;
   PrintCampaignPlan(setup, o, std::cout);
   std::cout << std::flush;
   return 0;

@@ -19,14 +19,13 @@ std::string Duration(double s) {
 
 }  // namespace
 
-double DefaultNsPerParticleStep(const std::string& preset) {
-  const impact::Preset* p = impact::FindPreset(preset);
-  return p != nullptr ? p->plan_ns_per_particle_step : CampaignPlanOptions{}.ns_per_particle_step;
-}
-
-double DefaultStepsRatio(const std::string& preset) {
-  const impact::Preset* p = impact::FindPreset(preset);
-  return p != nullptr ? p->plan_steps_ratio : CampaignPlanOptions{}.steps_ratio;
+CampaignPlanOptions DefaultPlanOptions(const std::string& preset) {
+  CampaignPlanOptions o;
+  if (const impact::Preset* p = impact::FindPreset(preset)) {
+    o.ns_per_particle_step = p->plan_ns_per_particle_step;
+    o.steps_ratio = p->plan_steps_ratio;
+  }
+  return o;
 }
 
 CampaignPlanTotals PlanTotals(const CampaignSetup& setup, const CampaignPlanOptions& options) {

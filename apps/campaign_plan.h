@@ -42,18 +42,15 @@
 
 namespace impactfit::apps {
 
-// The default CPU ns per particle-step of a preset's runs (above): the
-// preset table's plan_ns_per_particle_step (quick 60, paper 111); 60 for an
-// unknown name.
-double DefaultNsPerParticleStep(const std::string& preset);
-// The default steps ratio of a preset's campaign (above): quick 0.418, paper
-// 0.470; 0.418 for an unknown name.
-double DefaultStepsRatio(const std::string& preset);
-
 struct CampaignPlanOptions {
   double ns_per_particle_step = 60.0;   // CPU ns per particle-step (campaign --plan: the preset's default)
   double steps_ratio = 0.418;           // actual / upper-bound particle-steps
 };
+
+// A preset's plan figures (above), from the preset table's
+// plan_ns_per_particle_step and plan_steps_ratio: quick 60 ns and 0.418,
+// paper 111 ns and 0.470; the struct's defaults for an unknown name.
+CampaignPlanOptions DefaultPlanOptions(const std::string& preset);
 
 // Totals of a plan (for tests and callers).
 struct CampaignPlanTotals {

@@ -60,8 +60,9 @@ struct ResolutionStudyConfig {
   bool plan_only = false;
   std::filesystem::path campaign_path;  // empty: the packaged paper80.csv
   // For --plan, as `campaign --plan` (apps/campaign_plan.h).
-  double ns_per_particle_step = apps::DefaultNsPerParticleStep("paper");  // the study's runs are paper-sized
-  double steps_ratio = apps::CampaignPlanOptions{}.steps_ratio;
+  // The study's runs are paper-sized: the paper preset's figures.
+  double ns_per_particle_step = apps::DefaultPlanOptions("paper").ns_per_particle_step;
+  double steps_ratio = apps::DefaultPlanOptions("paper").steps_ratio;
 
   // "field = value; must be ..." for each violated rule.
   std::vector<std::string> Validate() const;

@@ -72,7 +72,7 @@ int main(int argc, char** argv) noexcept {
                 d_over_h0 = "0.2,0.133,0.1,0.067,0.05", safety = "0.1,0.3", safety_at = "0.067",
                 seeds = "1,2", jobs = "2", t_end;
     bool plan = false, cfg_quick = false;
-    const impactfit::apps::CampaignPlanOptions plan_defaults;
+    const impactfit::apps::CampaignPlanOptions plan_defaults = impactfit::apps::DefaultPlanOptions("paper");
     app.add_option("-o,--output", output, "Output folder (default resolution-study/)");
     app.add_option("--cases", cases, "Cases: T01, high (alpha0 90, u0 12), low (u0 2)");
     app.add_option("--d-over-h0", d_over_h0,
@@ -89,7 +89,7 @@ int main(int argc, char** argv) noexcept {
                  "output interval and at-rest rule): a row '(quick)' per case");
     app.add_flag("--plan", plan,
                  "Print every run's particles, particle-steps and estimated CPU time (" +
-                     impactfit::scene::FormatNumber(impactfit::apps::DefaultNsPerParticleStep("paper")) +
+                     impactfit::scene::FormatNumber(plan_defaults.ns_per_particle_step) +
                      " ns per particle-step x steps ratio " +
                      impactfit::scene::FormatNumber(plan_defaults.steps_ratio) +
                      ", as campaign --plan); run nothing");
