@@ -78,6 +78,36 @@ std::vector<double> DrawDiameters(const SceneConfig& cfg, std::size_t n, double 
   return d;
 }
 
+// AVX2/AVX-512 clones with run-time dispatch (GCC; one baseline version
+// otherwise). The results are the same bits on every path: sqrt and division
+// are correctly rounded and -ffp-contract=off forbids FMA.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define IMPACTFIT_SCENE_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define IMPACTFIT_SCENE_SIMD_CLONES
+#endif
+
+// For m overlapping pairs with separation (x, y, z), squared distance d2 and
+// contact distance s: s becomes the overlap s - |d| and (x, y, z) the unit
+// normal d/|d| ((1, 0, 0) for coincident centres). Returns the largest overlap.
+IMPACTFIT_SCENE_SIMD_CLONES double OverlapsAndNormals(std::size_t m, const double* d2, double* s,
+                                                      double* x, double* y, double* z) {
+  double max_overlap = 0;
+#pragma omp simd reduction(max : max_overlap)
+  for (std::size_t q = 0; q < m; ++q) {
+    const bool apart = d2[q] > 0.0;
+    const double d = std::sqrt(d2[q]);
+    const double div = apart ? d : 1.0;
+    const double ov = s[q] - d;  // s when the centres coincide (d = 0)
+    x[q] = apart ? x[q] / div : 1.0;
+    y[q] = apart ? y[q] / div : 0.0;
+    z[q] = apart ? z[q] / div : 0.0;
+    s[q] = ov;
+    max_overlap = max_overlap > ov ? max_overlap : ov;
+  }
+  return max_overlap;
+}
+
 class OverlapRemover {
  public:
   OverlapRemover(const PrismGeometry& g, const std::vector<FlatPlane>& planes, double skin_m,
@@ -183,21 +213,32 @@ class OverlapRemover {
       sz_[k] = p_.z_m[i];
       sa_[k] = a_[i] + skin_m_;
     }
-    pair_i_.clear();
-    pair_j_.clear();
+    // Branch-free: every tested pair is written at the end of the list, which
+    // grows only when it is within reach (the lists are kept as buffers
+    // between rebuilds, pair_count_ long).
+    pair_count_ = 0;
     const std::int64_t nx = grid.n(0), ny = grid.n(1), nz = grid.n(2);
     auto scan = [&](std::size_t k0, std::size_t k1, std::size_t l0, std::size_t l1, bool same) {
+      const std::size_t bound = pair_count_ + (k1 - k0) * (l1 - l0);
+      if (bound > pair_i_.size()) {
+        pair_i_.resize(std::max(bound, 2 * pair_i_.size()));
+        pair_j_.resize(pair_i_.size());
+      }
+      std::uint32_t* pi = pair_i_.data();
+      std::uint32_t* pj = pair_j_.data();
+      std::size_t count = pair_count_;
       for (std::size_t k = k0; k < k1; ++k) {
         const double xk = sx_[k], yk = sy_[k], zk = sz_[k], ak = sa_[k];
+        const auto ok = static_cast<std::uint32_t>(order[k]);
         for (std::size_t l = same ? k + 1 : l0; l < l1; ++l) {
           const double dx = xk - sx_[l], dy = yk - sy_[l], dz = zk - sz_[l];
           const double cut = ak + sa_[l] - skin_m_;
-          if (dx * dx + dy * dy + dz * dz < cut * cut) {
-            pair_i_.push_back(static_cast<std::uint32_t>(order[k]));
-            pair_j_.push_back(static_cast<std::uint32_t>(order[l]));
-          }
+          pi[count] = ok;
+          pj[count] = static_cast<std::uint32_t>(order[l]);
+          count += dx * dx + dy * dy + dz * dz < cut * cut ? 1 : 0;
         }
       }
+      pair_count_ = count;
     };
     for (std::int64_t ix = 0; ix < nx; ++ix)
       for (std::int64_t iy = 0; iy < ny; ++iy)
@@ -249,32 +290,47 @@ class OverlapRemover {
         fz_[i] += ov * pl.nz;
       }
     }
-    const std::size_t np = pair_i_.size();
+    // Three passes: a branch-free overlap test compacting the overlapping
+    // pairs (in list order), their overlaps and unit normals on contiguous
+    // arrays (SIMD), and the scatter in list order. Each pair's arithmetic and
+    // the order of the sums into each force are those of one loop over the
+    // list, so the packing is the same bits; the passes only avoid a
+    // mispredicted branch per listed pair and let sqrt and the divisions run
+    // several pairs at a time.
+    const std::size_t np = pair_count_;
+    hit_k_.resize(np + 1);
+    hit_x_.resize(np + 1);
+    hit_y_.resize(np + 1);
+    hit_z_.resize(np + 1);
+    hit_d2_.resize(np + 1);
+    hit_s_.resize(np + 1);
+    std::size_t m = 0;
     for (std::size_t k = 0; k < np; ++k) {
       const std::size_t i = pair_i_[k], j = pair_j_[k];
       const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
       const double d2 = dx * dx + dy * dy + dz * dz;
       const double s = a_[i] + a_[j];
-      if (d2 >= s * s) continue;
-      double ux, uy, uz, ov;
-      if (d2 > 0.0) {
-        const double d = std::sqrt(d2);
-        ov = s - d;
-        ux = dx / d;
-        uy = dy / d;
-        uz = dz / d;
-      } else {  // coincident centres: separate along x
-        ov = s;
-        ux = 1.0;
-        uy = uz = 0.0;
-      }
-      max_overlap = std::max(max_overlap, ov);
-      fx_[i] += ov * ux;
-      fy_[i] += ov * uy;
-      fz_[i] += ov * uz;
-      fx_[j] -= ov * ux;
-      fy_[j] -= ov * uy;
-      fz_[j] -= ov * uz;
+      hit_k_[m] = static_cast<std::uint32_t>(k);
+      hit_x_[m] = dx;
+      hit_y_[m] = dy;
+      hit_z_[m] = dz;
+      hit_d2_[m] = d2;
+      hit_s_[m] = s;
+      m += d2 < s * s ? 1 : 0;
+    }
+    max_overlap = std::max(max_overlap, OverlapsAndNormals(m, hit_d2_.data(), hit_s_.data(),
+                                                           hit_x_.data(), hit_y_.data(), hit_z_.data()));
+    const double* ov = hit_s_.data();
+    for (std::size_t q = 0; q < m; ++q) {
+      const std::size_t k = hit_k_[q];
+      const std::size_t i = pair_i_[k], j = pair_j_[k];
+      const double ux = hit_x_[q], uy = hit_y_[q], uz = hit_z_[q];
+      fx_[i] += ov[q] * ux;
+      fy_[i] += ov[q] * uy;
+      fz_[i] += ov[q] * uz;
+      fx_[j] -= ov[q] * ux;
+      fy_[j] -= ov[q] * uy;
+      fz_[j] -= ov[q] * uz;
     }
     last_max_overlap_m_ = max_overlap;
     return max_overlap;
@@ -287,7 +343,13 @@ class OverlapRemover {
   std::vector<CellGrid> grid_;  // one element (CellGrid has no default constructor)
   std::vector<double> vx_, vy_, vz_, fx_, fy_, fz_, ref_x_, ref_y_, ref_z_;
   std::vector<double> sx_, sy_, sz_, sa_;  // cell-sorted copies (rebuild only)
-  std::vector<std::uint32_t> pair_i_, pair_j_;
+  std::vector<std::uint32_t> pair_i_, pair_j_;  // the first pair_count_ entries are the list
+  std::size_t pair_count_ = 0;
+  // The overlapping pairs of one force pass (ComputeForces): list index,
+  // separation (then unit normal), squared distance, contact distance (then
+  // overlap).
+  std::vector<std::uint32_t> hit_k_;
+  std::vector<double> hit_x_, hit_y_, hit_z_, hit_d2_, hit_s_;
   std::vector<std::uint32_t> near_grain_;
   std::vector<std::uint8_t> near_plane_;
   std::int64_t iterations_ = 0;
