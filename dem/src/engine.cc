@@ -357,24 +357,41 @@ void Engine::Rebuild() {
         GrowTo(old_wall_id_, old_wall_offset_[n_]);
         GrowTo(old_wall_spring_, old_wall_offset_[n_]);
       }  // implicit barrier
+      const std::uint32_t* __restrict nbr_offset = nbr_offset_.data();
+      const std::uint32_t* __restrict nbr_j = nbr_j_.data();
+      const std::uint8_t* __restrict pair_contact = pair_contact_.data();
+      const Vec3* __restrict pair_spring = pair_spring_.data();
+      const std::uint32_t* __restrict wall_offset = wall_offset_.data();
+      const std::uint16_t* __restrict wall_id = wall_id_.data();
+      const std::uint8_t* __restrict wall_contact = wall_contact_.data();
+      const Vec3* __restrict wall_spring = wall_spring_.data();
+      const std::uint32_t* __restrict old_contact_offset = old_contact_offset_.data();
+      const std::uint32_t* __restrict old_wall_offset = old_wall_offset_.data();
+      std::uint32_t* __restrict old_other = old_contact_other_.data();
+      Vec3* __restrict old_spring = old_contact_spring_.data();
+      std::uint16_t* __restrict old_wall_id = old_wall_id_.data();
+      Vec3* __restrict old_wall_spring = old_wall_spring_.data();
 #pragma omp for schedule(static)
       for (std::int64_t bs = 0; bs < blocks; ++bs) {
-        const std::size_t end = std::min(static_cast<std::size_t>(bs + 1) * kBlockSize, n_);
-        for (std::size_t i = static_cast<std::size_t>(bs) * kBlockSize; i < end; ++i) {
-          std::uint32_t q = old_contact_offset_[i];
-          for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
-            if (!pair_contact_[p]) continue;
-            old_contact_other_[q] = nbr_j_[p];
-            old_contact_spring_[q] = pair_spring_[p];
-            ++q;
-          }
-          std::uint32_t r = old_wall_offset_[i];
-          for (std::uint32_t p = wall_offset_[i]; p < wall_offset_[i + 1]; ++p) {
-            if (!wall_contact_[p]) continue;
-            old_wall_id_[r] = wall_id_[p];
-            old_wall_spring_[r] = wall_spring_[p];
-            ++r;
-          }
+        const std::size_t begin = static_cast<std::size_t>(bs) * kBlockSize;
+        const std::size_t end = std::min(begin + kBlockSize, n_);
+        // A block's contacts are contiguous in the saved lists. Each write
+        // lands at the block's next free slot (overwritten unless it is a
+        // contact); the loops stop at the block's last contact, so no write
+        // lands in the next block's slots (another thread's).
+        std::uint32_t q = old_contact_offset[begin];
+        const std::uint32_t q_end = old_contact_offset[end];
+        for (std::uint32_t p = nbr_offset[begin]; p < nbr_offset[end] && q < q_end; ++p) {
+          old_other[q] = nbr_j[p];
+          old_spring[q] = pair_spring[p];
+          q += pair_contact[p];
+        }
+        std::uint32_t r = old_wall_offset[begin];
+        const std::uint32_t r_end = old_wall_offset[end];
+        for (std::uint32_t p = wall_offset[begin]; p < wall_offset[end] && r < r_end; ++p) {
+          old_wall_id[r] = wall_id[p];
+          old_wall_spring[r] = wall_spring[p];
+          r += wall_contact[p];
         }
       }
     }
@@ -608,30 +625,46 @@ void Engine::Rebuild() {
     const std::uint16_t* wbuf = block_wall_buf_[b].data();
     const std::uint32_t base = nbr_offset_[begin];
     const std::uint32_t wbase = wall_offset_[begin];
+    const bool any_old = old_contact_offset_[n_] > 0;
+    const std::uint32_t* __restrict old_offset = old_contact_offset_.data();
+    const std::uint32_t* __restrict old_other = old_contact_other_.data();
+    const Vec3* __restrict old_spring = old_contact_spring_.data();
+    const std::uint32_t* __restrict old_slot = old_slot_of_new_.data();
+    std::uint32_t* __restrict nbr_j = nbr_j_.data();
+    std::uint32_t* __restrict owner = pair_owner_.data();
+    std::uint8_t* __restrict contact = pair_contact_.data();
+    Vec3* __restrict spring = pair_spring_.data();
     for (std::size_t i = begin; i < end; ++i) {
-      const std::uint32_t a = old_slot_of_new_[i];
+      const std::uint32_t a = old_slot[i];
+      const std::uint32_t a_lo = any_old ? old_offset[a] : 0, a_hi = any_old ? old_offset[a + 1] : 0;
       for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
         const std::uint32_t j = buf[p - base];
-        nbr_j_[p] = j;
-        pair_owner_[p] = static_cast<std::uint32_t>(i);
-        pair_contact_[p] = 0;
-        pair_spring_[p] = Vec3{};
-        if (old_contact_offset_[n_] == 0) continue;
-        const std::uint32_t bj = old_slot_of_new_[j];
+        nbr_j[p] = j;
+        owner[p] = static_cast<std::uint32_t>(i);
+        if (!any_old) {
+          contact[p] = 0;
+          spring[p] = Vec3{};
+          continue;
+        }
+        // The pair's saved contact, if any: in the row of a (the same owner,
+        // usually) or else of bj (owners swapped: the spring changes sign).
+        const std::uint32_t bj = old_slot[j];
+        contact[p] = 0;
+        spring[p] = Vec3{};
         bool found = false;
-        for (std::uint32_t q = old_contact_offset_[a]; q < old_contact_offset_[a + 1]; ++q) {
-          if (old_contact_other_[q] == bj) {
-            pair_contact_[p] = 1;
-            pair_spring_[p] = old_contact_spring_[q];
+        for (std::uint32_t q = a_lo; q < a_hi; ++q) {
+          if (old_other[q] == bj) {
+            contact[p] = 1;
+            spring[p] = old_spring[q];
             found = true;
             break;
           }
         }
         if (found) continue;
-        for (std::uint32_t q = old_contact_offset_[bj]; q < old_contact_offset_[bj + 1]; ++q) {
-          if (old_contact_other_[q] == a) {
-            pair_contact_[p] = 1;
-            pair_spring_[p] = -old_contact_spring_[q];
+        for (std::uint32_t q = old_offset[bj]; q < old_offset[bj + 1]; ++q) {
+          if (old_other[q] == a) {
+            contact[p] = 1;
+            spring[p] = -old_spring[q];
             break;
           }
         }
