@@ -51,15 +51,16 @@ TEST_F(CampaignPlanCli, RowsTotalsAndCpuEstimate) {
   ASSERT_EQ(rows.size(), 2u) << r.out;  // T01 is C23: listed once
   const PlanRow& c23 = rows.at("C23");
   const PlanRow& c68 = rows.at("C68");
-  // Measured on the quick campaign (seed 1): C23 5,099 grains, dt 1.4305e-4 s
-  // (31,995 upper-bound steps to 4.577 s); C68 (L 120 m) 10,272 grains. The
+  // Measured on the quick campaign (seed 1, time-step safety 0.3): C23 5,099
+  // grains, dt 1.7167e-4 s (26,662 upper-bound steps to 4.577 s); C68 (L 120 m)
+  // 10,272 grains. The
   // packing hits n0 within 0.003 and the count estimate is within 2 % of it
   // (SimulationTest); dt is the engine's own rule, so it matches to 0.1 %.
   EXPECT_EQ(c23.L_sim_m, 60.0);
   EXPECT_EQ(c68.L_sim_m, 120.0);
   EXPECT_NEAR(c23.particles, 5099, 0.02 * 5099);
   EXPECT_NEAR(c68.particles, 10272, 0.02 * 10272);
-  EXPECT_NEAR(c23.dt_s, 4.577 / 31995, 1e-3 * 4.577 / 31995);
+  EXPECT_NEAR(c23.dt_s, 4.577 / 26662, 1e-3 * 4.577 / 26662);
   EXPECT_NEAR(c23.t_limit_s, 1.5 * 8 / (0.3 * 9.81) + 0.5, 1e-3);
   // dt is printed to 4 significant digits (%.3e): up to 5e-4 relative.
   EXPECT_NEAR(c23.steps, c23.t_limit_s / c23.dt_s, 5e-4 * c23.steps);

@@ -12,11 +12,11 @@ const std::vector<Preset>& Presets() {
     Preset quick;
     quick.name = "quick";
     quick.description =
-        "coarse: D = h0/6 (smaller where n0 needs it), dt safety 0.25, 5 ms output";
+        "coarse: D = h0/6 (smaller where n0 needs it), dt safety 0.3, 5 ms output";
     quick.D_over_h0 = 1.0 / 6.0;
     quick.D_cap_m = 1e9;
     quick.shrink_D_for_n0 = true;
-    quick.time_step_safety = 0.25;
+    quick.time_step_safety = 0.3;
     quick.output_interval_s = 5e-3;
     quick.at_rest_fraction = 2e-3;
     quick.at_rest_duration_s = 0.1;
