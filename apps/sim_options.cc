@@ -17,9 +17,12 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
   cmd->add_option("--t-end", o->t_end, "Time limit [s] (default: the preset's rule)");
   cmd->add_option("--output-interval", o->output_interval,
                   "Recording interval [s]: each sample averages this interval (default: the preset's)");
+  std::string safeties;
+  for (const impact::Preset& p : impact::Presets())
+    safeties += (safeties.empty() ? "" : ", ") + p.name + " " + scene::FormatNumber(p.time_step_safety);
   cmd->add_option("--time-step-safety", o->time_step_safety,
                   "Time-step safety factor, dt = factor x sqrt(m_min/k_max), in (0, 0.5] "
-                  "(default: the preset's, 0.2); impact runs only, not the confined tests");
+                  "(default: the preset's, " + safeties + "); impact runs only, not the confined tests");
   cmd->add_option("--threads", o->threads, "OpenMP threads per run (0: all cores)");
   cmd->add_option("--seed", o->seed, "Packing seed (default 1)");
   cmd->add_option("--um", o->um,
