@@ -98,7 +98,7 @@ IMPACTFIT_SCENE_SIMD_CLONES double OverlapsAndNormals(std::size_t m, const doubl
     const bool apart = d2[q] > 0.0;
     const double d = std::sqrt(d2[q]);
     const double div = apart ? d : 1.0;
-    const double ov = s[q] - d;  // s when the centres coincide (d = 0)
+    const double ov = apart ? s[q] - d : s[q];
     x[q] = apart ? x[q] / div : 1.0;
     y[q] = apart ? y[q] / div : 0.0;
     z[q] = apart ? z[q] / div : 0.0;
@@ -316,7 +316,7 @@ class OverlapRemover {
       hit_z_[m] = dz;
       hit_d2_[m] = d2;
       hit_s_[m] = s;
-      m += d2 < s * s ? 1 : 0;
+      m += d2 >= s * s ? 0 : 1;  // as the single loop's test: a NaN distance counts
     }
     max_overlap = std::max(max_overlap, OverlapsAndNormals(m, hit_d2_.data(), hit_s_.data(),
                                                            hit_x_.data(), hit_y_.data(), hit_z_.data()));
