@@ -61,6 +61,23 @@ void GrowTo(std::vector<T>& v, std::size_t n) {
   v.resize(n);
 }
 
+// Copies the (other, spring) of the listed pairs [p, p_end) whose contact
+// flag (0 or 1) is set to the saved slots [q, q_end), in order, without a
+// branch per pair: each pair is written at the next free slot, which
+// advances only past a contact; the loop stops at the last contact, so no
+// write lands at or past q_end (another block's slots).
+template <class Id>
+void SaveContacts(std::uint32_t p, std::uint32_t p_end, std::uint32_t q, std::uint32_t q_end,
+                  const std::uint8_t* __restrict flag, const Id* __restrict other,
+                  const Vec3* __restrict spring, Id* __restrict saved_other,
+                  Vec3* __restrict saved_spring) {
+  for (; p < p_end && q < q_end; ++p) {
+    saved_other[q] = other[p];
+    saved_spring[q] = spring[p];
+    q += flag[p];
+  }
+}
+
 // a_new[k] = a_old[order[k]], in place by following the permutation's cycles.
 template <class T>
 void PermuteInPlace(std::vector<T>& a, const std::vector<std::uint32_t>& order,
@@ -375,24 +392,11 @@ void Engine::Rebuild() {
       for (std::int64_t bs = 0; bs < blocks; ++bs) {
         const std::size_t begin = static_cast<std::size_t>(bs) * kBlockSize;
         const std::size_t end = std::min(begin + kBlockSize, n_);
-        // A block's contacts are contiguous in the saved lists. Each write
-        // lands at the block's next free slot (overwritten unless it is a
-        // contact); the loops stop at the block's last contact, so no write
-        // lands in the next block's slots (another thread's).
-        std::uint32_t q = old_contact_offset[begin];
-        const std::uint32_t q_end = old_contact_offset[end];
-        for (std::uint32_t p = nbr_offset[begin]; p < nbr_offset[end] && q < q_end; ++p) {
-          old_other[q] = nbr_j[p];
-          old_spring[q] = pair_spring[p];
-          q += pair_contact[p];
-        }
-        std::uint32_t r = old_wall_offset[begin];
-        const std::uint32_t r_end = old_wall_offset[end];
-        for (std::uint32_t p = wall_offset[begin]; p < wall_offset[end] && r < r_end; ++p) {
-          old_wall_id[r] = wall_id[p];
-          old_wall_spring[r] = wall_spring[p];
-          r += wall_contact[p];
-        }
+        // A block's contacts are contiguous in the saved lists.
+        SaveContacts(nbr_offset[begin], nbr_offset[end], old_contact_offset[begin], old_contact_offset[end],
+                     pair_contact, nbr_j, pair_spring, old_other, old_spring);
+        SaveContacts(wall_offset[begin], wall_offset[end], old_wall_offset[begin], old_wall_offset[end],
+                     wall_contact, wall_id, wall_spring, old_wall_id, old_wall_spring);
       }
     }
   }
@@ -636,21 +640,17 @@ void Engine::Rebuild() {
     Vec3* __restrict spring = pair_spring_.data();
     for (std::size_t i = begin; i < end; ++i) {
       const std::uint32_t a = old_slot[i];
-      const std::uint32_t a_lo = any_old ? old_offset[a] : 0, a_hi = any_old ? old_offset[a + 1] : 0;
+      const std::uint32_t a_lo = old_offset[a], a_hi = old_offset[a + 1];  // step 1 sized it n_ + 1
       for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
         const std::uint32_t j = buf[p - base];
         nbr_j[p] = j;
         owner[p] = static_cast<std::uint32_t>(i);
-        if (!any_old) {
-          contact[p] = 0;
-          spring[p] = Vec3{};
-          continue;
-        }
+        contact[p] = 0;
+        spring[p] = Vec3{};
+        if (!any_old) continue;
         // The pair's saved contact, if any: in the row of a (the same owner,
         // usually) or else of bj (owners swapped: the spring changes sign).
         const std::uint32_t bj = old_slot[j];
-        contact[p] = 0;
-        spring[p] = Vec3{};
         bool found = false;
         for (std::uint32_t q = a_lo; q < a_hi; ++q) {
           if (old_other[q] == bj) {
