@@ -12,16 +12,9 @@
 #include <sstream>
 #include <utility>
 
+#include "impactfit/core/simd.h"
 #include "impactfit/dem/block_balance.h"
 
-// AVX2/AVX-512 clones with run-time dispatch (GCC). Clang 14 cannot clone
-// function templates, so a clang build (the fuzz build) uses one baseline
-// version; the results are the same bits either way (-ffp-contract=off).
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define IMPACTFIT_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define IMPACTFIT_SIMD_CLONES
-#endif
 
 // The overlap test of the pair pass with AVX-512 gathers and compress-stores
 // (x86-64 with GCC or Clang; chosen at run time when the CPU has AVX-512

@@ -9,6 +9,7 @@
 
 #include "cell_grid.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/simd.h"
 
 namespace impactfit::scene {
 namespace {
@@ -78,19 +79,10 @@ std::vector<double> DrawDiameters(const SceneConfig& cfg, std::size_t n, double 
   return d;
 }
 
-// AVX2/AVX-512 clones with run-time dispatch (GCC; one baseline version
-// otherwise). The results are the same bits on every path: sqrt and division
-// are correctly rounded and -ffp-contract=off forbids FMA.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define IMPACTFIT_SCENE_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define IMPACTFIT_SCENE_SIMD_CLONES
-#endif
-
 // For m overlapping pairs with separation (x, y, z), squared distance d2 and
 // contact distance s: s becomes the overlap s - |d| and (x, y, z) the unit
 // normal d/|d| ((1, 0, 0) for coincident centres). Returns the largest overlap.
-IMPACTFIT_SCENE_SIMD_CLONES double OverlapsAndNormals(std::size_t m, const double* d2, double* s,
+IMPACTFIT_SIMD_CLONES double OverlapsAndNormals(std::size_t m, const double* d2, double* s,
                                                       double* x, double* y, double* z) {
   double max_overlap = 0;
 #pragma omp simd reduction(max : max_overlap)
