@@ -703,12 +703,8 @@ void Engine::Rebuild() {
     // here because a reorder has moved the grains; between builds the
     // integration keeps the positions current. Not kept on the scalar path.
     const bool float_copy = avx512_select_;
-    if (float_copy) {
-      pos_f_.resize(n_ + 16, FloatVec3{});
-      radius_f_.resize(n_ + 16, 0.0f);
-    }
-    FloatVec3* __restrict pf = pos_f_.data();
-    float* __restrict rf32 = radius_f_.data();
+    if (float_copy) xyzr_f_.resize(4 * (n_ + 16), 0.0f);
+    float* __restrict xyzr = xyzr_f_.data();
 #pragma omp parallel num_threads(team_) if (team_ > 1)
     {
 #pragma omp for schedule(static) nowait
@@ -721,8 +717,11 @@ void Engine::Rebuild() {
         ref[i] = {static_cast<float>(pos[i].x), static_cast<float>(pos[i].y),
                   static_cast<float>(pos[i].z)};
         if (float_copy) {
-          pf[i] = ref[i];
-          rf32[i] = static_cast<float>(rad[i]);
+          float* g = xyzr + 4 * i;
+          g[0] = ref[i].x;
+          g[1] = ref[i].y;
+          g[2] = ref[i].z;
+          g[3] = static_cast<float>(rad[i]);
         }
       }
     }
@@ -809,67 +808,115 @@ IMPACTFIT_SIMD_CLONES void ContactBatchKernel(ContactBatch& b, std::size_t m, co
 }
 
 #if IMPACTFIT_AVX512_SELECT
+namespace {
+// The (x, y, z, r) of 16 grains as four 16-lane vectors: x[l] = xyzr[4 g_l],
+// and so on, for the grains g_0..g_15 of `ids`. One 16-byte load per grain
+// and a 4 x 16 transpose: on this host 16 narrow loads and 12 permutes cost
+// less than the 4 gathers of 16 floats they replace.
+__attribute__((target("avx512f,avx512vl,avx512bw,popcnt"), always_inline)) inline void LoadXyzr16(
+    const float* __restrict xyzr, const std::uint32_t* ids, __m512& x, __m512& y, __m512& z,
+    __m512& r) {
+  const float* g[16];
+  for (int l = 0; l < 16; ++l) g[l] = xyzr + 4 * static_cast<std::size_t>(ids[l]);
+  __m512 q[4];
+  for (int k = 0; k < 4; ++k) {
+    q[k] = _mm512_castps128_ps512(_mm_loadu_ps(g[4 * k]));
+    q[k] = _mm512_insertf32x4(q[k], _mm_loadu_ps(g[4 * k + 1]), 1);
+    q[k] = _mm512_insertf32x4(q[k], _mm_loadu_ps(g[4 * k + 2]), 2);
+    q[k] = _mm512_insertf32x4(q[k], _mm_loadu_ps(g[4 * k + 3]), 3);
+  }
+  const __m512 a = q[0], b = q[1], c = q[2], d = q[3];
+  // [x0..x7 | y0..y7] from a|b, [z0..z7 | r0..r7] likewise; then c|d; then
+  // the halves joined.
+  const __m512i pick_xy = _mm512_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28, 1, 5, 9, 13, 17, 21, 25, 29);
+  const __m512i pick_zr = _mm512_setr_epi32(2, 6, 10, 14, 18, 22, 26, 30, 3, 7, 11, 15, 19, 23, 27, 31);
+  const __m512 xy_ab = _mm512_permutex2var_ps(a, pick_xy, b), zr_ab = _mm512_permutex2var_ps(a, pick_zr, b);
+  const __m512 xy_cd = _mm512_permutex2var_ps(c, pick_xy, d), zr_cd = _mm512_permutex2var_ps(c, pick_zr, d);
+  const __m512i lo = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23);
+  const __m512i hi = _mm512_setr_epi32(8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31);
+  x = _mm512_permutex2var_ps(xy_ab, lo, xy_cd);
+  y = _mm512_permutex2var_ps(xy_ab, hi, xy_cd);
+  z = _mm512_permutex2var_ps(zr_ab, lo, zr_cd);
+  r = _mm512_permutex2var_ps(zr_ab, hi, zr_cd);
+}
+}  // namespace
+
 // Pairs [p_begin, p_end) of a block, 16 at a time: writes the slots and
 // owners of the candidates (in pair order) at b_pair/b_owner and returns
 // their number. A candidate is a pair that may overlap by the single-
-// precision test |x_i - x_j|^2 < (r_i + r_j + slack)^2 on the copies pos_f,
-// rad_f (the slack bounds their rounding: Rebuild), or that is flagged in
-// contact (it may have just opened). Every overlapping pair is a candidate;
-// the caller decides each candidate with the exact double-precision test.
-// Owner i's data come from 16 consecutive grains loaded at once and permuted
-// into the lanes when the 16 pairs' owners span fewer than 16 slots (owners
-// do not decrease along the list), from gathers otherwise; pos_f and rad_f
-// are padded by 16 grains.
+// precision test |x_i - x_j|^2 < (r_i + r_j + slack)^2 on the copy xyzr
+// (x, y, z, r per grain; the slack bounds its rounding: Rebuild), or that is
+// flagged in contact (it may have just opened). Every overlapping pair is a
+// candidate; the caller decides each candidate with the exact double-
+// precision test. Owner i's data come from the 8 or 16 consecutive grains
+// from the first owner on, loaded at once and permuted into the lanes, when
+// the 16 pairs' owners span fewer than 16 slots (owners do not decrease
+// along the list), from gathers otherwise; xyzr is padded by 16 grains.
 __attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t SelectCandidatesAvx512(
     std::uint32_t p_begin, std::uint32_t p_end, const std::uint32_t* __restrict nbr,
-    const std::uint32_t* __restrict owner, const float* __restrict pos_f, const float* __restrict rad_f,
-    float slack, const std::uint8_t* __restrict contact, std::uint32_t* __restrict b_pair,
+    const std::uint32_t* __restrict owner, const float* __restrict xyzr, float slack,
+    const std::uint8_t* __restrict contact, std::uint32_t* __restrict b_pair,
     std::uint32_t* __restrict b_owner) {
-  const __m512i three = _mm512_set1_epi32(3);
+  const __m512i four = _mm512_set1_epi32(4);
   const __m512i k32 = _mm512_set1_epi32(32);
   const __m512i lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
   const __m512 zero = _mm512_setzero_ps();
   const __m512 widen = _mm512_set1_ps(slack);
+  alignas(64) std::uint32_t tail[16];
   std::size_t m = 0;
   for (std::uint32_t p = p_begin; p < p_end; p += 16) {
     const std::uint32_t rem = p_end - p;
     const std::uint32_t count = rem >= 16 ? 16 : rem;
     const __mmask16 live = rem >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << rem) - 1u);
-    const __m512i j = _mm512_maskz_loadu_epi32(live, nbr + p);
+    const __m512i jv = _mm512_maskz_loadu_epi32(live, nbr + p);
     const __m512i i = _mm512_maskz_loadu_epi32(live, owner + p);
-    const __m512i j3 = _mm512_mullo_epi32(j, three);
-    const __m512 xj = _mm512_mask_i32gather_ps(zero, live, j3, pos_f, 4);
-    const __m512 yj = _mm512_mask_i32gather_ps(zero, live, j3, pos_f + 1, 4);
-    const __m512 zj = _mm512_mask_i32gather_ps(zero, live, j3, pos_f + 2, 4);
-    const __m512 rj = _mm512_mask_i32gather_ps(zero, live, j, rad_f, 4);
+    // The last, partial group reads its grains from a copy whose lanes past
+    // the end hold grain 0 (masked off below).
+    const std::uint32_t* ids = nbr + p;
+    if (count < 16) {
+      _mm512_store_si512(tail, jv);
+      ids = tail;
+    }
+    __m512 xj, yj, zj, rj;
+    LoadXyzr16(xyzr, ids, xj, yj, zj, rj);
     const std::uint32_t i0 = owner[p];
+    const std::uint32_t span = owner[p + count - 1] - i0;
     __m512 xi, yi, zi, ri;
-    if (owner[p + count - 1] - i0 < 16) {
-      // Lanes past the end hold i = 0: any index they produce is masked off.
-      const __m512i rel = _mm512_sub_epi32(i, _mm512_set1_epi32(static_cast<int>(i0)));
-      const float* src = pos_f + 3 * static_cast<std::size_t>(i0);
+    // Lanes past the end hold i = 0: any index they produce is masked off.
+    const __m512i t = _mm512_mullo_epi32(_mm512_sub_epi32(i, _mm512_set1_epi32(static_cast<int>(i0))), four);
+    const __m512i t1 = _mm512_add_epi32(t, _mm512_set1_epi32(1));
+    const __m512i t2 = _mm512_add_epi32(t, _mm512_set1_epi32(2));
+    const __m512i t3 = _mm512_add_epi32(t, _mm512_set1_epi32(3));
+    const float* src = xyzr + 4 * static_cast<std::size_t>(i0);
+    if (span < 8) {
+      // 8 grains (32 floats) hold every owner: float t of them by t's low
+      // 5 bits (two-source permutes: GCC 12's one-source form warns).
+      const __m512 r0 = _mm512_loadu_ps(src);
+      const __m512 r1 = _mm512_loadu_ps(src + 16);
+      xi = _mm512_permutex2var_ps(r0, t, r1);
+      yi = _mm512_permutex2var_ps(r0, t1, r1);
+      zi = _mm512_permutex2var_ps(r0, t2, r1);
+      ri = _mm512_permutex2var_ps(r0, t3, r1);
+    } else if (span < 16) {
+      // 16 grains (64 floats): from r0|r1 for t < 32, from r2|r3 otherwise.
       const __m512 r0 = _mm512_loadu_ps(src);
       const __m512 r1 = _mm512_loadu_ps(src + 16);
       const __m512 r2 = _mm512_loadu_ps(src + 32);
-      // Float t of the 48 loaded: from r0|r1 by t's low 5 bits, from r2 (t >= 32)
-      // by t - 32 (two-source permutes: GCC 12's one-source form warns).
-      const __m512i tx = _mm512_mullo_epi32(rel, three);
-      const __m512i ty = _mm512_add_epi32(tx, _mm512_set1_epi32(1));
-      const __m512i tz = _mm512_add_epi32(tx, _mm512_set1_epi32(2));
-      xi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(tx, k32), _mm512_permutex2var_ps(r0, tx, r1),
-                                _mm512_permutex2var_ps(r2, tx, r2));
-      yi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(ty, k32), _mm512_permutex2var_ps(r0, ty, r1),
-                                _mm512_permutex2var_ps(r2, ty, r2));
-      zi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(tz, k32), _mm512_permutex2var_ps(r0, tz, r1),
-                                _mm512_permutex2var_ps(r2, tz, r2));
-      const __m512 rr = _mm512_loadu_ps(rad_f + i0);
-      ri = _mm512_permutex2var_ps(rr, rel, rr);
+      const __m512 r3 = _mm512_loadu_ps(src + 48);
+      xi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(t, k32), _mm512_permutex2var_ps(r0, t, r1),
+                                _mm512_permutex2var_ps(r2, t, r3));
+      yi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(t1, k32), _mm512_permutex2var_ps(r0, t1, r1),
+                                _mm512_permutex2var_ps(r2, t1, r3));
+      zi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(t2, k32), _mm512_permutex2var_ps(r0, t2, r1),
+                                _mm512_permutex2var_ps(r2, t2, r3));
+      ri = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(t3, k32), _mm512_permutex2var_ps(r0, t3, r1),
+                                _mm512_permutex2var_ps(r2, t3, r3));
     } else {
-      const __m512i i3 = _mm512_mullo_epi32(i, three);
-      xi = _mm512_mask_i32gather_ps(zero, live, i3, pos_f, 4);
-      yi = _mm512_mask_i32gather_ps(zero, live, i3, pos_f + 1, 4);
-      zi = _mm512_mask_i32gather_ps(zero, live, i3, pos_f + 2, 4);
-      ri = _mm512_mask_i32gather_ps(zero, live, i, rad_f, 4);
+      const __m512i i4 = _mm512_mullo_epi32(i, four);
+      xi = _mm512_mask_i32gather_ps(zero, live, i4, xyzr, 4);
+      yi = _mm512_mask_i32gather_ps(zero, live, i4, xyzr + 1, 4);
+      zi = _mm512_mask_i32gather_ps(zero, live, i4, xyzr + 2, 4);
+      ri = _mm512_mask_i32gather_ps(zero, live, i4, xyzr + 3, 4);
     }
     const __m512 dx = _mm512_sub_ps(xi, xj);
     const __m512 dy = _mm512_sub_ps(yi, yj);
@@ -911,8 +958,7 @@ void Engine::ComputePairForces() {
   std::uint8_t* __restrict own_contacts = grain_contacts_.data();
   [[maybe_unused]] const std::uint32_t* __restrict owner = pair_owner_.data();
   [[maybe_unused]] const bool avx512 = avx512_select_;
-  [[maybe_unused]] const FloatVec3* __restrict pos_f = pos_f_.data();
-  [[maybe_unused]] const float* __restrict rad_f = radius_f_.data();
+  [[maybe_unused]] const float* __restrict xyzr = xyzr_f_.data();
   [[maybe_unused]] const float slack = select_slack_;
   const int thread = omp_get_thread_num();
   const std::size_t first_block = pair_blocks_[static_cast<std::size_t>(thread)];
@@ -985,8 +1031,8 @@ void Engine::ComputePairForces() {
       //     each decided by the exact test, written to the batch (compacted
       //     in place: row m <= candidate k) and m moved on only if it
       //     overlaps; a flagged one that does not has just opened.
-      const std::size_t num = SelectCandidatesAvx512(offset[begin], offset[end], nbr, owner, &pos_f[0].x,
-                                                     rad_f, slack, contact, b_pair, b_owner);
+      const std::size_t num = SelectCandidatesAvx512(offset[begin], offset[end], nbr, owner, xyzr, slack,
+                                                     contact, b_pair, b_owner);
       for (std::size_t k = 0; k < num; ++k) {
         const std::uint32_t p = b_pair[k];
         const std::uint32_t i = b_owner[k];
@@ -1075,6 +1121,7 @@ void IntegrateScratch::Prepare(const Vec3& g) {
   const std::size_t c = 3 * Engine::kBlockSize;
   if (g3.size() != c) {
     for (auto* v : {&g3, &mass3, &inv_mass3, &v2, &gx, &d2}) v->assign(c, 0.0);
+    pos_f3.assign(c, 0.0f);
   }
   for (std::size_t k = 0; k < c; k += 3) {
     g3[k] = g.x;
@@ -1123,6 +1170,23 @@ IMPACTFIT_SIMD_CLONES void IntegrateBlock(
   }
 }
 
+#if IMPACTFIT_AVX512_SELECT
+// (x, y, z) of m grains, packed, into the first three floats of each grain's
+// four in xyzr (the radii stay), 4 grains per vector.
+__attribute__((target("avx512f"))) void SpreadXyz(const float* __restrict xyz, std::size_t m,
+                                                  float* __restrict xyzr) {
+  const __m512i spread = _mm512_setr_epi32(0, 1, 2, 0, 3, 4, 5, 0, 6, 7, 8, 0, 9, 10, 11, 0);
+  std::size_t g = 0;
+  for (; g + 4 <= m; g += 4) {
+    const __m512 v = _mm512_maskz_loadu_ps(0x0FFF, xyz + 3 * g);
+    _mm512_mask_storeu_ps(xyzr + 4 * g, 0x7777, _mm512_permutex2var_ps(v, spread, v));  // GCC 12 warns on the one-source form
+  }
+  for (; g < m; ++g) std::memcpy(xyzr + 4 * g, xyz + 3 * g, 3 * sizeof(float));
+}
+#else
+void SpreadXyz(const float*, std::size_t, float*) {}  // never called: no AVX-512 pre-test
+#endif
+
 static_assert(std::endian::native == std::endian::little,
               "GatherIntegrate reads the contact flags as little-endian words");
 
@@ -1145,7 +1209,7 @@ void Engine::GatherIntegrate(bool first) {
   Vec3* __restrict vel = vel_.data();
   Vec3* __restrict force = force_.data();
   const FloatVec3* __restrict ref = ref_pos_.data();
-  FloatVec3* __restrict pos_f = avx512_select_ ? pos_f_.data() : nullptr;
+  float* __restrict xyzr = avx512_select_ ? xyzr_f_.data() : nullptr;
   const double* __restrict rad = radius_.data();
   const double* __restrict inv_mass = inv_mass_.data();
   const std::uint32_t* __restrict rev_offset = rev_offset_.data();
@@ -1325,9 +1389,10 @@ void Engine::GatherIntegrate(bool first) {
     // (SIMD), then the per-grain sums in the order of the scalar expressions
     // (kinetic += 0.5·m·|v|^2, grav -= m·(g·x), max |x - ref|^2): the same
     // bits as one grain at a time.
-    if (pos_f != nullptr) {
+    if (xyzr != nullptr) {
       IntegrateBlock<true>(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
-                           &ref[begin].x, &pos_f[begin].x, k1, k2, dt);
+                           &ref[begin].x, scratch.pos_f3.data(), k1, k2, dt);
+      SpreadXyz(scratch.pos_f3.data(), end - begin, xyzr + 4 * begin);
     } else {
       IntegrateBlock<false>(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
                             &ref[begin].x, nullptr, k1, k2, dt);
@@ -1620,7 +1685,7 @@ RunSummary Engine::Run(const StopRules& rules, RecordSink* sink) {
 
 double Engine::bytes_per_particle() const {
   std::size_t bytes = 0;
-  bytes += Bytes(pos_) + Bytes(vel_) + Bytes(force_) + Bytes(ref_pos_) + Bytes(pos_f_) + Bytes(radius_f_) + Bytes(radius_) +
+  bytes += Bytes(pos_) + Bytes(vel_) + Bytes(force_) + Bytes(ref_pos_) + Bytes(xyzr_f_) + Bytes(radius_) +
            Bytes(inv_mass_) + Bytes(id_) + Bytes(slot_of_id_) + Bytes(grain_contacts_) +
            Bytes(mark_);
   bytes += Bytes(nbr_offset_) + Bytes(nbr_j_) + Bytes(pair_owner_) + Bytes(pair_contact_) + Bytes(pair_spring_) +

@@ -218,8 +218,10 @@ TEST(SystemTest, PairPreTestKeepsEveryPairAtTheThreshold) {
   // its force. Grains set within 1e-11 m of touching (either side), far from
   // the origin (|x| ~ 300 m, where a float's ulp is 3e-5 m), must give the
   // scalar path's forces bit for bit: the same pairs in contact, the same
-  // sums. A jittered cubic lattice (3 pairs per owner: the 16 pairs of a
-  // window come from a few consecutive owners, the permute path) and sparse
+  // sums. Each of the pre-test's ways to load the owners' data: a jittered
+  // cubic lattice (3 pairs per owner: the 16 pairs of a window come from
+  // fewer than 8 consecutive owners), a triangle strip (2 pairs per owner:
+  // 7-8 owners) and a chain (1 pair per owner: 15-16 owners), and sparse
   // pairs 0.7 m apart (a window's owners span more than 16 slots: the gather
   // fallback).
   EngineConfig config;
@@ -248,6 +250,23 @@ TEST(SystemTest, PairPreTestKeepsEveryPairAtTheThreshold) {
       grains.push_back({x + (d / Norm(dir)) * dir, {0.0, 0.0, 0.0}, rj});
     }
   }
+  // Triangle strip along x: grain q touches q + 1 and q + 2 (all 0.1 m
+  // apart, +-1e-11 m), not q + 3 (0.173 m).
+  for (int q = 0; q < 64; ++q, ++k) {
+    const double jx = 1e-12 * (k % 11 - 5), jy = 1e-12 * (k % 13 - 6);
+    grains.push_back({origin + Vec3{0.05 * q + jx, (q % 2) * 0.05 * std::sqrt(3.0) + jy, 5.0},
+                      {0.0, 0.0, 0.0}, 0.05});
+  }
+  // Chain along a slanted line: grain q touches q + 1 only (gaps -8e-12 to
+  // +8e-12 m).
+  {
+    const Vec3 dir = (1.0 / std::sqrt(1.0 + 0.09 + 0.04)) * Vec3{1.0, 0.3, 0.2};
+    double s_along = 0.0;
+    for (int q = 0; q < 48; ++q, ++k) {
+      grains.push_back({origin + Vec3{0.0, 3.0, 5.0} + s_along * dir, {0.0, 0.0, 0.0}, 0.05});
+      s_along += 0.1 + 1e-12 * (k % 17 - 8);
+    }
+  }
   std::vector<std::vector<Vec3>> forces;
   std::vector<std::int64_t> contacts;
   for (bool vector : {true, false}) {
@@ -260,8 +279,9 @@ TEST(SystemTest, PairPreTestKeepsEveryPairAtTheThreshold) {
     forces.push_back(f);
     contacts.push_back(e.contacts());
   }
-  // Of the lattice's 1,344 neighbour pairs and the 480 sparse pairs, a good
-  // share starts overlapping and a good share not.
+  // Of the lattice's 1,344 neighbour pairs, the strip's 125, the chain's 47
+  // and the 480 sparse pairs, a good share starts overlapping and a good
+  // share not.
   EXPECT_GT(contacts[1], 300);
   EXPECT_LT(contacts[1], 1500);
   EXPECT_EQ(contacts[0], contacts[1]);

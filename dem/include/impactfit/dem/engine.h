@@ -33,8 +33,10 @@
 // owner's force in list order and written into the pair's reverse slot (the
 // reverse slots list, per grain, the pairs where it is the second grain, in
 // pair-list order; a slot not in contact holds +0). The overlap test that
-// picks the batch's pairs runs 8 pairs at a time with AVX-512 gathers and
-// compress-stores when the CPU has AVX-512 (scalar and branch-free
+// picks the batch's pairs is pre-tested 16 pairs at a time with AVX-512 when
+// the CPU has it (single precision, from a packed x, y, z, r copy: one
+// 16-byte load per grain, transposed; a cut widened by a bound on the
+// rounding; compress-stores), then decided exactly (scalar and branch-free
 // otherwise; the same pairs in the same order either way). The gather pass
 // then, per block, subtracts for each grain its reverse slots in order (all
 // of them in sequence in a dense block; in a block that was sparse at the
@@ -107,8 +109,11 @@ struct ContactBatch {
 // repeated), and the terms of the per-grain sums (see IntegrateBlock).
 struct IntegrateScratch {
   std::vector<double> g3, mass3, inv_mass3, v2, gx, d2;
+  std::vector<float> pos_f3;  // the new positions in single precision
   void Prepare(const Vec3& g);  // sizes for 3·kBlockSize components
-  std::size_t Bytes() const { return 6 * g3.capacity() * sizeof(double); }
+  std::size_t Bytes() const {
+    return 6 * g3.capacity() * sizeof(double) + pos_f3.capacity() * sizeof(float);
+  }
 };
 
 struct ParticleInit {
@@ -247,11 +252,11 @@ class Engine {
   // Particles (structure of arrays), in slot order.
   std::vector<Vec3> pos_, vel_, force_;
   std::vector<FloatVec3> ref_pos_;         // positions at the last build (for the skin test)
-  // Single-precision copies for the AVX-512 pair pass's pre-test (n_ + 16
-  // entries, the last 16 padding; empty on the scalar path): positions now
-  // (written by every step) and radii.
-  std::vector<FloatVec3> pos_f_;
-  std::vector<float> radius_f_;
+  // Single-precision copy for the AVX-512 pair pass's pre-test, 4 floats per
+  // grain (x, y, z, r: one 16-byte load per grain; n_ + 16 grains, the last
+  // 16 padding; empty on the scalar path): positions now (written by every
+  // step) and radii (by every build).
+  std::vector<float> xyzr_f_;
   float select_slack_ = 0.0f;  // the pre-test's widening of r_i + r_j (Rebuild)
   std::vector<double> radius_, inv_mass_;
   std::vector<std::uint32_t> id_;          // input index of the particle in each slot
