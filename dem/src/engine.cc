@@ -1121,7 +1121,6 @@ void IntegrateScratch::Prepare(const Vec3& g) {
   const std::size_t c = 3 * Engine::kBlockSize;
   if (g3.size() != c) {
     for (auto* v : {&g3, &mass3, &inv_mass3, &v2, &gx, &d2}) v->assign(c, 0.0);
-    pos_f3.assign(c, 0.0f);
   }
   for (std::size_t k = 0; k < c; k += 3) {
     g3[k] = g.x;
@@ -1136,13 +1135,9 @@ void IntegrateScratch::Prepare(const Vec3& g) {
 // the terms of the per-grain sums (v_n^2, g·x_n, (x_{n+1} - ref)^2) left in
 // the scratch. Each component runs exactly the scalar arithmetic (no FMA
 // contraction), so the vector width does not change any bit.
-// kFloatCopy: also writes the new positions in single precision to pos_f
-// (the AVX-512 pair pass's pre-test copy).
-template <bool kFloatCopy>
-IMPACTFIT_SIMD_CLONES void IntegrateBlock(
-    IntegrateScratch& s, std::size_t m3, double* __restrict force, double* __restrict vel,
-    double* __restrict pos, const float* __restrict ref, float* __restrict pos_f, double k1, double k2,
-    double dt) {
+IMPACTFIT_SIMD_CLONES void IntegrateBlock(IntegrateScratch& s, std::size_t m3, double* __restrict force,
+                                          double* __restrict vel, double* __restrict pos,
+                                          const float* __restrict ref, double k1, double k2, double dt) {
   const double* __restrict g3 = s.g3.data();
   double* __restrict mass3 = s.mass3.data();
   const double* __restrict inv_mass3 = s.inv_mass3.data();
@@ -1164,27 +1159,129 @@ IMPACTFIT_SIMD_CLONES void IntegrateBlock(
     vel[k] = v_half;
     const double x_new = x + dt * v_half;
     pos[k] = x_new;
-    if constexpr (kFloatCopy) pos_f[k] = static_cast<float>(x_new);
     const double d = x_new - static_cast<double>(ref[k]);
     d2[k] = d * d;
   }
 }
 
 #if IMPACTFIT_AVX512_SELECT
-// (x, y, z) of m grains, packed, into the first three floats of each grain's
-// four in xyzr (the radii stay), 4 grains per vector.
-__attribute__((target("avx512f"))) void SpreadXyz(const float* __restrict xyz, std::size_t m,
-                                                  float* __restrict xyzr) {
-  const __m512i spread = _mm512_setr_epi32(0, 1, 2, 0, 3, 4, 5, 0, 6, 7, 8, 0, 9, 10, 11, 0);
-  std::size_t g = 0;
-  for (; g + 4 <= m; g += 4) {
-    const __m512 v = _mm512_maskz_loadu_ps(0x0FFF, xyz + 3 * g);
-    _mm512_mask_storeu_ps(xyzr + 4 * g, 0x7777, _mm512_permutex2var_ps(v, spread, v));  // GCC 12 warns on the one-source form
+// IntegrateBlock and the per-grain sums of GatherIntegrate in one pass, with
+// AVX-512, 8 grains (24 components, 3 vectors of each array) at a time: each
+// component's arithmetic is IntegrateBlock's (the same operations in the
+// same order, no FMA), the per-grain terms 0.5·m·((v_x^2 + v_y^2) + v_z^2)
+// and m·((g_x x + g_y y) + g_z z) are formed 8 grains at a time from the
+// components sorted out by permutes and added to kinetic and grav grain by
+// grain in slot order, and |x - ref|^2 goes into max_disp2 by an exact
+// running maximum; so the same bits as IntegrateBlock and the scalar sums,
+// without their scratch arrays. Also writes the new positions in single
+// precision to the first three floats of each grain's four in xyzr (the
+// AVX-512 pair pass's copy; the radii stay). The last m % 8 grains run the
+// same expressions one at a time.
+__attribute__((target("avx512f"))) void IntegrateBlockAvx512(
+    std::size_t m, double* __restrict force, double* __restrict vel, double* __restrict pos,
+    const float* __restrict ref, const double* __restrict inv_mass, float* __restrict xyzr,
+    const Vec3& g, double k1, double k2, double dt, double& kinetic, double& grav,
+    double& max_disp2) {
+  // Gravity by component along the interleaved x, y, z, x, ... of 8 grains.
+  const __m512d g3[3] = {_mm512_setr_pd(g.x, g.y, g.z, g.x, g.y, g.z, g.x, g.y),
+                         _mm512_setr_pd(g.z, g.x, g.y, g.z, g.x, g.y, g.z, g.x),
+                         _mm512_setr_pd(g.y, g.z, g.x, g.y, g.z, g.x, g.y, g.z)};
+  // Grain l's value into its three components' lanes.
+  const __m512i expand[3] = {_mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2),
+                             _mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5),
+                             _mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7)};
+  // Component c of the 8 grains from the 24 interleaved values (a | b, then
+  // with c): first the lanes from a and b, then the rest from c.
+  const __m512i from_ab[3] = {_mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0),
+                              _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0),
+                              _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0)};
+  const __m512i with_c[3] = {_mm512_setr_epi64(0, 1, 2, 3, 4, 5, 10, 13),
+                             _mm512_setr_epi64(0, 1, 2, 3, 4, 8, 11, 14),
+                             _mm512_setr_epi64(0, 1, 2, 3, 4, 9, 12, 15)};
+  // 12 packed floats (x, y, z of 4 grains) into 4 grains' x, y, z, r lanes.
+  const __m512i spread_lo = _mm512_setr_epi32(0, 1, 2, 0, 3, 4, 5, 0, 6, 7, 8, 0, 9, 10, 11, 0);
+  const __m512i spread_hi = _mm512_setr_epi32(12, 13, 14, 0, 15, 16, 17, 0, 18, 19, 20, 0, 21, 22, 23, 0);
+  const __m512d one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5);
+  const __m512d vk1 = _mm512_set1_pd(k1), vk2 = _mm512_set1_pd(k2), vdt = _mm512_set1_pd(dt);
+  __m512d running_max = _mm512_set1_pd(max_disp2);
+  alignas(64) double ke[8], gr[8];
+  std::size_t i = 0;
+  for (; i + 8 <= m; i += 8) {
+    const std::size_t k0 = 3 * i;
+    const __m512d im = _mm512_loadu_pd(inv_mass + i);
+    __m512d v2[3], gx[3], d2[3];
+    __m256 xf[3];
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t k = k0 + 8 * static_cast<std::size_t>(c);
+      const __m512d imc = _mm512_permutex2var_pd(im, expand[c], im);
+      const __m512d f = _mm512_loadu_pd(force + k);
+      const __m512d a = _mm512_add_pd(g3[c], _mm512_mul_pd(imc, f));
+      const __m512d mass = _mm512_div_pd(one, imc);
+      _mm512_storeu_pd(force + k, _mm512_add_pd(f, _mm512_mul_pd(mass, g3[c])));
+      const __m512d v_full = _mm512_add_pd(_mm512_loadu_pd(vel + k), _mm512_mul_pd(vk1, a));
+      v2[c] = _mm512_mul_pd(v_full, v_full);
+      const __m512d x = _mm512_loadu_pd(pos + k);
+      gx[c] = _mm512_mul_pd(g3[c], x);
+      const __m512d v_half = _mm512_add_pd(v_full, _mm512_mul_pd(vk2, a));
+      _mm512_storeu_pd(vel + k, v_half);
+      const __m512d x_new = _mm512_add_pd(x, _mm512_mul_pd(vdt, v_half));
+      _mm512_storeu_pd(pos + k, x_new);
+      xf[c] = _mm512_maskz_cvtpd_ps(0xFF, x_new);  // the maskz forms: GCC 12 warns on the others
+      const __m512d d = _mm512_sub_pd(x_new, _mm512_maskz_cvtps_pd(0xFF, _mm256_loadu_ps(ref + k)));
+      d2[c] = _mm512_mul_pd(d, d);
+    }
+    __m512d sv[3], sg[3], sd[3];
+    for (int c = 0; c < 3; ++c) {
+      sv[c] = _mm512_permutex2var_pd(_mm512_permutex2var_pd(v2[0], from_ab[c], v2[1]), with_c[c], v2[2]);
+      sg[c] = _mm512_permutex2var_pd(_mm512_permutex2var_pd(gx[0], from_ab[c], gx[1]), with_c[c], gx[2]);
+      sd[c] = _mm512_permutex2var_pd(_mm512_permutex2var_pd(d2[0], from_ab[c], d2[1]), with_c[c], d2[2]);
+    }
+    const __m512d mass8 = _mm512_div_pd(one, im);
+    _mm512_store_pd(ke, _mm512_mul_pd(_mm512_mul_pd(half, mass8), _mm512_add_pd(_mm512_add_pd(sv[0], sv[1]), sv[2])));
+    _mm512_store_pd(gr, _mm512_mul_pd(mass8, _mm512_add_pd(_mm512_add_pd(sg[0], sg[1]), sg[2])));
+    const __m512d dd = _mm512_add_pd(_mm512_add_pd(sd[0], sd[1]), sd[2]);
+    // std::max(acc, dd): dd where acc < dd (a NaN never replaces acc).
+    running_max = _mm512_mask_mov_pd(running_max, _mm512_cmp_pd_mask(running_max, dd, _CMP_LT_OQ), dd);
+    for (int l = 0; l < 8; ++l) {
+      kinetic += ke[l];
+      grav -= gr[l];
+    }
+    const __m512d zero = _mm512_setzero_pd();
+    const __m512 xf01 = _mm512_castpd_ps(_mm512_maskz_insertf64x4(
+        0xFF, _mm512_maskz_insertf64x4(0xFF, zero, _mm256_castps_pd(xf[0]), 0), _mm256_castps_pd(xf[1]), 1));
+    const __m512 xf2 = _mm512_castpd_ps(_mm512_maskz_insertf64x4(0xFF, zero, _mm256_castps_pd(xf[2]), 0));
+    _mm512_mask_storeu_ps(xyzr + 4 * i, 0x7777, _mm512_permutex2var_ps(xf01, spread_lo, xf01));
+    _mm512_mask_storeu_ps(xyzr + 4 * i + 16, 0x7777, _mm512_permutex2var_ps(xf01, spread_hi, xf2));
   }
-  for (; g < m; ++g) std::memcpy(xyzr + 4 * g, xyz + 3 * g, 3 * sizeof(float));
+  alignas(64) double lanes[8];
+  _mm512_store_pd(lanes, running_max);
+  for (double v : lanes) max_disp2 = std::max(max_disp2, v);
+  for (; i < m; ++i) {
+    const double gc[3] = {g.x, g.y, g.z};
+    const double mass = 1.0 / inv_mass[i];
+    double v2[3], gx[3], d2[3];
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t k = 3 * i + static_cast<std::size_t>(c);
+      const double f = force[k];
+      const double a = gc[c] + inv_mass[i] * f;
+      force[k] = f + mass * gc[c];
+      const double v_full = vel[k] + k1 * a;
+      v2[c] = v_full * v_full;
+      const double x = pos[k];
+      gx[c] = gc[c] * x;
+      const double v_half = v_full + k2 * a;
+      vel[k] = v_half;
+      const double x_new = x + dt * v_half;
+      pos[k] = x_new;
+      xyzr[4 * i + static_cast<std::size_t>(c)] = static_cast<float>(x_new);
+      const double d = x_new - static_cast<double>(ref[k]);
+      d2[c] = d * d;
+    }
+    kinetic += 0.5 * mass * (v2[0] + v2[1] + v2[2]);
+    grav -= mass * (gx[0] + gx[1] + gx[2]);
+    max_disp2 = std::max(max_disp2, d2[0] + d2[1] + d2[2]);
+  }
 }
-#else
-void SpreadXyz(const float*, std::size_t, float*) {}  // never called: no AVX-512 pre-test
 #endif
 
 static_assert(std::endian::native == std::endian::little,
@@ -1381,28 +1478,31 @@ void Engine::GatherIntegrate(bool first) {
       }
     }
     // The contact force is complete; gravity and the kick-drift follow.
-    for (std::size_t i = begin; i < end; ++i) {
-      const std::size_t k = 3 * (i - begin);
-      scratch.inv_mass3[k] = scratch.inv_mass3[k + 1] = scratch.inv_mass3[k + 2] = inv_mass[i];
-    }
-    // Kick and drift of the whole block over its 3·m contiguous components
-    // (SIMD), then the per-grain sums in the order of the scalar expressions
-    // (kinetic += 0.5·m·|v|^2, grav -= m·(g·x), max |x - ref|^2): the same
-    // bits as one grain at a time.
+#if IMPACTFIT_AVX512_SELECT
     if (xyzr != nullptr) {
-      IntegrateBlock<true>(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
-                           &ref[begin].x, scratch.pos_f3.data(), k1, k2, dt);
-      SpreadXyz(scratch.pos_f3.data(), end - begin, xyzr + 4 * begin);
-    } else {
-      IntegrateBlock<false>(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
-                            &ref[begin].x, nullptr, k1, k2, dt);
-    }
-    for (std::size_t i = begin; i < end; ++i) {
-      const std::size_t k = 3 * (i - begin);
-      const double mass = scratch.mass3[k];
-      kinetic += 0.5 * mass * (scratch.v2[k] + scratch.v2[k + 1] + scratch.v2[k + 2]);
-      grav -= mass * (scratch.gx[k] + scratch.gx[k + 1] + scratch.gx[k + 2]);
-      max_disp2 = std::max(max_disp2, scratch.d2[k] + scratch.d2[k + 1] + scratch.d2[k + 2]);
+      IntegrateBlockAvx512(end - begin, &force[begin].x, &vel[begin].x, &pos[begin].x, &ref[begin].x,
+                           inv_mass + begin, xyzr + 4 * begin, config_.gravity_m_per_s2, k1, k2, dt,
+                           kinetic, grav, max_disp2);
+    } else
+#endif
+    {
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t k = 3 * (i - begin);
+        scratch.inv_mass3[k] = scratch.inv_mass3[k + 1] = scratch.inv_mass3[k + 2] = inv_mass[i];
+      }
+      // Kick and drift of the whole block over its 3·m contiguous components
+      // (SIMD), then the per-grain sums in the order of the scalar
+      // expressions (kinetic += 0.5·m·|v|^2, grav -= m·(g·x), max |x -
+      // ref|^2): the same bits as one grain at a time.
+      IntegrateBlock(scratch, 3 * (end - begin), &force[begin].x, &vel[begin].x, &pos[begin].x,
+                     &ref[begin].x, k1, k2, dt);
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::size_t k = 3 * (i - begin);
+        const double mass = scratch.mass3[k];
+        kinetic += 0.5 * mass * (scratch.v2[k] + scratch.v2[k + 1] + scratch.v2[k + 2]);
+        grav -= mass * (scratch.gx[k] + scratch.gx[k + 1] + scratch.gx[k + 2]);
+        max_disp2 = std::max(max_disp2, scratch.d2[k] + scratch.d2[k + 1] + scratch.d2[k + 2]);
+      }
     }
     s.tripped = tripped;
     s.kinetic = kinetic;

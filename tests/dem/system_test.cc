@@ -175,18 +175,27 @@ TEST(SystemTest, ResultsAreBitwiseIdenticalForAnyThreadCount) {
 TEST(SystemTest, VectorPairSelectionGivesTheScalarBits) {
   // The AVX-512 overlap test (engine.cc) against the scalar loop, with
   // contacts closing and opening (the packing thrown sideways into a wall),
-  // rebuilds and reorders, on 1 and 2 threads. On a CPU without AVX-512
-  // both runs take the scalar path (recorded as a property).
+  // rebuilds and reorders, on 1 and 2 threads; with it the AVX-512
+  // integration and per-grain energy sums against the flat SIMD loop and
+  // the scalar sums (kinetic and gravitational energy, the skin test's
+  // largest displacement through the rebuild count; a grain count that is
+  // not a multiple of 8, so the last grains run the one-at-a-time tail). On
+  // a CPU without AVX-512 both runs take the scalar path (recorded as a
+  // property).
   Scene s = SettlingScene(0.5, 3, 2.0);
+  if (s.grains.size() % 8 == 0) s.grains.pop_back();
   s.config.reorder_every_rebuilds = 1;
   s.config.time_step_safety = 0.2;
   s.config.skin_m = 0.006;
-  for (auto& g : s.grains) g.velocity_m_per_s = {3.0, 0.0, -1.0};
+  // Every velocity component non-zero, so that each enters the sums (a
+  // mixed-up component shows in the energies; a mere reordering of one
+  // grain's three terms usually vanishes in the rounding of the total).
+  for (auto& g : s.grains) g.velocity_m_per_s = {3.0, 0.37, -1.1};
   for (int threads : {1, 2}) {
     s.config.threads = threads;
     std::vector<std::vector<Vec3>> finals;
-    std::vector<double> energies;
-    std::vector<std::int64_t> contacts;
+    std::vector<double> energies, kinetic, gravitational;
+    std::vector<std::int64_t> contacts, rebuilds;
     for (bool vector : {true, false}) {
       s.config.vector_pair_selection = vector;
       Engine e(s.config, s.grains, s.walls);
@@ -201,9 +210,16 @@ TEST(SystemTest, VectorPairSelectionGivesTheScalarBits) {
       for (std::size_t i = 0; i < e.size(); ++i) x[i] = e.position(i);
       finals.push_back(x);
       energies.push_back(e.energy().friction_dissipated_J);
+      kinetic.push_back(e.energy().kinetic_J);
+      gravitational.push_back(e.energy().gravitational_J);
       contacts.push_back(e.contacts());
+      rebuilds.push_back(e.neighbour_rebuilds());
     }
     EXPECT_GT(contacts[0], 0);
+    EXPECT_GT(kinetic[0], 0.0);
+    EXPECT_EQ(kinetic[1], kinetic[0]);
+    EXPECT_EQ(gravitational[1], gravitational[0]);
+    EXPECT_EQ(rebuilds[1], rebuilds[0]);
     EXPECT_GT(energies[0], 0.0);  // contacts slid (and opened, losing their spring energy)
     EXPECT_EQ(std::memcmp(finals[1].data(), finals[0].data(), finals[0].size() * sizeof(Vec3)), 0)
         << threads << " thread(s)";

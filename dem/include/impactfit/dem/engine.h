@@ -109,11 +109,8 @@ struct ContactBatch {
 // repeated), and the terms of the per-grain sums (see IntegrateBlock).
 struct IntegrateScratch {
   std::vector<double> g3, mass3, inv_mass3, v2, gx, d2;
-  std::vector<float> pos_f3;  // the new positions in single precision
   void Prepare(const Vec3& g);  // sizes for 3·kBlockSize components
-  std::size_t Bytes() const {
-    return 6 * g3.capacity() * sizeof(double) + pos_f3.capacity() * sizeof(float);
-  }
+  std::size_t Bytes() const { return 6 * g3.capacity() * sizeof(double); }
 };
 
 struct ParticleInit {
