@@ -25,6 +25,9 @@
 //   includes it); then exits, unless --time is given too.
 // --scalar-selection: the pair pass's scalar overlap test even on a CPU with
 //   AVX-512 (EngineConfig::vector_pair_selection = false; the same bits).
+// --unfused: the pair pass and the gather as two passes with a barrier
+//   between (EngineConfig::fused_passes = false; the same bits), timed
+//   separately in the phase table (fused, both are one phase).
 // --trace K: instead of timing, runs S steps on 1 thread under the chosen rule
 //   and prints every K steps the obstacle force and the kinetic energy, for
 //   comparison with LAMMPS (bench/lammps/run.sh).
@@ -65,6 +68,7 @@ struct Options {
   bool time_too = false;     // with --write-lammps: time as well
   long trace_every = 0;      // > 0: print obstacle force and kinetic energy instead of timing
   bool scalar_selection = false;
+  bool unfused = false;
 };
 
 constexpr const char* kUsage =
@@ -113,6 +117,8 @@ Options Parse(int argc, char** argv) {
       o.time_too = true;
     } else if (a == "--scalar-selection") {
       o.scalar_selection = true;
+    } else if (a == "--unfused") {
+      o.unfused = true;
     } else if (a == "--trace") {
       o.trace_every = std::atol(next());
       if (o.trace_every < 1) throw std::runtime_error("--trace must be >= 1");
@@ -187,6 +193,7 @@ int main(int argc, char** argv) noexcept {
       cfg.reorder_every_rebuilds = opt.reorder;
       cfg.material.stiffness_rule = rule;
       cfg.vector_pair_selection = !opt.scalar_selection;
+      cfg.fused_passes = !opt.unfused;
       return cfg;
     };
     if (!opt.write_lammps.empty()) {
@@ -334,7 +341,9 @@ int main(int argc, char** argv) noexcept {
     std::printf("dt = %.4g s, %.1f steps per contact (shortest contact)\n\n", dt, steps_per_contact);
     std::printf("| window | threads | steps | wall s | cpu s | ns/particle-step (wall) | cpu ns/particle-step/thread | speed-up (wall) | contacts/grain | pairs/grain | bytes/grain | rebuilds |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n%s", table.c_str());
-    std::printf("\nns per particle-step by phase:\n\n| window | threads | rebuild | pair forces | gather+walls+integrate | reductions | blocks per thread at the end (pair / gather pass) |\n|---|---|---|---|---|---|---|\n%s", phase_lines.c_str());
+    std::printf("\nns per particle-step by phase%s:\n\n| window | threads | rebuild | pair forces | gather+walls+integrate | reductions | blocks per thread at the end (pair / gather pass) |\n|---|---|---|---|---|---|---|\n%s",
+                opt.unfused ? "" : " (fused passes: pair forces are timed with the gather; --unfused splits them)",
+                phase_lines.c_str());
     std::printf("\nfinal positions bitwise identical across thread counts: %s\n",
                 identical ? "yes" : "NO");
     // FNV-1a over the final positions' bytes: compares builds of the engine

@@ -687,6 +687,20 @@ void Engine::Rebuild() {
   for (std::size_t i = 0; i < n_; ++i) rev_offset_[i + 1] += rev_offset_[i];
   GrowTo(rev_slot_, num_pairs);
   for (std::size_t p = 0; p < num_pairs; ++p) rev_slot_[p] = rev_offset_[nbr_j_[p]]++;
+  // The last pair block each gather block depends on: itself and the owner
+  // blocks of the pairs whose second grain it holds (they write its reverse
+  // slots and read its grains' positions, which its gather moves).
+  gather_first_.resize(num_blocks());
+  gather_after_.resize(num_blocks());
+  for (std::size_t b = 0; b < num_blocks(); ++b) {
+    gather_first_[b] = gather_after_[b] = static_cast<std::uint32_t>(b);
+  }
+  for (std::size_t p = 0; p < num_pairs; ++p) {
+    const std::size_t jb = nbr_j_[p] / kBlockSize;
+    const auto ob = static_cast<std::uint32_t>(pair_owner_[p] / kBlockSize);
+    gather_first_[jb] = std::min(gather_first_[jb], ob);
+    gather_after_[jb] = std::max(gather_after_[jb], ob);
+  }
   for (std::size_t i = n_; i > 0; --i) rev_offset_[i] = rev_offset_[i - 1];
   rev_offset_[0] = 0;
   GrowTo(rev_force_, num_pairs);
@@ -731,6 +745,8 @@ void Engine::Rebuild() {
   // Each pass's split moves only if its busiest thread ran 3 % over the mean.
   BalanceBlocks(pair_blocks_, pair_busy_, num_blocks(), team, 0.03);
   BalanceBlocks(gather_blocks_, gather_busy_, num_blocks(), team, 0.03);
+  if (config_.fused_passes) gather_blocks_ = pair_blocks_;  // one split for the fused passes
+  deferred_.resize(team);
 }
 
 void Engine::Reorder() {
@@ -936,7 +952,7 @@ __attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t SelectCa
 }
 #endif
 
-void Engine::ComputePairForces() {
+void Engine::ComputePairForces(std::size_t first_block, std::size_t last_block) {
   const double dt = dt_;
   const double mu = config_.material.grain_friction;
   const double guard = config_.max_overlap_fraction;
@@ -961,9 +977,6 @@ void Engine::ComputePairForces() {
   [[maybe_unused]] const float* __restrict xyzr = xyzr_f_.data();
   [[maybe_unused]] const float slack = select_slack_;
   const int thread = omp_get_thread_num();
-  const std::size_t first_block = pair_blocks_[static_cast<std::size_t>(thread)];
-  const std::size_t last_block = pair_blocks_[static_cast<std::size_t>(thread) + 1];
-  const double busy_start = omp_get_wtime();
   for (std::size_t blk = first_block; blk < last_block; ++blk) {
     BlockSums& s = block_[blk];
     ContactBatch& batch = batches_[static_cast<std::size_t>(thread)];
@@ -1109,9 +1122,6 @@ void Engine::ComputePairForces() {
     s.friction = friction;
     s.damping = damp;
   }
-  pair_busy_[static_cast<std::size_t>(thread)] += omp_get_wtime() - busy_start;
-  // Every pair force is written before any thread gathers.
-#pragma omp barrier
 }
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are viewed as flat double arrays");
@@ -1287,7 +1297,7 @@ __attribute__((target("avx512f"))) void IntegrateBlockAvx512(
 static_assert(std::endian::native == std::endian::little,
               "GatherIntegrate reads the contact flags as little-endian words");
 
-void Engine::GatherIntegrate(bool first) {
+void Engine::GatherIntegrate(bool first, std::size_t first_block, std::size_t last_block) {
   const double dt = dt_;
   const double k1 = first ? 0.0 : 0.5 * dt;
   const double k2 = 0.5 * dt;
@@ -1323,9 +1333,6 @@ void Engine::GatherIntegrate(bool first) {
   double* block_height = block_height_.data();
   std::int64_t* block_sphere = block_sphere_.data();
   const int thread = omp_get_thread_num();
-  const std::size_t first_block = gather_blocks_[static_cast<std::size_t>(thread)];
-  const std::size_t last_block = gather_blocks_[static_cast<std::size_t>(thread) + 1];
-  const double busy_start = omp_get_wtime();
   for (std::size_t b = first_block; b < last_block; ++b) {
     BlockSums& s = blocks[b];
     double kinetic = 0.0, grav = 0.0, max_disp2 = 0.0, friction = 0.0, damp = 0.0, elastic = 0.0;
@@ -1513,7 +1520,6 @@ void Engine::GatherIntegrate(bool first) {
     s.friction += friction;
     s.damping += damp;
   }
-  gather_busy_[static_cast<std::size_t>(thread)] += omp_get_wtime() - busy_start;
 }
 
 void Engine::Measure() {
@@ -1625,12 +1631,66 @@ StepStatus Engine::StepOnce() {
   // every pair force visible to the gather.
   double t1 = t0;
   const bool first = first_step_;
+  if (config_.fused_passes) {
+    // Each thread runs the pair pass over its range of blocks and gathers
+    // each of its blocks as soon as the pair blocks it depends on are done
+    // (gather_first_..gather_after_: itself and the owners of its grains'
+    // reverse pairs), so that it finds their forces and its grains still in
+    // the cache; the few blocks that depend on another thread's pair blocks
+    // wait for the barrier. Any order that respects those dependencies gives
+    // the same bits (each pass sums per block).
 #pragma omp parallel num_threads(team_) if (team_ > 1)
-  {
-    ComputePairForces();
+    {
+      const std::size_t thread = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t lo = pair_blocks_[thread], hi = pair_blocks_[thread + 1];
+      std::vector<std::size_t>& deferred = deferred_[thread];
+      deferred.clear();
+      const double start = omp_get_wtime();
+      std::size_t g = lo;
+      for (std::size_t b = lo; b < hi; ++b) {
+        ComputePairForces(b, b + 1);
+        for (; g < hi; ++g) {
+          if (gather_first_[g] < lo || gather_after_[g] >= hi) {
+            deferred.push_back(g);
+          } else if (gather_after_[g] <= b) {
+            GatherIntegrate(first, g, g + 1);
+          } else {
+            break;
+          }
+        }
+      }
+      for (; g < hi; ++g) {
+        if (gather_first_[g] < lo || gather_after_[g] >= hi) {
+          deferred.push_back(g);
+        } else {
+          GatherIntegrate(first, g, g + 1);
+        }
+      }
+      double busy = omp_get_wtime() - start;
+      // The pair forces of every thread are written before the deferred
+      // blocks gather.
+#pragma omp barrier
+      const double deferred_start = omp_get_wtime();
+      for (std::size_t d : deferred) GatherIntegrate(first, d, d + 1);
+      busy += omp_get_wtime() - deferred_start;
+      pair_busy_[thread] += busy;
+    }
+    t1 = t0;  // one fused pass, timed as gather_integrate_s
+  } else {
+#pragma omp parallel num_threads(team_) if (team_ > 1)
+    {
+      const std::size_t thread = static_cast<std::size_t>(omp_get_thread_num());
+      const double busy_start = omp_get_wtime();
+      ComputePairForces(pair_blocks_[thread], pair_blocks_[thread + 1]);
+      pair_busy_[thread] += omp_get_wtime() - busy_start;
+      // Every pair force is written before any thread gathers.
+#pragma omp barrier
 #pragma omp master
-    t1 = omp_get_wtime();
-    GatherIntegrate(first);
+      t1 = omp_get_wtime();
+      const double gather_start = omp_get_wtime();
+      GatherIntegrate(first, gather_blocks_[thread], gather_blocks_[thread + 1]);
+      gather_busy_[thread] += omp_get_wtime() - gather_start;
+    }
   }
   phase_times_.pair_forces_s += t1 - t0;
   t0 = omp_get_wtime();

@@ -228,6 +228,45 @@ TEST(SystemTest, VectorPairSelectionGivesTheScalarBits) {
   }
 }
 
+TEST(SystemTest, FusedPassesGiveTheTwoPassBits) {
+  // The fused pair pass and gather (each block gathered as soon as the pair
+  // blocks it depends on are done, the rest after the barrier) against the
+  // two passes with a barrier between, on 1 to 3 threads: several blocks
+  // (a few thousand grains), contacts closing and opening (the packing
+  // thrown sideways into a wall), rebuilds and reorders.
+  Scene s = SettlingScene(0.5, 5, 2.0);
+  s.config.reorder_every_rebuilds = 2;
+  s.config.time_step_safety = 0.2;
+  s.config.skin_m = 0.006;
+  for (auto& g : s.grains) g.velocity_m_per_s = {3.0, 0.37, -1.1};
+  ASSERT_GT(s.grains.size(), 4 * Engine::kBlockSize);
+  for (int threads : {1, 2, 3}) {
+    s.config.threads = threads;
+    std::vector<std::vector<Vec3>> finals;
+    std::vector<double> kinetic, friction;
+    std::vector<std::int64_t> contacts;
+    for (bool fused : {true, false}) {
+      s.config.fused_passes = fused;
+      Engine e(s.config, s.grains, s.walls);
+      ASSERT_TRUE(e.Advance(200).ok);
+      EXPECT_GT(e.neighbour_rebuilds(), 3);
+      std::vector<Vec3> x(e.size());
+      for (std::size_t i = 0; i < e.size(); ++i) x[i] = e.position(i);
+      finals.push_back(x);
+      kinetic.push_back(e.energy().kinetic_J);
+      friction.push_back(e.energy().friction_dissipated_J);
+      contacts.push_back(e.contacts());
+    }
+    EXPECT_GT(contacts[0], 0);
+    EXPECT_GT(friction[0], 0.0);
+    EXPECT_EQ(std::memcmp(finals[1].data(), finals[0].data(), finals[0].size() * sizeof(Vec3)), 0)
+        << threads << " thread(s)";
+    EXPECT_EQ(kinetic[1], kinetic[0]);
+    EXPECT_EQ(friction[1], friction[0]);
+    EXPECT_EQ(contacts[1], contacts[0]);
+  }
+}
+
 TEST(SystemTest, PairPreTestKeepsEveryPairAtTheThreshold) {
   // The AVX-512 pair pass pre-tests in single precision with a widened cut
   // (engine.cc, SelectCandidatesAvx512); a pair it wrongly dropped would lose

@@ -78,6 +78,12 @@ struct EngineConfig {
   // in the same order: the results are the same bits
   // (SystemTest.VectorPairSelection..., SystemTest.PairPreTest...).
   bool vector_pair_selection = true;
+  // The pair pass and the gather (reverse sums, walls, integration) run
+  // block by block in one pass per thread, each block's gather as soon as
+  // the pair blocks it depends on are done (its data still in the cache);
+  // false runs them as two passes with a barrier between (separate phase
+  // times). The same bits either way (SystemTest.FusedPasses...).
+  bool fused_passes = true;
   // Guard rail: an overlap beyond this fraction of the smaller radius stops
   // the run (a sign that the time step is too large).
   double max_overlap_fraction = 0.25;

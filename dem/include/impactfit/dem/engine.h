@@ -224,8 +224,8 @@ class Engine {
   // The two passes of a step; called by every thread of StepOnce's team,
   // each thread over its range of blocks (pair_blocks_, gather_blocks_).
   // ComputePairForces ends with a barrier.
-  void ComputePairForces();
-  void GatherIntegrate(bool first);
+  void ComputePairForces(std::size_t first_block, std::size_t last_block);
+  void GatherIntegrate(bool first, std::size_t first_block, std::size_t last_block);
   bool CheckGuards(std::string* message);
   void Measure();
   std::size_t num_blocks() const { return (n_ + kBlockSize - 1) / kBlockSize; }
@@ -308,6 +308,11 @@ class Engine {
   // last rebuild: BalanceBlocks in engine.cc).
   std::vector<std::size_t> pair_blocks_, gather_blocks_;
   std::vector<double> pair_busy_, gather_busy_;
+  // Per block, the first and last pair-pass blocks its gather depends on
+  // (fused passes; Rebuild), and per thread the blocks left for after the
+  // barrier.
+  std::vector<std::uint32_t> gather_first_, gather_after_;
+  std::vector<std::vector<std::size_t>> deferred_;
   std::vector<Vec3> block_wall_force_;    // [block * walls + w]
   std::vector<double> block_height_;      // [block * height probes + h]
   std::vector<std::int64_t> block_sphere_;  // [block * spheres + s] * 2: grains, contacts
