@@ -556,12 +556,29 @@ void Engine::Rebuild() {
     rows.insert(rows.end(), out, out + m);
     return m;
   };
-  auto visit_walls = [&](std::size_t i, auto&& emit) {
+  // Appends grain i's wall candidates (walls within r_i + skin) to `out` at
+  // m, in wall order, without a branch on the test (every wall is written,
+  // m moves on only for a candidate: a third of the grains of a narrow
+  // channel lie near a wall, so a branch would be mispredicted often);
+  // returns the new m. `out` has room for every wall.
+  const WallGeometry* walls = walls_.data();
+  auto scan_walls = [&](std::size_t i, std::uint16_t* __restrict out, std::size_t m) {
+    const Vec3 x = pos[i];
+    const double cut = rad[i] + skin;
     for (std::size_t w = 0; w < num_walls; ++w) {
-      Vec3 normal;
-      double dist;
-      if (WallContact(walls_[w], pos[i], &normal, &dist) && dist < rad[i] + skin) emit(w);
+      const WallGeometry& geo = walls[w];
+      bool hit;
+      if (!geo.bounded) {
+        hit = Dot(x - geo.point, geo.normal) < cut;  // WallContact's distance to a plane
+      } else {
+        Vec3 normal;
+        double dist;
+        hit = WallContact(geo, x, &normal, &dist) && dist < cut;
+      }
+      out[m] = static_cast<std::uint16_t>(w);
+      m += hit ? 1 : 0;
     }
+    return m;
   };
   // One candidate scan per rebuild: each block lists its rows into its own
   // buffer, then the buffers are concatenated in block order.
@@ -578,16 +595,17 @@ void Engine::Rebuild() {
     for (std::int64_t bs = 0; bs < nb; ++bs) {
       const std::size_t b = static_cast<std::size_t>(bs);
       rows.clear();
-      wrows.clear();
       const std::size_t end = std::min((b + 1) * kBlockSize, n_);
+      if (wrows.size() < kBlockSize * num_walls) wrows.resize(kBlockSize * num_walls);
+      std::size_t wm = 0;
       for (std::size_t i = b * kBlockSize; i < end; ++i) {
         nbr_offset_[i + 1] = static_cast<std::uint32_t>(scan_row(i, row, rows));
-        const std::size_t wbefore = wrows.size();
-        visit_walls(i, [&](std::size_t w) { wrows.push_back(static_cast<std::uint16_t>(w)); });
-        wall_offset_[i + 1] = static_cast<std::uint32_t>(wrows.size() - wbefore);
+        const std::size_t wbefore = wm;
+        wm = scan_walls(i, wrows.data(), wm);
+        wall_offset_[i + 1] = static_cast<std::uint32_t>(wm - wbefore);
       }
       block_nbr_buf_[b].assign(rows.begin(), rows.end());
-      block_wall_buf_[b].assign(wrows.begin(), wrows.end());
+      block_wall_buf_[b].assign(wrows.begin(), wrows.begin() + static_cast<std::ptrdiff_t>(wm));
     }
   }
   for (std::size_t i = 0; i < n_; ++i) {
@@ -686,20 +704,25 @@ void Engine::Rebuild() {
   for (std::size_t p = 0; p < num_pairs; ++p) ++rev_offset_[nbr_j_[p] + 1];
   for (std::size_t i = 0; i < n_; ++i) rev_offset_[i + 1] += rev_offset_[i];
   GrowTo(rev_slot_, num_pairs);
-  for (std::size_t p = 0; p < num_pairs; ++p) rev_slot_[p] = rev_offset_[nbr_j_[p]]++;
-  // The last pair block each gather block depends on: itself and the owner
-  // blocks of the pairs whose second grain it holds (they write its reverse
-  // slots and read its grains' positions, which its gather moves).
+  // With them, the first and last pair block each gather block depends on:
+  // itself and the owner blocks of the pairs whose second grain it holds
+  // (they write its reverse slots and read its grains' positions, which its
+  // gather moves).
   gather_first_.resize(num_blocks());
   gather_after_.resize(num_blocks());
   for (std::size_t b = 0; b < num_blocks(); ++b) {
     gather_first_[b] = gather_after_[b] = static_cast<std::uint32_t>(b);
   }
-  for (std::size_t p = 0; p < num_pairs; ++p) {
-    const std::size_t jb = nbr_j_[p] / kBlockSize;
-    const auto ob = static_cast<std::uint32_t>(pair_owner_[p] / kBlockSize);
-    gather_first_[jb] = std::min(gather_first_[jb], ob);
-    gather_after_[jb] = std::max(gather_after_[jb], ob);
+  for (std::size_t b = 0; b < num_blocks(); ++b) {
+    const auto ob = static_cast<std::uint32_t>(b);
+    const std::size_t p_end = nbr_offset_[std::min((b + 1) * kBlockSize, n_)];
+    for (std::size_t p = nbr_offset_[b * kBlockSize]; p < p_end; ++p) {
+      const std::uint32_t j = nbr_j_[p];
+      rev_slot_[p] = rev_offset_[j]++;
+      const std::size_t jb = j / kBlockSize;
+      gather_first_[jb] = std::min(gather_first_[jb], ob);
+      gather_after_[jb] = std::max(gather_after_[jb], ob);
+    }
   }
   for (std::size_t i = n_; i > 0; --i) rev_offset_[i] = rev_offset_[i - 1];
   rev_offset_[0] = 0;
