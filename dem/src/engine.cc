@@ -493,15 +493,15 @@ void Engine::Rebuild() {
                                    std::abs(hi.y), std::abs(hi.z)}) + skin;
     select_slack_ = static_cast<float>(32.0 * (x_abs + 2.0 * max_radius_m_) * 0x1p-24);
   }
-  // Appends row i's pairs to `rows` and returns their number. The candidate
-  // runs are listed first (their total bounds the row), then scanned with a
-  // branch-free append into `scratch` (grown to the bound, never shrunk).
+  // Writes row i's pairs into `rows` from `used` on and returns their
+  // number. The candidate runs are listed first (their total bounds the
+  // row; `rows` is grown to hold it, never shrunk), then scanned with a
+  // branch-free append.
   struct CellRun {
     std::uint32_t begin, end;
     bool later_only;  // own cell: only slots after i (earlier ones list the pair)
   };
-  auto scan_row = [&](std::size_t i, std::vector<std::uint32_t>& scratch,
-                      std::vector<std::uint32_t>& rows) -> std::size_t {
+  auto scan_row = [&](std::size_t i, std::vector<std::uint32_t>& rows, std::size_t used) -> std::size_t {
     std::int64_t c[3];
     cell_coords(pos[i], c);
     auto cell_index = [&](std::int64_t ix, std::int64_t iy, std::int64_t iz) {
@@ -530,8 +530,8 @@ void Engine::Rebuild() {
     const float zi = static_cast<float>(pos[i].z - lo.z);
     const float ri = static_cast<float>(rad[i] + skin + slack);
     // Room for a whole vector past the bound (the AVX-512 scan stores 16).
-    if (scratch.size() < bound + 16) scratch.resize(2 * bound + 16);
-    std::uint32_t* __restrict out = scratch.data();
+    if (rows.size() < used + bound + 16) rows.resize(2 * (used + bound + 16));
+    std::uint32_t* __restrict out = rows.data() + used;
     std::size_t m = 0;
 #if IMPACTFIT_AVX512_SELECT
     if (avx512_select_) {
@@ -553,7 +553,6 @@ void Engine::Rebuild() {
         }
       }
     }
-    rows.insert(rows.end(), out, out + m);
     return m;
   };
   // Appends grain i's wall candidates (walls within r_i + skin) to `out` at
@@ -589,22 +588,24 @@ void Engine::Rebuild() {
   {
     // Thread-local buffers: the blocks' vectors (adjacent in memory) are
     // written once per block, not once per row (no false sharing).
-    std::vector<std::uint32_t> row, rows;
+    std::vector<std::uint32_t> rows;
     std::vector<std::uint16_t> wrows;
 #pragma omp for schedule(dynamic, 1)
     for (std::int64_t bs = 0; bs < nb; ++bs) {
       const std::size_t b = static_cast<std::size_t>(bs);
-      rows.clear();
+      std::size_t used = 0;
       const std::size_t end = std::min((b + 1) * kBlockSize, n_);
       if (wrows.size() < kBlockSize * num_walls) wrows.resize(kBlockSize * num_walls);
       std::size_t wm = 0;
       for (std::size_t i = b * kBlockSize; i < end; ++i) {
-        nbr_offset_[i + 1] = static_cast<std::uint32_t>(scan_row(i, row, rows));
+        const std::size_t m = scan_row(i, rows, used);
+        nbr_offset_[i + 1] = static_cast<std::uint32_t>(m);
+        used += m;
         const std::size_t wbefore = wm;
         wm = scan_walls(i, wrows.data(), wm);
         wall_offset_[i + 1] = static_cast<std::uint32_t>(wm - wbefore);
       }
-      block_nbr_buf_[b].assign(rows.begin(), rows.end());
+      block_nbr_buf_[b].assign(rows.begin(), rows.begin() + static_cast<std::ptrdiff_t>(used));
       block_wall_buf_[b].assign(wrows.begin(), wrows.begin() + static_cast<std::ptrdiff_t>(wm));
     }
   }
