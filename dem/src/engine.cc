@@ -331,6 +331,15 @@ __attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t ScanCell
 }  // namespace
 #endif
 
+std::pair<std::size_t, std::size_t> Engine::ThreadBlocks() const {
+  const std::size_t thread = static_cast<std::size_t>(omp_get_thread_num());
+  const std::size_t team = static_cast<std::size_t>(omp_get_num_threads());
+  if (pair_blocks_.size() == team + 1 && pair_blocks_.back() == num_blocks()) {
+    return {pair_blocks_[thread], pair_blocks_[thread + 1]};
+  }
+  return {num_blocks() * thread / team, num_blocks() * (thread + 1) / team};
+}
+
 void Engine::Rebuild() {
   ++rebuilds_;
   const bool reorder = config_.reorder_every_rebuilds > 0 &&
@@ -341,13 +350,14 @@ void Engine::Rebuild() {
   old_contact_offset_.assign(n_ + 1, 0);
   old_wall_offset_.assign(n_ + 1, 0);
   if (!nbr_j_.empty() || !wall_id_.empty()) {
-    const std::int64_t blocks = static_cast<std::int64_t>(num_blocks());
 #pragma omp parallel num_threads(team_) if (team_ > 1)
     {
-#pragma omp for schedule(static)
-      for (std::int64_t bs = 0; bs < blocks; ++bs) {
-        const std::size_t end = std::min(static_cast<std::size_t>(bs + 1) * kBlockSize, n_);
-        for (std::size_t i = static_cast<std::size_t>(bs) * kBlockSize; i < end; ++i) {
+      // Each thread over its own blocks of the step's passes (ThreadBlocks),
+      // whose lists it last wrote, so that they come from its own cache.
+      const auto [b_lo, b_hi] = ThreadBlocks();
+      for (std::size_t bs = b_lo; bs < b_hi; ++bs) {
+        const std::size_t end = std::min((bs + 1) * kBlockSize, n_);
+        for (std::size_t i = bs * kBlockSize; i < end; ++i) {
           std::uint32_t c = 0;
           for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) c += pair_contact_[p];
           old_contact_offset_[i + 1] = c;
@@ -356,6 +366,7 @@ void Engine::Rebuild() {
           old_wall_offset_[i + 1] = w;
         }
       }
+#pragma omp barrier
 #pragma omp single
       {
         for (std::size_t i = 0; i < n_; ++i) {
@@ -381,9 +392,8 @@ void Engine::Rebuild() {
       Vec3* __restrict old_spring = old_contact_spring_.data();
       std::uint16_t* __restrict old_wall_id = old_wall_id_.data();
       Vec3* __restrict old_wall_spring = old_wall_spring_.data();
-#pragma omp for schedule(static)
-      for (std::int64_t bs = 0; bs < blocks; ++bs) {
-        const std::size_t begin = static_cast<std::size_t>(bs) * kBlockSize;
+      for (std::size_t bs = b_lo; bs < b_hi; ++bs) {
+        const std::size_t begin = bs * kBlockSize;
         const std::size_t end = std::min(begin + kBlockSize, n_);
         // A block's contacts are contiguous in the saved lists.
         SaveContacts(nbr_offset[begin], nbr_offset[end], old_contact_offset[begin], old_contact_offset[end],
@@ -581,7 +591,6 @@ void Engine::Rebuild() {
   };
   // One candidate scan per rebuild: each block lists its rows into its own
   // buffer, then the buffers are concatenated in block order.
-  const std::int64_t nb = static_cast<std::int64_t>(num_blocks());
   block_nbr_buf_.resize(num_blocks());
   block_wall_buf_.resize(num_blocks());
 #pragma omp parallel num_threads(team_) if (team_ > 1)
@@ -590,9 +599,8 @@ void Engine::Rebuild() {
     // written once per block, not once per row (no false sharing).
     std::vector<std::uint32_t> rows;
     std::vector<std::uint16_t> wrows;
-#pragma omp for schedule(dynamic, 1)
-    for (std::int64_t bs = 0; bs < nb; ++bs) {
-      const std::size_t b = static_cast<std::size_t>(bs);
+    const auto [b_lo, b_hi] = ThreadBlocks();
+    for (std::size_t b = b_lo; b < b_hi; ++b) {
       std::size_t used = 0;
       const std::size_t end = std::min((b + 1) * kBlockSize, n_);
       if (wrows.size() < kBlockSize * num_walls) wrows.resize(kBlockSize * num_walls);
@@ -632,9 +640,10 @@ void Engine::Rebuild() {
   GrowTo(wall_spring_, num_wall_pairs);
 
   // 5. Copy, carrying the history over from the pairs' previous slots.
-#pragma omp parallel for schedule(static) num_threads(team_) if (team_ > 1)
-  for (std::int64_t bs = 0; bs < nb; ++bs) {
-    const std::size_t b = static_cast<std::size_t>(bs);
+#pragma omp parallel num_threads(team_) if (team_ > 1)
+  {
+  const auto [b_lo, b_hi] = ThreadBlocks();
+  for (std::size_t b = b_lo; b < b_hi; ++b) {
     const std::size_t begin = b * kBlockSize;
     const std::size_t end = std::min(begin + kBlockSize, n_);
     const std::uint32_t* buf = block_nbr_buf_[b].data();
@@ -697,6 +706,7 @@ void Engine::Rebuild() {
       }
     }
   }
+  }
 
   // 6. Reverse slots: the pairs where a slot is the second grain, grouped by
   // that grain in pair-list order; the pair pass writes each contact force
@@ -731,8 +741,6 @@ void Engine::Rebuild() {
   // 8 bytes of padding: the gather reads the contact flags 8 at a time.
   GrowTo(rev_contact_, num_pairs + 8);
   {
-    const std::int64_t np = static_cast<std::int64_t>(num_pairs);
-    const std::int64_t ng = static_cast<std::int64_t>(n_);
     Vec3* __restrict rf = rev_force_.data();
     std::uint8_t* __restrict rc = rev_contact_.data();
     FloatVec3* __restrict ref = ref_pos_.data();
@@ -745,13 +753,14 @@ void Engine::Rebuild() {
     float* __restrict xyzr = xyzr_f_.data();
 #pragma omp parallel num_threads(team_) if (team_ > 1)
     {
-#pragma omp for schedule(static) nowait
-      for (std::int64_t q = 0; q < np; ++q) {
+      // The reverse slots and grains of each thread's blocks.
+      const auto [b_lo, b_hi] = ThreadBlocks();
+      const std::size_t i_lo = std::min(b_lo * kBlockSize, n_), i_hi = std::min(b_hi * kBlockSize, n_);
+      for (std::size_t q = rev_offset_[i_lo]; q < rev_offset_[i_hi]; ++q) {
         rf[q] = Vec3{};
         rc[q] = 0;
       }
-#pragma omp for schedule(static)
-      for (std::int64_t i = 0; i < ng; ++i) {
+      for (std::size_t i = i_lo; i < i_hi; ++i) {
         ref[i] = {static_cast<float>(pos[i].x), static_cast<float>(pos[i].y),
                   static_cast<float>(pos[i].z)};
         if (float_copy) {

@@ -45,13 +45,17 @@
 // same bits), adds its wall contacts (the block's candidates in
 // list order), and integrates the block: the kick and drift run over the
 // block's 3·m contiguous position/velocity/force components with SIMD (the
-// Vec3 arrays viewed as flat double arrays), the per-grain sums after them in
-// the scalar order. Both passes run in one thread team per step, each thread
-// over one contiguous range of blocks per pass; the ranges are re-balanced
-// at every list rebuild from each thread's busy time in that pass since the
-// last one (block_balance.h), so that neither thread waits long at the barrier
-// between the passes when the contacts crowd at one end of the grain order
-// or one core runs slower.
+// Vec3 arrays viewed as flat double arrays; with AVX-512, 8 grains at a time
+// with the per-grain energy terms formed in the same pass), the per-grain
+// sums in the scalar order. Both passes run in one thread team per step,
+// each thread over one contiguous range of blocks, re-balanced at every list
+// rebuild from each thread's busy time since the last one (block_balance.h).
+// By default the two passes are fused: a thread gathers each of its blocks as
+// soon as the pair blocks it depends on (itself and the owners of its
+// grains' reverse pairs, recorded at each rebuild) are done, while their
+// data are still in its cache, and only the few blocks that depend on
+// another thread's range wait for the barrier (EngineConfig::fused_passes;
+// two passes with a barrier between otherwise).
 //
 // Determinism. Results are bitwise identical for any number of threads: the
 // grains are split into fixed blocks of kBlockSize (independent of the thread
@@ -67,6 +71,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "impactfit/dem/config.h"
@@ -224,6 +229,9 @@ class Engine {
   // The two passes of a step; called by every thread of StepOnce's team,
   // each thread over its range of blocks (pair_blocks_, gather_blocks_).
   // ComputePairForces ends with a barrier.
+  // Inside a parallel region: the calling thread's range of blocks in the
+  // step's passes (pair_blocks_), or an even split before the first one.
+  std::pair<std::size_t, std::size_t> ThreadBlocks() const;
   void ComputePairForces(std::size_t first_block, std::size_t last_block);
   void GatherIntegrate(bool first, std::size_t first_block, std::size_t last_block);
   bool CheckGuards(std::string* message);
