@@ -642,70 +642,70 @@ void Engine::Rebuild() {
   // 5. Copy, carrying the history over from the pairs' previous slots.
 #pragma omp parallel num_threads(team_) if (team_ > 1)
   {
-  const auto [b_lo, b_hi] = ThreadBlocks();
-  for (std::size_t b = b_lo; b < b_hi; ++b) {
-    const std::size_t begin = b * kBlockSize;
-    const std::size_t end = std::min(begin + kBlockSize, n_);
-    const std::uint32_t* buf = block_nbr_buf_[b].data();
-    const std::uint16_t* wbuf = block_wall_buf_[b].data();
-    const std::uint32_t base = nbr_offset_[begin];
-    const std::uint32_t wbase = wall_offset_[begin];
-    const bool any_old = old_contact_offset_[n_] > 0;
-    const std::uint32_t* __restrict old_offset = old_contact_offset_.data();
-    const std::uint32_t* __restrict old_other = old_contact_other_.data();
-    const Vec3* __restrict old_spring = old_contact_spring_.data();
-    const std::uint32_t* __restrict old_slot = old_slot_of_new_.data();
-    std::uint32_t* __restrict nbr_j = nbr_j_.data();
-    std::uint32_t* __restrict owner = pair_owner_.data();
-    std::uint8_t* __restrict contact = pair_contact_.data();
-    Vec3* __restrict spring = pair_spring_.data();
-    for (std::size_t i = begin; i < end; ++i) {
-      const std::uint32_t a = old_slot[i];
-      const std::uint32_t a_lo = old_offset[a], a_hi = old_offset[a + 1];  // step 1 sized it n_ + 1
-      for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
-        const std::uint32_t j = buf[p - base];
-        nbr_j[p] = j;
-        owner[p] = static_cast<std::uint32_t>(i);
-        contact[p] = 0;
-        spring[p] = Vec3{};
-        if (!any_old) continue;
-        // The pair's saved contact, if any: in the row of a (the same owner,
-        // usually) or else of bj (owners swapped: the spring changes sign).
-        const std::uint32_t bj = old_slot[j];
-        bool found = false;
-        for (std::uint32_t q = a_lo; q < a_hi; ++q) {
-          if (old_other[q] == bj) {
-            contact[p] = 1;
-            spring[p] = old_spring[q];
-            found = true;
-            break;
+    const auto [b_lo, b_hi] = ThreadBlocks();
+    for (std::size_t b = b_lo; b < b_hi; ++b) {
+      const std::size_t begin = b * kBlockSize;
+      const std::size_t end = std::min(begin + kBlockSize, n_);
+      const std::uint32_t* buf = block_nbr_buf_[b].data();
+      const std::uint16_t* wbuf = block_wall_buf_[b].data();
+      const std::uint32_t base = nbr_offset_[begin];
+      const std::uint32_t wbase = wall_offset_[begin];
+      const bool any_old = old_contact_offset_[n_] > 0;
+      const std::uint32_t* __restrict old_offset = old_contact_offset_.data();
+      const std::uint32_t* __restrict old_other = old_contact_other_.data();
+      const Vec3* __restrict old_spring = old_contact_spring_.data();
+      const std::uint32_t* __restrict old_slot = old_slot_of_new_.data();
+      std::uint32_t* __restrict nbr_j = nbr_j_.data();
+      std::uint32_t* __restrict owner = pair_owner_.data();
+      std::uint8_t* __restrict contact = pair_contact_.data();
+      Vec3* __restrict spring = pair_spring_.data();
+      for (std::size_t i = begin; i < end; ++i) {
+        const std::uint32_t a = old_slot[i];
+        const std::uint32_t a_lo = old_offset[a], a_hi = old_offset[a + 1];  // step 1 sized it n_ + 1
+        for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
+          const std::uint32_t j = buf[p - base];
+          nbr_j[p] = j;
+          owner[p] = static_cast<std::uint32_t>(i);
+          contact[p] = 0;
+          spring[p] = Vec3{};
+          if (!any_old) continue;
+          // The pair's saved contact, if any: in the row of a (the same owner,
+          // usually) or else of bj (owners swapped: the spring changes sign).
+          const std::uint32_t bj = old_slot[j];
+          bool found = false;
+          for (std::uint32_t q = a_lo; q < a_hi; ++q) {
+            if (old_other[q] == bj) {
+              contact[p] = 1;
+              spring[p] = old_spring[q];
+              found = true;
+              break;
+            }
+          }
+          if (found) continue;
+          for (std::uint32_t q = old_offset[bj]; q < old_offset[bj + 1]; ++q) {
+            if (old_other[q] == a) {
+              contact[p] = 1;
+              spring[p] = -old_spring[q];
+              break;
+            }
           }
         }
-        if (found) continue;
-        for (std::uint32_t q = old_offset[bj]; q < old_offset[bj + 1]; ++q) {
-          if (old_other[q] == a) {
-            contact[p] = 1;
-            spring[p] = -old_spring[q];
-            break;
-          }
-        }
-      }
-      for (std::uint32_t wp = wall_offset_[i]; wp < wall_offset_[i + 1]; ++wp) {
-        const std::uint16_t w = wbuf[wp - wbase];
-        wall_id_[wp] = w;
-        wall_owner_[wp] = static_cast<std::uint32_t>(i);
-        wall_contact_[wp] = 0;
-        wall_spring_[wp] = Vec3{};
-        for (std::uint32_t q = old_wall_offset_[a]; q < old_wall_offset_[a + 1]; ++q) {
-          if (old_wall_id_[q] == w) {
-            wall_contact_[wp] = 1;
-            wall_spring_[wp] = old_wall_spring_[q];
-            break;
+        for (std::uint32_t wp = wall_offset_[i]; wp < wall_offset_[i + 1]; ++wp) {
+          const std::uint16_t w = wbuf[wp - wbase];
+          wall_id_[wp] = w;
+          wall_owner_[wp] = static_cast<std::uint32_t>(i);
+          wall_contact_[wp] = 0;
+          wall_spring_[wp] = Vec3{};
+          for (std::uint32_t q = old_wall_offset_[a]; q < old_wall_offset_[a + 1]; ++q) {
+            if (old_wall_id_[q] == w) {
+              wall_contact_[wp] = 1;
+              wall_spring_[wp] = old_wall_spring_[q];
+              break;
+            }
           }
         }
       }
     }
-  }
   }
 
   // 6. Reverse slots: the pairs where a slot is the second grain, grouped by
