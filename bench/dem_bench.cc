@@ -13,6 +13,7 @@
 // Usage: dem_bench [--steps S] [--late W] [--threads 1,2] [--length L_m]
 //                  [--skin m] [--reorder k] [--stiffness-rule series|mean|constant]
 //                  [--write-lammps FILE [--time]] [--trace K] [--scalar-selection]
+//                  [--unfused]
 // Times S steps from t = 0 and S steps from step W (0 or W <= S: skip).
 //
 // --stiffness-rule: the engine's contact stiffness rule (default series, the
@@ -74,7 +75,7 @@ struct Options {
 constexpr const char* kUsage =
     "usage: dem_bench [--steps S] [--late W] [--threads 1,2] [--length L_m] [--skin m] "
     "[--reorder k] [--stiffness-rule series|mean|constant] [--write-lammps FILE [--time]] "
-    "[--trace K] [--scalar-selection]";
+    "[--trace K] [--scalar-selection] [--unfused]";
 
 std::string Ns(double seconds, double grains, long steps) {
   char buf[32];

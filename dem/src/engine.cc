@@ -920,10 +920,13 @@ __attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t SelectCa
     const __m512i jv = _mm512_maskz_loadu_epi32(live, nbr + p);
     const __m512i i = _mm512_maskz_loadu_epi32(live, owner + p);
     // The last, partial group reads its grains from a copy whose lanes past
-    // the end hold grain 0 (masked off below).
+    // the end repeat its last pair's second grain (masked off below; a grain
+    // this block reads anyway, so no read of a grain that another thread's
+    // fused gather may be moving).
     const std::uint32_t* ids = nbr + p;
     if (count < 16) {
-      _mm512_store_si512(tail, jv);
+      _mm512_store_si512(tail, _mm512_mask_mov_epi32(_mm512_set1_epi32(static_cast<int>(nbr[p + count - 1])),
+                                                      live, jv));
       ids = tail;
     }
     __m512 xj, yj, zj, rj;
@@ -937,21 +940,28 @@ __attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t SelectCa
     const __m512i t2 = _mm512_add_epi32(t, _mm512_set1_epi32(2));
     const __m512i t3 = _mm512_add_epi32(t, _mm512_set1_epi32(3));
     const float* src = xyzr + 4 * static_cast<std::size_t>(i0);
+    // Only the owners' own floats are loaded (4 (span + 1) of them; masked
+    // loads touch nothing else: the grains after them may belong to another
+    // thread's blocks, which its fused gather may be moving).
+    const std::uint32_t owned = 4 * (span + 1);
+    auto first_floats = [](std::uint32_t c) {
+      return c >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << c) - 1u);
+    };
     if (span < 8) {
       // 8 grains (32 floats) hold every owner: float t of them by t's low
       // 5 bits (two-source permutes: GCC 12's one-source form warns).
-      const __m512 r0 = _mm512_loadu_ps(src);
-      const __m512 r1 = _mm512_loadu_ps(src + 16);
+      const __m512 r0 = _mm512_maskz_loadu_ps(first_floats(owned), src);
+      const __m512 r1 = _mm512_maskz_loadu_ps(first_floats(owned > 16 ? owned - 16 : 0), src + 16);
       xi = _mm512_permutex2var_ps(r0, t, r1);
       yi = _mm512_permutex2var_ps(r0, t1, r1);
       zi = _mm512_permutex2var_ps(r0, t2, r1);
       ri = _mm512_permutex2var_ps(r0, t3, r1);
     } else if (span < 16) {
       // 16 grains (64 floats): from r0|r1 for t < 32, from r2|r3 otherwise.
-      const __m512 r0 = _mm512_loadu_ps(src);
-      const __m512 r1 = _mm512_loadu_ps(src + 16);
-      const __m512 r2 = _mm512_loadu_ps(src + 32);
-      const __m512 r3 = _mm512_loadu_ps(src + 48);
+      const __m512 r0 = _mm512_maskz_loadu_ps(first_floats(owned), src);
+      const __m512 r1 = _mm512_maskz_loadu_ps(first_floats(owned - 16), src + 16);
+      const __m512 r2 = _mm512_maskz_loadu_ps(first_floats(owned > 32 ? owned - 32 : 0), src + 32);
+      const __m512 r3 = _mm512_maskz_loadu_ps(first_floats(owned > 48 ? owned - 48 : 0), src + 48);
       xi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(t, k32), _mm512_permutex2var_ps(r0, t, r1),
                                 _mm512_permutex2var_ps(r2, t, r3));
       yi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(t1, k32), _mm512_permutex2var_ps(r0, t1, r1),
@@ -1409,6 +1419,7 @@ void Engine::GatherIntegrate(bool first, std::size_t first_block, std::size_t la
     if (!any_reverse) {
       for (std::size_t i = begin; i < end; ++i) contacts += grain_contacts[i];
     } else {
+      const std::uint32_t block_q_end = rev_offset[end];
       for (std::size_t i = begin; i < end; ++i) {
         Vec3 f = force[i];
         const int own = grain_contacts[i];
@@ -1416,8 +1427,17 @@ void Engine::GatherIntegrate(bool first, std::size_t first_block, std::size_t la
         const std::uint32_t q_end = rev_offset[i + 1];
         if (sparse) {
           for (std::uint32_t q = rev_offset[i]; q < q_end; q += 8) {
-            std::uint64_t flags;
-            std::memcpy(&flags, rev_contact + q, sizeof flags);  // bytes 0 or 1, little-endian
+            // Bytes 0 or 1, little-endian, 8 at a time; not past the block's
+            // slots (the next block's may be written by another thread's
+            // fused pair pass).
+            std::uint64_t flags = 0;
+            if (q + 8 <= block_q_end) {
+              std::memcpy(&flags, rev_contact + q, sizeof flags);
+            } else {
+              for (std::uint32_t k = 0; q + k < block_q_end && k < 8; ++k) {
+                flags |= std::uint64_t{rev_contact[q + k]} << (8 * k);
+              }
+            }
             const std::uint32_t count = q_end - q;
             if (count < 8) flags &= (std::uint64_t{1} << (8 * count)) - 1;
             // The flags are bytes 0 or 1: their sum is the top byte of
@@ -1657,11 +1677,11 @@ StepStatus Engine::StepOnce() {
     phase_times_.rebuild_s += t1 - t0;
     t0 = t1;
   }
-  // One thread team for both passes (one fork/join per step). In each pass
-  // every thread takes one contiguous range of blocks, kept from one rebuild
-  // to the next (its grains stay in its cache) and balanced at each rebuild
-  // (Rebuild, BalanceBlocks); the barrier that ends the pair pass makes
-  // every pair force visible to the gather.
+  // One thread team for both passes (one fork/join per step). Every thread
+  // takes one contiguous range of blocks, kept from one rebuild to the next
+  // (its grains stay in its cache) and balanced at each rebuild (Rebuild,
+  // BalanceBlocks); a barrier makes the pair forces of every thread visible
+  // to the gathers that need them.
   double t1 = t0;
   const bool first = first_step_;
   if (config_.fused_passes) {

@@ -226,12 +226,12 @@ class Engine {
 
   void Rebuild();
   void Reorder();
-  // The two passes of a step; called by every thread of StepOnce's team,
-  // each thread over its range of blocks (pair_blocks_, gather_blocks_).
-  // ComputePairForces ends with a barrier.
   // Inside a parallel region: the calling thread's range of blocks in the
   // step's passes (pair_blocks_), or an even split before the first one.
   std::pair<std::size_t, std::size_t> ThreadBlocks() const;
+  // The two passes of a step over the blocks [first_block, last_block),
+  // called by the threads of StepOnce's team (which orders them: fused, or
+  // two passes with a barrier between).
   void ComputePairForces(std::size_t first_block, std::size_t last_block);
   void GatherIntegrate(bool first, std::size_t first_block, std::size_t last_block);
   bool CheckGuards(std::string* message);
