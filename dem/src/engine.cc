@@ -903,8 +903,8 @@ __attribute__((target("avx512f,avx512vl,avx512bw,popcnt"), always_inline)) inlin
 // along the list), from gathers otherwise; xyzr is padded by 16 grains.
 __attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t SelectCandidatesAvx512(
     std::uint32_t p_begin, std::uint32_t p_end, const std::uint32_t* __restrict nbr,
-    const std::uint32_t* __restrict owner, const float* __restrict xyzr, float slack,
-    const std::uint8_t* __restrict contact, std::uint32_t* __restrict b_pair,
+    const std::uint32_t* __restrict owner, std::uint32_t owner_end, const float* __restrict xyzr,
+    float slack, const std::uint8_t* __restrict contact, std::uint32_t* __restrict b_pair,
     std::uint32_t* __restrict b_owner) {
   const __m512i four = _mm512_set1_epi32(4);
   const __m512i k32 = _mm512_set1_epi32(32);
@@ -940,28 +940,34 @@ __attribute__((target("avx512f,avx512vl,avx512bw,popcnt"))) std::size_t SelectCa
     const __m512i t2 = _mm512_add_epi32(t, _mm512_set1_epi32(2));
     const __m512i t3 = _mm512_add_epi32(t, _mm512_set1_epi32(3));
     const float* src = xyzr + 4 * static_cast<std::size_t>(i0);
-    // Only the owners' own floats are loaded (4 (span + 1) of them; masked
-    // loads touch nothing else: the grains after them may belong to another
-    // thread's blocks, which its fused gather may be moving).
+    // Near the block's end only the owners' own floats are loaded (4 (span
+    // + 1) of them; masked loads touch nothing else): the grains after the
+    // block may belong to another thread's blocks, which its fused gather
+    // may be moving.
     const std::uint32_t owned = 4 * (span + 1);
     auto first_floats = [](std::uint32_t c) {
       return c >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << c) - 1u);
     };
+    const bool inside = i0 + 16 <= owner_end;  // all 16 grains from i0 are the block's
     if (span < 8) {
       // 8 grains (32 floats) hold every owner: float t of them by t's low
       // 5 bits (two-source permutes: GCC 12's one-source form warns).
-      const __m512 r0 = _mm512_maskz_loadu_ps(first_floats(owned), src);
-      const __m512 r1 = _mm512_maskz_loadu_ps(first_floats(owned > 16 ? owned - 16 : 0), src + 16);
+      const __m512 r0 = inside ? _mm512_loadu_ps(src) : _mm512_maskz_loadu_ps(first_floats(owned), src);
+      const __m512 r1 = inside ? _mm512_loadu_ps(src + 16)
+                               : _mm512_maskz_loadu_ps(first_floats(owned > 16 ? owned - 16 : 0), src + 16);
       xi = _mm512_permutex2var_ps(r0, t, r1);
       yi = _mm512_permutex2var_ps(r0, t1, r1);
       zi = _mm512_permutex2var_ps(r0, t2, r1);
       ri = _mm512_permutex2var_ps(r0, t3, r1);
     } else if (span < 16) {
       // 16 grains (64 floats): from r0|r1 for t < 32, from r2|r3 otherwise.
-      const __m512 r0 = _mm512_maskz_loadu_ps(first_floats(owned), src);
-      const __m512 r1 = _mm512_maskz_loadu_ps(first_floats(owned - 16), src + 16);
-      const __m512 r2 = _mm512_maskz_loadu_ps(first_floats(owned > 32 ? owned - 32 : 0), src + 32);
-      const __m512 r3 = _mm512_maskz_loadu_ps(first_floats(owned > 48 ? owned - 48 : 0), src + 48);
+      const __m512 r0 = inside ? _mm512_loadu_ps(src) : _mm512_maskz_loadu_ps(first_floats(owned), src);
+      const __m512 r1 = inside ? _mm512_loadu_ps(src + 16)
+                               : _mm512_maskz_loadu_ps(first_floats(owned - 16), src + 16);
+      const __m512 r2 = inside ? _mm512_loadu_ps(src + 32)
+                               : _mm512_maskz_loadu_ps(first_floats(owned > 32 ? owned - 32 : 0), src + 32);
+      const __m512 r3 = inside ? _mm512_loadu_ps(src + 48)
+                               : _mm512_maskz_loadu_ps(first_floats(owned > 48 ? owned - 48 : 0), src + 48);
       xi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(t, k32), _mm512_permutex2var_ps(r0, t, r1),
                                 _mm512_permutex2var_ps(r2, t, r3));
       yi = _mm512_mask_blend_ps(_mm512_cmpge_epi32_mask(t1, k32), _mm512_permutex2var_ps(r0, t1, r1),
@@ -1087,8 +1093,9 @@ void Engine::ComputePairForces(std::size_t first_block, std::size_t last_block) 
       //     each decided by the exact test, written to the batch (compacted
       //     in place: row m <= candidate k) and m moved on only if it
       //     overlaps; a flagged one that does not has just opened.
-      const std::size_t num = SelectCandidatesAvx512(offset[begin], offset[end], nbr, owner, xyzr, slack,
-                                                     contact, b_pair, b_owner);
+      const std::size_t num = SelectCandidatesAvx512(offset[begin], offset[end], nbr, owner,
+                                                     static_cast<std::uint32_t>(end), xyzr, slack, contact,
+                                                     b_pair, b_owner);
       for (std::size_t k = 0; k < num; ++k) {
         const std::uint32_t p = b_pair[k];
         const std::uint32_t i = b_owner[k];
