@@ -567,8 +567,8 @@ void Engine::Rebuild() {
   };
   // Appends grain i's wall candidates (walls within r_i + skin) to `out` at
   // m, in wall order, without a branch on the test (every wall is written,
-  // m moves on only for a candidate: a third of the grains of a narrow
-  // channel lie near a wall, so a branch would be mispredicted often);
+  // m moves on only for a candidate: in a narrow channel a fifth or so of
+  // the grains lie near a wall, so a branch would be mispredicted often);
   // returns the new m. `out` has room for every wall.
   const WallGeometry* walls = walls_.data();
   auto scan_walls = [&](std::size_t i, std::uint16_t* __restrict out, std::size_t m) {
