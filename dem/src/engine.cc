@@ -1189,11 +1189,43 @@ void IntegrateScratch::Prepare(const Vec3& g) {
   }
 }
 
-// Kick and drift of one block, component by component (3·m doubles of
-// AoS Vec3 arrays viewed as flat arrays): a = g + f/m, F = f + m·g,
-// v_n = v + k1·a, v_{n+1/2} = v_n + k2·a, x_{n+1} = x + dt·v_{n+1/2}, with
-// the terms of the per-grain sums (v_n^2, g·x_n, (x_{n+1} - ref)^2) left in
-// the scratch. Each component runs exactly the scalar arithmetic (no FMA
+// The kick and drift of one component: a = g + f/m, F = f + m·g, v_n = v +
+// k1·a, v_{n+1/2} = v_n + k2·a, x_{n+1} = x + dt·v_{n+1/2}; returns the
+// terms of the per-grain sums. The one definition of this arithmetic for
+// IntegrateBlock and the AVX-512 pass's tail (whose vector body repeats it
+// operation for operation).
+struct KickDriftTerms {
+  double v2, gx, d2;  // v_n^2, g·x_n, (x_{n+1} - ref)^2
+};
+[[gnu::always_inline]] inline KickDriftTerms KickDrift(double& force, double& vel, double& pos, float ref,
+                                                       double g, double inv_mass, double mass, double k1,
+                                                       double k2, double dt) {
+  const double f = force;
+  const double a = g + inv_mass * f;
+  force = f + mass * g;
+  const double v_full = vel + k1 * a;
+  const double x = pos;
+  const double v_half = v_full + k2 * a;
+  vel = v_half;
+  const double x_new = x + dt * v_half;
+  pos = x_new;
+  const double d = x_new - static_cast<double>(ref);
+  return {v_full * v_full, g * x, d * d};
+}
+
+// One grain's terms (its three components') into the block sums, in the
+// scalar order: kinetic += 0.5·m·|v|^2, grav -= m·(g·x), max |x - ref|^2.
+[[gnu::always_inline]] inline void AddGrainSums(double mass, const double* v2, const double* gx,
+                                                const double* d2, double& kinetic, double& grav,
+                                                double& max_disp2) {
+  kinetic += 0.5 * mass * (v2[0] + v2[1] + v2[2]);
+  grav -= mass * (gx[0] + gx[1] + gx[2]);
+  max_disp2 = std::max(max_disp2, d2[0] + d2[1] + d2[2]);
+}
+
+// Kick and drift of one block, component by component (KickDrift over 3·m
+// doubles of AoS Vec3 arrays viewed as flat arrays), with the terms of the
+// per-grain sums left in the scratch. Each component runs exactly the scalar arithmetic (no FMA
 // contraction), so the vector width does not change any bit.
 IMPACTFIT_SIMD_CLONES void IntegrateBlock(IntegrateScratch& s, std::size_t m3, double* __restrict force,
                                           double* __restrict vel, double* __restrict pos,
@@ -1206,21 +1238,12 @@ IMPACTFIT_SIMD_CLONES void IntegrateBlock(IntegrateScratch& s, std::size_t m3, d
   double* __restrict d2 = s.d2.data();
 #pragma omp simd
   for (std::size_t k = 0; k < m3; ++k) {
-    const double f = force[k];
-    const double a = g3[k] + inv_mass3[k] * f;
     const double mass = 1.0 / inv_mass3[k];  // vectorised here, not per grain
     mass3[k] = mass;
-    force[k] = f + mass * g3[k];
-    const double v_full = vel[k] + k1 * a;
-    v2[k] = v_full * v_full;
-    const double x = pos[k];
-    gx[k] = g3[k] * x;
-    const double v_half = v_full + k2 * a;
-    vel[k] = v_half;
-    const double x_new = x + dt * v_half;
-    pos[k] = x_new;
-    const double d = x_new - static_cast<double>(ref[k]);
-    d2[k] = d * d;
+    const KickDriftTerms t = KickDrift(force[k], vel[k], pos[k], ref[k], g3[k], inv_mass3[k], mass, k1, k2, dt);
+    v2[k] = t.v2;
+    gx[k] = t.gx;
+    d2[k] = t.d2;
   }
 }
 
@@ -1322,24 +1345,13 @@ __attribute__((target("avx512f"))) void IntegrateBlockAvx512(
     double v2[3], gx[3], d2[3];
     for (int c = 0; c < 3; ++c) {
       const std::size_t k = 3 * i + static_cast<std::size_t>(c);
-      const double f = force[k];
-      const double a = gc[c] + inv_mass[i] * f;
-      force[k] = f + mass * gc[c];
-      const double v_full = vel[k] + k1 * a;
-      v2[c] = v_full * v_full;
-      const double x = pos[k];
-      gx[c] = gc[c] * x;
-      const double v_half = v_full + k2 * a;
-      vel[k] = v_half;
-      const double x_new = x + dt * v_half;
-      pos[k] = x_new;
-      xyzr[4 * i + static_cast<std::size_t>(c)] = static_cast<float>(x_new);
-      const double d = x_new - static_cast<double>(ref[k]);
-      d2[c] = d * d;
+      const KickDriftTerms t = KickDrift(force[k], vel[k], pos[k], ref[k], gc[c], inv_mass[i], mass, k1, k2, dt);
+      v2[c] = t.v2;
+      gx[c] = t.gx;
+      d2[c] = t.d2;
+      xyzr[4 * i + static_cast<std::size_t>(c)] = static_cast<float>(pos[k]);
     }
-    kinetic += 0.5 * mass * (v2[0] + v2[1] + v2[2]);
-    grav -= mass * (gx[0] + gx[1] + gx[2]);
-    max_disp2 = std::max(max_disp2, d2[0] + d2[1] + d2[2]);
+    AddGrainSums(mass, v2, gx, d2, kinetic, grav, max_disp2);
   }
 }
 #endif
@@ -1565,10 +1577,8 @@ void Engine::GatherIntegrate(bool first, std::size_t first_block, std::size_t la
                      &ref[begin].x, k1, k2, dt);
       for (std::size_t i = begin; i < end; ++i) {
         const std::size_t k = 3 * (i - begin);
-        const double mass = scratch.mass3[k];
-        kinetic += 0.5 * mass * (scratch.v2[k] + scratch.v2[k + 1] + scratch.v2[k + 2]);
-        grav -= mass * (scratch.gx[k] + scratch.gx[k + 1] + scratch.gx[k + 2]);
-        max_disp2 = std::max(max_disp2, scratch.d2[k] + scratch.d2[k + 1] + scratch.d2[k + 2]);
+        AddGrainSums(scratch.mass3[k], &scratch.v2[k], &scratch.gx[k], &scratch.d2[k], kinetic, grav,
+                     max_disp2);
       }
     }
     s.tripped = tripped;
