@@ -294,11 +294,8 @@ int main(int argc, char** argv) noexcept {
         timespec cpu0{}, cpu1{};
         clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
         const auto start = std::chrono::steady_clock::now();
-        for (long s = 0; s < opt.steps; ++s) {
-          status = engine.Advance(1);
-          if (!status.ok) throw std::runtime_error(status.message);
-          contacts += engine.contacts_per_particle();
-        }
+        status = engine.Advance(opt.steps, [&] { contacts += engine.contacts_per_particle(); });
+        if (!status.ok) throw std::runtime_error(status.message);
         const double wall_s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);

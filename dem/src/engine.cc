@@ -6,10 +6,12 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #include "impactfit/core/simd.h"
@@ -69,6 +71,43 @@ void SaveContacts(std::uint32_t p, std::uint32_t p_end, std::uint32_t q, std::ui
     saved_spring[q] = spring[p];
     q += flag[p];
   }
+}
+
+// Inside a parallel region, every thread of the team: turns the counts
+// c[i + 1] and d[i + 1] of the calling thread's items [lo, hi) into running
+// sums over all items (c[0] and d[0] stay as they are, 0), given that the
+// threads' ranges follow one another in thread order and cover the items.
+// Each thread sums its range, then adds the totals of the threads before it
+// while it writes its range (exact integer sums: the serial result). Ends
+// with a barrier (`barrier`, the team's). `totals` holds 2 slots per
+// thread; d may be null.
+void TeamRunningSums(std::uint32_t* c, std::uint32_t* d, std::size_t lo, std::size_t hi,
+                     std::vector<std::uint32_t>& totals, SpinBarrier& barrier) {
+  const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+  std::uint32_t sc = 0, sd = 0;
+  for (std::size_t i = lo; i < hi; ++i) sc += c[i + 1];
+  if (d != nullptr) {
+    for (std::size_t i = lo; i < hi; ++i) sd += d[i + 1];
+  }
+  totals[2 * thread] = sc;
+  totals[2 * thread + 1] = sd;
+  barrier.Wait();
+  std::uint32_t rc = 0, rd = 0;
+  for (std::size_t t = 0; t < thread; ++t) {
+    rc += totals[2 * t];
+    rd += totals[2 * t + 1];
+  }
+  for (std::size_t i = lo; i < hi; ++i) {
+    rc += c[i + 1];
+    c[i + 1] = rc;
+  }
+  if (d != nullptr) {
+    for (std::size_t i = lo; i < hi; ++i) {
+      rd += d[i + 1];
+      d[i + 1] = rd;
+    }
+  }
+  barrier.Wait();
 }
 
 // a_new[k] = a_old[order[k]], in place by following the permutation's cycles.
@@ -340,169 +379,81 @@ std::pair<std::size_t, std::size_t> Engine::ThreadBlocks() const {
   return {num_blocks() * thread / team, num_blocks() * (thread + 1) / team};
 }
 
+void Engine::ThrowTeamTooSmall(int got) const {
+  throw std::runtime_error("DEM engine: OpenMP gave " + std::to_string(got) + " threads of the " +
+                           std::to_string(team_) +
+                           " requested (check OMP_THREAD_LIMIT and OMP_DYNAMIC, or run with fewer threads)");
+}
+
 void Engine::Rebuild() {
-  ++rebuilds_;
-  const bool reorder = config_.reorder_every_rebuilds > 0 &&
-                       (rebuilds_ - 1) % config_.reorder_every_rebuilds == 0;
-  const double skin = config_.skin_m;
-
-  // 1. Save the history of the contacts (only those in contact), by slot.
-  old_contact_offset_.assign(n_ + 1, 0);
-  old_wall_offset_.assign(n_ + 1, 0);
-  if (!nbr_j_.empty() || !wall_id_.empty()) {
+  RebuildShared shared;
+  team_barrier_.Reset(team_);
+  int got = 1;
 #pragma omp parallel num_threads(team_) if (team_ > 1)
-    {
-      // Each thread over its own blocks of the step's passes (ThreadBlocks),
-      // whose lists it last wrote, so that they come from its own cache.
-      const auto [b_lo, b_hi] = ThreadBlocks();
-      for (std::size_t bs = b_lo; bs < b_hi; ++bs) {
-        const std::size_t end = std::min((bs + 1) * kBlockSize, n_);
-        for (std::size_t i = bs * kBlockSize; i < end; ++i) {
-          std::uint32_t c = 0;
-          for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) c += pair_contact_[p];
-          old_contact_offset_[i + 1] = c;
-          std::uint32_t w = 0;
-          for (std::uint32_t p = wall_offset_[i]; p < wall_offset_[i + 1]; ++p) w += wall_contact_[p];
-          old_wall_offset_[i + 1] = w;
-        }
-      }
+  {
+    if (omp_get_thread_num() == 0) got = omp_get_num_threads();
 #pragma omp barrier
-#pragma omp single
-      {
-        for (std::size_t i = 0; i < n_; ++i) {
-          old_contact_offset_[i + 1] += old_contact_offset_[i];
-          old_wall_offset_[i + 1] += old_wall_offset_[i];
-        }
-        GrowTo(old_contact_other_, old_contact_offset_[n_]);
-        GrowTo(old_contact_spring_, old_contact_offset_[n_]);
-        GrowTo(old_wall_id_, old_wall_offset_[n_]);
-        GrowTo(old_wall_spring_, old_wall_offset_[n_]);
-      }  // implicit barrier
-      const std::uint32_t* __restrict nbr_offset = nbr_offset_.data();
-      const std::uint32_t* __restrict nbr_j = nbr_j_.data();
-      const std::uint8_t* __restrict pair_contact = pair_contact_.data();
-      const Vec3* __restrict pair_spring = pair_spring_.data();
-      const std::uint32_t* __restrict wall_offset = wall_offset_.data();
-      const std::uint16_t* __restrict wall_id = wall_id_.data();
-      const std::uint8_t* __restrict wall_contact = wall_contact_.data();
-      const Vec3* __restrict wall_spring = wall_spring_.data();
-      const std::uint32_t* __restrict old_contact_offset = old_contact_offset_.data();
-      const std::uint32_t* __restrict old_wall_offset = old_wall_offset_.data();
-      std::uint32_t* __restrict old_other = old_contact_other_.data();
-      Vec3* __restrict old_spring = old_contact_spring_.data();
-      std::uint16_t* __restrict old_wall_id = old_wall_id_.data();
-      Vec3* __restrict old_wall_spring = old_wall_spring_.data();
-      for (std::size_t bs = b_lo; bs < b_hi; ++bs) {
-        const std::size_t begin = bs * kBlockSize;
-        const std::size_t end = std::min(begin + kBlockSize, n_);
-        // A block's contacts are contiguous in the saved lists.
-        SaveContacts(nbr_offset[begin], nbr_offset[end], old_contact_offset[begin], old_contact_offset[end],
-                     pair_contact, nbr_j, pair_spring, old_other, old_spring);
-        SaveContacts(wall_offset[begin], wall_offset[end], old_wall_offset[begin], old_wall_offset[end],
-                     wall_contact, wall_id, wall_spring, old_wall_id, old_wall_spring);
-      }
-    }
+    if (got == team_) RebuildInTeam(shared);
   }
+  if (got != team_) ThrowTeamTooSmall(got);
+}
 
-  // 2. Grid over the particles' bounding box.
-  Vec3 lo = pos_[0], hi = pos_[0];
-  for (std::size_t i = 1; i < n_; ++i) {
-    lo = {std::min(lo.x, pos_[i].x), std::min(lo.y, pos_[i].y), std::min(lo.z, pos_[i].z)};
-    hi = {std::max(hi.x, pos_[i].x), std::max(hi.y, pos_[i].y), std::max(hi.z, pos_[i].z)};
+void Engine::RebuildInTeam(RebuildShared& sh) {
+  const std::size_t thread = static_cast<std::size_t>(omp_get_thread_num());
+  const double skin = config_.skin_m;
+  const std::size_t team = static_cast<std::size_t>(team_);
+  const std::size_t nb = num_blocks();
+  const std::size_t num_walls = walls_.size();
+  const WallGeometry* walls = walls_.data();
+  // Reorder (below) permutes the grains in place: the pointers stay valid.
+  const double* rad = radius_.data();
+  const Vec3* pos = pos_.data();
+  if (thread == 0) {
+    ++rebuilds_;
+    sh.reorder = config_.reorder_every_rebuilds > 0 && (rebuilds_ - 1) % config_.reorder_every_rebuilds == 0;
+    sh.save_history = !nbr_j_.empty() || !wall_id_.empty();
+    old_contact_offset_.assign(n_ + 1, 0);
+    old_wall_offset_.assign(n_ + 1, 0);
+    block_nbr_buf_.resize(nb);
+    block_wall_buf_.resize(nb);
+    sh.box.resize(2 * team);
+    sh.first_of.resize(team * nb);
+    sh.after_of.resize(team * nb);
+    if (team > 2) rev_count_.resize((team - 2) * (n_ + 1));
+    sh.totals.resize(2 * team);
+    // The reorder by the whole team, out of place through lists the
+    // rebuild rewrites anyway (ReorderInTeam), when they are long enough
+    // (not at the first build, nor in a scene with fewer than 2 listed
+    // pairs per grain); else by one thread in place.
+    sh.team_reorder = sh.reorder && team > 1 && pair_spring_.size() >= 2 * n_ &&
+                      rev_force_.size() >= 2 * n_ && pair_owner_.size() >= n_;
+    if (sh.team_reorder) ++reorders_;
   }
-  cell_size_ = 2.0 * max_radius_m_ + skin;
-  const double max_cells = std::max(2.0 * static_cast<double>(n_), 64.0);
-  for (;;) {
-    const double e[3] = {hi.x - lo.x, hi.y - lo.y, hi.z - lo.z};
-    double total = 1.0;
-    for (int a = 0; a < 3; ++a) {
-      grid_dims_[a] = static_cast<std::int64_t>(std::floor(e[a] / cell_size_)) + 1;
-      total *= static_cast<double>(grid_dims_[a]);
-    }
-    if (total <= max_cells) break;
-    cell_size_ *= 1.25;  // a sparse scene (grains flung far): coarser cells stay correct
-  }
-  grid_origin_ = lo;
-  const std::int64_t nx = grid_dims_[0], ny = grid_dims_[1], nz = grid_dims_[2];
-  const std::size_t num_cells = static_cast<std::size_t>(nx * ny * nz);
-  const double inv_cell = 1.0 / cell_size_;
+  TeamBarrier();
+  const bool reorder = sh.reorder, save_history = sh.save_history, team_reorder = sh.team_reorder;
+  std::vector<Vec3>& box = sh.box;
+  std::vector<std::uint32_t>& first_of = sh.first_of;
+  std::vector<std::uint32_t>& after_of = sh.after_of;
+  std::vector<std::uint32_t>& totals = sh.totals;
+  // Each thread's copies of the grid (the box, from the team's boxes; the
+  // cells, from the members thread 0 sets) and of the cell-order floats,
+  // set after the barriers that make them ready.
+  Vec3 lo, hi;
+  std::int64_t nx = 1, ny = 1, nz = 1;
+  double inv_cell = 0.0, slack = 0.0;
+  float *px = nullptr, *py = nullptr, *pz = nullptr, *pr = nullptr;
+  // Thread t's reverse-slot counts: the two saved-offset arrays (dead once
+  // the history is handed over) for threads 0 and 1, scratch for more.
+  auto rev_count = [&](std::size_t t) {
+    return t == 0 ? old_contact_offset_.data()
+           : t == 1 ? old_wall_offset_.data()
+                    : rev_count_.data() + (t - 2) * (n_ + 1);
+  };
   auto cell_coords = [&](const Vec3& x, std::int64_t c[3]) {
     c[0] = std::clamp(static_cast<std::int64_t>((x.x - lo.x) * inv_cell), std::int64_t{0}, nx - 1);
     c[1] = std::clamp(static_cast<std::int64_t>((x.y - lo.y) * inv_cell), std::int64_t{0}, ny - 1);
     c[2] = std::clamp(static_cast<std::int64_t>((x.z - lo.z) * inv_cell), std::int64_t{0}, nz - 1);
   };
-
-  // 3. Stable counting sort of the slots by cell (x slowest, z fastest).
-  GrowTo(cell_of_, n_);
-  GrowTo(cell_start_, num_cells + 1);
-  std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-  for (std::size_t i = 0; i < n_; ++i) {
-    std::int64_t c[3];
-    cell_coords(pos_[i], c);
-    cell_of_[i] = static_cast<std::uint32_t>((c[0] * ny + c[1]) * nz + c[2]);
-    ++cell_start_[cell_of_[i] + 1];
-  }
-  for (std::size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  GrowTo(cell_items_, n_);
-  for (std::size_t i = 0; i < n_; ++i) {
-    cell_items_[cell_start_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
-  }
-  for (std::size_t c = num_cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
-  cell_start_[0] = 0;
-  GrowTo(old_slot_of_new_, n_);
-  if (reorder) {
-    std::copy(cell_items_.begin(), cell_items_.end(), old_slot_of_new_.begin());
-    Reorder();
-    for (std::size_t k = 0; k < n_; ++k) cell_items_[k] = static_cast<std::uint32_t>(k);
-  } else {
-    for (std::size_t k = 0; k < n_; ++k) old_slot_of_new_[k] = static_cast<std::uint32_t>(k);
-  }
-
-  // 4. Half list over a half stencil: the particle's own cell (later slots
-  // only) and the 13 cells after it in lexicographic (dx, dy, dz) order,
-  // scanned as 6 runs of cells contiguous in memory (z is the fastest cell
-  // index): (0,0,+1); (0,+1,-1..+1); (+1,dy,-1..+1) for dy = -1, 0, +1. Each
-  // pair is listed once, in the row of its "owner" i (j may be < i). The
-  // candidates are read from a packed single-precision copy in cell order
-  // (positions relative to the grid origin); the test's cut-off is widened
-  // by a bound on the rounding, so every pair within r_i + r_j + skin is
-  // listed (a few more pairs do not change any result: a pair not in contact
-  // contributes exactly nothing).
-  nbr_offset_.assign(n_ + 1, 0);
-  wall_offset_.assign(n_ + 1, 0);
-  const std::size_t num_walls = walls_.size();
-  const std::uint32_t* __restrict start = cell_start_.data();
-  const std::uint32_t* __restrict items = cell_items_.data();
-  const Vec3* __restrict pos = pos_.data();
-  const double* __restrict rad = radius_.data();
-  GrowTo(cell_xyzr_, 4 * n_);
-  float* __restrict px = cell_xyzr_.data();
-  float* __restrict py = px + n_;
-  float* __restrict pz = py + n_;
-  float* __restrict pr = pz + n_;
-  for (std::size_t k = 0; k < n_; ++k) {
-    const std::uint32_t j = items[k];
-    px[k] = static_cast<float>(pos[j].x - lo.x);
-    py[k] = static_cast<float>(pos[j].y - lo.y);
-    pz[k] = static_cast<float>(pos[j].z - lo.z);
-    pr[k] = static_cast<float>(rad[j]);
-  }
-  // Rounding: each coordinate (|x| <= extent) and radius carries a relative
-  // error <= 2^-24, the difference and the sum a few more; 8 x extent x 2^-24
-  // bounds them all with room to spare.
-  const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 2.0 * max_radius_m_ + skin});
-  const double slack = 8.0 * (extent + 2.0 * max_radius_m_ + skin) * 0x1p-24;
-  // The pair pass's single-precision pre-test (SelectCandidatesAvx512) works
-  // on absolute coordinates, which stay within skin/2 of this box until the
-  // next build: |x| <= X. Each coordinate and radius then carries an error
-  // <= 2^-24 X (2^-24 r), a difference <= 3 x 2^-24 X more, the distance
-  // <= 7 x 2^-24 X, and the squares and the sums a few 2^-24 relative: a cut
-  // widened by 32 x 2^-24 (X + 2 r_max) keeps every pair that overlaps.
-  {
-    const double x_abs = std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), std::abs(hi.x),
-                                   std::abs(hi.y), std::abs(hi.z)}) + skin;
-    select_slack_ = static_cast<float>(32.0 * (x_abs + 2.0 * max_radius_m_) * 0x1p-24);
-  }
   // Writes row i's pairs into `rows` from `used` on and returns their
   // number. The candidate runs are listed first (their total bounds the
   // row; `rows` is grown to hold it, never shrunk), then scanned with a
@@ -512,6 +463,8 @@ void Engine::Rebuild() {
     bool later_only;  // own cell: only slots after i (earlier ones list the pair)
   };
   auto scan_row = [&](std::size_t i, std::vector<std::uint32_t>& rows, std::size_t used) -> std::size_t {
+    const std::uint32_t* __restrict start = cell_start_.data();
+    const std::uint32_t* __restrict items = cell_items_.data();
     std::int64_t c[3];
     cell_coords(pos[i], c);
     auto cell_index = [&](std::int64_t ix, std::int64_t iy, std::int64_t iz) {
@@ -570,7 +523,6 @@ void Engine::Rebuild() {
   // m moves on only for a candidate: in a narrow channel a fifth or so of
   // the grains lie near a wall, so a branch would be mispredicted often);
   // returns the new m. `out` has room for every wall.
-  const WallGeometry* walls = walls_.data();
   auto scan_walls = [&](std::size_t i, std::uint16_t* __restrict out, std::size_t m) {
     const Vec3 x = pos[i];
     const double cut = rad[i] + skin;
@@ -589,67 +541,239 @@ void Engine::Rebuild() {
     }
     return m;
   };
-  // One candidate scan per rebuild: each block lists its rows into its own
-  // buffer, then the buffers are concatenated in block order.
-  block_nbr_buf_.resize(num_blocks());
-  block_wall_buf_.resize(num_blocks());
-#pragma omp parallel num_threads(team_) if (team_ > 1)
-  {
-    // Thread-local buffers: the blocks' vectors (adjacent in memory) are
-    // written once per block, not once per row (no false sharing).
-    std::vector<std::uint32_t> rows;
-    std::vector<std::uint16_t> wrows;
-    const auto [b_lo, b_hi] = ThreadBlocks();
-    for (std::size_t b = b_lo; b < b_hi; ++b) {
-      std::size_t used = 0;
-      const std::size_t end = std::min((b + 1) * kBlockSize, n_);
-      if (wrows.size() < kBlockSize * num_walls) wrows.resize(kBlockSize * num_walls);
-      std::size_t wm = 0;
-      for (std::size_t i = b * kBlockSize; i < end; ++i) {
-        const std::size_t m = scan_row(i, rows, used);
-        nbr_offset_[i + 1] = static_cast<std::uint32_t>(m);
-        used += m;
-        const std::size_t wbefore = wm;
-        wm = scan_walls(i, wrows.data(), wm);
-        wall_offset_[i + 1] = static_cast<std::uint32_t>(wm - wbefore);
-      }
-      block_nbr_buf_[b].assign(rows.begin(), rows.begin() + static_cast<std::ptrdiff_t>(used));
-      block_wall_buf_[b].assign(wrows.begin(), wrows.begin() + static_cast<std::ptrdiff_t>(wm));
-    }
-  }
-  for (std::size_t i = 0; i < n_; ++i) {
-    nbr_offset_[i + 1] += nbr_offset_[i];
-    wall_offset_[i + 1] += wall_offset_[i];
-  }
-  const std::size_t num_pairs = nbr_offset_[n_];
-  std::size_t max_block_pairs = 0;
-  for (std::size_t b = 0; b < num_blocks(); ++b) {
-    const std::size_t end = std::min((b + 1) * kBlockSize, n_);
-    max_block_pairs = std::max<std::size_t>(max_block_pairs, nbr_offset_[end] - nbr_offset_[b * kBlockSize]);
-  }
-  batches_.resize(static_cast<std::size_t>(team_));
-  for (ContactBatch& batch : batches_) batch.Reserve(max_block_pairs);
-  GrowTo(nbr_j_, num_pairs);
-  GrowTo(pair_contact_, num_pairs);
-  GrowTo(pair_owner_, num_pairs);
-  GrowTo(pair_spring_, num_pairs);
-  const std::size_t num_wall_pairs = wall_offset_[n_];
-  GrowTo(wall_id_, num_wall_pairs);
-  GrowTo(wall_owner_, num_wall_pairs);
-  GrowTo(wall_contact_, num_wall_pairs);
-  GrowTo(wall_spring_, num_wall_pairs);
 
-  // 5. Copy, carrying the history over from the pairs' previous slots.
-#pragma omp parallel num_threads(team_) if (team_ > 1)
+  // Every thread of the team runs this function. The hand-over of the
+  // history (step 5) runs over the thread's blocks of the step's passes
+  // (ThreadBlocks: their lists come from and stay in its cache, and its
+  // cost, like the passes', follows the contacts); every other step over
+  // an even split of the blocks (its cost follows the grains and the
+  // listed pairs); the running sums and the reorder by all threads; the
+  // sizing and the cell sort's counts and scatter on thread 0 between
+  // barriers. Every step writes what a serial rebuild writes, in the same
+  // order: the lists do not depend on the thread count.
   {
+    // The thread's blocks in the step's passes (for the hand-over of the
+    // history, whose cost follows the contacts as the passes' does), and an
+    // even share of the blocks (for every other step, whose cost follows the
+    // grains or the listed pairs: at impact the passes' split gives one
+    // thread nearly two thirds of the grains).
     const auto [b_lo, b_hi] = ThreadBlocks();
-    for (std::size_t b = b_lo; b < b_hi; ++b) {
-      const std::size_t begin = b * kBlockSize;
-      const std::size_t end = std::min(begin + kBlockSize, n_);
-      const std::uint32_t* buf = block_nbr_buf_[b].data();
-      const std::uint16_t* wbuf = block_wall_buf_[b].data();
-      const std::uint32_t base = nbr_offset_[begin];
-      const std::uint32_t wbase = wall_offset_[begin];
+    const std::size_t e_lo = nb * thread / team, e_hi = nb * (thread + 1) / team;
+    const std::size_t k_lo = std::min(e_lo * kBlockSize, n_), k_hi = std::min(e_hi * kBlockSize, n_);
+
+    // 1. Save the history of the contacts (only those in contact), by slot.
+    if (save_history) {
+      for (std::size_t i = k_lo; i < k_hi; ++i) {
+        std::uint32_t c = 0;
+        for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) c += pair_contact_[p];
+        old_contact_offset_[i + 1] = c;
+        std::uint32_t w = 0;
+        for (std::uint32_t p = wall_offset_[i]; p < wall_offset_[i + 1]; ++p) w += wall_contact_[p];
+        old_wall_offset_[i + 1] = w;
+      }
+      TeamRunningSums(old_contact_offset_.data(), old_wall_offset_.data(), k_lo, k_hi, totals, team_barrier_);
+      // The saved lists sized by two threads (growing one may move it).
+      if (thread == 0) {
+        GrowTo(old_contact_other_, old_contact_offset_[n_]);
+        GrowTo(old_wall_id_, old_wall_offset_[n_]);
+      }
+      if (thread == team - 1) {
+        GrowTo(old_contact_spring_, old_contact_offset_[n_]);
+        GrowTo(old_wall_spring_, old_wall_offset_[n_]);
+      }
+      TeamBarrier();
+      const std::uint32_t* __restrict nbr_offset = nbr_offset_.data();
+      const std::uint32_t* __restrict old_contact_offset = old_contact_offset_.data();
+      const std::uint32_t* __restrict wall_offset = wall_offset_.data();
+      const std::uint32_t* __restrict old_wall_offset = old_wall_offset_.data();
+      for (std::size_t bs = e_lo; bs < e_hi; ++bs) {
+        const std::size_t begin = bs * kBlockSize;
+        const std::size_t end = std::min(begin + kBlockSize, n_);
+        // A block's contacts are contiguous in the saved lists.
+        SaveContacts(nbr_offset[begin], nbr_offset[end], old_contact_offset[begin], old_contact_offset[end],
+                     pair_contact_.data(), nbr_j_.data(), pair_spring_.data(), old_contact_other_.data(),
+                     old_contact_spring_.data());
+        SaveContacts(wall_offset[begin], wall_offset[end], old_wall_offset[begin], old_wall_offset[end],
+                     wall_contact_.data(), wall_id_.data(), wall_spring_.data(), old_wall_id_.data(),
+                     old_wall_spring_.data());
+      }
+    }
+
+    // 2. Grid over the particles' bounding box (each thread's box, then
+    // theirs: min and max are exact in any order).
+    if (k_lo < k_hi) {
+      Vec3 tlo = pos[k_lo], thi = pos[k_lo];
+      for (std::size_t i = k_lo + 1; i < k_hi; ++i) {
+        tlo = {std::min(tlo.x, pos[i].x), std::min(tlo.y, pos[i].y), std::min(tlo.z, pos[i].z)};
+        thi = {std::max(thi.x, pos[i].x), std::max(thi.y, pos[i].y), std::max(thi.z, pos[i].z)};
+      }
+      box[2 * thread] = tlo;
+      box[2 * thread + 1] = thi;
+    } else {
+      box[2 * thread] = box[2 * thread + 1] = pos[0];
+    }
+    TeamBarrier();
+    lo = box[0];
+    hi = box[1];
+    for (std::size_t t = 1; t < team; ++t) {
+      const Vec3 a = box[2 * t], b = box[2 * t + 1];
+      lo = {std::min(lo.x, a.x), std::min(lo.y, a.y), std::min(lo.z, a.z)};
+      hi = {std::max(hi.x, b.x), std::max(hi.y, b.y), std::max(hi.z, b.z)};
+    }
+    // Rounding of the scan's floats: each coordinate (|x| <= extent) and
+    // radius carries a relative error <= 2^-24, the difference and the sum
+    // a few more; 8 x extent x 2^-24 bounds them all with room to spare.
+    const double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 2.0 * max_radius_m_ + skin});
+    slack = 8.0 * (extent + 2.0 * max_radius_m_ + skin) * 0x1p-24;
+    if (thread == 0) {
+      cell_size_ = 2.0 * max_radius_m_ + skin;
+      const double max_cells = std::max(2.0 * static_cast<double>(n_), 64.0);
+      for (;;) {
+        const double e[3] = {hi.x - lo.x, hi.y - lo.y, hi.z - lo.z};
+        double total = 1.0;
+        for (int a = 0; a < 3; ++a) {
+          grid_dims_[a] = static_cast<std::int64_t>(std::floor(e[a] / cell_size_)) + 1;
+          total *= static_cast<double>(grid_dims_[a]);
+        }
+        if (total <= max_cells) break;
+        cell_size_ *= 1.25;  // a sparse scene (grains flung far): coarser cells stay correct
+      }
+      grid_origin_ = lo;
+      GrowTo(cell_of_, n_);
+      GrowTo(cell_start_, static_cast<std::size_t>(grid_dims_[0] * grid_dims_[1] * grid_dims_[2]) + 1);
+    }
+    TeamBarrier();
+    nx = grid_dims_[0];
+    ny = grid_dims_[1];
+    nz = grid_dims_[2];
+    inv_cell = 1.0 / cell_size_;
+
+    // 3. Stable counting sort of the slots by cell (x slowest, z fastest):
+    // the cells in parallel, the counts and the scatter in slot order.
+    for (std::size_t i = k_lo; i < k_hi; ++i) {
+      std::int64_t c[3];
+      cell_coords(pos[i], c);
+      cell_of_[i] = static_cast<std::uint32_t>((c[0] * ny + c[1]) * nz + c[2]);
+    }
+    TeamBarrier();
+    if (thread == 0) {
+      const std::size_t num_cells = static_cast<std::size_t>(nx * ny * nz);
+      std::fill(cell_start_.begin(), cell_start_.end(), 0u);
+      for (std::size_t i = 0; i < n_; ++i) ++cell_start_[cell_of_[i] + 1];
+      for (std::size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+      GrowTo(cell_items_, n_);
+      for (std::size_t i = 0; i < n_; ++i) {
+        cell_items_[cell_start_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+      }
+      for (std::size_t c = num_cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
+      cell_start_[0] = 0;
+      GrowTo(old_slot_of_new_, n_);
+      if (reorder) {
+        std::copy(cell_items_.begin(), cell_items_.end(), old_slot_of_new_.begin());
+        if (!team_reorder) Reorder();
+      }
+      nbr_offset_.assign(n_ + 1, 0);
+      wall_offset_.assign(n_ + 1, 0);
+      GrowTo(cell_xyzr_, 4 * n_);
+      // The pair pass's single-precision pre-test (SelectCandidatesAvx512)
+      // works on absolute coordinates, which stay within skin/2 of this box
+      // until the next build: |x| <= X. Each coordinate and radius then
+      // carries an error <= 2^-24 X (2^-24 r), a difference <= 3 x 2^-24 X
+      // more, the distance <= 7 x 2^-24 X, and the squares and the sums a
+      // few 2^-24 relative: a cut widened by 32 x 2^-24 (X + 2 r_max) keeps
+      // every pair that overlaps.
+      const double x_abs = std::max({std::abs(lo.x), std::abs(lo.y), std::abs(lo.z), std::abs(hi.x),
+                                     std::abs(hi.y), std::abs(hi.z)}) + skin;
+      select_slack_ = static_cast<float>(32.0 * (x_abs + 2.0 * max_radius_m_) * 0x1p-24);
+    }
+    TeamBarrier();
+    px = cell_xyzr_.data();
+    py = px + n_;
+    pz = py + n_;
+    pr = pz + n_;
+    if (team_reorder) ReorderInTeam(k_lo, k_hi);
+    for (std::size_t k = k_lo; k < k_hi; ++k) {
+      (reorder ? cell_items_ : old_slot_of_new_)[k] = static_cast<std::uint32_t>(k);
+    }
+
+    // 4. Half list over a half stencil: the particle's own cell (later
+    // slots only) and the 13 cells after it in lexicographic (dx, dy, dz)
+    // order, scanned as 6 runs of cells contiguous in memory (z is the
+    // fastest cell index): (0,0,+1); (0,+1,-1..+1); (+1,dy,-1..+1) for dy =
+    // -1, 0, +1. Each pair is listed once, in the row of its "owner" i (j
+    // may be < i). The candidates are read from a packed single-precision
+    // copy in cell order (positions relative to the grid origin), written
+    // here by each thread for its share of the cell order; the test's
+    // cut-off is widened by a bound on the rounding, so every pair within
+    // r_i + r_j + skin is listed (a few more pairs do not change any
+    // result: a pair not in contact contributes exactly nothing).
+    for (std::size_t k = k_lo; k < k_hi; ++k) {
+      const std::uint32_t j = cell_items_[k];
+      px[k] = static_cast<float>(pos[j].x - lo.x);
+      py[k] = static_cast<float>(pos[j].y - lo.y);
+      pz[k] = static_cast<float>(pos[j].z - lo.z);
+      pr[k] = static_cast<float>(rad[j]);
+    }
+    TeamBarrier();
+    // One candidate scan per rebuild: each block lists its rows into its
+    // own buffer (thread-local buffers: the blocks' vectors, adjacent in
+    // memory, are written once per block, not once per row), then the
+    // buffers are concatenated in block order.
+    {
+      std::vector<std::uint32_t> rows;
+      std::vector<std::uint16_t> wrows;
+      for (std::size_t b = e_lo; b < e_hi; ++b) {
+        std::size_t used = 0;
+        const std::size_t end = std::min((b + 1) * kBlockSize, n_);
+        if (wrows.size() < kBlockSize * num_walls) wrows.resize(kBlockSize * num_walls);
+        std::size_t wm = 0;
+        for (std::size_t i = b * kBlockSize; i < end; ++i) {
+          const std::size_t m = scan_row(i, rows, used);
+          nbr_offset_[i + 1] = static_cast<std::uint32_t>(m);
+          used += m;
+          const std::size_t wbefore = wm;
+          wm = scan_walls(i, wrows.data(), wm);
+          wall_offset_[i + 1] = static_cast<std::uint32_t>(wm - wbefore);
+        }
+        block_nbr_buf_[b].assign(rows.begin(), rows.begin() + static_cast<std::ptrdiff_t>(used));
+        block_wall_buf_[b].assign(wrows.begin(), wrows.begin() + static_cast<std::ptrdiff_t>(wm));
+      }
+    }
+    TeamRunningSums(nbr_offset_.data(), wall_offset_.data(), k_lo, k_hi, totals, team_barrier_);
+    if (thread == 0) {
+      const std::size_t num_pairs = nbr_offset_[n_];
+      std::size_t max_block_pairs = 0;
+      for (std::size_t b = 0; b < nb; ++b) {
+        const std::size_t end = std::min((b + 1) * kBlockSize, n_);
+        max_block_pairs = std::max<std::size_t>(max_block_pairs, nbr_offset_[end] - nbr_offset_[b * kBlockSize]);
+      }
+      batches_.resize(team);
+      for (ContactBatch& batch : batches_) batch.Reserve(max_block_pairs);
+      GrowTo(nbr_j_, num_pairs);
+      GrowTo(pair_contact_, num_pairs);
+      GrowTo(pair_owner_, num_pairs);
+      GrowTo(pair_spring_, num_pairs);
+      const std::size_t num_wall_pairs = wall_offset_[n_];
+      GrowTo(wall_id_, num_wall_pairs);
+      GrowTo(wall_owner_, num_wall_pairs);
+      GrowTo(wall_contact_, num_wall_pairs);
+      GrowTo(wall_spring_, num_wall_pairs);
+      rev_offset_.assign(n_ + 1, 0);
+      GrowTo(rev_slot_, num_pairs);
+      GrowTo(rev_force_, num_pairs);
+      // 8 bytes of padding: the gather reads the contact flags 8 at a time.
+      GrowTo(rev_contact_, num_pairs + 8);
+      // The single-precision copies the AVX-512 pair pass pre-tests with
+      // (padded by 16 grains: it loads 16 consecutive grains at a time),
+      // set below because a reorder has moved the grains; between builds
+      // the integration keeps the positions current. Not kept on the scalar
+      // path.
+      if (avx512_select_) xyzr_f_.resize(4 * (n_ + 16), 0.0f);
+    }
+    TeamBarrier();
+
+    // 5. Copy, carrying the history over from the pairs' previous slots.
+    {
       const bool any_old = old_contact_offset_[n_] > 0;
       const std::uint32_t* __restrict old_offset = old_contact_offset_.data();
       const std::uint32_t* __restrict old_other = old_contact_other_.data();
@@ -659,110 +783,130 @@ void Engine::Rebuild() {
       std::uint32_t* __restrict owner = pair_owner_.data();
       std::uint8_t* __restrict contact = pair_contact_.data();
       Vec3* __restrict spring = pair_spring_.data();
-      for (std::size_t i = begin; i < end; ++i) {
-        const std::uint32_t a = old_slot[i];
-        const std::uint32_t a_lo = old_offset[a], a_hi = old_offset[a + 1];  // step 1 sized it n_ + 1
-        for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
-          const std::uint32_t j = buf[p - base];
-          nbr_j[p] = j;
-          owner[p] = static_cast<std::uint32_t>(i);
-          contact[p] = 0;
-          spring[p] = Vec3{};
-          if (!any_old) continue;
-          // The pair's saved contact, if any: in the row of a (the same owner,
-          // usually) or else of bj (owners swapped: the spring changes sign).
-          const std::uint32_t bj = old_slot[j];
-          bool found = false;
-          for (std::uint32_t q = a_lo; q < a_hi; ++q) {
-            if (old_other[q] == bj) {
-              contact[p] = 1;
-              spring[p] = old_spring[q];
-              found = true;
-              break;
+      for (std::size_t b = b_lo; b < b_hi; ++b) {
+        const std::size_t begin = b * kBlockSize;
+        const std::size_t end = std::min(begin + kBlockSize, n_);
+        const std::uint32_t* buf = block_nbr_buf_[b].data();
+        const std::uint16_t* wbuf = block_wall_buf_[b].data();
+        const std::uint32_t base = nbr_offset_[begin];
+        const std::uint32_t wbase = wall_offset_[begin];
+        for (std::size_t i = begin; i < end; ++i) {
+          const std::uint32_t a = old_slot[i];
+          const std::uint32_t a_lo = old_offset[a], a_hi = old_offset[a + 1];  // sized n_ + 1
+          for (std::uint32_t p = nbr_offset_[i]; p < nbr_offset_[i + 1]; ++p) {
+            const std::uint32_t j = buf[p - base];
+            nbr_j[p] = j;
+            owner[p] = static_cast<std::uint32_t>(i);
+            contact[p] = 0;
+            spring[p] = Vec3{};
+            if (!any_old) continue;
+            // The pair's saved contact, if any: in the row of a (the same
+            // owner, usually) or else of bj (owners swapped: the spring
+            // changes sign).
+            const std::uint32_t bj = old_slot[j];
+            bool found = false;
+            for (std::uint32_t q = a_lo; q < a_hi; ++q) {
+              if (old_other[q] == bj) {
+                contact[p] = 1;
+                spring[p] = old_spring[q];
+                found = true;
+                break;
+              }
+            }
+            if (found) continue;
+            for (std::uint32_t q = old_offset[bj]; q < old_offset[bj + 1]; ++q) {
+              if (old_other[q] == a) {
+                contact[p] = 1;
+                spring[p] = -old_spring[q];
+                break;
+              }
             }
           }
-          if (found) continue;
-          for (std::uint32_t q = old_offset[bj]; q < old_offset[bj + 1]; ++q) {
-            if (old_other[q] == a) {
-              contact[p] = 1;
-              spring[p] = -old_spring[q];
-              break;
-            }
-          }
-        }
-        for (std::uint32_t wp = wall_offset_[i]; wp < wall_offset_[i + 1]; ++wp) {
-          const std::uint16_t w = wbuf[wp - wbase];
-          wall_id_[wp] = w;
-          wall_owner_[wp] = static_cast<std::uint32_t>(i);
-          wall_contact_[wp] = 0;
-          wall_spring_[wp] = Vec3{};
-          for (std::uint32_t q = old_wall_offset_[a]; q < old_wall_offset_[a + 1]; ++q) {
-            if (old_wall_id_[q] == w) {
-              wall_contact_[wp] = 1;
-              wall_spring_[wp] = old_wall_spring_[q];
-              break;
+          for (std::uint32_t wp = wall_offset_[i]; wp < wall_offset_[i + 1]; ++wp) {
+            const std::uint16_t w = wbuf[wp - wbase];
+            wall_id_[wp] = w;
+            wall_owner_[wp] = static_cast<std::uint32_t>(i);
+            wall_contact_[wp] = 0;
+            wall_spring_[wp] = Vec3{};
+            for (std::uint32_t q = old_wall_offset_[a]; q < old_wall_offset_[a + 1]; ++q) {
+              if (old_wall_id_[q] == w) {
+                wall_contact_[wp] = 1;
+                wall_spring_[wp] = old_wall_spring_[q];
+                break;
+              }
             }
           }
         }
       }
     }
-  }
+    TeamBarrier();
 
-  // 6. Reverse slots: the pairs where a slot is the second grain, grouped by
-  // that grain in pair-list order; the pair pass writes each contact force
-  // into its pair's reverse slot, so that the gather reads them in sequence.
-  rev_offset_.assign(n_ + 1, 0);
-  for (std::size_t p = 0; p < num_pairs; ++p) ++rev_offset_[nbr_j_[p] + 1];
-  for (std::size_t i = 0; i < n_; ++i) rev_offset_[i + 1] += rev_offset_[i];
-  GrowTo(rev_slot_, num_pairs);
-  // With them, the first and last pair block each gather block depends on:
-  // itself and the owner blocks of the pairs whose second grain it holds
-  // (they write its reverse slots and read its grains' positions, which its
-  // gather moves).
-  gather_first_.resize(num_blocks());
-  gather_after_.resize(num_blocks());
-  for (std::size_t b = 0; b < num_blocks(); ++b) {
-    gather_first_[b] = gather_after_[b] = static_cast<std::uint32_t>(b);
-  }
-  for (std::size_t b = 0; b < num_blocks(); ++b) {
-    const auto ob = static_cast<std::uint32_t>(b);
-    const std::size_t p_end = nbr_offset_[std::min((b + 1) * kBlockSize, n_)];
-    for (std::size_t p = nbr_offset_[b * kBlockSize]; p < p_end; ++p) {
-      const std::uint32_t j = nbr_j_[p];
-      rev_slot_[p] = rev_offset_[j]++;
-      const std::size_t jb = j / kBlockSize;
-      gather_first_[jb] = std::min(gather_first_[jb], ob);
-      gather_after_[jb] = std::max(gather_after_[jb], ob);
-    }
-  }
-  for (std::size_t i = n_; i > 0; --i) rev_offset_[i] = rev_offset_[i - 1];
-  rev_offset_[0] = 0;
-  GrowTo(rev_force_, num_pairs);
-  // 8 bytes of padding: the gather reads the contact flags 8 at a time.
-  GrowTo(rev_contact_, num_pairs + 8);
-  {
-    Vec3* __restrict rf = rev_force_.data();
-    std::uint8_t* __restrict rc = rev_contact_.data();
-    FloatVec3* __restrict ref = ref_pos_.data();
-    // The single-precision copies the AVX-512 pair pass pre-tests with
-    // (padded by 16 grains: it loads 16 consecutive grains at a time), set
-    // here because a reorder has moved the grains; between builds the
-    // integration keeps the positions current. Not kept on the scalar path.
-    const bool float_copy = avx512_select_;
-    if (float_copy) xyzr_f_.resize(4 * (n_ + 16), 0.0f);
-    float* __restrict xyzr = xyzr_f_.data();
-#pragma omp parallel num_threads(team_) if (team_ > 1)
+    // 6. Reverse slots: the pairs where a slot is the second grain, grouped
+    // by that grain in pair-list order; the pair pass writes each contact
+    // force into its pair's reverse slot, so that the gather reads them in
+    // sequence. A counting sort by second grain: each thread counts the
+    // pairs of its blocks (a contiguous part of the pair list), so a
+    // grain's reverse slots hold thread 0's pairs first, then thread 1's,
+    // each in list order: the serial order.
+    const std::uint32_t p_lo = nbr_offset_[k_lo], p_hi = nbr_offset_[k_hi];
     {
-      // The reverse slots and grains of each thread's blocks.
-      const auto [b_lo, b_hi] = ThreadBlocks();
-      const std::size_t i_lo = std::min(b_lo * kBlockSize, n_), i_hi = std::min(b_hi * kBlockSize, n_);
-      for (std::size_t q = rev_offset_[i_lo]; q < rev_offset_[i_hi]; ++q) {
+      std::uint32_t* __restrict count = rev_count(thread);
+      std::fill(count, count + n_, 0u);
+      const std::uint32_t* __restrict nbr_j = nbr_j_.data();
+      for (std::uint32_t p = p_lo; p < p_hi; ++p) ++count[nbr_j[p]];
+    }
+    TeamBarrier();
+    // Per grain, the total and each thread's first slot within the grain's.
+    for (std::size_t j = k_lo; j < k_hi; ++j) {
+      std::uint32_t run = 0;
+      for (std::size_t t = 0; t < team; ++t) {
+        std::uint32_t& count = rev_count(t)[j];
+        const std::uint32_t c = count;
+        count = run;
+        run += c;
+      }
+      rev_offset_[j + 1] = run;
+    }
+    TeamRunningSums(rev_offset_.data(), nullptr, k_lo, k_hi, totals, team_barrier_);
+    // With them, the first and last pair block each gather block depends
+    // on: itself and the owner blocks of the pairs whose second grain it
+    // holds (they write its reverse slots and read its grains' positions,
+    // which its gather moves).
+    {
+      std::uint32_t* __restrict count = rev_count(thread);
+      const std::uint32_t* __restrict nbr_j = nbr_j_.data();
+      const std::uint32_t* __restrict rev_offset = rev_offset_.data();
+      std::uint32_t* __restrict rev_slot = rev_slot_.data();
+      std::uint32_t* __restrict first = first_of.data() + thread * nb;
+      std::uint32_t* __restrict after = after_of.data() + thread * nb;
+      for (std::size_t b = 0; b < nb; ++b) {
+        first[b] = after[b] = static_cast<std::uint32_t>(b);
+      }
+      for (std::size_t b = e_lo; b < e_hi; ++b) {
+        const auto ob = static_cast<std::uint32_t>(b);
+        const std::uint32_t q_end = nbr_offset_[std::min((b + 1) * kBlockSize, n_)];
+        for (std::uint32_t p = nbr_offset_[b * kBlockSize]; p < q_end; ++p) {
+          const std::uint32_t j = nbr_j[p];
+          rev_slot[p] = rev_offset[j] + count[j]++;
+          const std::size_t jb = j / kBlockSize;
+          first[jb] = std::min(first[jb], ob);
+          after[jb] = std::max(after[jb], ob);
+        }
+      }
+    }
+    // The reverse slots and grains of each thread's blocks.
+    {
+      Vec3* __restrict rf = rev_force_.data();
+      std::uint8_t* __restrict rc = rev_contact_.data();
+      FloatVec3* __restrict ref = ref_pos_.data();
+      const bool float_copy = avx512_select_;
+      float* __restrict xyzr = xyzr_f_.data();
+      for (std::size_t q = rev_offset_[k_lo]; q < rev_offset_[k_hi]; ++q) {
         rf[q] = Vec3{};
         rc[q] = 0;
       }
-      for (std::size_t i = i_lo; i < i_hi; ++i) {
-        ref[i] = {static_cast<float>(pos[i].x), static_cast<float>(pos[i].y),
-                  static_cast<float>(pos[i].z)};
+      for (std::size_t i = k_lo; i < k_hi; ++i) {
+        ref[i] = {static_cast<float>(pos[i].x), static_cast<float>(pos[i].y), static_cast<float>(pos[i].z)};
         if (float_copy) {
           float* g = xyzr + 4 * i;
           g[0] = ref[i].x;
@@ -773,13 +917,53 @@ void Engine::Rebuild() {
       }
     }
   }
-  max_disp2_ = 0.0;
-  const std::size_t team = static_cast<std::size_t>(team_);
-  // Each pass's split moves only if its busiest thread ran 3 % over the mean.
-  BalanceBlocks(pair_blocks_, pair_busy_, num_blocks(), team, 0.03);
-  BalanceBlocks(gather_blocks_, gather_busy_, num_blocks(), team, 0.03);
-  if (config_.fused_passes) gather_blocks_ = pair_blocks_;  // one split for the fused passes
-  deferred_.resize(team);
+  TeamBarrier();
+  if (thread == 0) {
+    gather_first_.resize(nb);
+    gather_after_.resize(nb);
+    for (std::size_t b = 0; b < nb; ++b) {
+      std::uint32_t f = sh.first_of[b], a = sh.after_of[b];
+      for (std::size_t t = 1; t < team; ++t) {
+        f = std::min(f, sh.first_of[t * nb + b]);
+        a = std::max(a, sh.after_of[t * nb + b]);
+      }
+      gather_first_[b] = f;
+      gather_after_[b] = a;
+    }
+    max_disp2_ = 0.0;
+    // Each pass's split moves only if its busiest thread ran 3 % over the mean.
+    BalanceBlocks(pair_blocks_, pair_busy_, nb, team, 0.03);
+    BalanceBlocks(gather_blocks_, gather_busy_, nb, team, 0.03);
+    if (config_.fused_passes) gather_blocks_ = pair_blocks_;  // one split for the fused passes
+    deferred_.resize(team);
+  }
+  TeamBarrier();
+}
+
+void Engine::ReorderInTeam(std::size_t lo, std::size_t hi) {
+  const std::uint32_t* __restrict order = old_slot_of_new_.data();
+  Vec3* __restrict a = pair_spring_.data();
+  Vec3* __restrict b = rev_force_.data();
+  std::uint32_t* __restrict u = pair_owner_.data();
+  for (std::size_t k = lo; k < hi; ++k) {
+    const std::uint32_t o = order[k];
+    a[k] = pos_[o];
+    a[n_ + k] = vel_[o];
+    b[k] = force_[o];
+    b[n_ + k] = {radius_[o], inv_mass_[o], 0.0};
+    u[k] = id_[o];
+  }
+  TeamBarrier();
+  for (std::size_t k = lo; k < hi; ++k) {
+    pos_[k] = a[k];
+    vel_[k] = a[n_ + k];
+    force_[k] = b[k];
+    radius_[k] = b[n_ + k].x;
+    inv_mass_[k] = b[n_ + k].y;
+    id_[k] = u[k];
+    slot_of_id_[u[k]] = static_cast<std::uint32_t>(k);
+  }
+  TeamBarrier();
 }
 
 void Engine::Reorder() {
@@ -1685,21 +1869,25 @@ bool Engine::CheckGuards(std::string* message) {
   return false;
 }
 
-StepStatus Engine::StepOnce() {
-  if (!failure_.empty()) return {false, failure_};
-  double t0 = omp_get_wtime();
-  if (max_disp2_ > 0.25 * config_.skin_m * config_.skin_m) {
-    Rebuild();
-    const double t1 = omp_get_wtime();
-    phase_times_.rebuild_s += t1 - t0;
-    t0 = t1;
+// The part of a step every thread of the team runs: the rebuild when a grain
+// has moved more than skin/2, then the two passes. Ends with a barrier: the
+// step's block sums are complete for FinishStep.
+void Engine::StepInTeam(RebuildShared& shared) {
+  const std::size_t thread = static_cast<std::size_t>(omp_get_thread_num());
+  double t0 = 0.0;
+  if (thread == 0) t0 = omp_get_wtime();
+  if (max_disp2_ > 0.25 * config_.skin_m * config_.skin_m) {  // set by FinishStep: the same for all
+    RebuildInTeam(shared);
+    if (thread == 0) {
+      const double t1 = omp_get_wtime();
+      phase_times_.rebuild_s += t1 - t0;
+      t0 = t1;
+    }
   }
-  // One thread team for both passes (one fork/join per step). Every thread
-  // takes one contiguous range of blocks, kept from one rebuild to the next
-  // (its grains stay in its cache) and balanced at each rebuild (Rebuild,
-  // BalanceBlocks); a barrier makes the pair forces of every thread visible
-  // to the gathers that need them.
-  double t1 = t0;
+  // Every thread takes one contiguous range of blocks, kept from one rebuild
+  // to the next (its grains stay in its cache) and balanced at each rebuild
+  // (Rebuild, BalanceBlocks); a barrier makes the pair forces of every
+  // thread visible to the gathers that need them.
   const bool first = first_step_;
   if (config_.fused_passes) {
     // Each thread runs the pair pass over its range of blocks and gathers
@@ -1709,62 +1897,62 @@ StepStatus Engine::StepOnce() {
     // the cache; the few blocks that depend on another thread's pair blocks
     // wait for the barrier. Any order that respects those dependencies gives
     // the same bits (each pass sums per block).
-#pragma omp parallel num_threads(team_) if (team_ > 1)
-    {
-      const std::size_t thread = static_cast<std::size_t>(omp_get_thread_num());
-      const std::size_t lo = pair_blocks_[thread], hi = pair_blocks_[thread + 1];
-      std::vector<std::size_t>& deferred = deferred_[thread];
-      deferred.clear();
-      const double start = omp_get_wtime();
-      std::size_t g = lo;
-      for (std::size_t b = lo; b < hi; ++b) {
-        ComputePairForces(b, b + 1);
-        for (; g < hi; ++g) {
-          if (gather_first_[g] < lo || gather_after_[g] >= hi) {
-            deferred.push_back(g);
-          } else if (gather_after_[g] <= b) {
-            GatherIntegrate(first, g, g + 1);
-          } else {
-            break;
-          }
-        }
-      }
+    const std::size_t lo = pair_blocks_[thread], hi = pair_blocks_[thread + 1];
+    std::vector<std::size_t>& deferred = deferred_[thread];
+    deferred.clear();
+    const double start = omp_get_wtime();
+    std::size_t g = lo;
+    for (std::size_t b = lo; b < hi; ++b) {
+      ComputePairForces(b, b + 1);
       for (; g < hi; ++g) {
         if (gather_first_[g] < lo || gather_after_[g] >= hi) {
           deferred.push_back(g);
-        } else {
+        } else if (gather_after_[g] <= b) {
           GatherIntegrate(first, g, g + 1);
+        } else {
+          break;
         }
       }
-      double busy = omp_get_wtime() - start;
-      // The pair forces of every thread are written before the deferred
-      // blocks gather.
-#pragma omp barrier
-      const double deferred_start = omp_get_wtime();
-      for (std::size_t d : deferred) GatherIntegrate(first, d, d + 1);
-      busy += omp_get_wtime() - deferred_start;
-      pair_busy_[thread] += busy;
     }
-    t1 = t0;  // one fused pass, timed as gather_integrate_s
+    for (; g < hi; ++g) {
+      if (gather_first_[g] < lo || gather_after_[g] >= hi) {
+        deferred.push_back(g);
+      } else {
+        GatherIntegrate(first, g, g + 1);
+      }
+    }
+    double busy = omp_get_wtime() - start;
+    // The pair forces of every thread are written before the deferred
+    // blocks gather.
+    TeamBarrier();
+    const double deferred_start = omp_get_wtime();
+    for (std::size_t d : deferred) GatherIntegrate(first, d, d + 1);
+    busy += omp_get_wtime() - deferred_start;
+    pair_busy_[thread] += busy;
+    TeamBarrier();
+    if (thread == 0) phase_times_.gather_integrate_s += omp_get_wtime() - t0;  // one fused pass
   } else {
-#pragma omp parallel num_threads(team_) if (team_ > 1)
-    {
-      const std::size_t thread = static_cast<std::size_t>(omp_get_thread_num());
-      const double busy_start = omp_get_wtime();
-      ComputePairForces(pair_blocks_[thread], pair_blocks_[thread + 1]);
-      pair_busy_[thread] += omp_get_wtime() - busy_start;
-      // Every pair force is written before any thread gathers.
-#pragma omp barrier
-#pragma omp master
-      t1 = omp_get_wtime();
-      const double gather_start = omp_get_wtime();
-      GatherIntegrate(first, gather_blocks_[thread], gather_blocks_[thread + 1]);
-      gather_busy_[thread] += omp_get_wtime() - gather_start;
+    const double busy_start = omp_get_wtime();
+    ComputePairForces(pair_blocks_[thread], pair_blocks_[thread + 1]);
+    pair_busy_[thread] += omp_get_wtime() - busy_start;
+    // Every pair force is written before any thread gathers.
+    TeamBarrier();
+    double t1 = 0.0;
+    if (thread == 0) t1 = omp_get_wtime();
+    const double gather_start = omp_get_wtime();
+    GatherIntegrate(first, gather_blocks_[thread], gather_blocks_[thread + 1]);
+    gather_busy_[thread] += omp_get_wtime() - gather_start;
+    TeamBarrier();
+    if (thread == 0) {
+      phase_times_.pair_forces_s += t1 - t0;
+      phase_times_.gather_integrate_s += omp_get_wtime() - t1;
     }
   }
-  phase_times_.pair_forces_s += t1 - t0;
-  t0 = omp_get_wtime();
-  phase_times_.gather_integrate_s += t0 - t1;
+}
+
+// Thread 0, after StepInTeam: the step's reductions and guard rails.
+StepStatus Engine::FinishStep() {
+  const double t0 = omp_get_wtime();
   Measure();
   phase_times_.measure_s += omp_get_wtime() - t0;
   first_step_ = false;
@@ -1777,12 +1965,65 @@ StepStatus Engine::StepOnce() {
   return {};
 }
 
-StepStatus Engine::Advance(std::int64_t steps) {
-  for (std::int64_t k = 0; k < steps; ++k) {
-    StepStatus s = StepOnce();
-    if (!s.ok) return s;
+template <class AfterStep>
+void Engine::StepLoop(AfterStep&& after_step) {
+  // A sink or callback that steps the engine again would re-enter the
+  // team's barrier: refused.
+  if (in_step_loop_) throw std::logic_error("DEM engine: Run or Advance called from inside a Run or Advance");
+  in_step_loop_ = true;
+  struct Leave {
+    bool& flag;
+    ~Leave() { flag = false; }
+  } leave{in_step_loop_};
+  if (!failure_.empty()) {
+    after_step(StepStatus{false, failure_});
+    return;
   }
-  return {};
+  RebuildShared shared;
+  std::exception_ptr error;
+  bool stop = false;  // written by thread 0 before a barrier, read after it
+  int got = 1;
+  team_barrier_.Reset(team_);
+  // One team for all the steps (one fork per call, not per step); the
+  // team's barriers spin before they sleep (spin_barrier.h).
+#pragma omp parallel num_threads(team_) if (team_ > 1)
+  {
+    const bool lead = omp_get_thread_num() == 0;
+    if (lead) got = omp_get_num_threads();
+#pragma omp barrier
+    // Every pass splits the blocks over team_ threads: a smaller team
+    // (OMP_THREAD_LIMIT, a nested region) would leave blocks out.
+    while (got == team_ && !stop) {
+      StepInTeam(shared);
+      if (lead) {
+        try {
+          const StepStatus status = FinishStep();
+          if (!after_step(status) || !status.ok) stop = true;
+        } catch (...) {
+          error = std::current_exception();
+          stop = true;
+        }
+      }
+      TeamBarrier();
+    }
+  }
+  if (got != team_) ThrowTeamTooSmall(got);
+  if (error) std::rethrow_exception(error);
+}
+
+StepStatus Engine::Advance(std::int64_t steps) { return Advance(steps, nullptr); }
+
+StepStatus Engine::Advance(std::int64_t steps, const std::function<void()>& after_step) {
+  StepStatus result;
+  if (steps <= 0) return result;
+  std::int64_t done = 0;
+  StepLoop([&](const StepStatus& s) {
+    result = s;
+    if (!s.ok) return false;
+    if (after_step) after_step();
+    return ++done < steps;
+  });
+  return result;
 }
 
 RunSummary Engine::Run(const StopRules& rules, RecordSink* sink) {
@@ -1847,14 +2088,13 @@ RunSummary Engine::Run(const StopRules& rules, RecordSink* sink) {
 
   double ke_reference = -1.0;
   double rest_since = -1.0;
-  for (;;) {
-    const double t = time_s();
-    const StepStatus status = StepOnce();
+  double t = time_s();  // at the start of the step just made
+  StepLoop([&](const StepStatus& status) {
     if (!status.ok) {
       emit();
       summary.reason = StopReason::kBlowUp;
       summary.message = status.message;
-      break;
+      return false;
     }
     if (steps_in == 0) first_t = t;
     last_t = t;
@@ -1894,7 +2134,7 @@ RunSummary Engine::Run(const StopRules& rules, RecordSink* sink) {
         summary.message = "at rest at t = " + Num(t) + " s: kinetic energy " + Num(ke) +
                           " J below " + Num(rules.at_rest_fraction) + " x " + Num(reference) +
                           " J for " + Num(t - rest_since) + " s";
-        break;
+        return false;
       }
     } else {
       rest_since = -1.0;
@@ -1903,9 +2143,11 @@ RunSummary Engine::Run(const StopRules& rules, RecordSink* sink) {
       emit();
       summary.reason = StopReason::kTimeLimit;
       summary.message = "time limit reached at t = " + Num(t) + " s";
-      break;
+      return false;
     }
-  }
+    t = time_s();
+    return true;
+  });
   summary.steps = step_;
   summary.time_s = time_s();
   summary.neighbour_rebuilds = rebuilds_;
@@ -1922,7 +2164,7 @@ double Engine::bytes_per_particle() const {
            Bytes(rev_offset_) + Bytes(rev_slot_) +
            Bytes(rev_force_) + Bytes(rev_contact_);
   bytes += Bytes(old_contact_offset_) + Bytes(old_contact_other_) + Bytes(old_contact_spring_);
-  bytes += Bytes(wall_offset_) + Bytes(old_wall_offset_) + Bytes(wall_id_) + Bytes(wall_owner_) + Bytes(old_wall_id_) +
+  bytes += Bytes(wall_offset_) + Bytes(old_wall_offset_) + Bytes(rev_count_) + Bytes(wall_id_) + Bytes(wall_owner_) + Bytes(old_wall_id_) +
            Bytes(wall_contact_) + Bytes(wall_spring_) + Bytes(old_wall_spring_);
   bytes += Bytes(cell_of_) + Bytes(cell_start_) + Bytes(cell_items_) + Bytes(old_slot_of_new_) +
            Bytes(cell_xyzr_);

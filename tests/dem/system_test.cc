@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <stdexcept>
 #include <vector>
 
 #include "impactfit/dem/engine.h"
@@ -160,6 +161,10 @@ TEST(SystemTest, ResultsAreBitwiseIdenticalForAnyThreadCount) {
     ASSERT_TRUE(e.Advance(200).ok);
     EXPECT_GT(e.neighbour_rebuilds(), 3);
     EXPECT_GT(e.reorders(), 3);
+    // Enough listed pairs for the team's out-of-place reorder (Rebuild:
+    // at least 2 per grain), so that with 2 and 3 threads it is that path
+    // which runs, against the in-place one of 1 thread.
+    EXPECT_GE(e.neighbour_pairs(), 2 * e.size());
     std::vector<Vec3> x(e.size());
     for (std::size_t i = 0; i < e.size(); ++i) x[i] = e.position(i);
     finals.push_back(x);
@@ -419,6 +424,95 @@ TEST(SystemTest, ProbesReportWallForcesContactHeightAndCoordination) {
   EXPECT_DOUBLE_EQ(z->value[0], 2.0);
   EXPECT_NEAR(s.contacts_per_particle, 4.0 / 3.0, 1e-12);
   ASSERT_NE(Find(s, "kinetic_energy"), nullptr);
+}
+
+// The scene's time step (it does not depend on the output interval).
+double TimeStep(const Scene& s) { return Engine(s.config, s.grains, s.walls).time_step_s(); }
+
+// Run keeps one thread team for all its steps and does its bookkeeping on
+// one thread between them: the samples do not depend on the thread count
+// either, and a sink's exception leaves Run as an exception.
+TEST(SystemTest, RunGivesTheSameSamplesForAnyThreadCount) {
+  Scene s = SettlingScene(0.5, 5, 2.0);
+  s.config.time_step_safety = 0.2;
+  s.config.skin_m = 0.006;
+  s.config.reorder_every_rebuilds = 2;
+  ASSERT_GT(s.grains.size(), 4 * Engine::kBlockSize);
+  for (auto& g : s.grains) g.velocity_m_per_s = {2.0, 0.0, -1.0};
+  std::vector<std::vector<Sample>> runs;
+  for (int threads : {1, 2}) {
+    s.config.threads = threads;
+    s.config.output_interval_s = 20.5 * TimeStep(s);
+    Engine f(s.config, s.grains, s.walls);
+    Recorder rec;
+    StopRules rules;
+    rules.end_time_s = 300.0 * f.time_step_s();
+    const RunSummary summary = f.Run(rules, &rec);
+    ASSERT_EQ(summary.reason, StopReason::kTimeLimit);
+    EXPECT_GT(summary.neighbour_rebuilds, 3);
+    ASSERT_GE(rec.samples.size(), 10u);
+    runs.push_back(rec.samples);
+  }
+  ASSERT_EQ(runs[1].size(), runs[0].size());
+  for (std::size_t k = 0; k < runs[0].size(); ++k) {
+    const Sample &a = runs[0][k], &b = runs[1][k];
+    EXPECT_EQ(a.steps_averaged, b.steps_averaged);
+    EXPECT_EQ(a.energy.kinetic_J, b.energy.kinetic_J) << "sample " << k;
+    EXPECT_EQ(a.energy.elastic_J, b.energy.elastic_J) << "sample " << k;
+    EXPECT_EQ(a.contacts_per_particle, b.contacts_per_particle) << "sample " << k;
+    ASSERT_EQ(a.readings.size(), b.readings.size());
+    for (std::size_t r = 0; r < a.readings.size(); ++r) {
+      EXPECT_EQ(a.readings[r].value, b.readings[r].value) << a.readings[r].name;
+    }
+  }
+}
+
+class ThrowingSink : public RecordSink {
+ public:
+  void OnSample(const Sample&) override {
+    if (++calls == 3) throw std::runtime_error("disk full");
+  }
+  int calls = 0;
+};
+
+TEST(SystemTest, ASinkExceptionLeavesRunOnAnyThreadCount) {
+  for (int threads : {1, 2}) {
+    Scene s = SettlingScene(0.6, 7);
+    ASSERT_GT(s.grains.size(), Engine::kBlockSize);  // 2 blocks: a team of 2
+    s.config.threads = threads;
+    s.config.output_interval_s = 5.0 * TimeStep(s);
+    Engine f(s.config, s.grains, s.walls);
+    ThrowingSink sink;
+    StopRules rules;
+    rules.end_time_s = 100.0 * f.time_step_s();
+    EXPECT_THROW(f.Run(rules, &sink), std::runtime_error) << threads << " threads";
+    EXPECT_EQ(sink.calls, 3);
+    // The engine stays usable: the team is gone, the state is a step's.
+    EXPECT_TRUE(f.Advance(3).ok);
+  }
+}
+
+// A sink that steps its own engine would re-enter the team's barrier:
+// refused with an exception, on any thread count.
+class ReenteringSink : public RecordSink {
+ public:
+  explicit ReenteringSink(Engine* e) : engine(e) {}
+  void OnSample(const Sample&) override { engine->Advance(1); }
+  Engine* engine;
+};
+
+TEST(SystemTest, SteppingFromInsideARunIsRefused) {
+  for (int threads : {1, 2}) {
+    Scene s = SettlingScene(0.6, 7);
+    s.config.threads = threads;
+    s.config.output_interval_s = 5.0 * TimeStep(s);
+    Engine e(s.config, s.grains, s.walls);
+    ReenteringSink sink(&e);
+    StopRules rules;
+    rules.end_time_s = 100.0 * e.time_step_s();
+    EXPECT_THROW(e.Run(rules, &sink), std::logic_error) << threads << " threads";
+    EXPECT_TRUE(e.Advance(2).ok);  // and the engine steps on afterwards
+  }
 }
 
 }  // namespace

@@ -47,9 +47,17 @@
 // block's 3·m contiguous position/velocity/force components with SIMD (the
 // Vec3 arrays viewed as flat double arrays; with AVX-512, 8 grains at a time
 // with the per-grain energy terms formed in the same pass), the per-grain
-// sums in the scalar order. Both passes run in one thread team per step,
-// each thread over one contiguous range of blocks, re-balanced at every list
-// rebuild from each thread's busy time since the last one (block_balance.h).
+// sums in the scalar order. One thread team runs all the steps of a Run or
+// Advance (one fork per call; the team synchronises through a barrier that
+// spins before it sleeps, spin_barrier.h; the bookkeeping between steps
+// runs on thread 0), each thread over one contiguous range of blocks in
+// both passes, re-balanced at every list rebuild from each thread's busy
+// time since the last one (block_balance.h). The rebuild runs in the same
+// team: the hand-over of the contact history over the passes' ranges (its
+// cost follows the contacts), every other step over an even split (its
+// cost follows the grains), the running sums and the reorder by all
+// threads, the sizing and the cell sort's scatter on thread 0 between
+// barriers.
 // By default the two passes are fused: a thread gathers each of its blocks as
 // soon as the pair blocks it depends on (itself and the owners of its
 // grains' reverse pairs, recorded at each rebuild) are done, while their
@@ -70,12 +78,14 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "impactfit/dem/config.h"
 #include "impactfit/dem/record_sink.h"
+#include "impactfit/dem/spin_barrier.h"
 #include "impactfit/dem/vec3.h"
 #include "impactfit/dem/wall.h"
 
@@ -174,6 +184,10 @@ class Engine {
   RunSummary Run(const StopRules& rules, RecordSink* sink);
   // Advances `steps` steps without sampling (for tests and benchmarks).
   StepStatus Advance(std::int64_t steps);
+  // The same, calling after_step() after each step, on one thread between
+  // steps (the engine's values are then the step's): one thread team for
+  // all the steps, where a loop over Advance(1) forks one per step.
+  StepStatus Advance(std::int64_t steps, const std::function<void()>& after_step);
 
   double time_step_s() const { return dt_; }
   // Shortest normal contact duration pi·sqrt(m_eff/k_n) over the extreme
@@ -224,8 +238,25 @@ class Engine {
     double trip_ratio = 0;
   };
 
+  // What the rebuild's threads share (beyond the members): set by thread 0
+  // or by each thread for its slot, read after a barrier.
+  struct RebuildShared {
+    bool reorder = false, save_history = false, team_reorder = false;
+    std::vector<Vec3> box;                           // per thread: its grains' lo, hi
+    std::vector<std::uint32_t> first_of, after_of;   // per thread and block
+    std::vector<std::uint32_t> totals;               // per thread: 2 running-sum totals
+  };
+  // The neighbour lists' rebuild by a team of its own (the constructor).
   void Rebuild();
+  // The rebuild, called by every thread of the current team (team_ of
+  // them, or one thread outside any team), all with the same `shared`.
+  void RebuildInTeam(RebuildShared& shared);
   void Reorder();
+  // Reorder's permutation by the threads of the rebuild's team, each for
+  // the slots [lo, hi), out of place through the pair springs, reverse
+  // forces and pair owners (rewritten by the rebuild after it; each at
+  // least 2 n_, 2 n_ and n_ long). Contains barriers.
+  void ReorderInTeam(std::size_t lo, std::size_t hi);
   // Inside a parallel region: the calling thread's range of blocks in the
   // step's passes (pair_blocks_), or an even split before the first one.
   std::pair<std::size_t, std::size_t> ThreadBlocks() const;
@@ -237,7 +268,20 @@ class Engine {
   bool CheckGuards(std::string* message);
   void Measure();
   std::size_t num_blocks() const { return (n_ + kBlockSize - 1) / kBlockSize; }
-  StepStatus StepOnce();
+  // Steps with one thread team for all the steps: each step by the team
+  // (StepInTeam), then on thread 0 its reductions and guard rails
+  // (FinishStep) and `after_step` with the step's status, until that
+  // returns false (it is not called again after a failed step: the loop
+  // ends). An exception from after_step ends the loop and is rethrown; a
+  // call from inside a StepLoop (a sink stepping its engine) throws
+  // std::logic_error. (An allocation failure of the rebuild inside the
+  // team ends the process: no exception can leave an OpenMP region.)
+  template <class AfterStep>
+  void StepLoop(AfterStep&& after_step);
+  void StepInTeam(RebuildShared& shared);
+  StepStatus FinishStep();
+  void TeamBarrier() { team_barrier_.Wait(); }
+  [[noreturn]] void ThrowTeamTooSmall(int got) const;
 
   EngineConfig config_;
   std::size_t n_ = 0;
@@ -289,6 +333,9 @@ class Engine {
   std::vector<WallGeometry> walls_;
   std::vector<std::string> wall_names_;
   std::vector<std::uint32_t> wall_offset_, old_wall_offset_;
+  // The rebuild's reverse-slot counts of threads 3, 4, ... (threads 1 and 2
+  // count in the two saved-offset arrays, dead by then).
+  std::vector<std::uint32_t> rev_count_;
   std::vector<std::uint16_t> wall_id_, old_wall_id_;
   std::vector<std::uint32_t> wall_owner_;  // slot of each candidate's grain
   std::vector<std::uint8_t> wall_contact_;
@@ -339,6 +386,8 @@ class Engine {
   std::vector<std::int64_t> sphere_scratch_;
   std::string failure_;
   PhaseTimes phase_times_;         // guard-rail message once tripped
+  SpinBarrier team_barrier_;       // the step team's barrier (StepLoop)
+  bool in_step_loop_ = false;      // StepLoop running (a re-entry is refused)
 };
 
 }  // namespace impactfit::dem
