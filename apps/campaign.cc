@@ -15,8 +15,13 @@
 // decreasing estimated cost (particles × steps to the time limit,
 // EstimateCost), handed out dynamically: a free job takes the next one.
 // --jobs N runs N tasks at once, each engine with max(1, cores/N) threads
-// unless --threads is given. --mpi distributes them over MPI ranks instead
-// (campaign_mpi.cc).
+// unless --threads is given. --jobs auto (the default) runs the cases of at
+// least kWideCaseParticles grains one at a time on all cores (first), the
+// other tasks one per core (`cores` at once): on this 2-core machine the
+// large paper cases run 14-22 % faster on 2 threads than two at once on
+// one each, the small ones slower. The results do not depend on it (the
+// engine's trajectories are bitwise the same for any thread count). --mpi
+// distributes the tasks over MPI ranks instead (campaign_mpi.cc).
 //
 // --resume skips the cases whose file passes data::IsCompleteDataset() (a
 // file without the completeness mark, e.g. one cut short, is run again; so is
@@ -80,30 +85,36 @@ int RunCampaign(const CampaignConfig& cfg) {
   if (!cfg.ns_per_particle_step.empty() || !cfg.steps_ratio.empty())
     throw InputError("--ns-per-particle-step and --steps-ratio: only with --plan");
   if (cfg.mpi) {
-    if (cfg.jobs != "1")  // before MPI starts, so that this is reported once
+    if (cfg.jobs != "1" && cfg.jobs != "auto")  // before MPI starts, so that this is reported once
       throw InputError("--jobs = '" + cfg.jobs + "': must be 1 with --mpi (each rank runs one case "
                        "at a time; start more ranks instead)");
     return RunCampaignMpi(cfg);
   }
   const CampaignSetup setup = PrepareCampaign(cfg);
-  CampaignLedger ledger(setup, std::to_string(setup.jobs) + " job(s) x " +
-                                   std::to_string(setup.threads) + " thread(s)");
+  CampaignLedger ledger(setup, setup.Runners());
   std::mutex mutex;
   std::condition_variable changed;
+  // A narrow task holds one of the `jobs` slots, a wide one (--jobs auto)
+  // all of them: it waits for the others to finish, and no task starts
+  // beside it.
+  SlotGate gate(setup.jobs);
   auto worker = [&]() {
     for (;;) {
       TaskAssignment a;
-      {
-        std::unique_lock<std::mutex> lock(mutex);
-        for (;;) {
-          const TaskQueue::Kind kind = ledger.Next(&a);
-          if (kind == TaskQueue::Kind::kDone) return;
-          if (kind == TaskQueue::Kind::kRun) break;
-          changed.wait(lock);  // every pending task waits for a running confined test
-        }
+      std::unique_lock<std::mutex> lock(mutex);
+      for (;;) {
+        changed.wait(lock, [&] { return !gate.Reserved(); });
+        const TaskQueue::Kind kind = ledger.Next(&a);
+        if (kind == TaskQueue::Kind::kDone) return;
+        if (kind == TaskQueue::Kind::kRun) break;
+        changed.wait(lock);  // every pending task waits for a running confined test
       }
+      const int slots = setup.SlotsOf(a.task);
+      gate.Acquire(lock, changed, slots);
+      lock.unlock();
       const TaskOutcome outcome = RunTask(setup, a);
-      std::lock_guard<std::mutex> lock(mutex);
+      lock.lock();
+      gate.Release(changed, slots);
       ledger.Record(outcome);
       changed.notify_all();
     }
@@ -122,7 +133,9 @@ void AddCampaignCommand(CLI::App& app, Runner* runner) {
       ->required();
   cmd->add_option("--cases", cfg->cases, "Comma-separated row ids or Table 3 tags (default: all)");
   cmd->add_option("-o,--output", cfg->output, "Output folder (created if missing; required unless --plan)");
-  cmd->add_option("--jobs", cfg->jobs, "Cases run at once (default 1)");
+  cmd->add_option("--jobs", cfg->jobs,
+                  "Cases run at once: auto (default: a case of >= 25,000 grains alone on all cores, "
+                  "the others one per core) or N (N at once, each on cores/N threads)");
   cmd->add_flag("--resume", cfg->resume, "Skip cases whose dataset is already complete");
   cmd->add_flag("--mpi", cfg->mpi,
                 "Distribute the cases over MPI ranks (run under mpirun/srun; rank 0 coordinates)");

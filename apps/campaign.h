@@ -12,12 +12,22 @@
 
 namespace impactfit::apps {
 
+// `--jobs auto` (the default): a case of at least this many planned grains
+// runs alone on all cores, the smaller cases and the confined tests one per
+// core, `cores` at once. Measured (docs/performance.md, "Session 13"): on
+// 2 cores two 1-thread runs at once against two 2-thread runs one after the
+// other, the 2-thread runs take 14-22 % less wall at 31,000-48,500 grains
+// (paper C19, C16), 7-8 % less at 7,600-15,700, the same at 19,500 (quick
+// C69), 7-18 % more at 3,600-5,100 (paper C65, quick C23).
+inline constexpr double kWideCaseParticles = 25000;
+
 struct CampaignConfig {
   std::string file;    // campaign CSV
   std::string cases;   // comma-separated ids or tags; empty = all
   std::string output;  // folder: <id>.h5 per case + index.csv
   RunOptions run;
-  std::string jobs = "1";
+  std::string jobs = "auto";  // "auto" or a whole number >= 1
+  double wide_particles = kWideCaseParticles;  // --jobs auto's threshold (not an option: tests lower it)
   bool resume = false;
   bool mpi = false;  // distribute the cases over MPI ranks (campaign_mpi.cc)
   // --plan: print the cost of every case and the totals (campaign_plan.h), run nothing.

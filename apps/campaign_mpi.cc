@@ -151,6 +151,7 @@ int RunCampaignMpi(const CampaignConfig& cfg) {
     // Nothing to distribute: the local runner, one job (threads as with --jobs 1).
     CampaignConfig local = cfg;
     local.mpi = false;
+    local.jobs = "1";
     return RunCampaign(local);
   }
 

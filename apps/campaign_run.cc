@@ -110,22 +110,39 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
   setup.resume = cfg.resume;
   setup.cases = SelectCases(data::ReadCampaign(setup.campaign_path), cfg.cases,
                             setup.campaign_path, &v);
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   long long jobs = 0;
-  try {
-    std::size_t used = 0;
-    jobs = std::stoll(cfg.jobs, &used);
-    if (used != cfg.jobs.size() || jobs < 1) throw std::invalid_argument("");
-  } catch (const std::exception&) {
-    v.Add("--jobs = '" + cfg.jobs + "': must be an integer >= 1");
-    jobs = 1;
+  const bool auto_jobs = cfg.jobs == "auto";
+  if (auto_jobs) {
+    jobs = 1;  // set below, once --threads is known
+  } else {
+    try {
+      std::size_t used = 0;
+      jobs = std::stoll(cfg.jobs, &used);
+      if (used != cfg.jobs.size() || jobs < 1) throw std::invalid_argument("");
+    } catch (const std::exception&) {
+      v.Add("--jobs = '" + cfg.jobs + "': must be auto or an integer >= 1");
+      jobs = 1;
+    }
   }
   if (cfg.mpi && jobs != 1)
     v.Add("--jobs = '" + cfg.jobs + "': must be 1 with --mpi (each rank runs one case at a time; "
           "start more ranks instead)");
-  setup.jobs = static_cast<int>(jobs);
   SimulationRequest base;
   ApplyRunOptions(cfg.run, &base, &v);
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  if (auto_jobs && !cfg.mpi && mpi_ranks_per_node == 0) {
+    if (!cfg.run.threads.empty()) {
+      jobs = std::max(1, static_cast<int>(cores) / std::max(1, base.threads));
+    } else {
+      jobs = static_cast<long long>(cores);
+      setup.auto_jobs = true;
+      if (cores > 1) {
+        setup.wide_threads = static_cast<int>(cores);
+        setup.wide_particles = cfg.wide_particles;
+      }
+    }
+  }
+  setup.jobs = static_cast<int>(jobs);
   const int engines = mpi_ranks_per_node > 0 ? mpi_ranks_per_node : setup.jobs;
   if (cfg.run.threads.empty()) base.threads = std::max(1, static_cast<int>(cores) / engines);
   setup.threads = base.threads;
@@ -140,6 +157,13 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
     try {
       setup.plans.push_back(PlanSimulation(q));
       setup.costs.push_back(EstimateCost(setup.plans.back()));
+      const bool wide = setup.wide_threads > 0 && setup.costs.back().particles >= setup.wide_particles;
+      setup.wide.push_back(wide);
+      if (wide) {
+        SimulationPlan& p = setup.plans.back();
+        p.request.threads = setup.wide_threads;
+        p.settings.engine.threads = setup.wide_threads;
+      }
     } catch (const InputError& e) {
       std::stringstream lines(e.what());
       std::string line;
@@ -180,6 +204,17 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
   }
   v.ThrowIfAny();
   return setup;
+}
+
+std::string CampaignSetup::Runners() const {
+  const std::string plain = std::to_string(jobs) + " job(s) x " + std::to_string(threads) + " thread(s)";
+  if (!auto_jobs) return plain;
+  const auto n_wide = static_cast<std::size_t>(std::count(wide.begin(), wide.end(), true));
+  if (wide_threads == 0 || n_wide == 0) return "--jobs auto: " + plain;
+  std::ostringstream o;
+  o << "--jobs auto: " << n_wide << " case(s) of >= " << wide_particles << " grains one at a time x "
+    << wide_threads << " thread(s), the others " << jobs << " at once x " << threads << " thread(s)";
+  return o.str();
 }
 
 json ToJson(const TaskAssignment& a) {
@@ -335,6 +370,7 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
   for (std::size_t i = 0; i < setup.cases.size(); ++i) {
     const std::size_t t = setup.confined.size() + i;
     tasks[t].cost = setup.costs[i].particle_steps;
+    tasks[t].group = setup.wide[i] ? 1 : 2;  // the wide cases first (--jobs auto)
     if (!setup.confined.empty()) tasks[t].prerequisite = setup.confined_of_case[i];
     data::CampaignIndexRow& row = rows_.emplace_back();
     row.inputs = setup.cases[i];

@@ -33,8 +33,15 @@ namespace impactfit::apps {
 struct CampaignSetup {
   std::filesystem::path campaign_path, dir;
   std::string preset;
-  int jobs = 1;
-  int threads = 1;  // per engine
+  int jobs = 1;     // tasks at once (the local runner's workers and slots)
+  int threads = 1;  // per engine (with --jobs auto: of a narrow task)
+  // --jobs auto: wide_threads > 0 and the cases of at least `wide_particles`
+  // planned grains are wide: each runs alone, holding all `jobs` slots, on
+  // wide_threads (= cores) threads. Otherwise no case is wide.
+  bool auto_jobs = false;
+  int wide_threads = 0;
+  double wide_particles = 0;
+  std::vector<bool> wide;  // per case
   bool resume = false;
   std::vector<data::CampaignCase> cases;
   std::vector<SimulationPlan> plans;  // per case
@@ -49,12 +56,19 @@ struct CampaignSetup {
   std::filesystem::path WaveDir() const { return dir / "wave_speed"; }
   std::filesystem::path ConfinedFile(std::size_t k) const;
   std::filesystem::path CaseFile(std::size_t i) const { return dir / (cases[i].id + ".h5"); }
+  bool IsWide(std::size_t task) const { return !IsConfined(task) && wide[CaseOf(task)]; }
+  int SlotsOf(std::size_t task) const { return IsWide(task) ? jobs : 1; }
+  // "2 job(s) x 1 thread(s)", or with --jobs auto which cases run how.
+  std::string Runners() const;
 };
 
 // Parses the options and plans every task; throws InputError listing every
 // problem. Threads per engine, unless --threads is given: max(1, cores /
 // engines_per_node), engines_per_node = --jobs when 0 is passed (the local
-// runner) or the ranks on this node (MPI).
+// runner) or the ranks on this node (MPI). --jobs auto (the default): under
+// MPI or with --threads T, one job (MPI) or max(1, cores / T) jobs; else
+// `cores` jobs of one thread, and the cases of at least cfg.wide_particles
+// grains wide (on `cores` threads, alone) when cores > 1.
 CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node = 0);
 
 struct TaskAssignment {

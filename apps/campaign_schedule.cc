@@ -57,6 +57,25 @@ std::vector<std::size_t> TaskQueue::Finish(std::size_t task, bool succeeded) {
   return cancelled;
 }
 
+SlotGate::SlotGate(int capacity) : capacity_(std::max(1, capacity)) {}
+
+void SlotGate::Acquire(std::unique_lock<std::mutex>& lock, std::condition_variable& changed, int width) {
+  if (reserved_) throw std::logic_error("SlotGate::Acquire: another caller is waiting");
+  const int w = std::clamp(width, 1, capacity_);
+  reserved_ = true;
+  changed.wait(lock, [&] { return busy_ + w <= capacity_; });
+  reserved_ = false;
+  busy_ += w;
+  changed.notify_all();  // the workers held back by Reserved() may go on
+}
+
+void SlotGate::Release(std::condition_variable& changed, int width) {
+  const int w = std::clamp(width, 1, capacity_);
+  if (w > busy_) throw std::logic_error("SlotGate::Release: more slots than taken");
+  busy_ -= w;
+  changed.notify_all();
+}
+
 std::size_t TaskQueue::pending() const {
   return static_cast<std::size_t>(std::count(state_.begin(), state_.end(), State::kPending));
 }

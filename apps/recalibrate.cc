@@ -58,14 +58,14 @@ void Stage(int k, const char* what) {
 }
 
 long long WholeNumber(const std::string& option, const std::string& text, long long min,
-                      Violations* v) {
+                      Violations* v, const char* alternatives = "") {
   try {
     const double x = ParseNumberOption(option, text);
     if (x != static_cast<double>(static_cast<long long>(x)) || x < static_cast<double>(min))
       throw InputError("");
     return static_cast<long long>(x);
   } catch (const InputError&) {
-    v->Add(option + " = " + text + ": must be a whole number >= " + std::to_string(min));
+    v->Add(option + " = " + text + ": must be " + alternatives + "a whole number >= " + std::to_string(min));
     return min;
   }
 }
@@ -111,8 +111,11 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   const auto t_start = std::chrono::steady_clock::now();
   Violations v;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const int jobs = cfg.jobs.empty() ? static_cast<int>(cores)
-                                    : static_cast<int>(WholeNumber("--jobs", cfg.jobs, 1, &v));
+  // --jobs auto (the default): the campaign schedules by case size
+  // (campaign.h, kWideCaseParticles); the extraction uses every core.
+  const bool auto_jobs = cfg.jobs.empty() || cfg.jobs == "auto";
+  const int jobs = auto_jobs ? static_cast<int>(cores)
+                             : static_cast<int>(WholeNumber("--jobs", cfg.jobs, 1, &v, "auto or "));
   fit::LawFitOptions opt;
   opt.bootstrap_resamples = static_cast<int>(WholeNumber("--bootstrap", cfg.bootstrap, 0, &v));
   opt.seed = static_cast<std::uint64_t>(WholeNumber("--bootstrap-seed", cfg.seed, 0, &v));
@@ -149,7 +152,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   RecalibrationReport report;
   report.settings = {{"preset", cfg.run.preset},
                      {"cases", cfg.cases.empty() ? "all" : cfg.cases},
-                     {"jobs", std::to_string(jobs)},
+                     {"jobs", auto_jobs ? "auto" : std::to_string(jobs)},
                      {"resume", cfg.resume ? "yes" : "no"},
                      {"bootstrap resamples", std::to_string(opt.bootstrap_resamples)},
                      {"bootstrap seed", std::to_string(opt.seed)},
@@ -174,7 +177,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   camp.cases = cfg.cases;
   camp.output = runs.string();
   camp.run = cfg.run;
-  camp.jobs = std::to_string(jobs);
+  camp.jobs = auto_jobs ? "auto" : std::to_string(jobs);
   camp.resume = cfg.resume;
   auto t0 = std::chrono::steady_clock::now();
   const int campaign_status = RunCampaign(camp);
@@ -303,7 +306,10 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--cases", cfg->cases, "Comma-separated row ids or Table 3 tags (default: all)");
   cmd->add_option("-o,--output", cfg->output,
                   "Output folder (default recalibration-<preset>; created if missing)");
-  cmd->add_option("--jobs", cfg->jobs, "Cases run (and extracted) at once (default: cores)");
+  cmd->add_option("--jobs", cfg->jobs,
+                  "Cases run at once: auto (default: a case of >= 25,000 grains alone on all cores, "
+                  "the others one per core) or N (N at once, each on cores/N threads); the features "
+                  "are extracted by `cores` (auto) or N threads");
   cmd->add_flag("--resume", cfg->resume, "Reuse the complete runs already in the output folder");
   cmd->add_option("--bootstrap", cfg->bootstrap, "Case-bootstrap resamples (default 200)");
   cmd->add_option("--bootstrap-seed", cfg->seed, "Bootstrap seed (default 1; --seed is the packing seed)");

@@ -18,6 +18,7 @@ impactfit_add_test(recalibrate_cli_test SOURCES recalibrate_cli_test.cc LIBS nlo
 target_compile_definitions(recalibrate_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(recalibrate_cli_test impactfit)
 impactfit_add_test(campaign_schedule_test SOURCES campaign_schedule_test.cc LIBS impactfit_cli)
+impactfit_add_test(campaign_jobs_test SOURCES campaign_jobs_test.cc LIBS impactfit_cli impactfit_data)
 # `campaign --mpi` under mpirun, only when CMake found MPI (IMPACTFIT_MPI=ON).
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   set(_mpiexec_flags "")

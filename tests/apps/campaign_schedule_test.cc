@@ -4,6 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 namespace impactfit::apps {
@@ -71,6 +76,77 @@ TEST(TaskQueue, AFailedPrerequisiteCancelsItsDependantsOnly) {
   q.Finish(1, true);
   EXPECT_EQ(Drain(q), (std::vector<std::size_t>{3}));
   EXPECT_THROW(q.Finish(3, true), std::logic_error);  // not running any more
+}
+
+// SlotGate (--jobs auto): a wide task waits for the running ones and holds
+// the gate (Reserved) so that no narrow task starts before it.
+TEST(SlotGate, AWideTaskWaitsForTheNarrowOnesAndNoneOvertakesIt) {
+  std::mutex mutex;
+  std::condition_variable changed;
+  SlotGate gate(2);
+  std::unique_lock<std::mutex> lock(mutex);
+  gate.Acquire(lock, changed, 1);  // a narrow task runs
+  EXPECT_EQ(gate.busy(), 1);
+  std::atomic<bool> wide_running{false};
+  std::thread wide([&] {
+    std::unique_lock<std::mutex> l(mutex);
+    gate.Acquire(l, changed, 2);
+    wide_running = true;
+  });
+  // The wide task is waiting (up to 2 s for its thread to get there): the
+  // gate is reserved, one slot is still free.
+  for (int k = 0; k < 2000 && !gate.Reserved() && !wide_running; ++k)
+    changed.wait_for(lock, std::chrono::milliseconds(1));
+  EXPECT_TRUE(gate.Reserved());
+  EXPECT_FALSE(wide_running);
+  EXPECT_EQ(gate.busy(), 1);
+  gate.Release(changed, 1);  // the narrow task ends: the wide one starts
+  lock.unlock();
+  wide.join();
+  lock.lock();
+  EXPECT_TRUE(wide_running);
+  EXPECT_EQ(gate.busy(), 2);
+  gate.Release(changed, 2);
+  EXPECT_EQ(gate.busy(), 0);
+  EXPECT_THROW(gate.Release(changed, 1), std::logic_error);  // nothing taken
+}
+
+TEST(SlotGate, WorkersNeverExceedTheCapacityAndAWideTaskRunsAlone) {
+  // Three workers drain tasks of widths 1 and 3 (3 = all slots) through the
+  // same loop as the campaign's runner; each task checks what runs beside it.
+  const std::vector<int> widths = {3, 1, 1, 3, 1, 1, 1, 3, 3, 1, 1, 1, 1, 3, 1, 1, 1, 1, 1, 3};
+  std::mutex mutex;
+  std::condition_variable changed;
+  SlotGate gate(3);
+  std::size_t next = 0;
+  int in_use = 0, max_in_use = 0, wide_beside_others = 0, done = 0;
+  auto worker = [&] {
+    for (;;) {
+      std::unique_lock<std::mutex> lock(mutex);
+      changed.wait(lock, [&] { return !gate.Reserved(); });
+      if (next == widths.size()) return;
+      const int w = widths[next++];
+      gate.Acquire(lock, changed, w);
+      in_use += w;
+      max_in_use = std::max(max_in_use, in_use);
+      if (w == 3 && in_use != 3) ++wide_beside_others;
+      lock.unlock();
+      std::this_thread::sleep_for(std::chrono::milliseconds(w == 3 ? 3 : 1));
+      lock.lock();
+      if (w == 3 && in_use != 3) ++wide_beside_others;
+      in_use -= w;
+      ++done;
+      gate.Release(changed, w);
+    }
+  };
+  std::vector<std::thread> team;
+  for (int t = 0; t < 3; ++t) team.emplace_back(worker);
+  for (auto& t : team) t.join();
+  EXPECT_EQ(done, static_cast<int>(widths.size()));
+  EXPECT_EQ(max_in_use, 3);
+  EXPECT_EQ(wide_beside_others, 0);
+  EXPECT_EQ(gate.busy(), 0);
+  EXPECT_FALSE(gate.Reserved());
 }
 
 }  // namespace

@@ -104,7 +104,7 @@ TEST_F(SimCli, ExportAndCampaignInputs) {
                        (dir_ / "out").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("X9"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("--jobs = '0': must be an integer >= 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--jobs = '0': must be auto or an integer >= 1"), std::string::npos) << r.err;
   const Result r2 = Run("campaign " + (dir_ / "c.csv").string() + " -o " + (dir_ / "out").string());
   EXPECT_EQ(r2.code, 2);
   EXPECT_NE(r2.err.find("error: case X2: L = 0; must be > 0"), std::string::npos) << r2.err;
@@ -121,7 +121,7 @@ TEST_F(SimCli, CampaignMpiOptions) {
             "error: --jobs = '2': must be 1 with --mpi (each rank runs one case at a time; start "
             "more ranks instead)\n");
 #if !IMPACTFIT_TEST_HAVE_MPI
-  const Result r = Run(base + " --mpi");
+  const Result r = Run(base + " --mpi --jobs auto");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("error: --mpi: this impactfit was built without MPI"), std::string::npos) << r.err;
 #endif
