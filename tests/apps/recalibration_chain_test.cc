@@ -15,6 +15,9 @@
 // with the measured t_p and T. The bias itself is bounded below, so a chain
 // that drifts away from the published values fails even if its errors grow.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <string>
 
 #include <cmath>
 #include <cstdio>
@@ -82,7 +85,7 @@ const std::map<std::string, double> kMaxRelBias = {
     {"cn", 0.35}, {"c1", 0.2},    {"c2", 0.2}};
 
 TEST(RecalibrationChain, SyntheticDatasetsRecoverThePublishedCoefficients) {
-  const fs::path dir = fs::temp_directory_path() / "impactfit_recalibration_chain";
+  const fs::path dir = fs::temp_directory_path() / ("impactfit_recalibration_chain_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   // "Noiseless" with a twentieth of the noise: exactly noiseless features
   // have standard errors of ~0 whose ratios make the whitened c1 law

@@ -3,6 +3,9 @@
 #include "simulation.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <string>
 
 #include <cmath>
 #include <filesystem>
@@ -109,7 +112,7 @@ TEST(RunSimulation, DatasetHoldsEverythingAndRoundTrips) {
   EXPECT_EQ(std::get<double>(ds.config.at("u_m_m_per_s")), 150.0);
   EXPECT_EQ(std::get<std::int64_t>(ds.config.at("seed")), 3);
 
-  const fs::path path = fs::temp_directory_path() / "impactfit_simulation_roundtrip.h5";
+  const fs::path path = fs::temp_directory_path() / ("impactfit_simulation_roundtrip_" + std::to_string(::getpid()) + ".h5");
   data::WriteDataset(path, ds);
   data::Dataset back = data::ReadDataset(path);
   fs::remove(path);

@@ -1,6 +1,9 @@
 #include "impactfit/data/fit_result_file.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <string>
 
 #include <cmath>
 #include <filesystem>
@@ -30,7 +33,7 @@ TEST(FitResultFileTest, RoundTripsFittedNotIdentifiableAndNotRequested) {
   o.laws = {"b"};
   const fit::FitChainResult r = fit::FitLaws(features, published, o);
   const fit::CoefficientSet set = fit::FittedCoefficientSet(r, published, features, "test fit");
-  const auto path = std::filesystem::temp_directory_path() / "impactfit_fit_result_file_test.json";
+  const auto path = std::filesystem::temp_directory_path() / ("impactfit_fit_result_file_test_" + std::to_string(::getpid()) + ".json");
   WriteFitResultFile(path, r, set);
   const CoefficientFile back = ReadCoefficientFile(path, /*allow_missing_values=*/true);
   std::filesystem::remove(path);
