@@ -136,10 +136,7 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
     } else {
       jobs = static_cast<long long>(cores);
       setup.auto_jobs = true;
-      if (cores > 1) {
-        setup.wide_threads = static_cast<int>(cores);
-        setup.wide_particles = cfg.wide_particles;
-      }
+      if (cores > 1) setup.wide_particles = cfg.wide_particles;
     }
   }
   setup.jobs = static_cast<int>(jobs);
@@ -157,12 +154,12 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
     try {
       setup.plans.push_back(PlanSimulation(q));
       setup.costs.push_back(EstimateCost(setup.plans.back()));
-      const bool wide = setup.wide_threads > 0 && setup.costs.back().particles >= setup.wide_particles;
+      const bool wide = setup.wide_particles > 0 && setup.costs.back().particles >= setup.wide_particles;
       setup.wide.push_back(wide);
       if (wide) {
         SimulationPlan& p = setup.plans.back();
-        p.request.threads = setup.wide_threads;
-        p.settings.engine.threads = setup.wide_threads;
+        p.request.threads = setup.jobs;
+        p.settings.engine.threads = setup.jobs;
       }
     } catch (const InputError& e) {
       std::stringstream lines(e.what());
@@ -210,10 +207,10 @@ std::string CampaignSetup::Runners() const {
   const std::string plain = std::to_string(jobs) + " job(s) x " + std::to_string(threads) + " thread(s)";
   if (!auto_jobs) return plain;
   const auto n_wide = static_cast<std::size_t>(std::count(wide.begin(), wide.end(), true));
-  if (wide_threads == 0 || n_wide == 0) return "--jobs auto: " + plain;
+  if (n_wide == 0) return "--jobs auto: " + plain;
   std::ostringstream o;
   o << "--jobs auto: " << n_wide << " case(s) of >= " << wide_particles << " grains one at a time x "
-    << wide_threads << " thread(s), the others " << jobs << " at once x " << threads << " thread(s)";
+    << jobs << " thread(s), the others " << jobs << " at once x " << threads << " thread(s)";
   return o.str();
 }
 

@@ -35,12 +35,11 @@ struct CampaignSetup {
   std::string preset;
   int jobs = 1;     // tasks at once (the local runner's workers and slots)
   int threads = 1;  // per engine (with --jobs auto: of a narrow task)
-  // --jobs auto: wide_threads > 0 and the cases of at least `wide_particles`
-  // planned grains are wide: each runs alone, holding all `jobs` slots, on
-  // wide_threads (= cores) threads. Otherwise no case is wide.
+  // --jobs auto on more than one core: the cases of at least
+  // `wide_particles` planned grains are wide: each runs alone, holding all
+  // `jobs` (= cores) slots, on `jobs` threads. Otherwise no case is wide.
   bool auto_jobs = false;
-  int wide_threads = 0;
-  double wide_particles = 0;
+  double wide_particles = 0;  // 0: no case is wide
   std::vector<bool> wide;  // per case
   bool resume = false;
   std::vector<data::CampaignCase> cases;

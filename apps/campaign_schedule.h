@@ -73,7 +73,6 @@ class SlotGate {
   void Acquire(std::unique_lock<std::mutex>& lock, std::condition_variable& changed, int width);
   void Release(std::condition_variable& changed, int width);
   int busy() const { return busy_; }
-  int capacity() const { return capacity_; }
 
  private:
   int capacity_, busy_ = 0;

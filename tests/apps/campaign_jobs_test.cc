@@ -66,7 +66,7 @@ TEST_F(CampaignJobs, AutoRunsTheLargeCasesAloneOnAllCoresAndTheOthersOnePerCore)
   EXPECT_EQ(s.plans[0].settings.engine.threads, 1);
   if (Cores() > 1) {
     EXPECT_EQ(s.wide, (std::vector<bool>{false, true}));
-    EXPECT_EQ(s.wide_threads, Cores());
+    EXPECT_EQ(s.jobs, Cores());  // a wide case's threads: all the slots
     EXPECT_EQ(s.plans[1].settings.engine.threads, Cores());
     EXPECT_EQ(s.plans[1].request.threads, Cores());
     EXPECT_EQ(s.SlotsOf(1), Cores());  // task 1 = case S2 (no confined test: --um)

@@ -17,12 +17,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <string>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <string>
 
 #include "../fit/synthetic_records.h"
 #include "feature_sources.h"

@@ -5,10 +5,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <string>
-
 #include <cmath>
 #include <filesystem>
+#include <string>
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/dataset.h"

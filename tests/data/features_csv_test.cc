@@ -3,10 +3,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <string>
-
 #include <filesystem>
 #include <fstream>
+#include <string>
 
 #include "impactfit/core/error.h"
 

@@ -3,10 +3,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <string>
-
 #include <cmath>
 #include <filesystem>
+#include <string>
 
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/paths.h"
