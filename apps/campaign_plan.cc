@@ -68,9 +68,11 @@ void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& op
   out << Printf("cpu time, upper bound: %.4e particle-steps x %g ns = %.0f s%s\n",
                 t.particle_steps_upper_bound, options.ns_per_particle_step, t.cpu_s_upper_bound,
                 Duration(t.cpu_s_upper_bound).c_str());
-  out << Printf("cpu time, expected: x %g (steps ratio: runs stop at rest) = %.0f s%s; wall "
-                "with --jobs 2 on 2 free cores about half\n",
+  out << Printf("cpu time, expected: x %g (steps ratio: runs stop at rest) = %.0f s%s\n",
                 options.steps_ratio, t.cpu_s_expected, Duration(t.cpu_s_expected).c_str());
+  const double wall_s = t.cpu_s_expected / options.cores;
+  out << Printf("wall time, expected: on %d free core(s) with --jobs auto about cpu / %d = %.0f s%s\n",
+                options.cores, options.cores, wall_s, Duration(wall_s).c_str());
 }
 
 }  // namespace impactfit::apps

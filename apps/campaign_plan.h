@@ -2,11 +2,13 @@
 // instead of) running it. One row per selected case with the length of mass
 // simulated (L, or less with --effective-length) and the figures of
 // EstimateCost (simulation.h): particles, dt_s, the time limit, the
-// upper-bound steps (time limit / dt) and particle-steps; then the totals
-// and two CPU-time estimates:
+// upper-bound steps (time limit / dt) and particle-steps; then the totals,
+// two CPU-time estimates and a wall-time estimate:
 //
 //   upper bound = sum(particle-steps) x ns per particle-step
 //   expected    = upper bound x steps ratio
+//   wall        = expected / cores   (this machine's cores, all busy: with
+//                 --jobs auto a paper campaign kept 2 cores 195 % busy)
 //
 // The steps ratio is the measured fraction of the upper-bound particle-steps
 // that runs actually take, because they stop at rest before the time limit:
@@ -24,12 +26,13 @@
 //    the runs' run_wall_s with 2 jobs x 1 thread on an idle 2-core machine;
 //    session 3's engine: 81, session 2's: 100); its scenes hold 3,500-20,000
 //    grains;
-//  - paper, 111: the whole paper campaign of session 8 (80 cases of
-//    3,575-53,889 grains, 1.574e11 particle-steps in 17,418 s of stepping,
-//    2 jobs x 1 thread, 2 h 26 min wall; engine of fff7e97, on a host whose
-//    quick recalibration ran about 10 % slower than session 4's); per case
-//    53-162 ns, the 48,000-54,000-grain rows 105-135 (docs/performance.md,
-//    "Campaign wall times"). Session 4 had estimated 85 from parts of runs.
+//  - paper, 76: the whole paper campaign of session 14 at the preset's
+//    default time step, --jobs auto on 2 cores (the 71 cases of >= 25,000
+//    grains alone on 2 threads): 1.574e11 particle-steps, 11,959 CPU s,
+//    1 h 42 min wall (docs/performance.md, "Session 14"); the same
+//    campaign with 2 jobs x 1 thread and session 8's engine cost 111
+//    (17,203 CPU s, 2 h 26 min; per case 53-162 ns). Session 4 had
+//    estimated 85 from parts of runs.
 // `--ns-per-particle-step` replaces the default with one figure.
 // The confined tests (one per porosity) are listed but not costed: a few per
 // cent of a campaign (docs/campaign.md).
@@ -45,11 +48,12 @@ namespace impactfit::apps {
 struct CampaignPlanOptions {
   double ns_per_particle_step = 60.0;   // CPU ns per particle-step (campaign --plan: the preset's default)
   double steps_ratio = 0.418;           // actual / upper-bound particle-steps
+  int cores = 1;                        // the wall estimate's cores (campaign --plan: this machine's)
 };
 
 // A preset's plan figures (above), from the preset table's
 // plan_ns_per_particle_step and plan_steps_ratio: quick 60 ns and 0.418,
-// paper 111 ns and 0.470; the struct's defaults for an unknown name.
+// paper 76 ns and 0.470; the struct's defaults for an unknown name.
 CampaignPlanOptions DefaultPlanOptions(const std::string& preset);
 
 // Totals of a plan (for tests and callers).

@@ -75,6 +75,11 @@ TEST_F(CampaignPlanCli, RowsTotalsAndCpuEstimate) {
   EXPECT_NEAR(cpu_ub, total * 200e-9, 1.0);
   const double cpu_expected = NumberAfter(r.out, "cpu time, expected: x 0.5 (steps ratio: runs stop at rest) = ");
   EXPECT_NEAR(cpu_expected, 0.5 * cpu_ub, 1.0);
+  // The wall estimate spreads the expected CPU over this machine's cores.
+  const double cores = NumberAfter(r.out, "wall time, expected: on ");
+  EXPECT_GE(cores, 1.0);
+  const double wall = NumberAfter(r.out, "with --jobs auto about cpu / " + std::to_string(static_cast<int>(cores)) + " = ");
+  EXPECT_NEAR(wall, cpu_expected / cores, 1.0);
   EXPECT_NE(r.out.find("confined tests: 1 (n0 = 0.45)"), std::string::npos) << r.out;
   EXPECT_EQ(FileCount(), 0u) << "the plan writes nothing";
 }
@@ -148,7 +153,7 @@ TEST_F(CampaignPlanCli, TheCpuCostPerParticleStepIsThePresets) {
   ASSERT_EQ(paper.code, 0) << paper.err;
   ASSERT_EQ(given.code, 0) << given.err;
   EXPECT_NE(quick.out.find("x 60 ns = "), std::string::npos) << quick.out;
-  EXPECT_NE(paper.out.find("x 111 ns = "), std::string::npos) << paper.out;
+  EXPECT_NE(paper.out.find("x 76 ns = "), std::string::npos) << paper.out;
   // Each preset's own steps ratio, measured on its whole campaign.
   EXPECT_NE(quick.out.find("x 0.418 (steps ratio"), std::string::npos) << quick.out;
   EXPECT_NE(paper.out.find("x 0.47 (steps ratio"), std::string::npos) << paper.out;

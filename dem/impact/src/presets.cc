@@ -38,7 +38,7 @@ const std::vector<Preset>& Presets() {
     paper.time_limit_factor = 1.5;
     paper.time_limit_extra_s = 1.0;
     paper.max_time_s = 20.0;
-    paper.plan_ns_per_particle_step = 111.0;
+    paper.plan_ns_per_particle_step = 76.0;
     paper.plan_steps_ratio = 0.470;
     return std::vector<Preset>{quick, paper};
   }();
