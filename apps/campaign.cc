@@ -74,7 +74,6 @@ int PlanCampaign(const CampaignConfig& cfg) {
   const CampaignPlanOptions preset = DefaultPlanOptions(setup.preset);
   if (cfg.ns_per_particle_step.empty()) o.ns_per_particle_step = preset.ns_per_particle_step;
   if (cfg.steps_ratio.empty()) o.steps_ratio = preset.steps_ratio;
-  o.cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   PrintCampaignPlan(setup, o, std::cout);
   std::cout << std::flush;
   return 0;

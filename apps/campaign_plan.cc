@@ -70,9 +70,9 @@ void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& op
                 Duration(t.cpu_s_upper_bound).c_str());
   out << Printf("cpu time, expected: x %g (steps ratio: runs stop at rest) = %.0f s%s\n",
                 options.steps_ratio, t.cpu_s_expected, Duration(t.cpu_s_expected).c_str());
-  const double wall_s = t.cpu_s_expected / options.cores;
+  const double wall_s = t.cpu_s_expected / setup.cores;
   out << Printf("wall time, expected: on %d free core(s) with --jobs auto about cpu / %d = %.0f s%s\n",
-                options.cores, options.cores, wall_s, Duration(wall_s).c_str());
+                setup.cores, setup.cores, wall_s, Duration(wall_s).c_str());
 }
 
 }  // namespace impactfit::apps

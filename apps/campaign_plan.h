@@ -48,7 +48,6 @@ namespace impactfit::apps {
 struct CampaignPlanOptions {
   double ns_per_particle_step = 60.0;   // CPU ns per particle-step (campaign --plan: the preset's default)
   double steps_ratio = 0.418;           // actual / upper-bound particle-steps
-  int cores = 1;                        // the wall estimate's cores (campaign --plan: this machine's)
 };
 
 // A preset's plan figures (above), from the preset table's

@@ -111,6 +111,7 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
   setup.cases = SelectCases(data::ReadCampaign(setup.campaign_path), cfg.cases,
                             setup.campaign_path, &v);
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  setup.cores = static_cast<int>(cores);
   long long jobs = 0;
   const bool auto_jobs = cfg.jobs == "auto";
   if (auto_jobs) {

@@ -33,6 +33,7 @@ namespace impactfit::apps {
 struct CampaignSetup {
   std::filesystem::path campaign_path, dir;
   std::string preset;
+  int cores = 1;    // this machine's
   int jobs = 1;     // tasks at once (the local runner's workers and slots)
   int threads = 1;  // per engine (with --jobs auto: of a narrow task)
   // --jobs auto on more than one core: the cases of at least

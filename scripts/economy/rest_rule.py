@@ -81,6 +81,10 @@ def main():
             per_case.append([r['id'], fraction, window, '%.3f' % now[0], '%.5f' % (now[1] / ref[1] - 1),
                              '%.5f' % (now[2] / ref[2] - 1)])
         df, dh = np.array(df), np.array(dh)
+        if df.size == 0:
+            print('KE < %g KE0 for %g s | %.1f %% | no run came to rest under both rules' % (
+                fraction, window, 100 * saved))
+            continue
         print('KE < %g KE0 for %g s | %.1f %% | %.2f, %.2f, %.1f %% | %d | %d | %.2f, %.1f %%' % (
             fraction, window, 100 * saved, 100 * np.median(df), 100 * np.percentile(df, 90), 100 * df.max(),
             (df > 0.02).sum(), (df > 0.045).sum(), 100 * np.median(dh), 100 * dh.max()))
