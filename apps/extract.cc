@@ -29,6 +29,9 @@ std::string Show(const fit::Measured& m) {
 
 int RunExtract(const ExtractConfig& cfg) {
   ExtractionSettings settings;
+  const fit::CoefficientSet law_start = data::ReadCoefficientFile(
+      cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs)).set;
+  settings.law_start = &law_start;
   if (!cfg.um.empty()) {
     settings.default_u_m_m_per_s = ParseNumberOption("--um", cfg.um);
     if (!(settings.default_u_m_m_per_s > 0))

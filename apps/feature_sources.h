@@ -26,6 +26,9 @@ struct ExtractionSettings {
   // Throw InputError for a dataset whose run blew up (stop_reason "blow-up")
   // instead of extracting its record.
   bool refuse_blow_up = false;
+  // Coefficients whose law values start each case's model fit (c1, c2, and T
+  // where the post-peak window finds none); null: c1 = c2 = 1.
+  const fit::CoefficientSet* law_start = nullptr;
 };
 
 // Per-case features of one dataset: its record through ExtractCaseFeatures.

@@ -77,6 +77,7 @@ int RunFit(const FitConfig& cfg) {
   const auto files = ExpandInputs(cfg.inputs);
   ExtractionSettings settings;
   settings.default_u_m_m_per_s = opt.u_m_m_per_s.value_or(start.material.u_m_m_per_s);
+  settings.law_start = &start;
   std::vector<fit::CaseFeatures> cases = LoadFeatures(files, settings);
   for (auto& c : cases)
     if (auto it = weight_of.find(c.source); it != weight_of.end()) c.weight *= it->second;

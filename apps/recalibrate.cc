@@ -205,6 +205,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   settings.default_u_m_m_per_s = published.material.u_m_m_per_s;
   settings.default_u_m_source = "published coefficients";
   settings.refuse_blow_up = true;  // a run that blew up is listed, not fitted
+  settings.law_start = &published;
   std::vector<std::string> extraction_failures;
   std::vector<fit::CaseFeatures> cases = ExtractAll(&files, settings, jobs, &extraction_failures);
   for (auto& e : extraction_failures) {

@@ -41,6 +41,7 @@ int RunValidate(const ValidateConfig& cfg) {
   const auto files = ExpandInputs(cfg.inputs);
   ExtractionSettings settings;
   settings.default_u_m_m_per_s = set.material.u_m_m_per_s;
+  settings.law_start = &set;
   nlohmann::json out = nlohmann::json::array();
   std::printf("coefficients: %s\n", coeffs_path.string().c_str());
   std::printf("%-16s %-7s %7s %8s %8s %8s %8s %9s  %s\n", "dataset", "source", "Fr0", "nrmse",

@@ -745,35 +745,31 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
   return a;
 }
 
-// Fit of Eq. 17 (reconstructed) past t_bar:
-//   h = H - (H - h0) exp(-beta (t - t_b)),
-// to the raw h samples from t_bar + w on (clear of the smoothed kink), with
-// H, beta and the anchor time t_b all free, so that an error of the measured
-// t_bar does not leak into b.
-Measured GrowthRate(const ImpactRecord& r, const Arrival& a, const Measured& period,
-                    const Measured& h_res, const std::vector<double>& hs, double w,
+// Growth rate of h(t) past t_bar in the model's own form (Eq. 17,
+// reconstructed): h = H - (H - h0) exp(-beta (t - t_bar)) for t >= t_bar,
+// t_bar from Eq. 2 (as in prediction), H the at-rest mean h_res; beta [1/s]
+// is the one free parameter, fitted to the raw h samples from t_bar on.
+Measured GrowthRate(const ImpactRecord& r, const Measured& h_res, const std::vector<double>& hs,
                     double tau_floor) {
   const std::vector<double>& t = r.t_s;
   const std::vector<double>& h = r.h_m;
   const double h0 = r.impact.h0_m;
-  if (!a.t_bar.usable()) return Missing("no t_bar: " + a.t_bar.note);
-  if (!period.usable()) return Missing("no period T to express b per unit t* = t/T");
-  const double t_bar = a.t_bar.value;
-  const double t_from = a.index == 0 ? t_bar : t_bar + w;
+  if (!h_res.usable()) return Missing("no h_res: " + h_res.note);
+  const double t_bar = t.front() + r.impact.TBar_s();
   const std::size_t lo =
-      static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_from) - t.begin());
+      static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t_bar) - t.begin());
   const std::size_t n = t.size();
-  if (n - lo < 10) return Missing("fewer than 10 h samples after t_bar");
-  const double span = t.back() - t_bar;
-  const double h_end = h_res.usable() ? h_res.value : hs.back();
+  if (n - lo < 10) return Missing("fewer than 10 h samples after t_bar (Eq. 2)");
+  const double H = h_res.value;
   const double sigma = NoiseSigma(h, lo, n);
-  if (!(h_end - h0 > 3.0 * sigma))
-    return Missing("h_res - h0 = " + Num(h_end - h0) + " m is within the noise (" + Num(sigma) +
+  if (!(H - h0 > 3.0 * sigma))
+    return Missing("h_res - h0 = " + Num(H - h0) + " m is within the noise (" + Num(sigma) +
                    " m): no growth past t_bar to fit");
+  const double span = t.back() - t_bar;
   // beta start: the time to 63 % of the growth on the smoothed h.
   double beta0 = 3.0 / span;
   for (std::size_t i = lo; i < n; ++i) {
-    if (hs[i] >= h0 + (1.0 - std::exp(-1.0)) * (h_end - h0)) {
+    if (hs[i] >= h0 + (1.0 - std::exp(-1.0)) * (H - h0)) {
       if (t[i] > t_bar) beta0 = 1.0 / (t[i] - t_bar);
       break;
     }
@@ -785,46 +781,52 @@ Measured GrowthRate(const ImpactRecord& r, const Arrival& a, const Measured& per
     u[k] = (t[j] - t_bar) / span;
     y[k] = h[j];
   }
-  // Parameters: 0 H [m], 1 beta*span [-], 2 (t_b - t_bar)/span [-].
-  const auto eval = [&u, &y, m, h0](const Eigen::VectorXd& x, Eigen::VectorXd* res,
-                                    Eigen::MatrixXd* jac) {
+  // Parameter: log(beta*span), so that beta stays positive.
+  const auto eval = [&u, &y, m, h0, H](const Eigen::VectorXd& x, Eigen::VectorXd* res,
+                                       Eigen::MatrixXd* jac) {
     res->resize(m);
-    if (jac) jac->resize(m, 3);
-    for (Eigen::Index k = 0; k < m; ++k) {
-      const double v = u[k] - x[2];
-      const double e = std::exp(-x[1] * v);
-      (*res)[k] = x[0] - (x[0] - h0) * e - y[k];
-      if (jac) {
-        (*jac)(k, 0) = 1.0 - e;
-        (*jac)(k, 1) = (x[0] - h0) * v * e;
-        (*jac)(k, 2) = -(x[0] - h0) * x[1] * e;
-      }
+    if (jac) jac->resize(m, 1);
+    const double k = std::exp(x[0]);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const double e = std::exp(-k * u[i]);
+      (*res)[i] = H - (H - h0) * e - y[i];
+      if (jac) (*jac)(i, 0) = (H - h0) * u[i] * e * k;
     }
   };
-  Eigen::VectorXd x0(3);
-  x0 << h_end, beta0 * span, 0.0;
+  // A coarse scan first: the cost is unimodal in log beta, but LM from a poor
+  // start can stall on the plateau of very fast growth.
+  double start_lk = std::log(beta0 * span);
+  double best = std::numeric_limits<double>::infinity();
+  for (double lk = -3.0; lk <= 12.0; lk += 0.25) {
+    const double k = std::exp(lk);
+    double ssr = 0;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const double d = H - (H - h0) * std::exp(-k * u[i]) - y[i];
+      ssr += d * d;
+    }
+    if (ssr < best) {
+      best = ssr;
+      start_lk = lk;
+    }
+  }
+  Eigen::VectorXd x0(1);
+  x0 << start_lk;
   const LmOutcome fit = LevenbergMarquardt(eval, x0, 500);
-  if (!fit.converged || !(fit.x[1] > 0.0))
-    return Missing("the Eq. 17 fit did not converge to a positive growth rate");
-  const double beta = fit.x[1] / span;
-  const double b = beta * period.value;
+  if (!fit.converged) return Missing("the Eq. 17 fit did not converge");
+  const double k = std::exp(fit.x[0]);
+  const double beta = k / span;
   const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual, tau_floor);
-  const double rel_beta = cov ? std::sqrt(cov->cov(1, 1)) / fit.x[1] : kNaN;
-  const double rel_t = std::isfinite(period.std_error) ? period.std_error / period.value : 0.0;
-  const double se = b * std::sqrt(rel_beta * rel_beta + rel_t * rel_t);
-  Measured out =
-      Good(b, se,
-           "fit of Eq. 17 (reconstructed) h = H - (H - h0) exp(-beta (t - t_b)) to " +
-               Num(static_cast<double>(m)) + " h samples from t_bar + w; beta = " + Num(beta) +
-               " 1/s, H = " + Num(fit.x[0]) + " m, t_b = " + Num(t_bar + fit.x[2] * span) +
-               " s; b = beta T");
+  const double se = cov ? beta * std::sqrt(cov->cov(0, 0)) : kNaN;
+  Measured out = Good(beta, se,
+                      "fit of Eq. 17 (reconstructed) h = h_res - (h_res - h0) exp(-beta (t - t_bar)) "
+                      "to " + Num(static_cast<double>(m)) + " h samples from t_bar (Eq. 2) on");
   if (!cov)
     MarkDoubtful(&out, "rank-deficient fit, no standard error");
   else if (cov->tau_capped)
     MarkDoubtful(&out, "autocorrelation sum capped: error is a lower bound");
-  if (!(se / b <= kGrowthMaxRelError))
+  if (!(se / beta <= kGrowthMaxRelError))
     MarkDoubtful(&out, "relative standard error above " + Num(100.0 * kGrowthMaxRelError) + " %");
-  if (period.quality == Quality::kDoubtful) MarkDoubtful(&out, "T is doubtful");
+  if (h_res.quality == Quality::kDoubtful) MarkDoubtful(&out, "h_res is doubtful");
   return out;
 }
 
@@ -1067,8 +1069,17 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
                        "measured t_p / measured t_bar"};
   }
 
-  cf.b =
-      has_h ? GrowthRate(r, arrival, cf.period_s, cf.h_res_m, hs, w, h_tau_floor) : Missing(no_h);
+  cf.growth_rate_per_s = has_h ? GrowthRate(r, cf.h_res_m, hs, h_tau_floor) : Missing(no_h);
+  if (cf.growth_rate_per_s.usable() && cf.period_s.usable()) {
+    const Measured& g = cf.growth_rate_per_s;
+    const double b = g.value * cf.period_s.value;
+    const double rb = g.std_error / g.value, rt = cf.period_s.std_error / cf.period_s.value;
+    cf.b = {b, b * std::sqrt(rb * rb + rt * rt), Worst(g.quality, cf.period_s.quality),
+            "b = beta T (window T); " + g.note};
+  } else {
+    cf.b = Missing(cf.growth_rate_per_s.usable() ? "no period T to express b per unit t* = t/T"
+                                                 : cf.growth_rate_per_s.note);
+  }
 
   const std::string eq7 = "not measured by ExtractFeatures: set by the Eq. 7 fit";
   cf.c1 = Missing(eq7);

@@ -63,6 +63,7 @@ struct LawSetup {
   // estimate on entry); false when the law is not identifiable in it.
   std::function<bool(const std::vector<LawObservation>&, Params*)> prepare_resample;
   std::string note;
+  bool include_doubtful = false;  // doubtful features enter the fit (else excluded, listed)
 };
 
 struct SolveSettings {
@@ -427,12 +428,19 @@ void SelectCases(const std::vector<CaseFeatures>& cases, const CoefficientSet& s
           {c.id, std::string("no usable ") + feature_name + (m.note.empty() ? "" : ": " + m.note)});
       continue;
     }
+    if (m.quality == Quality::kDoubtful && !setup->include_doubtful) {
+      setup->excluded.push_back({c.id, std::string("doubtful ") + feature_name +
+                                           (m.note.empty() ? "" : ": " + m.note)});
+      continue;
+    }
     SelectedCase s;
     s.id = c.id;
     s.obs.fr0 = c.impact.Froude();
     s.obs.alpha0_deg = c.impact.alpha0_deg;
     s.obs.psi0 = c.impact.n0 - start.material.n_cr;
     s.obs.u_m_m_per_s = c.u_m_m_per_s;
+    if (c.period_s.usable() && c.period_s.value > 0)
+      s.obs.t_bar_star = c.impact.TBar_s() / c.period_s.value;
     s.obs.y = m.value;
     s.std_error = m.std_error;
     s.weight = c.weight;
@@ -457,9 +465,11 @@ std::string NeedDistinct(const std::vector<LawObservation>& obs, double LawObser
          " (" + what + " needs " + std::to_string(need) + ")";
 }
 
-LawSetup BaseSetup(const std::string& law, const CoefficientSet& start) {
+LawSetup BaseSetup(const std::string& law, const CoefficientSet& start,
+                   const LawFitOptions& options) {
   LawSetup s;
   s.law = law;
+  s.include_doubtful = options.include_doubtful;
   const auto& names = LawNames();
   s.law_index = static_cast<int>(std::find(names.begin(), names.end(), law) - names.begin());
   s.coefs = LawCoefficients(law);
@@ -538,7 +548,7 @@ BreakProfile ProfileBreak(const std::vector<LawObservation>& obs, double k_p) {
 
 LawFitResult FitA1(const std::vector<CaseFeatures>& cases, const CoefficientSet& start,
                    const LawFitOptions& options) {
-  LawSetup s = BaseSetup("a1", start);
+  LawSetup s = BaseSetup("a1", start, options);
   SelectCases(cases, start, "h_res*", [](const CaseFeatures& c) -> const Measured& { return c.h_res_star; },
               &s);
   ApplyDistinctRule(&s, [](const std::vector<LawObservation>& obs) {
@@ -577,7 +587,7 @@ LawFitResult FitA1(const std::vector<CaseFeatures>& cases, const CoefficientSet&
 
 LawFitResult FitKres(const std::vector<CaseFeatures>& cases, const CoefficientSet& start,
                      const LawFitOptions& options) {
-  LawSetup s = BaseSetup("kres", start);
+  LawSetup s = BaseSetup("kres", start, options);
   SelectCases(cases, start, "k_res*", [](const CaseFeatures& c) -> const Measured& { return c.k_res_star; },
               &s);
   const double k_p = start.material.k_p;
@@ -628,7 +638,7 @@ LawFitResult FitKres(const std::vector<CaseFeatures>& cases, const CoefficientSe
 
 LawFitResult FitCn(const std::vector<CaseFeatures>& cases, const CoefficientSet& start,
                    const LawFitOptions& options) {
-  LawSetup s = BaseSetup("cn", start);
+  LawSetup s = BaseSetup("cn", start, options);
   SelectCases(
       cases, start, "t_p/t_bar", [](const CaseFeatures& c) -> const Measured& { return c.tp_over_tbar; },
       &s, [](const CaseFeatures& c) -> std::string {
@@ -638,12 +648,58 @@ LawFitResult FitCn(const std::vector<CaseFeatures>& cases, const CoefficientSet&
   ApplyDistinctRule(&s, [](const std::vector<LawObservation>& obs) {
     return NeedDistinct(obs, &LawObservation::psi0, "Psi0 (n0)", 2, "c_n = cn_slope*Psi0 + cn_intercept");
   });
+  if (s.law_reason.empty()) {
+    // The periodic residual (law_residuals.h) makes the cost multimodal where
+    // t_bar* is large; the start is the best point of a grid over c_n at the
+    // smallest and largest Psi0 (c_n in [0, 2] at both ends, 0.01 apart).
+    bool whitened = true;
+    for (const auto& c : s.cases)
+      if (!(std::isfinite(c.std_error) && c.std_error > 0)) whitened = false;
+    const std::vector<LawObservation> obs = Whiten(s.cases, whitened);
+    double p_lo = obs[0].psi0, p_hi = obs[0].psi0;
+    for (const auto& o : obs) p_lo = std::min(p_lo, o.psi0), p_hi = std::max(p_hi, o.psi0);
+    double best = std::numeric_limits<double>::infinity();
+    Params best_p = s.start;
+    const auto cost = [&obs](double slope, double intercept) {
+      double ssr = 0;
+      for (const auto& o : obs) {
+        LawResidual<CnModel> r{o, CnModel{}};
+        const double p[2] = {slope, intercept};
+        double res = 0;
+        r(p, &res);
+        ssr += res * res;
+      }
+      return ssr;
+    };
+    const double start_cost = cost(s.start[0], s.start[1]);
+    if (p_hi > p_lo) {
+      for (int i = 0; i <= 200; ++i) {
+        for (int j = 0; j <= 200; ++j) {
+          const double c_lo = 0.01 * i, c_hi = 0.01 * j;
+          const double slope = (c_hi - c_lo) / (p_hi - p_lo);
+          const double intercept = c_lo - slope * p_lo;
+          const double v = cost(slope, intercept);
+          if (v < best) {
+            best = v;
+            best_p[0] = slope;
+            best_p[1] = intercept;
+          }
+        }
+      }
+      if (best < start_cost) {
+        s.start = best_p;
+        s.note = "start from a grid over c_n at Psi0 = " + Num(p_lo, 3) + " and " + Num(p_hi, 3);
+      }
+    }
+    s.note += std::string(s.note.empty() ? "" : "; ") +
+              "residual periodic in t_p* (the phase of Eq. 9's cos^2, defined modulo 1)";
+  }
   return RunLaw(s, CnModel{}, options);
 }
 
 LawFitResult FitGrowth(const std::vector<CaseFeatures>& cases, const CoefficientSet& start,
                        const LawFitOptions& options) {
-  LawSetup s = BaseSetup("b", start);
+  LawSetup s = BaseSetup("b", start, options);
   SelectCases(cases, start, "b (h(t) growth rate)",
               [](const CaseFeatures& c) -> const Measured& { return c.b; }, &s);
   GrowthModel model;
@@ -720,7 +776,7 @@ LawFitResult FitGrowth(const std::vector<CaseFeatures>& cases, const Coefficient
 
 LawFitResult FitUr(const std::vector<CaseFeatures>& cases, const CoefficientSet& start,
                    const LawFitOptions& options) {
-  LawSetup s = BaseSetup("ur", start);
+  LawSetup s = BaseSetup("ur", start, options);
   std::vector<CaseFeatures> with_um;
   with_um.reserve(cases.size());
   for (const CaseFeatures& c : cases) {
@@ -753,7 +809,7 @@ DistinctRule AlphaAndFroudeRule(const char* law) {
 
 LawFitResult FitC1(const std::vector<CaseFeatures>& cases, const CoefficientSet& start,
                    const LawFitOptions& options) {
-  LawSetup s = BaseSetup("c1", start);
+  LawSetup s = BaseSetup("c1", start, options);
   SelectCases(cases, start, "c1", [](const CaseFeatures& c) -> const Measured& { return c.c1; }, &s);
   ApplyDistinctRule(&s, AlphaAndFroudeRule("c1 = c1_amp*exp(-Fr0) + a3(alpha0)"));
   return RunLaw(s, C1Model{}, options);
@@ -761,7 +817,7 @@ LawFitResult FitC1(const std::vector<CaseFeatures>& cases, const CoefficientSet&
 
 LawFitResult FitC2(const std::vector<CaseFeatures>& cases, const CoefficientSet& start,
                    const LawFitOptions& options) {
-  LawSetup s = BaseSetup("c2", start);
+  LawSetup s = BaseSetup("c2", start, options);
   SelectCases(cases, start, "c2", [](const CaseFeatures& c) -> const Measured& { return c.c2; }, &s);
   ApplyDistinctRule(&s, AlphaAndFroudeRule("c2 = c2_slope*Fr0 + a4(alpha0)"));
   return RunLaw(s, C2Model{}, options);

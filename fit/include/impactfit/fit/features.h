@@ -45,7 +45,8 @@ struct CaseFeatures {
   Measured k_res_star;         // f_res/(1/2 rho g h_res^2) (Eq. 3)
   Measured t_bar_s;            // time h(t) reaches h0
   Measured tp_over_tbar;       // c_n sample: t_p/t_bar (not for alpha0 = 90)
-  Measured b;                  // growth rate of h* past t_bar* (Eq. 17 fit)
+  Measured growth_rate_per_s;  // beta: h = H - (H - h0) exp(-beta (t - t_bar)), 1/s
+  Measured b;                  // growth rate of h* past t_bar* (Eq. 17): beta T
   Measured c1;                 // Eq. 7 fit of f*(t*)
   Measured c2;                 // Eq. 7 fit of f*(t*)
   Measured impulse_kNs_per_m;  // integral of f over the record

@@ -90,6 +90,7 @@ struct LawFitOptions {
   int bootstrap_resamples = 0;    // 0: no bootstrap
   std::uint64_t seed = 1;         // bootstrap seed
   bool include_outside = false;   // keep cases outside the validity domain
+  bool include_doubtful = false;  // doubtful features enter the fits (default: excluded, listed)
   int max_num_iterations = 100;   // Ceres, per fit
   double function_tolerance = 1e-12;
   double gradient_tolerance = 1e-12;

@@ -26,6 +26,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <numbers>
 #include <vector>
 
 #include "impactfit/fit/laws.h"
@@ -41,6 +42,7 @@ struct LawObservation {
   double u_m_m_per_s = 0;  // compression-wave velocity for this case (u_r law)
   double y = 0;            // measured feature
   double factor = 1;       // sqrt(w)/s, the whitening and weighting factor
+  double t_bar_star = 0;   // t_bar/T of the case (c_n law: the period of its residual)
 };
 
 struct A1Model {
@@ -66,8 +68,15 @@ struct KresModel {
   }
 };
 
+// c_n is observed through the phase t_p* = c_n t_bar* of Eq. 9's cos^2,
+// which has period 1 in t_p*: the sample y = t_p*/t_bar* (t_p* in [0, 1)) is
+// defined modulo 1/t_bar*. The residual has the same period,
+//   r = factor sin(pi t_bar* (y - c_n)) / (pi t_bar*),
+// equal to factor (y - c_n) to second order, so a case whose phase is a
+// whole period away from the law's counts as agreeing (as it does in f(t)).
 struct CnModel {
   static constexpr int kNumParameters = 2;
+  static constexpr bool kPeriodicInTbarStar = true;
   template <typename T>
   bool operator()(const LawObservation& o, const T* p, T* m) const {
     *m = Cn(o.psi0, p[0], p[1]);
@@ -121,8 +130,16 @@ struct LawResidual {
   Model model;
   template <typename T>
   bool operator()(const T* p, T* residual) const {
+    using std::sin;
     T m;
     if (!model(obs, p, &m)) return false;
+    if constexpr (requires { Model::kPeriodicInTbarStar; }) {
+      if (obs.t_bar_star > 0.0) {
+        const double k = std::numbers::pi * obs.t_bar_star;
+        residual[0] = obs.factor * sin(k * (obs.y - m)) / k;
+        return true;
+      }
+    }
     residual[0] = obs.factor * (obs.y - m);
     return true;
   }
