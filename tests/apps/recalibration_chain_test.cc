@@ -1,54 +1,70 @@
-// The full extract -> fit chain on synthetic force-time DATASETS (issue 5,
-// "tests reproducing the published coefficients", second bullet): Eq. 7 and
-// Eq. 17 with the published coefficients over the 80-case design, plus
-// seeded noise, written as HDF5 datasets, read back and extracted exactly as
-// `impactfit fit`/`recalibrate` do (apps::ExtractDatasetFeatures), then the
-// seven law fits.
-//
-// Tolerance, per coefficient: 3 of its reported standard errors plus the
-// chain's own bias, |noiseless estimate - published|, measured here on the
-// same design without noise. Why the bias term: the extraction measures the
-// signal's features, which differ from the function's parameters by a method
-// bias that no noise level removes -- the largest is c_n, because the first
-// maximum of the signal is not the phase t_p* T of Eq. 9's cos^2 (the decay
-// and the rising h* shift it; features_extract.h), and c1/c2, fitted per case
-// with the measured t_p and T. The bias itself is bounded below, so a chain
-// that drifts away from the published values fails even if its errors grow.
+// The full extract -> fit chain on synthetic force-time DATASETS: Eq. 7 and
+// Eq. 17 with the published coefficients over the 80-case design, with
+// seeded multiplicative noise (each sample times 1 + eps, eps ~ N(0, sigma)),
+// written as HDF5 datasets, read back and extracted exactly as
+// `impactfit fit` / `recalibrate` do (apps::LoadFeatures), then the seven
+// law fits. The chain must recover the model that made the data:
+// - at sigma = 1e-4, every coefficient within 1 % of its published value, or
+//   within 0.1 of its standard error where 1 % of the value is smaller (the
+//   coefficients near zero);
+// - at sigma = 1 % on the force and the contact height, every law's value
+//   within 2 % of the published law's over the design envelope, and the
+//   published value inside the 95 % interval for at least 17 of the 18.
+// One tolerance for every coefficient; no per-law allowance.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <map>
+#include <random>
 #include <string>
 
-#include "../fit/synthetic_records.h"
 #include "feature_sources.h"
 #include "impactfit/data/campaign_file.h"
+#include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/law_fits.h"
+#include "impactfit/fit/laws.h"
 
 namespace impactfit {
 namespace {
 namespace fs = std::filesystem;
-using fit::test_support::MakeRecord;
-using fit::test_support::Published;
 
-struct ChainOutcome {
-  fit::FitChainResult fit;
-};
+const fit::CoefficientSet& Published() {
+  static const fit::CoefficientSet set =
+      data::ReadCoefficientFile(data::PublishedCoefficientsPath()).set;
+  return set;
+}
 
-fit::FitChainResult RunChain(double sigma_f, double sigma_h, const fs::path& dir) {
+// The time from which the function is at rest to 1e-5 (xi and the growth of
+// h both within 1e-5 of their limits).
+double RestTime_s(const fit::LoadingFunction& lf) {
+  const auto& p = lf.terms();
+  const double l = std::log(1e5);
+  double t_star = std::pow(l / p.c2, 1.0 / p.c1);
+  if (p.h_res_star > 1.0) t_star = std::max(t_star, p.t_bar_star + l / p.b);
+  return t_star * p.period_s;
+}
+
+fit::FitChainResult RunChain(double sigma, unsigned seed, const fs::path& dir) {
   fs::create_directories(dir);
   const auto design = data::ReadCampaign(data::DefaultCampaignPath());
   std::vector<fs::path> files;
-  unsigned seed = 1;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
   for (const auto& c : design) {
-    fit::ImpactCase ic = fit::test_support::Case(c.h0_m, c.alpha0_deg, c.u0_m_per_s, c.n0);
+    fit::ImpactCase ic;
+    ic.h0_m = c.h0_m;
+    ic.alpha0_deg = c.alpha0_deg;
+    ic.u0_m_per_s = c.u0_m_per_s;
+    ic.n0 = c.n0;
     ic.L_m = c.L_m;
-    const auto s = MakeRecord(ic, sigma_f, sigma_h, seed++);
+    const fit::LoadingFunction lf(ic, Published());
+    const double t_rest = RestTime_s(lf);
+    fit::Curve curve;
+    lf.Sample(1.5 * t_rest, 1e-3, &curve);
     data::Dataset ds;
     ds.id = c.id;
     ds.source = data::DatasetSource::kSynthetic;
@@ -59,64 +75,106 @@ fit::FitChainResult RunChain(double sigma_f, double sigma_h, const fs::path& dir
     ds.inputs.L_m = c.L_m;
     ds.inputs.rho_s_kg_per_m3 = ic.rho_s_kg_per_m3;
     ds.stop_reason = "at rest";
-    ds.config["t_rest_s"] = *s.record.t_rest_s;
+    ds.config["t_rest_s"] = t_rest;
     ds.config["u_m_m_per_s"] = Published().material.u_m_m_per_s;
-    ds.series.t_s = s.record.t_s;
-    ds.series.channels.push_back({data::kForceChannel, "kN/m", 1, s.record.f_kN_per_m, ""});
-    ds.series.channels.push_back({data::kContactHeightChannel, "m", 1, s.record.h_m, ""});
+    ds.series.t_s = curve.t_s;
+    std::vector<double> f(curve.t_s.size()), h(curve.t_s.size());
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      f[i] = curve.force_kN_per_m[i] * (1.0 + sigma * normal(rng));
+      h[i] = lf.ContactHeightAt_m(curve.t_s[i]) * (1.0 + sigma * normal(rng));
+    }
+    ds.series.channels.push_back({data::kForceChannel, "kN/m", 1, f, ""});
+    ds.series.channels.push_back({data::kContactHeightChannel, "m", 1, h, ""});
     files.push_back(dir / (c.id + ".h5"));
     data::WriteDataset(files.back(), ds);
   }
   apps::ExtractionSettings settings;
   settings.default_u_m_m_per_s = Published().material.u_m_m_per_s;
+  settings.law_start = &Published();
   const auto cases = apps::LoadFeatures(files, settings);
   EXPECT_EQ(cases.size(), design.size());
+  fs::remove_all(dir);
   return fit::FitLaws(cases, Published(), {});
 }
 
-// Largest chain bias allowed per law, relative to the published value (or to
-// 10 standard errors for coefficients near zero). Measured with this test's
-// design: a1, kres, ur, b below 0.1 %; cn_slope 27 % (2.57 for 3.5: the
-// first-maximum bias above); c1/c2 up to 14 % (a3_slope). Anything above
-// these is a regression of the extraction.
-const std::map<std::string, double> kMaxRelBias = {
-    {"a1", 0.01}, {"kres", 0.01}, {"ur", 0.01}, {"b", 0.01},
-    {"cn", 0.35}, {"c1", 0.2},    {"c2", 0.2}};
+fs::path TempDir(const char* name) {
+  return fs::temp_directory_path() /
+         (std::string("impactfit_chain_") + name + "_" + std::to_string(::getpid()));
+}
 
-TEST(RecalibrationChain, SyntheticDatasetsRecoverThePublishedCoefficients) {
-  const fs::path dir = fs::temp_directory_path() / ("impactfit_recalibration_chain_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  // "Noiseless" with a twentieth of the noise: exactly noiseless features
-  // have standard errors of ~0 whose ratios make the whitened c1 law
-  // rank-deficient (singular values 5e-9 apart).
-  const fit::FitChainResult clean = RunChain(1.0, 0.0025, dir / "clean");
-  const fit::FitChainResult noisy = RunChain(20.0, 0.05, dir / "noisy");
-  fs::remove_all(dir);
-  ASSERT_EQ(clean.coefficients.size(), noisy.coefficients.size());
-  EXPECT_FALSE(noisy.outside_domain.empty());  // L/h0 < 20 rows are left out
-  int fitted = 0;
-  for (std::size_t i = 0; i < noisy.coefficients.size(); ++i) {
-    const auto& c = clean.coefficients[i];
-    const auto& n = noisy.coefficients[i];
-    SCOPED_TRACE(n.name);
-    std::printf("%-14s published %10.5g  low-noise %10.5g  noisy %10.5g +- %.3g\n", n.name.c_str(),
-                n.published, c.value.value_or(NAN), n.value.value_or(NAN), n.std_error.value_or(NAN));
-    ASSERT_EQ(n.status, fit::EstimateStatus::kFitted) << n.reason;
-    ASSERT_EQ(c.status, fit::EstimateStatus::kFitted) << c.reason;
-    ASSERT_TRUE(n.std_error.has_value());
-    ++fitted;
-    const double truth = n.published;
-    const double bias = std::abs(*c.value - truth);
-    // Coefficients near zero (a3_slope, a4_slope ~ 1e-3) are judged against
-    // the scale of their law's other terms through the SE instead.
-    const double rel_scale = std::max(std::abs(truth), 10.0 * *n.std_error);
-    EXPECT_LE(bias, kMaxRelBias.at(n.law) * rel_scale)
-        << "noiseless chain: " << *c.value << " vs published " << truth;
-    EXPECT_LE(std::abs(*n.value - truth), 3.0 * *n.std_error + bias)
-        << "noisy: " << *n.value << " +- " << *n.std_error << ", noiseless " << *c.value
-        << ", published " << truth;
+void Print(const fit::FitChainResult& r) {
+  for (const auto& e : r.coefficients)
+    std::printf("%-14s published %10.5g  fitted %10.5g +- %.3g\n", e.name.c_str(), e.published,
+                e.value.value_or(NAN), e.std_error.value_or(NAN));
+  for (const auto& law : r.laws)
+    std::printf("law %-5s %d cases, %zu excluded, %s\n", law.law.c_str(),
+                static_cast<int>(law.cases_used.size()), law.excluded.size(),
+                law.termination.c_str());
+}
+
+TEST(RecalibrationChain, NearlyNoiselessRecordsReturnThePublishedCoefficients) {
+  const fit::FitChainResult r = RunChain(1e-4, 1, TempDir("clean"));
+  Print(r);
+  ASSERT_EQ(r.coefficients.size(), fit::kNumCoefficients);
+  for (const auto& e : r.coefficients) {
+    SCOPED_TRACE(e.name);
+    ASSERT_EQ(e.status, fit::EstimateStatus::kFitted) << e.reason;
+    ASSERT_TRUE(e.std_error.has_value());
+    const double tol = std::max(0.01 * std::abs(e.published), 0.1 * *e.std_error);
+    EXPECT_NEAR(*e.value, e.published, tol);
   }
-  EXPECT_EQ(fitted, 18);
+}
+
+// The seven laws at a point of the envelope, for one coefficient array.
+std::array<double, 7> Laws(const double* k, const fit::MaterialConstants& m, double fr0,
+                           double alpha0, double n0) {
+  using fit::Coef;
+  using fit::Index;
+  const auto c = [k](Coef id) { return k[Index(id)]; };
+  return {std::sqrt(fit::HresStarSquared(fr0, alpha0, c(Coef::kA1Slope), c(Coef::kA1Intercept))),
+          fit::KresStar(fr0, m.k_p, c(Coef::kKresBreak), c(Coef::kKresExponent)),
+          fit::Cn(n0 - m.n_cr, c(Coef::kCnSlope), c(Coef::kCnIntercept)),
+          fit::GrowthRateB(fr0, alpha0, c(Coef::kBDecay), c(Coef::kA2Quad), c(Coef::kA2Lin),
+                           c(Coef::kA2Const)),
+          fit::RarefactionVelocity(fr0, m.u_m_m_per_s, c(Coef::kUrCoeff), c(Coef::kUrExponent)),
+          fit::DecayShapeC1(fr0, alpha0, c(Coef::kC1Amp), c(Coef::kA3Slope), c(Coef::kA3Intercept)),
+          fit::DecaySpeedC2(fr0, alpha0, c(Coef::kC2Slope), c(Coef::kA4Slope),
+                            c(Coef::kA4Intercept))};
+}
+
+TEST(RecalibrationChain, OnePercentNoiseGivesThePublishedLawsWithinTheirIntervals) {
+  const fit::FitChainResult r = RunChain(0.01, 2, TempDir("noisy"));
+  Print(r);
+  ASSERT_EQ(r.coefficients.size(), fit::kNumCoefficients);
+  std::array<double, fit::kNumCoefficients> fitted{};
+  int inside = 0;
+  for (const auto& e : r.coefficients) {
+    SCOPED_TRACE(e.name);
+    ASSERT_EQ(e.status, fit::EstimateStatus::kFitted) << e.reason;
+    ASSERT_TRUE(e.ci95.has_value());
+    fitted[fit::Index(e.id)] = *e.value;
+    if (e.ci95->first <= e.published && e.published <= e.ci95->second) ++inside;
+  }
+  EXPECT_GE(inside, 17) << "published values inside the 95 % intervals";
+  // Every law within 2 % of the published law over the design's envelope
+  // (Fr0 of the in-domain cases, alpha0 40-90 deg, n0 0.40-0.55).
+  const char* names[7] = {"h_res*", "k_res*", "c_n", "b", "u_r", "c1", "c2"};
+  const auto& m = Published().material;
+  double worst[7] = {};
+  for (double fr0 = 0.29; fr0 <= 2.7; fr0 += 0.02)
+    for (double alpha0 = 40; alpha0 <= 90; alpha0 += 5)
+      for (double n0 = 0.40; n0 <= 0.5501; n0 += 0.05) {
+        const auto pub = Laws(Published().data(), m, fr0, alpha0, n0);
+        const auto fit = Laws(fitted.data(), m, fr0, alpha0, n0);
+        for (std::size_t k = 0; k < 7; ++k)
+          if (std::isfinite(pub[k]) && std::abs(pub[k]) > 0)
+            worst[k] = std::max(worst[k], std::abs(fit[k] / pub[k] - 1.0));
+      }
+  for (std::size_t k = 0; k < 7; ++k) {
+    std::printf("law %-6s largest relative difference over the envelope %.3g %%\n", names[k],
+                100 * worst[k]);
+    EXPECT_LE(worst[k], 0.02) << names[k];
+  }
 }
 
 }  // namespace
