@@ -14,7 +14,7 @@ namespace impactfit::apps {
 
 // `--jobs auto` (the default): a case of at least this many planned grains
 // runs alone on all cores, the smaller cases and the confined tests one per
-// core, `cores` at once. Measured (docs/performance.md, "Session 13"): on
+// core, `cores` at once. Measured (docs/campaign.md, "Scheduling"): on
 // 2 cores two 1-thread runs at once against two 2-thread runs one after the
 // other, the 2-thread runs take 14-22 % less wall at 31,000-48,500 grains
 // (paper C19, C16), 7-8 % less at 7,600-15,700, the same at 19,500 (quick

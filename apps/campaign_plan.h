@@ -14,25 +14,23 @@
 // that runs actually take, because they stop at rest before the time limit:
 // sum over cases of (steps run x particles) / sum of (upper-bound steps x
 // particles). Measured on the whole paper80 campaign at each preset: quick
-// 0.418 (80 cases, 59 at rest, 21 at the time limit; session 4), paper 0.470
-// (68 at rest, 12 at the time limit; session 8, docs/performance.md,
+// 0.418 (80 cases, 59 at rest, 21 at the time limit), paper 0.470
+// (68 at rest, 12 at the time limit; docs/performance.md,
 // "Campaign wall times").
 //
 // The ns per particle-step default depends on the preset, because the cost
 // per particle-step grows with the scene (bigger scenes outgrow the cache,
 // and their compacted piles hold more contacts per grain):
-//  - quick, 60: the CPU cost measured on that same quick campaign with the
-//    engine of session 4: 5.47e9 particle-steps in 327 s of stepping (sum of
-//    the runs' run_wall_s with 2 jobs x 1 thread on an idle 2-core machine;
-//    session 3's engine: 81, session 2's: 100); its scenes hold 3,500-20,000
-//    grains;
-//  - paper, 76: the whole paper campaign of session 14 at the preset's
+//  - quick, 60: the CPU cost measured on that same quick campaign:
+//    5.47e9 particle-steps in 327 s of stepping (sum of the runs'
+//    run_wall_s with 2 jobs x 1 thread on an idle 2-core machine); its
+//    scenes hold 3,500-20,000 grains;
+//  - paper, 76: the whole paper campaign at the preset's
 //    default time step, --jobs auto on 2 cores (the 71 cases of >= 25,000
 //    grains alone on 2 threads): 1.574e11 particle-steps, 11,959 CPU s,
-//    1 h 42 min wall (docs/performance.md, "Session 14"); the same
-//    campaign with 2 jobs x 1 thread and session 8's engine cost 111
-//    (17,203 CPU s, 2 h 26 min; per case 53-162 ns). Session 4 had
-//    estimated 85 from parts of runs.
+//    1 h 42 min wall (docs/performance.md, "Campaign wall times"); the
+//    same campaign with 2 jobs x 1 thread cost 111 (17,203 CPU s,
+//    2 h 26 min; per case 53-162 ns).
 // `--ns-per-particle-step` replaces the default with one figure.
 // The confined tests (one per porosity) are listed but not costed: a few per
 // cent of a campaign (docs/campaign.md).

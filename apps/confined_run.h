@@ -27,7 +27,7 @@ bool IsConfinedPreset(const std::string& name);
 // Throws InputError with one line per problem (option, value, accepted range).
 impact::ConfinedTestConfig ResolveConfinedTest(const ConfinedTestOptions& options);
 
-// The `wave-speed --json` object (DESIGN.md §5 keys um_impulse_m_per_s,
+// The `wave-speed --json` object (README keys um_impulse_m_per_s,
 // um_front_m_per_s and the diagnostics); `series` adds the f(t) record.
 nlohmann::json ConfinedResultJson(const impact::ConfinedTestConfig& config,
                                   const impact::ConfinedTestResult& result,

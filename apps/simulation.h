@@ -99,7 +99,7 @@ struct SimulationOutput {
 
 SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCallbacks& callbacks);
 
-// The --json summary: exactly the keys of DESIGN.md §5.
+// The --json summary: exactly the keys of README, `impactfit simulate`.
 nlohmann::json SummaryJson(const SimulationSummary& s);
 
 // A progress line "t = 1.23 / 4.60 s (27 %), ETA 12 s, 5,123 particles, 64 ns/particle-step".

@@ -13,7 +13,7 @@ impactfit_add_bench(fit_bench SOURCES fit_bench.cc LIBS impactfit_fit impactfit_
 impactfit_add_bench(packing_bench SOURCES packing_bench.cc LIBS impactfit_scene)
 impactfit_add_bench(dem_bench SOURCES dem_bench.cc LIBS impactfit_dem impactfit_data)
 
-# The resolution study (issue 8 item 1): the table logic is a pure library
+# The resolution study: the table logic is a pure library
 # (tests/bench/resolution_table_test.cc), the study a library over the CLI's
 # simulation glue so that its smoke test can call it.
 add_library(impactfit_resolution_table STATIC resolution_table.cc)

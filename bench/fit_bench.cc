@@ -1,7 +1,7 @@
 // Times the whole staged fit (7 laws, 18 coefficients) with a case bootstrap
 // over the 80-case design on synthetic features (published laws + seeded
 // noise, synthetic_features.h defaults), and prints the coefficient table.
-// Target (issue 5): < 10 s with 200 resamples.
+// Target: < 10 s with 200 resamples.
 //   build/bin/fit_bench [resamples=200] [repeats=3]
 #include <chrono>
 #include <cstdio>

@@ -1,4 +1,4 @@
-// The resolution study of issue 8 item 1: how much do the quantities the
+// The resolution study: how much do the quantities the
 // law fits consume change with the grain size D/h0 and the time-step safety
 // factor, against the run-to-run scatter of the packing seed?
 //

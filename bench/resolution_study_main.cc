@@ -1,4 +1,4 @@
-// resolution_study: the DEM resolution study of issue 8 item 1 (what it runs
+// resolution_study: the DEM resolution study (what it runs
 // and computes: resolution_study.h and resolution_table.h).
 //
 // Usage: resolution_study [-o DIR] [--cases T01,high,low]
@@ -65,7 +65,7 @@ std::vector<std::uint64_t> Seeds(const std::string& list, Violations* v) {
 
 int main(int argc, char** argv) noexcept {
   try {
-    CLI::App app{"DEM resolution study (issue 8 item 1): T01 and a high- and a low-energy variant "
+    CLI::App app{"DEM resolution study: T01 and a high- and a low-energy variant "
                  "at several D/h0 and time-step safety factors, errors against the finest run "
                  "with the seed scatter."};
     std::string output = "resolution-study", cases = "T01,high,low",

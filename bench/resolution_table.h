@@ -1,5 +1,5 @@
-// The table of the resolution study (bench/resolution_study.cc, issue 8
-// item 1): per-run records in, per case and per (D/h0, safety) the seed
+// The table of the resolution study (bench/resolution_study.cc):
+// per-run records in, per case and per (D/h0, safety) the seed
 // means, the seed scatter and the error against the finest run out. Pure:
 // no files, no clock.
 //

@@ -1,4 +1,4 @@
-# dem: the particle engine (issue 3): particles (SoA), linear contact law,
+# dem: the particle engine: particles (SoA), linear contact law,
 # walls, neighbour search, integrator, probes. Knows nothing of files or fits.
 add_library(impactfit_dem
   src/config.cc
@@ -16,6 +16,6 @@ target_link_libraries(impactfit_dem
 # contraction is kept off so that every SIMD width gives the same bits.
 target_compile_options(impactfit_dem PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
 
-# Scene geometry and packing (issue 4).
+# Scene geometry and packing.
 add_subdirectory(scene)
 add_subdirectory(impact)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bench/lammps/run.sh: ns per particle-step of LAMMPS's gran/hooke/history
-# against the DEM engine on the dem_bench scene (issue 3). Installs nothing.
+# against the DEM engine on the dem_bench scene. Installs nothing.
 #
 #   bench/lammps/run.sh            # after: cmake --build build --target dem_bench
 #

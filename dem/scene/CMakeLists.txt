@@ -1,5 +1,5 @@
 # scene: impact-scene geometry and the contact-free packing generator
-# (issue 4, item 1). Plain data out; no dependency on the DEM engine.
+# (docs/model.md §2.4). Plain data out; no dependency on the DEM engine.
 add_library(impactfit_scene
   src/geometry.cc
   src/packing.cc

@@ -1,4 +1,4 @@
-// `campaign --mpi` (issue 9) under mpirun with 3 ranks (rank 0 coordinates,
+// `campaign --mpi` under mpirun with 3 ranks (rank 0 coordinates,
 // ranks 1-2 compute) on a small quick-preset campaign (4 cases, h0 = 1 m,
 // t_end = 0.1 s, one confined test): the same per-case
 // results as the local runner (force series and t bitwise identical: the
@@ -61,7 +61,7 @@ class CampaignMpi : public CliFixture {
     // M4 (L = 60 m, 15,445 grains, ~2.3 s) costs about 20 times the others:
     // it is handed out first, and is still running when the first small case
     // is written (the kill needs about a second to reach the ranks through
-    // mpirun; at L = 24 m, ~1 s since the engine of session 4, it was not).
+    // mpirun; at L = 24 m, ~1 s, it was not).
     std::ofstream(dir_ / "c.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
                                      "M1,A,1,60,3,0.45,4,\n"
                                      "M2,A,1,90,3,0.45,2,\n"
@@ -140,8 +140,8 @@ TEST_F(CampaignMpi, SameResultsAsLocalAndResumeAfterKill) {
   const bool started = first_case();
   ASSERT_EQ(kill(pid, SIGTERM), 0);
   // Reap mpirun; should it hang (Open MPI may when the signal meets its own
-  // shutdown), SIGKILL it after 20 s: its ranks have their own sessions, so
-  // they are waited for below.
+  // shutdown), SIGKILL it after 20 s: its ranks are processes of their own
+  // that may outlive it, so they are waited for below.
   int wait_status = 0;
   const auto killed_at = std::chrono::steady_clock::now();
   while (waitpid(pid, &wait_status, WNOHANG) == 0) {

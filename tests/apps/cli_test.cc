@@ -1,5 +1,5 @@
 // End-to-end tests of the `impactfit` binary: exit codes, one-line errors,
-// JSON keys of the public contract (DESIGN.md §5), no partial output files.
+// JSON keys of the public contract (README, "Command line"), no partial output files.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -1,4 +1,4 @@
-// Issue #4, "Done when" (second bullet): the trends of the paper's Fig. 6 hold
+// The trends of the paper's Fig. 6 hold
 // on the campaign, checked on a small quick-preset subset of
 // data/campaigns/paper80.csv run through the CLI exactly as a user would:
 //
@@ -77,8 +77,8 @@ class Fig6Trends : public CliFixture {
 // Seed scatter of f_res at quick, measured on the reference case C23 with
 //   impactfit simulate --case C23 --preset quick --threads 1 --seed S   (S = 1..5)
 // (f_res = 470.5, 534.5, 383.8, 385.5, 440.6 kN/m: mean 443.0, sd 63.1, i.e.
-// 14.3 %, at the quick preset's time-step safety 0.25 of sessions 3-9; at
-// its 0.3 since session 10 the same seeds give 487.7, 508.0, 345.2, 385.1,
+// 14.3 %, at the quick preset's earlier time-step safety 0.25; at
+// its current 0.3 the same seeds give 487.7, 508.0, 345.2, 385.1,
 // 415.2: sd 16.0 %, and the tighter 14.3 % band is kept; docs/campaign.md
 // "Fig. 6 trends"). The L checks compare means over
 // seeds 1-5 of two cases, so the scatter of their ratio is

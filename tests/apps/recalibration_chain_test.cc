@@ -1,4 +1,4 @@
-// The full extract -> fit chain on synthetic force-time DATASETS (issue 5,
+// The full extract -> fit chain on synthetic force-time DATASETS (target:
 // "tests reproducing the published coefficients", second bullet): Eq. 7 and
 // Eq. 17 with the published coefficients over the 80-case design, plus
 // seeded noise, written as HDF5 datasets, read back and extracted exactly as

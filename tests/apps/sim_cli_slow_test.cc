@@ -180,7 +180,7 @@ TEST_F(SimRun, CampaignIndexAndResume) {
   EXPECT_FALSE(fs::exists(dir_ / "one" / "X2.h5"));
 }
 
-// Issue 4 item 6: without --um, the confined test runs once per porosity (at
+// Without --um, the confined test runs once per porosity (at
 // the campaign's preset) and its impulse u_m reaches every case's config and
 // `extract`'s features (the u_m the u_r law fit uses). Two porosities, so a
 // case given the other porosity's u_m would fail. ~10 s (two quick confined

@@ -13,7 +13,7 @@
 namespace impactfit::data {
 namespace {
 
-// The campaign design of DESIGN.md §3: A 64 (4x4x4 factorial at n0 0.45,
+// The campaign design of docs/model.md §8: A 64 (4x4x4 factorial at n0 0.45,
 // L 60), B 4, C 3, D 9; Table 3's 19 tests tagged T01..T19.
 TEST(Campaign, Paper80MatchesTheDesign) {
   const auto cases = ReadCampaign(DefaultCampaignPath());

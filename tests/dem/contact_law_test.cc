@@ -90,7 +90,7 @@ TEST(ContactLawTest, HistoryIsRotatedIntoTheTangentPlaneKeepingItsLength) {
 }
 
 TEST(ContactLawTest, StiffnessRulesGiveTheStatedContactStiffness) {
-  const double kn_per_d = 300e6;  // DESIGN.md §1, kn/D
+  const double kn_per_d = 300e6;  // docs/model.md §2.1, kn/D
   // series: (kn/D)*D1*D2/(D1+D2) = 300e6*0.1*0.3/0.4
   EXPECT_DOUBLE_EQ(GrainGrainStiffness(StiffnessRule::kSeries, kn_per_d, 0.1, 0.3, 0.2), 22.5e6);
   // mean: (kn/D)*(D1+D2)/2 = 300e6*0.2

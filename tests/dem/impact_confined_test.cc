@@ -82,7 +82,7 @@ TEST(Plateau, MeanScatterTrendAndBlockError) {
 
 TEST(ChainWaveSpeed, MatchesTheClosedForm) {
   // Series: k = (kn/D) D/2, m = rho_s pi D^3/6 => c = sqrt(3 (kn/D)/(pi rho_s)),
-  // = 331.94 m/s for kn/D = 300 MPa, rho_s = 2600 kg/m^3 (DESIGN.md §1), any D.
+  // = 331.94 m/s for kn/D = 300 MPa, rho_s = 2600 kg/m^3 (docs/model.md §2.1), any D.
   dem::MaterialConfig m;
   m.stiffness_rule = dem::StiffnessRule::kSeries;
   const double series = std::sqrt(3.0 * 300e6 / (std::numbers::pi * 2600.0));

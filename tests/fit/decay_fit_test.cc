@@ -18,7 +18,7 @@ namespace {
 using ::testing::HasSubstr;
 using testing::Published;
 
-ImpactCase Reference(double alpha0_deg) {  // Test 1 geometry (DESIGN.md §1)
+ImpactCase Reference(double alpha0_deg) {  // Test 1 geometry (docs/model.md §2.7)
   ImpactCase c;
   c.h0_m = 3;
   c.alpha0_deg = alpha0_deg;

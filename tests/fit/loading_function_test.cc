@@ -1,6 +1,6 @@
 // Tests of the loading function (fit/loading_function.h) against values
 // derived by hand from the paper's equations, and its properties and hard
-// cases (DESIGN.md §2). Coefficients come from data/coefficients/published.json.
+// cases (docs/model.md §9). Coefficients come from data/coefficients/published.json.
 #include "impactfit/fit/loading_function.h"
 
 #include <ceres/jet.h>

@@ -258,7 +258,7 @@ TEST(Packing, PorosityIsUniformAlongTheMassApartFromWallLayers) {
   // are looser than the interior slab but alike. Measured (seed 1): 0.459,
   // 0.430, 0.461. The prism average is n0 by construction, so the interior
   // of a small prism is denser than n0 (see the report: n0 is the prism
-  // average, as DESIGN.md defines it).
+  // average, as docs/model.md §2.1 defines it).
   SceneConfig c;
   c.h0_m = 1;
   c.alpha0_deg = 90;

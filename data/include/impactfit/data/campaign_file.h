@@ -11,7 +11,7 @@ namespace impactfit::data {
 
 struct CampaignCase {
   std::string id;     // e.g. "C22"
-  std::string group;  // A, B, C, D (DESIGN.md §3)
+  std::string group;  // A, B, C, D (docs/model.md §8)
   double h0_m = 0, alpha0_deg = 0, L_m = 0, n0 = 0, u0_m_per_s = 0;
   std::string tag;    // "T01".."T19" or empty
 };

@@ -11,7 +11,7 @@
 // as complete.
 //
 // Units: every array is SI (time s, lengths m, velocities m/s, energies J)
-// except forces on the wall, which are per unit width in kN/m (DESIGN.md).
+// except forces on the wall, which are per unit width in kN/m (docs/model.md).
 // Every dataset in the file carries a `unit` attribute ("1" when
 // dimensionless); channels ingested from measurement files also carry the
 // unit they had in the source file (`source_unit`).

@@ -1,7 +1,7 @@
 // Configuration of the DEM engine: material, numerics, probes, stop rules.
 // Every struct has in-class defaults and a Validate() that collects every
 // violation as "field = value; must be ..." (STYLE.md). Material defaults are
-// the paper's Table 1 values as transcribed in DESIGN.md §1; the scene code
+// the paper's Table 1 values as transcribed in docs/model.md §2.1; the scene code
 // sets them explicitly.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The linear contact law of the PFC3D model (DESIGN.md §1), as stateless
+// The linear contact law of the PFC3D model (docs/model.md §2), as stateless
 // kernels shared by grain-grain and grain-wall contacts.
 //
 // Normal: a linear spring on the overlap delta = r_a + r_b - |x_a - x_b| > 0,
@@ -28,7 +28,7 @@
 // the tangential elastic energy still stored in it, k_t·|xi|^2/2, is counted
 // as friction-dissipated so that the energy audit closes.
 //
-// Stiffness per contact (DESIGN.md §1; the paper leaves the rule open):
+// Stiffness per contact (docs/model.md §2.2; the paper leaves the rule open):
 //   series:   k = (k/D)·D_1·D_2/(D_1 + D_2)
 //   mean:     k = (k/D)·(D_1 + D_2)/2
 //   constant: k = (k/D)·D_mean for every contact (LAMMPS gran/hooke/history)

@@ -23,7 +23,7 @@ namespace impactfit::dem {
 struct BoxPackingConfig {
   Vec3 min_corner_m{0.0, 0.0, 0.0};
   Vec3 max_corner_m{1.0, 1.0, 1.0};
-  double min_diameter_m = 2.0 * 0.2 / 3.4;  // DESIGN.md §1: Dmin = 2D/3.4 for D = 0.2 m
+  double min_diameter_m = 2.0 * 0.2 / 3.4;  // docs/model.md §2.1: Dmin = 2D/3.4 for D = 0.2 m
   double max_diameter_m = 4.8 * 0.2 / 3.4;  // Dmax = 4.8D/3.4
   double porosity = 0.45;
   std::uint64_t seed = 1;

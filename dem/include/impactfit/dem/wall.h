@@ -6,7 +6,7 @@
 // from `point_m` by u in [u_min, u_max] along `u_axis` and v in [v_min, v_max]
 // along v_axis = normal × u_axis. A grain whose centre projects inside the
 // rectangle touches its face; otherwise the nearest point of the rectangle's
-// edge is the contact point. The obstacle of DESIGN.md §1 is the plate
+// edge is the contact point. The obstacle of docs/model.md §2.3 is the plate
 // x = 0, 0 <= z <= H, 0 <= y <= b: point (0,0,0), normal (-1,0,0),
 // u_axis (0,0,1) with u in [0, H], v_axis = (0,1,0) with v in [0, b].
 #pragma once

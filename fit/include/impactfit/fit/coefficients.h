@@ -45,7 +45,7 @@ constexpr std::size_t Index(Coef c) { return static_cast<std::size_t>(c); }
 // Static description of one coefficient.
 struct CoefficientInfo {
   Coef id;
-  std::string_view name;      // e.g. "a1_slope" (fixed by DESIGN.md §2)
+  std::string_view name;      // e.g. "a1_slope" (fixed: docs/model.md §4)
   std::string_view law;       // e.g. "a1", "kres", "cn", "b", "ur", "c1", "c2"
   std::string_view equation;  // e.g. "Eq. 14"
   std::string_view unit;      // "-" when dimensionless

@@ -1,5 +1,5 @@
 // Leave-one-case-out cross-validation of the recalibrated loading function
-// (issue 5 item 5): for each case i, the laws are refitted on every other
+// (docs/recalibration.md): for each case i, the laws are refitted on every other
 // case (FitLaws with the same options), and case i's record is predicted with
 // that refit and with the published coefficients; both are compared with the
 // record (validation.h: NRMSE of f(t), errors on f_max, impulse and f_res).

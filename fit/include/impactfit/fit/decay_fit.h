@@ -1,5 +1,5 @@
 // The per-case fit of the decay coefficients c1 and c2 (Eq. 12) to one
-// force-time curve through Eq. 7 (paper §4; issue 5 item 1).
+// force-time curve through Eq. 7 (paper §4).
 //
 // Everything in Eq. 7 except xi(t*) = exp(-c2 t*^c1) is held at the case's
 // MEASURED values: the period T (hence t* = t/T), the first-peak time t_p*,

@@ -1,5 +1,5 @@
 // Per-case features: the quantities derived from one force-time dataset
-// (paper §3, DESIGN.md §1 "Quantities derived from a run") that the law fits
+// (paper §3, docs/model.md §2.7 "Quantities derived from a run") that the law fits
 // consume. Produced by feature extraction (from DEM or ingested records) or
 // synthetically (tests). Each carries a quality flag and, where it comes from
 // a fit, a standard error.

@@ -1,6 +1,6 @@
 // Feature extraction: from one force-time record (DEM output, an ingested
 // measurement or a synthetic curve) to the per-case features that the law
-// fits consume (paper §3, DESIGN.md §1 "Quantities derived from a run").
+// fits consume (paper §3, docs/model.md §2.7 "Quantities derived from a run").
 // No files here: the data layer fills an ImpactRecord.
 //
 // The signals are output-interval averages (DEM: 1 ms) carrying grain-scale

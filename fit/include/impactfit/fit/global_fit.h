@@ -1,4 +1,4 @@
-// Global fit (issue 5 item 4, beyond the paper): all 18 coefficients at once
+// Global fit (beyond the paper): all 18 coefficients at once
 // against every case's whole force-time curve through Eq. 7 -- and, where a
 // record has the contact-height channel, its h(t) through Eq. 17 -- started
 // from the staged law fits.

@@ -1,5 +1,5 @@
 // The staged law fits: one Ceres job per law over the per-case features,
-// with uncertainty (paper Appendices A-C; DESIGN.md §2; issue 5 items 2-3, 6-7).
+// with uncertainty (paper Appendices A-C; docs/model.md §3-4).
 //
 // Each law is fitted on its own, by least squares on the residuals
 //   r_i = sqrt(w_i) (y_i - m(x_i; p)) / s_i

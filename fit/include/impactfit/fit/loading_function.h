@@ -6,14 +6,14 @@
 //   f* = f / (1/2 rho g h0^2)  (Eq. 5),  t* = t/T,  T = 2 h0/u_r  (Eq. 6),
 //   rho = rho_s (1 - n0) the bulk density, Fr0 = u0/sqrt(g h0)  (Eq. 4).
 // Residual part:  f_res* = k_res* h_res*^2  (Eq. 8, laws Eqs. 13-15).
-// Inertial part (Eq. 9, prefactor as printed, see reference/NOTES.md item 2):
+// Inertial part (Eq. 9, prefactor as printed, see docs/model.md §7.1):
 //   f_i* = 1/(1 - n0) Fr0 Fr_um h*(t*) {1 - sin^2[pi (t* - t_p*)]},
-//   Fr_um = u_m/sqrt(g h0)  (Eq. 10, h read as h0: NOTES item 3),
+//   Fr_um = u_m/sqrt(g h0)  (Eq. 10, h read as h0: docs/model.md §7.2),
 //   t_p* = c_n t_bar*  (Eq. 11), t_bar = h0/(u0 tan alpha0)  (Eq. 2).
 // Decay: xi(t*) = exp(-c2 t*^c1)  (Eq. 12, laws Eqs. 21-24).
 //
 // Contact height h*(t*) = h/h0: Eq. 17 was lost in the text extraction; the
-// default shape is OUR RECONSTRUCTION (reference/NOTES.md item 1):
+// default shape is OUR RECONSTRUCTION (docs/model.md §6):
 //   h* = t*/t_bar*                                   for t* <  t_bar*,
 //   h* = h_res* - (h_res* - 1) exp(-b (t* - t_bar*)) for t* >= t_bar*,
 // continuous at t_bar* (h* = 1) and tending to h_res*. A hyperbolic
@@ -53,7 +53,7 @@ struct ImpactCase {
   double n0 = 0;             // porosity, (0, 1)
   std::optional<double> L_m;  // mass length (only the validity domain uses it)
   std::optional<double> D_m;  // mean grain diameter (validity domain only)
-  double rho_s_kg_per_m3 = 2600;  // grain density (paper Table 1, see DESIGN.md §1)
+  double rho_s_kg_per_m3 = 2600;  // grain density (paper Table 1, see docs/model.md §7.3)
   double g_m_per_s2 = kStandardGravity_m_per_s2;
 
   double BulkDensity() const { return rho_s_kg_per_m3 * (1.0 - n0); }

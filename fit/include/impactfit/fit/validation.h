@@ -1,7 +1,7 @@
 // Comparing the loading function with a measured or simulated force-time
-// record (issue 6 `validate`, issue 5 cross-validation).
+// record (`impactfit validate`, and the cross-validation of `recalibrate`).
 //
-// Metrics, all dimensionless (DESIGN.md §5 `validate`):
+// Metrics, all dimensionless (README, `impactfit validate`):
 //   nrmse          RMS over the record of (f_pred - f_meas), divided by the
 //                  measured peak force max f_meas;
 //   peak_error     max f_pred / max f_meas - 1 (signed, relative);

@@ -1,4 +1,4 @@
-// The confined test (paper §3.1.2, DESIGN.md §1 "Confined variant"): the
+// The confined test (paper §3.1.2, docs/model.md §2.5 "Confined variant"): the
 // compression-wave velocity u_m of a granular mass, measured two ways.
 //
 // Set-up. The impact scene with a vertical front (alpha0 = 90°) and a rigid

@@ -2,7 +2,7 @@
 // packing) to a ready-to-run DEM engine input (dem/): what happens at t = 0
 // in the paper's procedure (§2): friction, gravity and the velocity u0
 // towards the obstacle are assigned to every grain, and the probes of
-// DESIGN.md §1 are attached:
+// docs/model.md §2.6 are attached:
 //   - "obstacle.force": force of the grains on the obstacle (N; f(t) is its
 //     x component over the channel width b, in kN/m);
 //   - "h": contact height on the obstacle (highest contact point of a grain

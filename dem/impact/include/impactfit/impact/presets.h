@@ -1,4 +1,4 @@
-// Presets: speed against error (DESIGN.md §4). A preset fixes the grain size
+// Presets: speed against error (docs/campaign.md, "Presets"). A preset fixes the grain size
 // rule (D from h0, L and n0), the time-step safety factor, the output
 // interval and the stopping rule; the table lives in presets.cc, nowhere else.
 //
@@ -18,7 +18,7 @@
 // braked by base friction alone (grain-grain friction and the obstacle only
 // brake it more), so the limit is reached only by a mass still trickling.
 //
-// Effective length (issue #8, item 2a; opt-in, `--effective-length`). A
+// Effective length (opt-in, `--effective-length`). A
 // mass longer than effective_length_over_h0 x h0 is simulated over its front
 // part only: L_sim = min(L, 30 h0). This is an empirical rule, measured, not a
 // proof that the dropped grains cannot reach the pile (docs/performance.md,
@@ -77,7 +77,7 @@ struct Preset {
   // min(L, effective_length_over_h0 x h0) (see the essay above).
   double effective_length_over_h0 = 30.0;
   // CPU ns per particle-step of the preset's runs (quick: 2 jobs x 1 thread;
-  // paper: --jobs auto on 2 cores, session 14) and the fraction of the
+  // paper: --jobs auto on 2 cores) and the fraction of the
   // upper-bound particle-steps its campaign runs (runs stop at rest), for `campaign --plan`'s estimate (apps/campaign_plan.h says
   // where each figure was measured). Not used by any run.
   double plan_ns_per_particle_step = 111.0;

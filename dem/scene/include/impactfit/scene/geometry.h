@@ -1,4 +1,4 @@
-// Scene geometry of an impact (DESIGN.md §1, paper Fig. 1) as plain data.
+// Scene geometry of an impact (docs/model.md §2.3, paper Fig. 1) as plain data.
 //
 // Frame: x along the flow towards the obstacle (the obstacle face is the
 // plane x = 0), y across the channel, z up; the base is z = 0.
@@ -53,7 +53,7 @@ struct Extent {
   Vec3 hi;
 };
 
-// Which friction coefficient a wall takes (DESIGN.md §1, Table 1).
+// Which friction coefficient a wall takes (docs/model.md §2.1, Table 1).
 enum class WallFriction {
   kBase,      // mu_b (0.3 in the paper)
   kObstacle,  // mu_w (0.6 in the paper)

@@ -1,4 +1,4 @@
-// Contact-free polydisperse packing of the prism (DESIGN.md §1, paper §2 (i)).
+// Contact-free polydisperse packing of the prism (docs/model.md §2.4, paper §2 (i)).
 //
 // Goal: N grains with diameters uniform by number on [Dmin, Dmax], centres
 // inside the prism P (geometry.h), no two grains overlapping and no grain

@@ -1,4 +1,4 @@
-// Inputs of an impact scene (DESIGN.md §1) and their feasibility rules.
+// Inputs of an impact scene (docs/model.md §2) and their feasibility rules.
 //
 // Grains: diameters uniform by number on [Dmin, Dmax] with
 // Dmax/Dmin = diameter_ratio (2.4 in the paper), centred on the mean D:
@@ -54,7 +54,7 @@ struct SceneConfig {
   double n0 = 0.45;               // target porosity of the initial packing
   double D_m = 0.2;               // mean grain diameter
   double diameter_ratio = 2.4;    // Dmax/Dmin, uniform by number
-  double rho_s_kg_per_m3 = 2600;  // grain density (DESIGN.md §1)
+  double rho_s_kg_per_m3 = 2600;  // grain density (docs/model.md §7.3)
   std::uint64_t seed = 1;         // packing seed
   double width_factor = 8.0;      // channel width b = width_factor * D
   double obstacle_height_m = 9.0; // H
