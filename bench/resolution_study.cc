@@ -50,7 +50,7 @@ bool SameInputs(const data::CampaignCase& a, const data::CampaignCase& b) {
          a.u0_m_per_s == b.u0_m_per_s;
 }
 
-// T01 from the campaign file, and the two variants of the issue.
+// T01 from the campaign file, and its high- and low-energy variants.
 std::vector<StudyCase> ResolveCases(const std::vector<std::string>& names, const fs::path& path) {
   const std::vector<data::CampaignCase> rows = data::ReadCampaign(path);
   const data::CampaignCase& t01 = data::FindCase(rows, "T01", path);

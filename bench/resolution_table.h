@@ -23,7 +23,7 @@
 // The test treats the seed sd as known; with 2 seeds per row it is a rough
 // estimate (the Student-t factor for 2 degrees of freedom, 4.3 instead of 2,
 // would be the exact 95 % bound), so "error" means "larger than the scatter
-// we measured", as the issue asks, not a calibrated significance level.
+// we measured", not a calibrated significance level.
 #pragma once
 
 #include <array>

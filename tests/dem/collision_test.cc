@@ -116,12 +116,12 @@ TEST(CollisionTest, RestitutionErrorShrinksAboutFourfoldWhenTheStepHalves) {
   };
   const double e50 = mean_error(50), e100 = mean_error(100);
   // Measured (this test, 16 phases): e50 = 8.1e-6, e100 = 1.0e-6, e200 = 1.3e-7,
-  // i.e. 8x per halving. The issue expected "about 4x" (second order); the
+  // i.e. 8x per halving. A second-order scheme gives "about 4x"; the
   // restitution error is in fact third order: leapfrog conserves a modified
   // energy H + O(dt^2) exactly for the linear spring, and the O(dt^2) term
   // is proportional to the overlap, which is itself O(dt) at the entry and
   // exit steps. We assert at least the second-order 4x and at most 10x.
-  EXPECT_LT(e50, 1e-3);  // the issue's 0.1 %
+  EXPECT_LT(e50, 1e-3);  // the 0.1 % tolerance
   EXPECT_GT(e50 / e100, 3.5);
   EXPECT_LT(e50 / e100, 10.0);
 }
