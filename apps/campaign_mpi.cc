@@ -137,7 +137,7 @@ void Work(const CampaignSetup& setup, int rank) {
 }  // namespace
 
 int RunCampaignMpi(const CampaignConfig& cfg) {
-  MpiSession session;
+  MpiSession mpi_environment;
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
