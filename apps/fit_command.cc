@@ -29,6 +29,7 @@ struct FitConfig {
   std::vector<std::string> weights;  // source=weight
   std::string output, coeffs, loss = "none", loss_scale = "1", bootstrap = "0", seed = "1", um;
   bool include_outside = false;
+  bool include_doubtful = false;
   bool cross_validate = false;
   bool global = false;
 };
@@ -58,6 +59,7 @@ int RunFit(const FitConfig& cfg) {
   opt.bootstrap_resamples = static_cast<int>(boot);
   opt.seed = static_cast<std::uint64_t>(seed);
   opt.include_outside = cfg.include_outside;
+  opt.include_doubtful = cfg.include_doubtful;
   if (!cfg.um.empty()) opt.u_m_m_per_s = number("--um", cfg.um);
   std::map<std::string, double> weight_of;
   for (const auto& w : cfg.weights) {
@@ -134,6 +136,8 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--loss-scale", cfg->loss_scale, "Robust loss scale (whitened units, default 1)");
   cmd->add_flag("--include-outside", cfg->include_outside,
                 "Keep cases outside the validity domain (left out and listed by default)");
+  cmd->add_flag("--include-doubtful", cfg->include_doubtful,
+                "Let doubtful features enter the law fits (left out and listed by default)");
   cmd->add_option("--um", cfg->um, "u_m [m/s] for cases without a measured one (u_r law)");
   cmd->add_flag("--global", cfg->global,
                 "Then fit all 18 coefficients jointly to the whole curves (Eq. 7, and h(t) with "

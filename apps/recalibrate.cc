@@ -46,7 +46,7 @@ namespace fs = std::filesystem;
 struct RecalibrateConfig {
   std::string campaign, cases, output, jobs, bootstrap = "200", seed = "1", coeffs, loss = "none";
   RunOptions run;
-  bool resume = false, include_outside = false, global = false, no_cross_validation = false;
+  bool resume = false, include_outside = false, include_doubtful = false, global = false, no_cross_validation = false;
 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -120,6 +120,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   opt.bootstrap_resamples = static_cast<int>(WholeNumber("--bootstrap", cfg.bootstrap, 0, &v));
   opt.seed = static_cast<std::uint64_t>(WholeNumber("--bootstrap-seed", cfg.seed, 0, &v));
   opt.include_outside = cfg.include_outside;
+  opt.include_doubtful = cfg.include_doubtful;
   opt.loss = cfg.loss == "huber"    ? fit::RobustLoss::kHuber
              : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
                                     : fit::RobustLoss::kNone;
@@ -157,7 +158,8 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
                      {"bootstrap resamples", std::to_string(opt.bootstrap_resamples)},
                      {"bootstrap seed", std::to_string(opt.seed)},
                      {"robust loss", cfg.loss},
-                     {"cases outside the validity domain", cfg.include_outside ? "kept" : "left out"}};
+                     {"cases outside the validity domain", cfg.include_outside ? "kept" : "left out"},
+                     {"doubtful features", cfg.include_doubtful ? "kept" : "left out"}};
   for (const auto& [name, value] :
        {std::pair{"--D", cfg.run.D}, {"--stiffness-rule", cfg.run.stiffness_rule},
         {"--t-end", cfg.run.t_end}, {"--threads", cfg.run.threads}, {"--seed (packing)", cfg.run.seed},
@@ -291,7 +293,17 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
               << " case(s) could not be used; see the report\n";
     return 1;
   }
-  return FitExitCode(report.fit);
+  // The run worked: what the data could and could not identify is a result,
+  // stated in the report, not a failure of the command.
+  int fitted = 0, not_identifiable = 0, not_converged = 0;
+  for (const auto& c : report.fit.coefficients) {
+    if (c.status == fit::EstimateStatus::kFitted) ++fitted;
+    if (c.status == fit::EstimateStatus::kNotIdentifiable) ++not_identifiable;
+    if (c.status == fit::EstimateStatus::kNotConverged) ++not_converged;
+  }
+  std::printf("coefficients: %d fitted, %d not identifiable, %d not converged (report.md says why)\n",
+              fitted, not_identifiable, not_converged);
+  return 0;
 }
 
 }  // namespace
@@ -318,6 +330,8 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   cmd->add_flag("--include-outside", cfg->include_outside,
                 "Keep cases outside the validity domain in the fits (left out and listed by default)");
+  cmd->add_flag("--include-doubtful", cfg->include_doubtful,
+                "Let doubtful features enter the law fits (left out and listed by default)");
   cmd->add_flag("--global", cfg->global,
                 "Also fit all 18 coefficients jointly to the whole curves (beyond the paper)");
   cmd->add_flag("--no-cross-validation", cfg->no_cross_validation,

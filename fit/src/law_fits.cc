@@ -446,8 +446,15 @@ void SelectCases(const std::vector<CaseFeatures>& cases, const CoefficientSet& s
     s.weight = c.weight;
     setup->cases.push_back(s);
   }
-  if (setup->cases.empty())
+  if (setup->cases.empty()) {
+    int doubtful = 0;
+    for (const auto& e : setup->excluded)
+      if (e.reason.rfind("doubtful ", 0) == 0) ++doubtful;
     setup->law_reason = std::string("no case has a usable ") + feature_name;
+    if (doubtful > 0)
+      setup->law_reason += " (" + std::to_string(doubtful) +
+                           " doubtful left out; --include-doubtful lets them in)";
+  }
 }
 
 std::vector<LawObservation> RawObservations(const LawSetup& setup) {

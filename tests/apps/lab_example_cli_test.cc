@@ -138,7 +138,9 @@ TEST_F(LabExample, IngestFindsTheImpactValidateReportsTheDomainFitSaysNotIdentif
   EXPECT_NE(f1.out.find("fit of 1 cases"), std::string::npos) << f1.out;
   EXPECT_NE(f1.out.find("not identifiable: only 1 distinct alpha0 value"), std::string::npos)
       << f1.out;
-  EXPECT_NE(f1.out.find("not identifiable: only 1 distinct Fr0 value"), std::string::npos)
+  // The coarse lab record's oscillation is too weak for a good period: its
+  // T-based features are doubtful and left out, and the table says so.
+  EXPECT_NE(f1.out.find("doubtful left out; --include-doubtful lets them in"), std::string::npos)
       << f1.out;
   const auto coeffs = nlohmann::json::parse(Slurp(cjson));
   ASSERT_EQ(coeffs["coefficients"].size(), 18u);
