@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <utility>
 
 #include "case_options.h"
 #include "commands.h"
@@ -18,7 +19,20 @@ namespace {
 struct ExtractConfig {
   std::vector<std::string> inputs;
   std::string output, um, coeffs;
+  bool notes = false;
 };
+
+// Every feature that is not good, with the note that says why.
+void PrintNotes(const fit::CaseFeatures& c) {
+  const std::pair<const char*, const fit::Measured*> all[] = {
+      {"f_p", &c.f_p_kN_per_m},   {"t_p", &c.t_p_s},       {"T", &c.period_s},
+      {"u_r", &c.u_r_m_per_s},    {"f_res", &c.f_res_kN_per_m}, {"h_res", &c.h_res_m},
+      {"k_res*", &c.k_res_star},  {"t_bar", &c.t_bar_s},   {"t_p/t_bar", &c.tp_over_tbar},
+      {"growth rate", &c.growth_rate_per_s}, {"b", &c.b},   {"c1", &c.c1}, {"c2", &c.c2}};
+  for (const auto& [name, m] : all)
+    if (m->quality != fit::Quality::kGood)
+      std::printf("  %-11s %-8s %s\n", name, fit::ToString(m->quality), m->note.c_str());
+}
 
 std::string Show(const fit::Measured& m) {
   if (!m.usable()) return "-";
@@ -57,9 +71,10 @@ int RunExtract(const ExtractConfig& cfg) {
                 Show(c.t_p_s).c_str(), Show(c.period_s).c_str(), Show(c.f_res_kN_per_m).c_str(),
                 Show(c.h_res_m).c_str(), Show(c.k_res_star).c_str(), Show(c.t_bar_s).c_str(),
                 Show(c.b).c_str(), Show(c.c1).c_str(), Show(c.c2).c_str());
+    if (cfg.notes) PrintNotes(c);
   }
-  std::printf("(- missing, ? doubtful; notes per feature: see the quality columns of %s)\n",
-              cfg.output.c_str());
+  std::printf("(- missing, ? doubtful%s)\n",
+              cfg.notes ? "" : "; --notes says why for each feature that is not good");
   data::WriteFeaturesCsv(cfg.output, features);
   std::printf("wrote %zu cases to %s\n", features.size(), cfg.output.c_str());
   return 0;
@@ -78,6 +93,7 @@ void AddExtractCommand(CLI::App& app, Runner* runner) {
                   "u_m [m/s] for datasets that do not record one (default: the coefficient "
                   "file's, 160)");
   cmd->add_option("--coeffs", cfg->coeffs, "Coefficient file whose u_m is the default");
+  cmd->add_flag("--notes", cfg->notes, "Print why each feature that is not good is doubtful or missing");
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunExtract(*cfg); }; });
 }
 

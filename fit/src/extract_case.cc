@@ -80,10 +80,6 @@ CaseFeatures ExtractCaseFeatures(const ImpactRecord& record,
   const auto add = [&doubt](const std::string& why) { doubt += (doubt.empty() ? "" : "; ") + why; };
   if (!r.covariance_ok) add("no covariance: " + r.covariance_error);
   if (r.at_bound) add("a bound of T, c1 or c2 is active");
-  const bool held_doubtful = f.f_res_kN_per_m.quality == Quality::kDoubtful ||
-                             f.h_res_star.quality == Quality::kDoubtful ||
-                             (grows && f.b.quality == Quality::kDoubtful);
-  if (held_doubtful) add("held terms (f_res, h_res*, growth rate) doubtful");
   const Quality q = doubt.empty() ? Quality::kGood : Quality::kDoubtful;
   const std::string full = doubt.empty() ? note : note + "; doubtful: " + doubt;
 

@@ -218,6 +218,9 @@ struct Window {
   std::size_t begin = 0;  // first sample index
   std::string note;
   bool short_window = false;
+  // The producer's stop rule certified rest from t_rest on (came_to_rest and
+  // t_rest given): the window need not prove rest by its own length.
+  bool certified = false;
 };
 
 Window RestWindow(const ImpactRecord& r, const FeatureExtractionOptions& o) {
@@ -227,6 +230,7 @@ Window RestWindow(const ImpactRecord& r, const FeatureExtractionOptions& o) {
   double t_from;
   if (r.t_rest_s) {
     t_from = *r.t_rest_s;
+    w.certified = r.came_to_rest.value_or(false);
     w.note = "at-rest window [t_rest, t_end] = [" + Num(t_from) + ", " + Num(t.back()) + "] s";
   } else {
     t_from = t.back() - o.rest_window_fraction * (t.back() - t.front());
@@ -281,14 +285,15 @@ Measured WindowMean(const std::vector<double>& t, const std::vector<double>& y, 
   const double n_eff = static_cast<double>(ys.size()) / cm.tau_int;
   const bool drifting = std::abs(drift) > kDriftSigmas * drift_se &&
                         std::abs(drift) > o.rest_drift_tolerance * std::abs(mean);
-  const bool too_few = !(n_eff >= kMinEffectiveSamples);
+  const bool too_few = !w.certified && !(n_eff >= kMinEffectiveSamples);
   *steady = !drifting && !too_few;
 
   Measured m = Good(mean, cm.std_error,
                     w.note + "; time-weighted mean of " + Num(static_cast<double>(ys.size())) +
                         " samples, error with tau_int = " + Num(cm.tau_int));
   if (w.short_window) MarkDoubtful(&m, "short at-rest window");
-  if (cm.tau_capped) MarkDoubtful(&m, "autocorrelation sum capped: error is a lower bound");
+  if (cm.tau_capped && !w.certified)
+    MarkDoubtful(&m, "autocorrelation sum capped: error is a lower bound");
   if (too_few)
     MarkDoubtful(&m, "not steady: the window holds only " + Num(n_eff) +
                          " independent samples (n/tau_int; at least " + Num(kMinEffectiveSamples) +

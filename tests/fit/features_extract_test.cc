@@ -253,6 +253,34 @@ TEST(FeatureExtraction, RunThatNeverCameToRestIsDoubtful) {
   EXPECT_TRUE(f.at_rest);
 }
 
+TEST(FeatureExtraction, AShortWindowIsGoodWhereTheProducerCertifiedRest) {
+  // Correlated noise at rest (AR(1), tau_int ~ 40) over a 0.2 s window: too
+  // few independent samples to prove rest by itself, but the producer's stop
+  // rule certified it (came_to_rest with t_rest), so f_res is good; without
+  // the certificate the same window is doubtful.
+  const ImpactCase c = Case(3, 60, 8, 0.45);
+  Synthetic s = MakeRecord(c, 0.0, 0.0, 11);
+  const double t_rest = *s.record.t_rest_s;
+  std::size_t n = 0;
+  while (n < s.record.t_s.size() && s.record.t_s[n] < t_rest + 0.2) ++n;
+  s.record.t_s.resize(n);
+  s.record.f_kN_per_m.resize(n);
+  s.record.h_m.resize(n);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  double e = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    e = 0.95 * e + 5.0 * nd(rng);
+    s.record.f_kN_per_m[i] += e;
+  }
+  const CaseFeatures certified = ExtractFeatures(s.record);
+  EXPECT_EQ(certified.f_res_kN_per_m.quality, Quality::kGood) << certified.f_res_kN_per_m.note;
+  s.record.came_to_rest.reset();
+  const CaseFeatures unknown = ExtractFeatures(s.record);
+  EXPECT_EQ(unknown.f_res_kN_per_m.quality, Quality::kDoubtful);
+  EXPECT_THAT(unknown.f_res_kN_per_m.note, HasSubstr("independent samples"));
+}
+
 TEST(FeatureExtraction, ImpulseNoteNamesTheWindow) {
   const Synthetic s = MakeRecord(Case(3, 60, 8, 0.45), 0.0, 0.0, 0);
   const CaseFeatures f = ExtractFeatures(s.record);

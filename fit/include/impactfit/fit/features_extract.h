@@ -118,7 +118,10 @@
 // errors and rest_drift_tolerance (2 %) of the mean, or the window holds
 // fewer than 10 independent samples (n/tau_int; a window on a half period of
 // a still-oscillating signal has tau_int ~ 20 and shows no significant drift,
-// yet proves nothing about rest). h_res likewise from h(t);
+// yet proves nothing about rest). The last test, and the doubt of a capped
+// autocorrelation sum, are waived where the producer certified rest (it
+// reports came_to_rest with t_rest: the DEM stop rule held the kinetic energy
+// below its threshold over the whole window). h_res likewise from h(t);
 // h_res* = h_res/h0; k_res* = f_res / (1/2 rho g h_res^2) (Eq. 3) with
 // rho = rho_s (1 - n0), f_res converted kN/m -> N/m, error by the delta
 // method; the worst quality of its inputs.
@@ -138,16 +141,15 @@
 // alpha0 = 90 deg, where t_bar = 0 and the ratio is undefined, and whenever
 // t_bar is within one smoothing width of the record start.
 //
-// Growth rate b (Eq. 17, OUR RECONSTRUCTION, see loading_function.h):
-//   h(t) = H - (H - h0) exp(-beta (t - t_b)),  t > t_bar,
-// fitted by Levenberg-Marquardt to the raw h samples from t_bar + w on (clear
-// of the smoothed kink at t_bar), with the asymptote H, beta [1/s] and the
-// anchor time t_b all free: an unfinished approach does not bias b through a
-// low window mean, and the error of the measured t_bar (a few ms) does not
-// leak into b (anchoring at the measured t_bar biased b by 4 SE in a test).
-// b = beta T (b is per unit t* = t/T), its error combining those of beta and
-// T. Missing without h(t), without t_bar or T, or when h_res - h0 is within
-// 3 noise sigmas (nothing grows); doubtful if the relative error exceeds 50 %.
+// Growth rate of h(t) (Eq. 17, reconstructed, see loading_function.h), in
+// the model's own form: h = h_res - (h_res - h0) exp(-beta (t - t_bar)) for
+// t >= t_bar, with t_bar from Eq. 2 (as in prediction, not the measured
+// crossing) and h_res the at-rest mean, so beta [1/s] is the one free
+// parameter (a coarse scan in log beta, then Levenberg-Marquardt on the raw h
+// samples from t_bar on). b = beta T (b is per unit t* = t/T); ExtractCaseFeatures
+// expresses it with the model fit's T. Missing without h(t) or h_res, or when
+// h_res - h0 is within 3 noise sigmas (nothing grows); doubtful if the
+// relative error exceeds 50 % or h_res is doubtful.
 //
 // Impulse: trapezoidal integral of f over the whole record [t0, t_end]; it
 // includes f_res (t_end - t_rest), so it depends on the record length, and
