@@ -146,6 +146,21 @@ CoefficientFile ReadCoefficientFile(const std::filesystem::path& path, bool allo
   if (std::isnan(out.set.material.k_p)) r.Fail("$.constants", "missing constant \"k_p\"");
   if (std::isnan(out.set.material.n_cr)) r.Fail("$.constants", "missing constant \"n_cr\"");
   if (std::isnan(out.set.material.u_m_m_per_s)) r.Fail("$.constants", "missing constant \"u_m\"");
+  if (doc.contains("u_m_by_n0")) {
+    const json& t = r.Member(doc["u_m_by_n0"], "$.u_m_by_n0", "table");
+    if (!t.is_array() || t.empty()) r.Fail("$.u_m_by_n0.table", "expected a non-empty list");
+    auto& table = out.set.material.u_m_by_n0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const std::string where = "$.u_m_by_n0.table[" + std::to_string(i) + "]";
+      const double n0 = r.Number(t[i], where, "n0");
+      const double u = r.Number(t[i], where, "u_m");
+      if (!(n0 > 0 && n0 < 1)) r.Fail(where + ".n0", "must be in (0, 1)");
+      if (!(u > 0) || !std::isfinite(u)) r.Fail(where + ".u_m", "must be a finite number > 0 (m/s)");
+      if (!table.empty() && !(n0 > table.back().first))
+        r.Fail(where + ".n0", "must increase along the table");
+      table.emplace_back(n0, u);
+    }
+  }
 
   const json& v = r.Member(doc, "$", "validity");
   fit::ValidityDomain& d = out.set.domain;
@@ -247,6 +262,14 @@ void WriteCoefficientFile(const std::filesystem::path& path, const CoefficientFi
   doc["constants"] = json::array({{{"name", "k_p"}, {"value", m.k_p}, {"unit", "-"}},
                                   {{"name", "n_cr"}, {"value", m.n_cr}, {"unit", "-"}},
                                   {{"name", "u_m"}, {"value", m.u_m_m_per_s}, {"unit", "m/s"}}});
+  if (!m.u_m_by_n0.empty()) {
+    json table = json::array();
+    for (const auto& [n0, u] : m.u_m_by_n0) table.push_back({{"n0", n0}, {"u_m", u}});
+    doc["u_m_by_n0"] = {{"unit", "m/s"},
+                        {"note", "u_m used by the fit per porosity (confined tests); predictions "
+                                 "interpolate linearly in n0 and take the end values beyond"},
+                        {"table", table}};
+  }
   const auto& d = file.set.domain;
   auto pair = [](const fit::Range& r) { return json::array({r.lo, r.hi}); };
   doc["validity"] = {{"Fr0_max", d.fr0_max},

@@ -39,4 +39,19 @@ const std::array<std::string_view, 7>& LawNames() {
   return laws;
 }
 
+double MaterialConstants::UmAt(double n0) const {
+  if (u_m_by_n0.empty()) return u_m_m_per_s;
+  if (n0 <= u_m_by_n0.front().first) return u_m_by_n0.front().second;
+  if (n0 >= u_m_by_n0.back().first) return u_m_by_n0.back().second;
+  for (std::size_t i = 1; i < u_m_by_n0.size(); ++i) {
+    const auto& [x1, y1] = u_m_by_n0[i];
+    if (n0 == x1) return y1;  // a node exactly (no rounding of the interpolation)
+    if (n0 < x1) {
+      const auto& [x0, y0] = u_m_by_n0[i - 1];
+      return y0 + (y1 - y0) * (n0 - x0) / (x1 - x0);
+    }
+  }
+  return u_m_by_n0.back().second;
+}
+
 }  // namespace impactfit::fit

@@ -13,7 +13,7 @@ std::optional<CurveComparison> Compare(const CaseFeatures& c, const CaseRecord& 
   try {
     CoefficientSet case_set = set;
     if (std::isfinite(c.u_m_m_per_s) && c.u_m_m_per_s > 0)
-      case_set.material.u_m_m_per_s = c.u_m_m_per_s;
+      case_set.material.SetCaseUm(c.u_m_m_per_s);
     const LoadingFunction lf(c.impact, case_set);
     std::optional<double> f_res;
     if (c.f_res_kN_per_m.usable()) f_res = c.f_res_kN_per_m.value;

@@ -1,6 +1,7 @@
 // The parts of law_fits.h that need no Ceres: the validity partition, the
 // printed table and the coefficient set for prediction.
 #include <algorithm>
+#include <map>
 #include <array>
 #include <cmath>
 #include <iomanip>
@@ -162,6 +163,21 @@ CoefficientSet FittedCoefficientSet(const FitChainResult& result, const Coeffici
   if (!all_have_l || first_l) out.domain.L_m = start.domain.L_m;
   if (first) {  // no case used: keep the start envelope
     out.domain = start.domain;
+  }
+  // The u_m the fit used, per porosity (the mean of the cases' own u_m at
+  // each n0), so that predictions use what the fit saw.
+  std::map<double, std::pair<double, int>> um;
+  for (const CaseFeatures& c : cases) {
+    if (!std::binary_search(used.begin(), used.end(), c.id)) continue;
+    if (!(std::isfinite(c.u_m_m_per_s) && c.u_m_m_per_s > 0)) continue;
+    auto& [sum, n] = um[c.impact.n0];
+    sum += c.u_m_m_per_s;
+    ++n;
+  }
+  if (!um.empty()) {
+    out.material.u_m_by_n0.clear();
+    for (const auto& [n0, acc] : um) out.material.u_m_by_n0.emplace_back(n0, acc.first / acc.second);
+    out.material.u_m_m_per_s = out.material.UmAt(0.45);
   }
   return out;
 }

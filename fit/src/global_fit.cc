@@ -44,7 +44,7 @@ double RmsNrmse(const std::vector<GlobalFitCase>& cases, const double* coef,
   int n = 0;
   for (const auto& c : cases) {
     MaterialConstants m = base;
-    m.u_m_m_per_s = c.u_m_m_per_s;
+    m.SetCaseUm(c.u_m_m_per_s);
     LoadingTerms<double> terms;
     if (ComputeTerms(c.impact, coef, m, ContactHeightShape::kExponential, &terms) != TermsStatus::kOk)
       continue;
@@ -97,7 +97,7 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
   std::vector<CaseCost*> keep;
   for (const auto& c : cases) {
     MaterialConstants m = start.material;
-    m.u_m_m_per_s = c.u_m_m_per_s;
+    m.SetCaseUm(c.u_m_m_per_s);
     const double wf = c.weight / std::sqrt(static_cast<double>(c.t_s.size()));
     const double wh = c.h_m.empty() ? 0.0 : c.weight / std::sqrt(static_cast<double>(c.h_m.size()));
     auto* cost = new ceres::DynamicAutoDiffCostFunction<CaseCost, kStride>(

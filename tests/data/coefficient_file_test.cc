@@ -8,6 +8,7 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/paths.h"
+#include "impactfit/fit/loading_function.h"
 
 namespace impactfit::data {
 namespace {
@@ -90,6 +91,39 @@ TEST_F(TempDir, RoundTrip) {
   ExpectInputError(p, "coefficient \"a2_quad\" has no value (a single alpha0 in the cases)");
   // Nothing but the destination is left in the folder.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(TempDir, UmPerPorosityIsWrittenReadAndUsedByPrediction) {
+  CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
+  EXPECT_TRUE(f.set.material.u_m_by_n0.empty());  // the published set: one u_m
+  EXPECT_EQ(f.set.material.UmAt(0.52), f.set.material.u_m_m_per_s);
+  f.set.material.u_m_by_n0 = {{0.40, 204.7}, {0.45, 152.4}, {0.50, 60.5}, {0.55, 35.7}};
+  const fs::path p = dir_ / "c.json";
+  WriteCoefficientFile(p, f);
+  const CoefficientFile g = ReadCoefficientFile(p);
+  ASSERT_EQ(g.set.material.u_m_by_n0.size(), 4u);
+  EXPECT_EQ(g.set.material.u_m_by_n0[2].second, 60.5);
+  EXPECT_DOUBLE_EQ(g.set.material.UmAt(0.475), 0.5 * (152.4 + 60.5));
+  EXPECT_EQ(g.set.material.UmAt(0.30), 204.7);  // end values beyond the table
+  EXPECT_EQ(g.set.material.UmAt(0.60), 35.7);
+  // Prediction at n0 = 0.5 uses the table's 60.5 m/s, not the single 160.
+  fit::ImpactCase c;
+  c.h0_m = 3;
+  c.alpha0_deg = 60;
+  c.u0_m_per_s = 8;
+  c.n0 = 0.5;
+  const fit::LoadingFunction with_table(c, g.set);
+  fit::CoefficientSet single = g.set;
+  single.material.SetCaseUm(60.5);
+  const fit::LoadingFunction with_single(c, single);
+  EXPECT_EQ(with_table.terms().u_r_m_per_s, with_single.terms().u_r_m_per_s);
+  EXPECT_EQ(with_table.terms().fr_um, with_single.terms().fr_um);
+  // A table whose n0 does not increase is refused with its place.
+  std::ifstream in(p);
+  auto doc = nlohmann::json::parse(in);
+  doc["u_m_by_n0"]["table"][1]["n0"] = 0.40;
+  const fs::path bad = Write("bad.json", doc.dump());
+  ExpectInputError(bad, "$.u_m_by_n0.table[1].n0");
 }
 
 TEST_F(TempDir, BadFilesNameFileAndKey) {

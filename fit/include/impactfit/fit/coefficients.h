@@ -15,6 +15,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace impactfit::fit {
 
@@ -64,10 +66,26 @@ const std::array<std::string_view, 7>& LawNames();
 // k_p follows from the residual friction angle phi' = 36 deg, n_cr is the
 // critical-state porosity, u_m the compression-wave velocity (all paper §2,
 // §3.1.2). Also data: they come from the same coefficient file.
+// u_m depends strongly on the porosity (a refit's confined tests measure it
+// per n0); a set may therefore carry a table of (n0, u_m), read by every
+// prediction through UmAt, so that a refitted set predicts with the u_m its
+// fit used. Without a table the single u_m holds for every n0 (the
+// published set: 160 m/s, measured at n0 = 0.45).
 struct MaterialConstants {
   double k_p = std::numeric_limits<double>::quiet_NaN();   // passive thrust coefficient [-]
   double n_cr = std::numeric_limits<double>::quiet_NaN();  // critical-state porosity [-]
   double u_m_m_per_s = std::numeric_limits<double>::quiet_NaN();  // compression-wave velocity
+  // (n0, u_m [m/s]) sorted by n0, distinct n0; empty: u_m_m_per_s for every n0.
+  std::vector<std::pair<double, double>> u_m_by_n0;
+
+  // u_m at porosity n0: linear interpolation in the table, its end values
+  // beyond it (the validity envelope flags such n0); u_m_m_per_s without one.
+  double UmAt(double n0) const;
+  // The one u_m of a case that carries its own (the table no longer applies).
+  void SetCaseUm(double u_m) {
+    u_m_m_per_s = u_m;
+    u_m_by_n0.clear();
+  }
 };
 
 // A closed interval [lo, hi].

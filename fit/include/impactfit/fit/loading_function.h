@@ -107,9 +107,10 @@ TermsStatus ComputeTerms(const ImpactCase& c, const T* coef, const MaterialConst
   const auto k = [coef](Coef id) -> const T& { return coef[Index(id)]; };
   t.shape = shape;
   t.fr0 = c.Froude();
-  t.fr_um = m.u_m_m_per_s / std::sqrt(c.g_m_per_s2 * c.h0_m);
+  const double u_m = m.UmAt(c.n0);
+  t.fr_um = u_m / std::sqrt(c.g_m_per_s2 * c.h0_m);
   t.psi0 = c.n0 - m.n_cr;
-  t.u_r_m_per_s = RarefactionVelocity(t.fr0, m.u_m_m_per_s, k(Coef::kUrCoeff), k(Coef::kUrExponent));
+  t.u_r_m_per_s = RarefactionVelocity(t.fr0, u_m, k(Coef::kUrCoeff), k(Coef::kUrExponent));
   if (!(t.u_r_m_per_s > 0.0)) return TermsStatus::kNonPositivePeriod;
   t.period_s = 2.0 * c.h0_m / t.u_r_m_per_s;
   t.t_bar_star = c.TBar_s() / t.period_s;
