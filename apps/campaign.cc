@@ -50,6 +50,7 @@
 #include "case_options.h"
 #include "commands.h"
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "sim_options.h"
 
 namespace impactfit::apps {
@@ -82,6 +83,7 @@ int PlanCampaign(const CampaignConfig& cfg) {
 int RunCampaign(const CampaignConfig& cfg) {
   if (cfg.plan) return PlanCampaign(cfg);
   if (cfg.output.empty()) throw InputError("-o/--output: required (the output folder), unless --plan");
+  data::CheckOutputFolder("-o", cfg.output);
   if (!cfg.ns_per_particle_step.empty() || !cfg.steps_ratio.empty())
     throw InputError("--ns-per-particle-step and --steps-ratio: only with --plan");
   if (cfg.mpi) {
@@ -136,7 +138,11 @@ void AddCampaignCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--jobs", cfg->jobs,
                   "Cases run at once: auto (default: a case of >= 25,000 grains alone on all cores, "
                   "the others one per core) or N (N at once, each on cores/N threads)");
-  cmd->add_flag("--resume", cfg->resume, "Skip cases whose dataset is already complete");
+  cmd->add_flag("--resume", cfg->resume,
+                "Skip cases whose dataset is already complete (refused if one was run with other "
+                "options)");
+  cmd->add_flag("--force-resume", cfg->force_resume,
+                "--resume even if finished cases were run with other options (keeps them)");
   cmd->add_flag("--mpi", cfg->mpi,
                 "Distribute the cases over MPI ranks (run under mpirun/srun; rank 0 coordinates)");
   cmd->add_flag("--plan", cfg->plan,
@@ -152,7 +158,10 @@ void AddCampaignCommand(CLI::App& app, Runner* runner) {
   cmd->get_option("--um")->description(
       "Compression-wave velocity u_m [m/s] recorded in every case; skips the confined tests "
       "(default: one confined test per porosity)");
-  cmd->callback([cfg, runner] { *runner = [cfg] { return RunCampaign(*cfg); }; });
+  cmd->callback([cfg, runner] {
+    if (cfg->force_resume) cfg->resume = true;
+    *runner = [cfg] { return RunCampaign(*cfg); };
+  });
 }
 
 }  // namespace impactfit::apps

@@ -29,6 +29,9 @@ struct CampaignConfig {
   std::string jobs = "auto";  // "auto" or a whole number >= 1
   double wide_particles = kWideCaseParticles;  // --jobs auto's threshold (not an option: tests lower it)
   bool resume = false;
+  // --force-resume: --resume even when finished cases were run with other
+  // options (the mismatch check is skipped; the folder then mixes them).
+  bool force_resume = false;
   bool mpi = false;  // distribute the cases over MPI ranks (campaign_mpi.cc)
   // --plan: print the cost of every case and the totals (campaign_plan.h), run nothing.
   bool plan = false;

@@ -10,6 +10,7 @@
 
 #include "confined_run.h"
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/scene/scene_config.h"
@@ -38,16 +39,77 @@ std::optional<double> ProvenanceNumber(const data::Dataset& ds, const char* key)
   return std::nullopt;
 }
 
+std::string Fmt(double v) { return scene::FormatNumber(v); }
+
+// Removes the temporaries of dead processes only (a live one's is its own).
 void RemoveStaleTemps(const fs::path& dir, const std::string& file) {
-  const std::string prefix = "." + file + ".tmp.";
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind(prefix, 0) == 0) fs::remove(e.path(), ec);
-  }
+  data::RemoveStaleTemps(dir / file);
 }
 
-std::string Fmt(double v) { return scene::FormatNumber(v); }
+// The settings of a finished case that change its results, against this
+// run's plan: "" when they agree, else "<option> = <stored> in <file>, this
+// run gives <value>".
+std::string ResumeMismatch(const data::Dataset& ds, const SimulationPlan& plan,
+                           const std::string& file) {
+  const data::ConfigMap& c = ds.config;
+  auto text = [&c](const char* key) -> std::string {
+    const auto it = c.find(key);
+    if (it == c.end()) return "(none)";
+    if (const auto* s = std::get_if<std::string>(&it->second)) return *s;
+    if (const auto* i = std::get_if<std::int64_t>(&it->second)) return std::to_string(*i);
+    return Fmt(std::get<double>(it->second));
+  };
+  auto number = [&c](const char* key) -> std::optional<double> {
+    const auto it = c.find(key);
+    if (it == c.end()) return std::nullopt;
+    if (const auto* d = std::get_if<double>(&it->second)) return *d;
+    if (const auto* i = std::get_if<std::int64_t>(&it->second)) return static_cast<double>(*i);
+    return std::nullopt;
+  };
+  auto differs = [&](const char* key, double now) {
+    const auto stored = number(key);
+    return !stored || *stored != now;
+  };
+  auto say = [&](const std::string& option, const char* key, const std::string& now) {
+    return option + " = " + text(key) + " in " + file + ", this run gives " + now;
+  };
+  const SimulationRequest& q = plan.request;
+  if (text("preset") != plan.preset.name) return say("--preset", "preset", plan.preset.name);
+  const std::pair<const char*, double> inputs[] = {{"h0_m", q.h0_m},
+                                                   {"alpha0_deg", q.alpha0_deg},
+                                                   {"u0_m_per_s", q.u0_m_per_s},
+                                                   {"n0", q.n0},
+                                                   {"L_m", q.L_m}};
+  for (const auto& [key, now] : inputs)
+    if (differs(key, now)) return say(std::string("the campaign row's ") + key, key, Fmt(now));
+  if (differs("seed", static_cast<double>(plan.scene.seed)))
+    return say("--seed", "seed", std::to_string(plan.scene.seed));
+  if (differs("D_m", plan.scene.D_m)) return say("--D", "D_m", Fmt(plan.scene.D_m));
+  const std::string rule(dem::ToString(plan.settings.engine.material.stiffness_rule));
+  if (text("material.stiffness_rule") != rule)
+    return say("--stiffness-rule", "material.stiffness_rule", rule);
+  if (differs("time_step_safety", plan.settings.engine.time_step_safety))
+    return say("--time-step-safety", "time_step_safety", Fmt(plan.settings.engine.time_step_safety));
+  if (differs("output_interval_s", plan.settings.engine.output_interval_s))
+    return say("--output-interval", "output_interval_s", Fmt(plan.settings.engine.output_interval_s));
+  if (differs("width_factor", plan.scene.width_factor))
+    return say("--width-factor", "width_factor", Fmt(plan.scene.width_factor));
+  if (differs("end_time_s", plan.rules.end_time_s))
+    return say("--t-end", "end_time_s", Fmt(plan.rules.end_time_s));
+  if (differs("stop_at_rest", q.stop_at_rest ? 1.0 : 0.0))
+    return say("--no-stop-at-rest (stop_at_rest)", "stop_at_rest", q.stop_at_rest ? "1" : "0");
+  if (differs("effective_length_m", plan.scene.L_m))
+    return say("--effective-length (effective_length_m)", "effective_length_m", Fmt(plan.scene.L_m));
+  const bool stored_um = text("u_m_source") == "--um";
+  if (q.u_m_m_per_s) {
+    if (!stored_um || differs("u_m_m_per_s", *q.u_m_m_per_s))
+      return say("--um", "u_m_m_per_s", Fmt(*q.u_m_m_per_s));
+  } else if (stored_um) {
+    return say("--um", "u_m_m_per_s", "none (a confined test)");
+  }
+  return "";
+}
+
 
 std::string Fixed(double v, int digits) {
   std::ostringstream o;
@@ -92,7 +154,7 @@ std::vector<data::CampaignCase> SelectCases(const std::vector<data::CampaignCase
   std::set<std::string> seen;
   for (const std::string& key : SplitList(cases)) {
     try {
-      const data::CampaignCase& c = data::FindCase(all, key, campaign_path);
+      const data::CampaignCase& c = data::FindCase(all, key, campaign_path, "--cases");
       if (seen.insert(c.id).second) out.push_back(c);
     } catch (const InputError& e) {
       errors->Add(e.what());
@@ -112,6 +174,7 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
                             setup.campaign_path, &v);
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   setup.cores = static_cast<int>(cores);
+  setup.force_resume = cfg.force_resume;
   long long jobs = 0;
   const bool auto_jobs = cfg.jobs == "auto";
   if (auto_jobs) {
@@ -120,9 +183,11 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
     try {
       std::size_t used = 0;
       jobs = std::stoll(cfg.jobs, &used);
-      if (used != cfg.jobs.size() || jobs < 1) throw std::invalid_argument("");
+      if (used != cfg.jobs.size() || jobs < 1 || jobs > kMaxThreads)
+        throw std::invalid_argument("");
     } catch (const std::exception&) {
-      v.Add("--jobs = '" + cfg.jobs + "': must be auto or an integer >= 1");
+      v.Add("--jobs = '" + cfg.jobs + "': must be auto or an integer in [1, " +
+            std::to_string(kMaxThreads) + "]");
       jobs = 1;
     }
   }
@@ -318,9 +383,15 @@ TaskOutcome RunTask(const CampaignSetup& setup, const TaskAssignment& a) {
 CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& runners)
     : setup_(setup) {
   const fs::path& dir = setup.dir;
+  data::CheckOutputFolder("-o", dir);
+  if (data::SameFile(setup.campaign_path, dir / "index.csv"))
+    throw InputError("-o = '" + dir.string() + "': its index.csv is the campaign file " +
+                     setup.campaign_path.string() + "; choose another folder");
+  lock_ = std::make_unique<data::FolderLock>(dir, "-o");  // creates the folder
+  if (!lock_->stale_owner().empty())
+    std::cout << "note: took over the stale lock of " << lock_->stale_owner()
+              << " (no longer running)\n";
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) throw InputError("-o = " + dir.string() + ": cannot create the folder");
   if (!setup.confined.empty()) {
     fs::create_directories(setup.WaveDir(), ec);
     if (!fs::is_directory(setup.WaveDir()))
@@ -377,14 +448,25 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
     const fs::path path = setup.CaseFile(i);
     if (setup.resume && data::IsCompleteDataset(path)) {
       row.status = "complete";
+      std::optional<data::Dataset> read;
       try {
-        const data::Dataset ds = data::ReadDataset(path);
+        read = data::ReadDataset(path);
+      } catch (const std::exception&) {
+        row.status = "pending";
+      }
+      if (read && !setup.force_resume) {
+        const std::string why = ResumeMismatch(*read, setup.plans[i], row.file);
+        if (!why.empty())
+          throw InputError("--resume: " + why +
+                           "; resume with the options of the finished cases, give "
+                           "--force-resume to keep them anyway, or choose another -o");
+      }
+      if (read) {
+        const data::Dataset& ds = *read;
         row.wall_s = ProvenanceNumber(ds, "wall_s");
         row.f_max_kN_per_m = ProvenanceNumber(ds, "f_max_kN_per_m");
         row.f_res_kN_per_m = ProvenanceNumber(ds, "f_res_kN_per_m");
         if (ds.stop_reason == "blow-up") row.status = "pending";  // run it again
-      } catch (const std::exception&) {
-        row.status = "pending";
       }
     }
     if (row.status == "pending") {

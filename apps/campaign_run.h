@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -24,6 +25,7 @@
 #include "campaign.h"
 #include "campaign_schedule.h"
 #include "impactfit/data/campaign_index.h"
+#include "impactfit/data/folder_lock.h"
 #include "impactfit/data/wave_speed_file.h"
 #include "impactfit/impact/confined_test.h"
 #include "simulation.h"
@@ -43,6 +45,7 @@ struct CampaignSetup {
   double wide_particles = 0;  // 0: no case is wide
   std::vector<bool> wide;  // per case
   bool resume = false;
+  bool force_resume = false;
   std::vector<data::CampaignCase> cases;
   std::vector<SimulationPlan> plans;  // per case
   std::vector<CostEstimate> costs;    // per case
@@ -98,6 +101,9 @@ class CampaignLedger {
  public:
   // Creates the folders, scans them (--resume), removes stale temporary
   // files of the tasks to run, writes both indexes, prints the header lines
+  // (after locking the folder: InputError naming the holder if another
+  // command holds it; and, with --resume, InputError naming the option in
+  // which a finished case differs from this run, unless --force-resume)
   // ("... ; preset P, <runners>").
   CampaignLedger(const CampaignSetup& setup, const std::string& runners);
 
@@ -113,6 +119,8 @@ class CampaignLedger {
   void WriteIndexes();
   void Print(const std::string& line, const std::string& worker);
 
+  // Held for the ledger's life: no other command writes into the folder.
+  std::unique_ptr<data::FolderLock> lock_;
   const CampaignSetup& setup_;
   std::vector<data::CampaignIndexRow> rows_;
   std::vector<data::WaveSpeedIndexRow> wave_rows_;

@@ -1,11 +1,14 @@
 #include "confined_run.h"
 
+#include <cstdio>
 #include <optional>
 
 #include "case_options.h"
 #include "impactfit/core/error.h"
 #include "impactfit/dem/config.h"
 #include "impactfit/impact/presets.h"
+#include "impactfit/scene/scene_config.h"
+#include "sim_options.h"
 
 namespace impactfit::apps {
 namespace {
@@ -102,9 +105,20 @@ impact::ConfinedTestConfig ResolveConfinedTest(const ConfinedTestOptions& c) {
     else
       t.engine.material.stiffness_rule = *rule;
   }
-  if (const auto th = Integer(v, "--threads", c.threads, 0, 256)) t.engine.threads = static_cast<int>(*th);
+  if (const auto th = Integer(v, "--threads", c.threads, 0, kMaxThreads)) t.engine.threads = static_cast<int>(*th);
   if (const auto sd = Integer(v, "--seed", c.seed, 0, 1'000'000'000'000LL))
     t.scene.seed = static_cast<std::uint64_t>(*sd);
+  v.ThrowIfAny();
+  // The wave-front stations need room: say so in terms of --L (and --h0)
+  // rather than through the test's internal settings.
+  const double L_min =
+      (t.first_station_distance_m + 2.0 * t.slab_half_width_m) / t.last_station_fraction;
+  if (!(t.scene.L_m > L_min)) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.4g", L_min);
+    v.Add("--L = " + (c.L.empty() ? scene::FormatNumber(t.scene.L_m) : c.L) + "; must be > " + b +
+          " m (room for the wave-front stations)");
+  }
   v.ThrowIfAny();
   if (c.D.empty() && preset->shrink_D_for_n0) {
     impact::Preset rule;  // D = the preset's, reduced until n0 >= n_min(D) + margin

@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/particle_export.h"
 
@@ -17,6 +18,7 @@ namespace {
 
 struct ExportConfig {
   std::string input, output, format = "csv";
+  bool output_given = false;
 };
 
 std::optional<double> ConfigNumber(const data::Dataset& ds, const char* key) {
@@ -33,9 +35,10 @@ int RunExport(const ExportConfig& cfg) {
   else if (cfg.format == "vtk") ext = ".vtk";
   else
     throw InputError("--format = '" + cfg.format + "'; must be csv, lammps-data or vtk");
-  const data::Dataset ds = data::ReadDataset(cfg.input);
   std::filesystem::path out = cfg.output;
-  if (out.empty()) out = std::filesystem::path(cfg.input).replace_extension(ext);
+  if (!cfg.output_given) out = std::filesystem::path(cfg.input).replace_extension(ext);
+  data::CheckOutputFile(cfg.output_given ? "-o" : "the default output", out, {cfg.input});
+  const data::Dataset ds = data::ReadDataset(cfg.input);
   if (cfg.format == "csv") {
     data::WriteTimeSeriesCsv(out, ds.series);
     std::cout << out.string() << ": " << ds.series.t_s.size() << " samples\n";
@@ -77,9 +80,13 @@ void AddExportCommand(CLI::App& app, Runner* runner) {
   CLI::App* cmd = app.add_subcommand(
       "export", "Export a dataset: time series (csv), initial packing (lammps-data, vtk)");
   cmd->add_option("input", cfg->input, "Dataset (HDF5)")->required();
-  cmd->add_option("-o,--output", cfg->output, "Output file (default: RUN.csv / .data / .vtk)");
+  CLI::Option* output =
+      cmd->add_option("-o,--output", cfg->output, "Output file (default: RUN.csv / .data / .vtk)");
   cmd->add_option("--format", cfg->format, "csv (default), lammps-data or vtk");
-  cmd->callback([cfg, runner] { *runner = [cfg] { return RunExport(*cfg); }; });
+  cmd->callback([cfg, runner, output] {
+    cfg->output_given = output->count() > 0;
+    *runner = [cfg] { return RunExport(*cfg); };
+  });
 }
 
 }  // namespace impactfit::apps

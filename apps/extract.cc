@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "feature_sources.h"
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/features_csv.h"
 #include "impactfit/data/paths.h"
@@ -39,6 +40,14 @@ int RunExtract(const ExtractConfig& cfg) {
     settings.default_u_m_m_per_s = data::ReadCoefficientFile(path).set.material.u_m_m_per_s;
   }
   const auto files = ExpandInputs(cfg.inputs);
+  {
+    std::vector<std::filesystem::path> inputs = files;
+    if (!cfg.coeffs.empty()) inputs.emplace_back(cfg.coeffs);
+    data::CheckOutputFile("-o", cfg.output, inputs);
+  }
+  for (const auto& f : files)
+    if (f.extension() == ".csv")
+      throw InputError(f.string() + ": extract reads datasets (.h5), not feature tables");
   std::vector<fit::CaseFeatures> features;
   std::printf("%-12s %-7s %7s %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", "id", "source", "Fr0",
               "f_p", "t_p", "T", "f_res", "h_res", "k_res*", "t_bar", "b", "c1", "c2");

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <iostream>
+#include <map>
 
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/features_csv.h"
 #include "impactfit/fit/extract_case.h"
@@ -72,10 +74,22 @@ fit::CaseFeatures ExtractDatasetFeatures(const fs::path& h5, const ExtractionSet
 
 std::vector<fit::CaseFeatures> LoadFeatures(const std::vector<fs::path>& files,
                                             const ExtractionSettings& settings) {
+  // Each file once, each feature-table case once: a case counted twice would
+  // shrink every standard error.
+  for (std::size_t i = 0; i < files.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (data::SameFile(files[i], files[j]))
+        throw InputError(files[i].string() + ": given twice (also as " + files[j].string() +
+                         "); each input may appear once");
   std::vector<fit::CaseFeatures> all;
+  std::map<std::string, std::string> table_of_id;
   for (const auto& f : files) {
     if (f.extension() == ".csv") {
       auto rows = data::ReadFeaturesCsv(f);
+      for (const auto& r : rows)
+        if (const auto [it, fresh] = table_of_id.emplace(r.id, f.string()); !fresh)
+          throw InputError(f.string() + ": case id \"" + r.id + "\" is also in " + it->second +
+                           "; each case may appear once");
       all.insert(all.end(), rows.begin(), rows.end());
     } else {
       all.push_back(ExtractDatasetFeatures(f, settings));

@@ -2,6 +2,8 @@
 // over per-case features, with standard errors, 95 % intervals, an optional
 // case bootstrap and validity-domain checks; writes COEFFS.json for
 // `predict --coeffs`.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -12,6 +14,7 @@
 #include "commands.h"
 #include "feature_sources.h"
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/fit/cross_validation.h"
@@ -31,34 +34,61 @@ struct FitConfig {
   bool include_outside = false;
   bool cross_validate = false;
   bool global = false;
+  bool output_given = false;
 };
+
+std::string Num(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
 
 int RunFit(const FitConfig& cfg) {
   Violations v;
   fit::LawFitOptions opt;
   opt.laws = cfg.laws;
+  {
+    const auto& names = fit::LawNames();
+    std::string all;
+    for (const auto& n : names) all += (all.empty() ? "" : ",") + std::string(n);
+    for (const auto& law : cfg.laws)
+      if (std::find(names.begin(), names.end(), law) == names.end())
+        v.Add("--laws = " + law + ": must be among " + all);
+  }
   opt.loss = cfg.loss == "huber"    ? fit::RobustLoss::kHuber
              : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
                                     : fit::RobustLoss::kNone;
-  auto number = [&v](const std::string& option, const std::string& text) {
+  // Each option is checked once, by its own name; a value that does not
+  // parse is reported without further consequences.
+  auto number = [&v](const std::string& option, const std::string& text) -> std::optional<double> {
     try {
       return ParseNumberOption(option, text);
     } catch (const InputError& e) {
       v.Add(e.what());
-      return 0.0;
+      return std::nullopt;
     }
   };
-  opt.loss_scale = number("--loss-scale", cfg.loss_scale);
-  const double boot = number("--bootstrap", cfg.bootstrap);
-  const double seed = number("--seed", cfg.seed);
-  if (boot != static_cast<double>(static_cast<long long>(boot)) || boot < 0)
-    v.Add("--bootstrap = " + cfg.bootstrap + ": must be a whole number >= 0");
-  if (seed != static_cast<double>(static_cast<long long>(seed)) || seed < 0)
-    v.Add("--seed = " + cfg.seed + ": must be a whole number >= 0");
-  opt.bootstrap_resamples = static_cast<int>(boot);
-  opt.seed = static_cast<std::uint64_t>(seed);
+  auto whole = [&v, &number](const std::string& option, const std::string& text, double hi) {
+    const auto x = number(option, text);
+    if (!x) return 0.0;
+    if (*x != std::floor(*x) || *x < 0 || *x > hi) {
+      v.Add(option + " = " + text + ": must be a whole number in [0, " + Num(hi) + "]");
+      return 0.0;
+    }
+    return *x;
+  };
+  if (const auto s = number("--loss-scale", cfg.loss_scale)) {
+    if (!(*s > 0)) v.Add("--loss-scale = " + cfg.loss_scale + ": must be > 0");
+    else opt.loss_scale = *s;
+  }
+  opt.bootstrap_resamples = static_cast<int>(whole("--bootstrap", cfg.bootstrap, 1e6));
+  opt.seed = static_cast<std::uint64_t>(whole("--seed", cfg.seed, 1e12));
   opt.include_outside = cfg.include_outside;
-  if (!cfg.um.empty()) opt.u_m_m_per_s = number("--um", cfg.um);
+  if (!cfg.um.empty())
+    if (const auto um = number("--um", cfg.um)) {
+      if (!(*um > 0 && *um <= 10000)) v.Add("--um = " + cfg.um + ": must be in (0, 10000] (m/s)");
+      else opt.u_m_m_per_s = *um;
+    }
   std::map<std::string, double> weight_of;
   for (const auto& w : cfg.weights) {
     const auto eq = w.find('=');
@@ -66,15 +96,35 @@ int RunFit(const FitConfig& cfg) {
       v.Add("--weight = " + w + ": must be SOURCE=WEIGHT, e.g. flume=2");
       continue;
     }
-    weight_of[w.substr(0, eq)] = number("--weight " + w.substr(0, eq), w.substr(eq + 1));
+    const std::string source = w.substr(0, eq);
+    if (!data::ParseDatasetSource(source)) {
+      v.Add("--weight = " + w + ": SOURCE must be dem, flume, field or synthetic");
+      continue;
+    }
+    if (const auto x = number("--weight " + source, w.substr(eq + 1))) {
+      if (!(*x > 0)) v.Add("--weight = " + w + ": WEIGHT must be > 0");
+      else weight_of[source] = *x;
+    }
   }
+  v.ThrowIfAny();
   for (auto& m : opt.Validate()) v.Add(std::move(m));
   v.ThrowIfAny();
 
   const std::filesystem::path start_path =
       cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs);
-  const fit::CoefficientSet start = data::ReadCoefficientFile(start_path).set;
   const auto files = ExpandInputs(cfg.inputs);
+  if (cfg.output_given) {
+    std::vector<std::filesystem::path> inputs = files;
+    inputs.push_back(start_path);
+    data::CheckOutputFile("-o", cfg.output, inputs);
+  }
+  if (cfg.cross_validate || cfg.global)
+    for (const auto& f : files)
+      if (f.extension() != ".h5")
+        throw InputError(f.string() + ": " +
+                         (cfg.cross_validate ? std::string("--cross-validate") : std::string("--global")) +
+                         " needs datasets (.h5) with their records, not feature tables");
+  const fit::CoefficientSet start = data::ReadCoefficientFile(start_path).set;
   ExtractionSettings settings;
   settings.default_u_m_m_per_s = opt.u_m_m_per_s.value_or(start.material.u_m_m_per_s);
   std::vector<fit::CaseFeatures> cases = LoadFeatures(files, settings);
@@ -93,12 +143,6 @@ int RunFit(const FitConfig& cfg) {
   source << "impactfit fit (" << result.cases_in << " cases";
   for (const auto& f : files) source << ", " << f.filename().string();
   source << ")";
-  if (!cfg.output.empty()) {
-    const fit::CoefficientSet fitted =
-        fit::FittedCoefficientSet(result, start, cases, source.str().substr(0, 2000));
-    data::WriteFitResultFile(cfg.output, result, fitted);
-    std::printf("wrote %s\n", cfg.output.c_str());
-  }
   if (cfg.cross_validate || cfg.global) {
     const CaseCurves curves =
         LoadCurves(files, cases, settings.default_u_m_m_per_s, "--cross-validate and --global");
@@ -108,6 +152,14 @@ int RunFit(const FitConfig& cfg) {
       const fit::CoefficientSet staged = fit::FittedCoefficientSet(result, start, cases, "staged");
       std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves.curves, staged), staged);
     }
+  }
+  // Written last: a later failure (bad input found by --cross-validate or
+  // --global) leaves no coefficient file behind.
+  if (cfg.output_given) {
+    const fit::CoefficientSet fitted =
+        fit::FittedCoefficientSet(result, start, cases, source.str().substr(0, 2000));
+    data::WriteFitResultFile(cfg.output, result, fitted);
+    std::printf("wrote %s\n", cfg.output.c_str());
   }
   // Exit 1 when a fit failed to converge or when the data identified no
   // coefficient at all; a law the data cannot inform is a result (exit 0).
@@ -123,7 +175,8 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("inputs", cfg->inputs,
                   "Datasets (.h5), feature tables (.csv from `impactfit extract`), or folders of them")
       ->required();
-  cmd->add_option("-o,--output", cfg->output, "Coefficient file to write (JSON; predict --coeffs)");
+  CLI::Option* output =
+      cmd->add_option("-o,--output", cfg->output, "Coefficient file to write (JSON; predict --coeffs)");
   cmd->add_option("--laws", cfg->laws, "Laws to fit (default all): a1,kres,cn,b,ur,c1,c2")
       ->delimiter(',');
   cmd->add_option("--bootstrap", cfg->bootstrap, "Case-bootstrap resamples (default 0)");
@@ -143,7 +196,10 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--weight", cfg->weights, "Per-source weight, e.g. --weight flume=2")
       ->delimiter(',');
   cmd->add_option("--coeffs", cfg->coeffs, "Start/published coefficient file (default published)");
-  cmd->callback([cfg, runner] { *runner = [cfg] { return RunFit(*cfg); }; });
+  cmd->callback([cfg, runner, output] {
+    cfg->output_given = output->count() > 0;
+    *runner = [cfg] { return RunFit(*cfg); };
+  });
 }
 
 }  // namespace impactfit::apps

@@ -1,11 +1,13 @@
 // `impactfit ingest`: a measured flume or field record (CSV + metadata) into
 // an ImpactFit dataset (HDF5), with optional pre-processing.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "case_options.h"
 #include "commands.h"
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/ingest.h"
 #include "impactfit/data/measurement_meta.h"
@@ -64,6 +66,13 @@ int RunIngest(const IngestConfig& cfg) {
   }
   pre.resample_dt_s = Opt("--resample-dt", cfg.resample_dt, &v);
   for (auto& m : pre.Validate()) v.Add(std::move(m));
+  try {
+    std::vector<std::filesystem::path> inputs{cfg.csv};
+    if (!cfg.meta.empty()) inputs.emplace_back(cfg.meta);
+    data::CheckOutputFile("-o", cfg.output, inputs);
+  } catch (const InputError& e) {
+    v.Add(e.what());
+  }
   v.ThrowIfAny();
 
   const data::MeasurementMetadata meta =

@@ -1,6 +1,8 @@
 // `impactfit predict`: the published (or a refitted) loading function for one
 // case, as a summary (text or --json) and optionally a CSV curve.
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -8,6 +10,7 @@
 #include "case_options.h"
 #include "commands.h"
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/curve_csv.h"
 #include "impactfit/fit/loading_function.h"
 #include "impactfit/fit/validity.h"
@@ -20,15 +23,49 @@ struct PredictConfig {
   CaseOptions inputs;
   std::string t_end, dt = "1e-3", output, shape = "exponential";
   bool json = false;
+  bool output_given = false;  // -o given (possibly empty: refused)
 };
 
+// At least this many samples per oscillation period T: fewer cannot show
+// the curve (its peak, impulse and decay would be artefacts of the sampling).
+constexpr double kMinSamplesPerPeriod = 20;
+// Fr0 = u0/sqrt(g h0) above this is no granular flow (rock avalanches reach
+// ~20); the loading function would give meaningless numbers.
+constexpr double kMaxFroude = 100;
+
 int RunPredict(const PredictConfig& cfg) {
+  if (cfg.output_given) {
+    std::vector<std::filesystem::path> inputs;
+    if (!cfg.inputs.coeffs.empty()) inputs.emplace_back(cfg.inputs.coeffs);
+    if (!cfg.inputs.campaign.empty()) inputs.emplace_back(cfg.inputs.campaign);
+    data::CheckOutputFile("-o", cfg.output, inputs);
+  }
   const ResolvedCase rc = ResolveCase(cfg.inputs);
   const double dt = ParseNumberOption("--dt", cfg.dt);
   if (!(dt > 0.0)) throw InputError("--dt = " + cfg.dt + ": must be > 0 (s)");
+  const double fr0 = rc.impact.Froude();
+  if (!(fr0 <= kMaxFroude)) {
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "u0 = %g: gives Fr0 = u0/sqrt(g h0) = %.4g; must be in (0, %g] m/s here "
+                  "(Fr0 <= %g at h0 = %g m)",
+                  rc.impact.u0_m_per_s, fr0,
+                  kMaxFroude * std::sqrt(rc.impact.g_m_per_s2 * rc.impact.h0_m), kMaxFroude,
+                  rc.impact.h0_m);
+    throw InputError(b);
+  }
   const auto shape = cfg.shape == "hyperbolic" ? fit::ContactHeightShape::kHyperbolic
                                                : fit::ContactHeightShape::kExponential;
   const fit::LoadingFunction lf(rc.impact, rc.coefficients, shape);
+  const double period = lf.terms().period_s;
+  if (!(dt <= period / kMinSamplesPerPeriod)) {
+    char b[256];
+    std::snprintf(b, sizeof b,
+                  "--dt = %s: must be in (0, %.4g] s, T/%g with the oscillation period T = %.4g s "
+                  "(fewer samples per period cannot resolve the curve)",
+                  cfg.dt.c_str(), period / kMinSamplesPerPeriod, kMinSamplesPerPeriod, period);
+    throw InputError(b);
+  }
   double t_end = 0;
   if (cfg.t_end.empty()) {
     t_end = lf.SettleTime_s();
@@ -40,7 +77,7 @@ int RunPredict(const PredictConfig& cfg) {
   lf.Sample(t_end, dt, &curve);
   const fit::PredictionSummary s = lf.Summarize(curve);
   const fit::ValidityReport validity = fit::CheckValidity(rc.impact, rc.coefficients.domain);
-  if (!cfg.output.empty()) data::WriteCurveCsv(cfg.output, curve);
+  if (cfg.output_given) data::WriteCurveCsv(cfg.output, curve);
 
   if (cfg.json) {
     nlohmann::json j = {{"case", rc.label},
@@ -112,12 +149,16 @@ void AddPredictCommand(CLI::App& app, Runner* runner) {
                   "End time [s] (default: when the decay function xi < 1e-3 and the contact "
                   "height has grown within 1e-3 of h_res)");
   cmd->add_option("--dt", cfg->dt, "Sampling step [s] (default 1e-3)");
-  cmd->add_option("-o,--output", cfg->output, "Write the curve as CSV (t_s,force_kN_per_m)");
+  CLI::Option* output =
+      cmd->add_option("-o,--output", cfg->output, "Write the curve as CSV (t_s,force_kN_per_m)");
   cmd->add_option("--contact-height", cfg->shape,
                   "Shape of the reconstructed Eq. 17: exponential (default) or hyperbolic")
       ->check(CLI::IsMember({"exponential", "hyperbolic"}));
   cmd->add_flag("--json", cfg->json, "Print the summary as JSON");
-  cmd->callback([cfg, runner] { *runner = [cfg] { return RunPredict(*cfg); }; });
+  cmd->callback([cfg, runner, output] {
+    cfg->output_given = output->count() > 0;
+    *runner = [cfg] { return RunPredict(*cfg); };
+  });
 }
 
 }  // namespace impactfit::apps

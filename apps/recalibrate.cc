@@ -22,12 +22,14 @@
 #include <thread>
 
 #include "campaign.h"
+#include "campaign_run.h"
 #include "case_options.h"
 #include "commands.h"
 #include "feature_sources.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
+#include "impactfit/data/folder_lock.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/cross_validation_csv.h"
 #include "impactfit/data/dataset.h"
@@ -38,6 +40,7 @@
 #include "impactfit/fit/global_fit.h"
 #include "impactfit/fit/law_fits.h"
 #include "recalibration_report.h"
+#include "sim_options.h"
 
 namespace impactfit::apps {
 namespace {
@@ -46,7 +49,8 @@ namespace fs = std::filesystem;
 struct RecalibrateConfig {
   std::string campaign, cases, output, jobs, bootstrap = "200", seed = "1", coeffs, loss = "none";
   RunOptions run;
-  bool resume = false, include_outside = false, global = false, no_cross_validation = false;
+  bool resume = false, force_resume = false, include_outside = false, global = false,
+       no_cross_validation = false;
 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -58,14 +62,16 @@ void Stage(int k, const char* what) {
 }
 
 long long WholeNumber(const std::string& option, const std::string& text, long long min,
-                      Violations* v, const char* alternatives = "") {
+                      long long max, Violations* v, const char* alternatives = "") {
   try {
     const double x = ParseNumberOption(option, text);
-    if (x != static_cast<double>(static_cast<long long>(x)) || x < static_cast<double>(min))
+    if (x != static_cast<double>(static_cast<long long>(x)) || x < static_cast<double>(min) ||
+        x > static_cast<double>(max))
       throw InputError("");
     return static_cast<long long>(x);
   } catch (const InputError&) {
-    v->Add(option + " = " + text + ": must be " + alternatives + "a whole number >= " + std::to_string(min));
+    v->Add(option + " = " + text + ": must be " + alternatives + "a whole number in [" +
+           std::to_string(min) + ", " + std::to_string(max) + "]");
     return min;
   }
 }
@@ -107,6 +113,12 @@ std::vector<fit::CaseFeatures> ExtractAll(std::vector<fs::path>* files_in_out,
   return cases;
 }
 
+int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
+            const fit::CoefficientSet& published, const std::string& waived,
+            const fs::path& campaign_path, const fs::path& dir, const fs::path& runs, int jobs,
+            int campaign_status, std::chrono::steady_clock::time_point t_start,
+            RecalibrationReport* report_out);
+
 int RunRecalibrate(const RecalibrateConfig& cfg) {
   const auto t_start = std::chrono::steady_clock::now();
   Violations v;
@@ -115,14 +127,17 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   // (campaign.h, kWideCaseParticles); the extraction uses every core.
   const bool auto_jobs = cfg.jobs.empty() || cfg.jobs == "auto";
   const int jobs = auto_jobs ? static_cast<int>(cores)
-                             : static_cast<int>(WholeNumber("--jobs", cfg.jobs, 1, &v, "auto or "));
+                             : static_cast<int>(WholeNumber("--jobs", cfg.jobs, 1, kMaxThreads, &v, "auto or "));
   fit::LawFitOptions opt;
-  opt.bootstrap_resamples = static_cast<int>(WholeNumber("--bootstrap", cfg.bootstrap, 0, &v));
-  opt.seed = static_cast<std::uint64_t>(WholeNumber("--bootstrap-seed", cfg.seed, 0, &v));
+  opt.bootstrap_resamples =
+      static_cast<int>(WholeNumber("--bootstrap", cfg.bootstrap, 0, 1'000'000, &v));
+  opt.seed = static_cast<std::uint64_t>(
+      WholeNumber("--bootstrap-seed", cfg.seed, 0, 1'000'000'000'000LL, &v));
   opt.include_outside = cfg.include_outside;
   opt.loss = cfg.loss == "huber"    ? fit::RobustLoss::kHuber
              : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
                                     : fit::RobustLoss::kNone;
+  v.ThrowIfAny();
   for (auto& m : opt.Validate()) v.Add(std::move(m));
   v.ThrowIfAny();
 
@@ -148,6 +163,26 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   const fs::path dir = cfg.output.empty() ? fs::path("recalibration-" + cfg.run.preset)
                                           : fs::path(cfg.output);
   const fs::path runs = dir / "runs";
+  // The campaign's input errors (options, campaign rows) before the folder
+  // is touched: planning writes nothing.
+  CampaignConfig camp;
+  camp.file = campaign_path.string();
+  camp.cases = cfg.cases;
+  camp.output = runs.string();
+  camp.run = cfg.run;
+  camp.jobs = auto_jobs ? "auto" : std::to_string(jobs);
+  camp.resume = cfg.resume || cfg.force_resume;
+  camp.force_resume = cfg.force_resume;
+  PrepareCampaign(camp);
+  // Nothing this job writes may be one of its inputs, and one job per folder.
+  data::CheckOutputFolder("-o", dir);
+  for (const char* name : {"features.csv", "coefficients.json", "cross_validation.csv", "report.md",
+                           "runs/index.csv"})
+    for (const fs::path& in : {start_path, campaign_path})
+      if (data::SameFile(dir / name, in))
+        throw InputError("-o = '" + dir.string() + "': its " + name + " is the input " +
+                         in.string() + "; choose another folder");
+  const data::FolderLock lock(dir, "-o");
 
   RecalibrationReport report;
   report.settings = {{"preset", cfg.run.preset},
@@ -172,16 +207,25 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
 
   // 1. Campaign (validates every case before running any).
   Stage(1, "campaign");
-  CampaignConfig camp;
-  camp.file = campaign_path.string();
-  camp.cases = cfg.cases;
-  camp.output = runs.string();
-  camp.run = cfg.run;
-  camp.jobs = auto_jobs ? "auto" : std::to_string(jobs);
-  camp.resume = cfg.resume;
   auto t0 = std::chrono::steady_clock::now();
   const int campaign_status = RunCampaign(camp);
   report.campaign_wall_s = Seconds(t0);
+  // From here on files exist: a failure is a runtime failure (exit 1).
+  try {
+    return Analyse(cfg, opt, published, waived, campaign_path, dir, runs, jobs, campaign_status,
+                   t_start, &report);
+  } catch (const InputError& e) {
+    throw std::runtime_error(e.what());
+  }
+}
+
+int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
+            const fit::CoefficientSet& published, const std::string& waived,
+            const fs::path& campaign_path, const fs::path& dir, const fs::path& runs, int jobs,
+            int campaign_status, std::chrono::steady_clock::time_point t_start,
+            RecalibrationReport* report_out) {
+  RecalibrationReport& report = *report_out;
+  auto t0 = std::chrono::steady_clock::now();
 
   // The runs to use: every selected case whose dataset is complete and did
   // not blow up (a failed case is reported, the others go on).
@@ -310,7 +354,11 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
                   "Cases run at once: auto (default: a case of >= 25,000 grains alone on all cores, "
                   "the others one per core) or N (N at once, each on cores/N threads); the features "
                   "are extracted by `cores` (auto) or N threads");
-  cmd->add_flag("--resume", cfg->resume, "Reuse the complete runs already in the output folder");
+  cmd->add_flag("--resume", cfg->resume,
+                "Reuse the complete runs already in the output folder (refused if one was run with "
+                "other options)");
+  cmd->add_flag("--force-resume", cfg->force_resume,
+                "--resume even if finished runs were made with other options (keeps them)");
   cmd->add_option("--bootstrap", cfg->bootstrap, "Case-bootstrap resamples (default 200)");
   cmd->add_option("--bootstrap-seed", cfg->seed, "Bootstrap seed (default 1; --seed is the packing seed)");
   cmd->add_option("--loss", cfg->loss, "Robust loss of the law fits: none (default), huber, cauchy")

@@ -23,7 +23,7 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
   cmd->add_option("--time-step-safety", o->time_step_safety,
                   "Time-step safety factor, dt = factor x sqrt(m_min/k_max), in (0, 0.5] "
                   "(default: the preset's, " + safeties + "); impact runs only, not the confined tests");
-  cmd->add_option("--threads", o->threads, "OpenMP threads per run (0: all cores)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads per run, in [0, 1024] (0: all cores)");
   cmd->add_option("--seed", o->seed, "Packing seed (default 1)");
   cmd->add_option("--um", o->um,
                   "Measured compression-wave velocity u_m [m/s], recorded in the dataset");
@@ -43,13 +43,14 @@ void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
   auto number = [v](const std::string& option, const std::string& text) {
     return ParseOptionalNumber(option, text, v);
   };
-  auto integer = [v](const std::string& option, const std::string& text,
-                     long long lo) -> std::optional<long long> {
+  auto integer = [v](const std::string& option, const std::string& text, long long lo,
+                     long long hi) -> std::optional<long long> {
     if (text.empty()) return std::nullopt;
     long long x = 0;
     const auto r = std::from_chars(text.data(), text.data() + text.size(), x);
-    if (r.ec != std::errc() || r.ptr != text.data() + text.size() || x < lo) {
-      v->Add(option + " = '" + text + "': must be an integer >= " + std::to_string(lo));
+    if (r.ec != std::errc() || r.ptr != text.data() + text.size() || x < lo || x > hi) {
+      v->Add(option + " = '" + text + "': must be an integer in [" + std::to_string(lo) + ", " +
+             std::to_string(hi) + "]");
       return std::nullopt;
     }
     return x;
@@ -64,8 +65,10 @@ void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {
   q->width_factor = number("--width-factor", o.width_factor);
   q->u_m_m_per_s = number("--um", o.um);
   if (q->u_m_m_per_s) q->u_m_source = "--um";
-  if (const auto t = integer("--threads", o.threads, 0)) q->threads = static_cast<int>(*t);
-  if (const auto s = integer("--seed", o.seed, 0)) q->seed = static_cast<std::uint64_t>(*s);
+  if (const auto t = integer("--threads", o.threads, 0, kMaxThreads))
+    q->threads = static_cast<int>(*t);
+  if (const auto s = integer("--seed", o.seed, 0, 1'000'000'000'000LL))
+    q->seed = static_cast<std::uint64_t>(*s);
   if (!o.stiffness_rule.empty()) {
     q->stiffness_rule = dem::StiffnessRuleFromString(o.stiffness_rule);
     if (!q->stiffness_rule)

@@ -10,6 +10,10 @@
 
 namespace impactfit::apps {
 
+// The most threads a run, and the most jobs a campaign, may ask for (every
+// command: simulate, campaign, recalibrate, wave-speed).
+inline constexpr int kMaxThreads = 1024;
+
 struct RunOptions {
   std::string preset = "quick";
   std::string D, stiffness_rule, t_end, output_interval, time_step_safety, threads, seed, um, width_factor;

@@ -13,6 +13,7 @@
 #include "case_options.h"
 #include "commands.h"
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/data/particle_export.h"
@@ -91,9 +92,15 @@ int RunSimulate(const SimulateConfig& cfg) {
     }
   }
   const std::filesystem::path output(cfg.output);
-  const std::filesystem::path dir = output.has_parent_path() ? output.parent_path() : ".";
-  if (!std::filesystem::is_directory(dir))
-    v.Add("-o = " + cfg.output + ": folder " + dir.string() + " does not exist");
+  try {
+    std::vector<std::filesystem::path> inputs;
+    if (!cfg.case_id.empty())
+      inputs.push_back(cfg.campaign.empty() ? data::DefaultCampaignPath()
+                                            : std::filesystem::path(cfg.campaign));
+    data::CheckOutputFile("-o", output, inputs);
+  } catch (const InputError& e) {
+    v.Add(e.what());
+  }
   v.ThrowIfAny();
   const SimulationPlan plan = PlanSimulation(q);
 
@@ -116,15 +123,21 @@ int RunSimulate(const SimulateConfig& cfg) {
       std::cerr << ProgressLine(p) << (tty ? "\r" : "\n") << std::flush;
     };
   }
+  // Snapshots written so far are removed if the run or its dataset fails.
+  data::OutputSet snapshots;
   if (snapshot_dt > 0) {
     cb.snapshot_interval_s = snapshot_dt;
-    cb.snapshot = [&output, &q](int index, double t, const std::vector<dem::ParticleInit>& ps) {
-      data::WriteVtkParticles(SnapshotPath(output, index), Rows(ps),
+    cb.snapshot = [&output, &q, &snapshots](int index, double t,
+                                            const std::vector<dem::ParticleInit>& ps) {
+      const std::filesystem::path p = SnapshotPath(output, index);
+      data::WriteVtkParticles(p, Rows(ps),
                               "impactfit snapshot " + q.id + " t = " + std::to_string(t) + " s");
+      snapshots.Add(p);
     };
   }
   const SimulationOutput out = RunSimulation(plan, cb);
   data::WriteDataset(output, out.dataset);
+  snapshots.Keep();
   const SimulationSummary& s = out.summary;
   if (!cfg.quiet) std::cerr << (tty ? "\n" : "") << s.stop_message << '\n';
   if (cfg.json) {

@@ -58,7 +58,13 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   s.D_m = request.D_m ? *request.D_m
                       : impact::PresetDiameter_m(*preset, request.h0_m, s.L_m, request.n0,
                                                  s.width_factor);
-  for (auto& m : s.Validate()) v.Add(std::move(m));
+  // With no --D, D follows from h0 (and L): a bad h0 is reported, not the D
+  // derived from it.
+  const bool derived_D_meaningless =
+      !request.D_m && !(std::isfinite(request.h0_m) && request.h0_m > 0 &&
+                        std::isfinite(request.L_m) && request.L_m > 0);
+  for (auto& m : s.Validate())
+    if (!(derived_D_meaningless && m.rfind("D = ", 0) == 0)) v.Add(std::move(m));
 
   impact::ImpactSettings& st = plan.settings;
   st.u0_m_per_s = request.u0_m_per_s;
@@ -102,6 +108,23 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   if (request.u_m_m_per_s && !(std::isfinite(*request.u_m_m_per_s) && *request.u_m_m_per_s > 0))
     v.Add("--um = " + Fmt(*request.u_m_m_per_s) + "; must be a finite number > 0 (m/s)");
   v.ThrowIfAny();
+  // A grain must not cross a wall (or a neighbour) in one step: the engine
+  // would miss the contact altogether (no force, the mass passes through the
+  // obstacle). Refuse before running when u0 dt exceeds a fraction of the
+  // smallest radius (outside the engine: normal runs are unchanged).
+  const CostEstimate cost = EstimateCost(plan);
+  const double r_min = 0.5 * plan.scene.MinDiameter_m();
+  const double u0_max = kMaxStepTravelFraction * r_min / cost.dt_s;
+  if (!(request.u0_m_per_s <= u0_max)) {
+    char b[320];
+    std::snprintf(b, sizeof b,
+                  "u0 = %s; must be in (0, %.4g] m/s at this resolution (dt = %.4g s: a grain "
+                  "would move more than %g of the smallest radius, %.4g m, per time step and "
+                  "pass through the wall)",
+                  Fmt(request.u0_m_per_s).c_str(), u0_max, cost.dt_s, kMaxStepTravelFraction,
+                  r_min);
+    throw InputError(b);
+  }
   return plan;
 }
 

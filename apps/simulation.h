@@ -66,7 +66,16 @@ inline constexpr double kMaxTimeStepSafety = 0.5;
 inline constexpr double kMinWidthFactor = 3.0;
 inline constexpr double kMaxWidthFactor = 16.0;
 
-// Throws InputError with one line per problem (field, value, accepted range).
+// The most a grain may travel at u0 in one time step, as a fraction of the
+// smallest grain radius: u0 dt <= 0.1 r_min. A head-on contact then stays
+// near the 0.4 r overlap guard; dt scales with D, so the bound on u0 does
+// not depend on D (about 86 m/s at the quick preset's safety 0.3). Faster,
+// the first step would carry grains through the wall before any contact
+// is seen.
+inline constexpr double kMaxStepTravelFraction = 0.1;
+
+// Throws InputError with one line per problem (field, value, accepted range),
+// including u0 above the step-travel limit (kMaxStepTravelFraction).
 SimulationPlan PlanSimulation(const SimulationRequest& request);
 
 // What a planned run will cost, before it runs, so that `campaign` can start

@@ -8,6 +8,7 @@
 #include "case_options.h"
 #include "commands.h"
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/features_csv.h"
@@ -37,12 +38,15 @@ int RunSynthesize(const SynthConfig& cfg) {
   v.ThrowIfAny();
   const std::filesystem::path campaign =
       cfg.campaign.empty() ? data::DefaultCampaignPath() : std::filesystem::path(cfg.campaign);
+  const std::filesystem::path coeffs =
+      cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs);
+  data::CheckOutputFile("-o", cfg.output, {campaign, coeffs});
   const auto all = data::ReadCampaign(campaign);
   std::vector<data::CampaignCase> chosen;
   if (cfg.cases.empty()) {
     chosen = all;
   } else {
-    for (const auto& id : cfg.cases) chosen.push_back(data::FindCase(all, id, campaign));
+    for (const auto& id : cfg.cases) chosen.push_back(data::FindCase(all, id, campaign, "--cases"));
   }
   std::vector<fit::ImpactCase> impacts;
   for (const auto& c : chosen) {
@@ -54,8 +58,6 @@ int RunSynthesize(const SynthConfig& cfg) {
     ic.L_m = c.L_m;
     impacts.push_back(ic);
   }
-  const std::filesystem::path coeffs =
-      cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs);
   const fit::CoefficientSet set = data::ReadCoefficientFile(coeffs).set;
   fit::SyntheticFeatureOptions opt;
   for (auto* n : {&opt.h_res_star, &opt.k_res_star, &opt.tp_over_tbar, &opt.b, &opt.u_r, &opt.c1,

@@ -24,6 +24,7 @@ namespace {
 struct ValidateConfig {
   std::vector<std::string> inputs;
   std::string coeffs, output, um;
+  bool output_given = false;
 };
 
 nlohmann::json OptionalNumber(const std::optional<double>& v) {
@@ -39,6 +40,14 @@ int RunValidate(const ValidateConfig& cfg) {
     if (!(set.material.u_m_m_per_s > 0)) throw InputError("--um = " + cfg.um + ": must be > 0 (m/s)");
   }
   const auto files = ExpandInputs(cfg.inputs);
+  if (cfg.output_given) {
+    std::vector<std::filesystem::path> inputs = files;
+    inputs.push_back(coeffs_path);
+    data::CheckOutputFile("-o", cfg.output, inputs);
+  }
+  for (const auto& file : files)
+    if (file.extension() != ".h5")
+      throw InputError(file.string() + ": validate reads datasets (.h5)");
   ExtractionSettings settings;
   settings.default_u_m_m_per_s = set.material.u_m_m_per_s;
   nlohmann::json out = nlohmann::json::array();
@@ -95,7 +104,7 @@ int RunValidate(const ValidateConfig& cfg) {
   }
   std::printf("errors are signed and relative: predicted/measured - 1; nrmse = RMS(f_pred - "
               "f_meas)/max f_meas\n");
-  if (!cfg.output.empty()) {
+  if (cfg.output_given) {
     data::AtomicTextFile file(cfg.output);
     file.stream() << nlohmann::json{{"coefficients", coeffs_path.string()}, {"datasets", out}}.dump(2)
                   << '\n';
@@ -115,8 +124,11 @@ void AddValidateCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--coeffs", cfg->coeffs, "Coefficient file (default published)");
   cmd->add_option("--um", cfg->um, "u_m [m/s] for every dataset (default: the dataset's or the "
                                    "coefficient file's)");
-  cmd->add_option("-o,--output", cfg->output, "Write the comparison as JSON");
-  cmd->callback([cfg, runner] { *runner = [cfg] { return RunValidate(*cfg); }; });
+  CLI::Option* output = cmd->add_option("-o,--output", cfg->output, "Write the comparison as JSON");
+  cmd->callback([cfg, runner, output] {
+    cfg->output_given = output->count() > 0;
+    *runner = [cfg] { return RunValidate(*cfg); };
+  });
 }
 
 }  // namespace impactfit::apps

@@ -9,6 +9,7 @@ add_library(impactfit_data
   src/fit_result_file.cc
   src/curve_csv.cc
   src/features_csv.cc
+  src/folder_lock.cc
   src/dataset.cc
   src/dem_recorder.cc
   src/hdf5_util.cc

@@ -5,6 +5,23 @@
 
 namespace impactfit::data {
 
+std::string CaseIdProblem(const std::string& id) {
+  constexpr std::size_t kMax = 64;
+  const std::string rule = "a case id is 1 to " + std::to_string(kMax) +
+                           " of A-Z a-z 0-9 _ . -, not starting with '.', without \"..\" (it names the file "
+                           "<id>.h5)";
+  if (id.empty()) return "empty; " + rule;
+  if (id.size() > kMax) return "too long; " + rule;
+  for (const char ch : id) {
+    const bool ok = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') ||
+                    (ch >= '0' && ch <= '9') || ch == '_' || ch == '.' || ch == '-';
+    if (!ok) return "holds a character that is not allowed; " + rule;
+  }
+  if (id.front() == '.') return "starts with '.'; " + rule;
+  if (id.find("..") != std::string::npos) return "holds \"..\"; " + rule;
+  return "";
+}
+
 std::vector<CampaignCase> ReadCampaign(const std::filesystem::path& path) {
   std::vector<CampaignCase> cases;
   ReadCsvTable(path, "campaign file",
@@ -12,7 +29,8 @@ std::vector<CampaignCase> ReadCampaign(const std::filesystem::path& path) {
                "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag", [&cases](const CsvRow& row) {
                  CampaignCase c;
                  c.id = std::string(row.Field("id"));
-                 if (c.id.empty()) throw InputError(row.where() + ": column id: empty");
+                 if (const std::string why = CaseIdProblem(c.id); !why.empty())
+                   throw InputError(row.where() + ": column id = \"" + c.id + "\": " + why);
                  c.group = std::string(row.Field("group"));
                  c.h0_m = row.Number("h0_m");
                  c.alpha0_deg = row.Number("alpha0_deg");
@@ -32,12 +50,23 @@ std::vector<CampaignCase> ReadCampaign(const std::filesystem::path& path) {
 }
 
 const CampaignCase& FindCase(const std::vector<CampaignCase>& cases, const std::string& id_or_tag,
-                             const std::filesystem::path& path) {
+                             const std::filesystem::path& path, const std::string& option) {
   for (const auto& c : cases)
     if (c.id == id_or_tag || (!c.tag.empty() && c.tag == id_or_tag)) return c;
   std::string known;
-  if (!cases.empty()) known = " (ids " + cases.front().id + ".." + cases.back().id + ", tags T01..T19)";
-  throw InputError("--case = " + id_or_tag + ": no such case in " + path.string() + known);
+  if (!cases.empty()) {
+    known = " (ids " + cases.front().id + ".." + cases.back().id;
+    std::string first_tag, last_tag;
+    for (const auto& c : cases)
+      if (!c.tag.empty()) {
+        if (first_tag.empty()) first_tag = c.tag;
+        last_tag = c.tag;
+      }
+    if (!first_tag.empty())
+      known += first_tag == last_tag ? ", tag " + first_tag : ", tags " + first_tag + ".." + last_tag;
+    known += ")";
+  }
+  throw InputError(option + " = " + id_or_tag + ": no such case in " + path.string() + known);
 }
 
 }  // namespace impactfit::data

@@ -146,6 +146,8 @@ CoefficientFile ReadCoefficientFile(const std::filesystem::path& path, bool allo
   if (std::isnan(out.set.material.k_p)) r.Fail("$.constants", "missing constant \"k_p\"");
   if (std::isnan(out.set.material.n_cr)) r.Fail("$.constants", "missing constant \"n_cr\"");
   if (std::isnan(out.set.material.u_m_m_per_s)) r.Fail("$.constants", "missing constant \"u_m\"");
+  for (const std::string& m : fit::ValidateMaterialConstants(out.set.material))
+    r.Fail("$.constants", m);
 
   const json& v = r.Member(doc, "$", "validity");
   fit::ValidityDomain& d = out.set.domain;

@@ -225,26 +225,48 @@ void WriteAttrs(hid_t loc, const ConfigMap& m, const h5::Where& w) {
 
 }  // namespace
 
+// The file is built in memory (HDF5's core driver, no backing store) and
+// its image is written through AtomicFile: HDF5 itself never writes to
+// disk, so a full disk or an I/O error is one clean error of AtomicFile and
+// no HDF5 handle is left open behind it.
 struct DatasetWriter::Impl {
   AtomicFile file;  // declared first: destroyed last, after the HDF5 handle is closed
   h5::Handle hfile;
   bool written = false;
   explicit Impl(fs::path destination) : file(std::move(destination)) {}
   h5::Where Root() const { return {file.destination().string(), "/"}; }
+  // Flushes the in-memory file and writes its image to the temporary file.
+  void WriteImage() {
+    const hid_t f = hfile.get();
+    if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0)
+      throw std::runtime_error("cannot write " + Root().file + ": flush failed (HDF5: " +
+                               h5::TakeErrorMessage() + ")");
+    const ssize_t size = H5Fget_file_image(f, nullptr, 0);
+    if (size < 0)
+      throw std::runtime_error("cannot write " + Root().file + ": no file image (HDF5: " +
+                               h5::TakeErrorMessage() + ")");
+    std::vector<char> image(static_cast<std::size_t>(size));
+    if (H5Fget_file_image(f, image.data(), image.size()) != size)
+      throw std::runtime_error("cannot write " + Root().file + ": no file image (HDF5: " +
+                               h5::TakeErrorMessage() + ")");
+    file.Write(image.data(), image.size());
+  }
 };
 
 DatasetWriter::DatasetWriter(fs::path destination) {
   std::lock_guard lock(h5::Mutex());
   h5::SilenceErrorStack();
   impl_ = std::make_unique<Impl>(std::move(destination));
-  impl_->hfile = h5::Handle(
-      H5Fcreate(impl_->file.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-      H5Fclose);
+  h5::Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (fapl.valid() && H5Pset_fapl_core(fapl.get(), std::size_t{1} << 20, 0) >= 0)
+    impl_->hfile = h5::Handle(H5Fcreate(impl_->file.temp_path().c_str(), H5F_ACC_TRUNC,
+                                        H5P_DEFAULT, fapl.get()),
+                              H5Fclose);
   if (!impl_->hfile.valid()) {
     const std::string cause = h5::TakeErrorMessage();
-    throw InputError("cannot write " + impl_->file.destination().string() + ": cannot create " +
-                     impl_->file.temp_path().string() +
-                     (cause.empty() ? "" : " (HDF5: " + cause + ")"));
+    throw std::runtime_error("cannot write " + impl_->file.destination().string() +
+                             ": cannot create the HDF5 file in memory" +
+                             (cause.empty() ? "" : " (HDF5: " + cause + ")"));
   }
 }
 
@@ -325,9 +347,7 @@ void DatasetWriter::Write(const Dataset& ds) {
       WriteAttrs(params.get(), ds.provenance[i].parameters, {root.file, w.path + "/parameters"});
     }
   }
-  if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0)
-    throw std::runtime_error("cannot write " + root.file +
-                             ": flush failed (HDF5: " + h5::TakeErrorMessage() + ")");
+  impl_->WriteImage();  // what an interrupted write leaves: everything but the mark
   impl_->written = true;
 }
 
@@ -337,7 +357,8 @@ void DatasetWriter::Commit() {
   const h5::Where root = impl_->Root();
   // The completeness mark goes last: a file without it was interrupted.
   h5::WriteAttr(impl_->hfile.get(), "complete", std::int64_t{1}, root);
-  if (H5Fflush(impl_->hfile.get(), H5F_SCOPE_GLOBAL) < 0 || !impl_->hfile.Close())
+  impl_->WriteImage();
+  if (!impl_->hfile.Close())
     throw std::runtime_error("cannot write " + root.file +
                              ": closing the HDF5 file failed (HDF5: " + h5::TakeErrorMessage() +
                              ")");

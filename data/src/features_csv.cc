@@ -1,5 +1,6 @@
 #include "impactfit/data/features_csv.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -81,28 +82,69 @@ void WriteFeaturesCsv(const std::filesystem::path& path,
   file.Commit();
 }
 
+// The largest magnitude a feature table may hold: far beyond any physical
+// value in its units, small enough that the fits' arithmetic stays finite.
+constexpr double kMaxMagnitude = 1e12;
+
 std::vector<CaseFeatures> ReadFeaturesCsv(const std::filesystem::path& path) {
   std::vector<CaseFeatures> out;
+  std::map<std::string, std::string> line_of_id;
+  auto check_header = [](const std::vector<std::string>& names, const std::string& where) {
+    bool any_feature = false;
+    for (const auto& [name, member] : FeatureColumns())
+      for (const auto& n : names) any_feature = any_feature || n == name;
+    if (any_feature) return;
+    const bool campaign = std::find(names.begin(), names.end(), "group") != names.end();
+    throw InputError(where + ": " +
+                     (campaign ? std::string("a campaign file, not a feature table")
+                               : std::string("not a feature table")) +
+                     " (no feature column such as f_p_kN_per_m, k_res_star, c1; feature tables "
+                     "are written by `impactfit extract` or `synthesize`)");
+  };
   ReadCsvTable(path, "features file", {"id", "h0_m", "alpha0_deg", "u0_m_per_s", "n0"}, "",
-               [&out](const CsvRow& row) {
+               [&out, &line_of_id](const CsvRow& row) {
                  CaseFeatures f;
                  f.id = std::string(row.Field("id"));
+                 if (f.id.empty()) throw InputError(row.where() + ": column id: empty");
+                 if (const auto [it, fresh] = line_of_id.emplace(f.id, row.where()); !fresh)
+                   throw InputError(row.where() + ": column id: duplicate id \"" + f.id +
+                                    "\" (also " + it->second +
+                                    "); each case may appear once");
+                 auto bounded = [&row](std::string_view column, bool required) {
+                   const double x = row.Number(column, required);
+                   if (std::isfinite(x) && std::abs(x) > kMaxMagnitude)
+                     throw InputError(row.where() + ": column " + std::string(column) + " = " +
+                                      Cell(x) + ": must be within +-1e12");
+                   return x;
+                 };
                  f.source = std::string(row.Field("source"));
-                 f.impact.h0_m = row.Number("h0_m");
-                 f.impact.alpha0_deg = row.Number("alpha0_deg");
-                 f.impact.u0_m_per_s = row.Number("u0_m_per_s");
-                 f.impact.n0 = row.Number("n0");
-                 if (const double L = row.Number("L_m", false); std::isfinite(L)) f.impact.L_m = L;
-                 if (const double D = row.Number("D_m", false); std::isfinite(D)) f.impact.D_m = D;
-                 if (const double r = row.Number("rho_s_kg_per_m3", false); std::isfinite(r))
+                 f.impact.h0_m = bounded("h0_m", true);
+                 f.impact.alpha0_deg = bounded("alpha0_deg", true);
+                 f.impact.u0_m_per_s = bounded("u0_m_per_s", true);
+                 f.impact.n0 = bounded("n0", true);
+                 if (const double L = bounded("L_m", false); std::isfinite(L)) f.impact.L_m = L;
+                 if (const double D = bounded("D_m", false); std::isfinite(D)) f.impact.D_m = D;
+                 if (const double r = bounded("rho_s_kg_per_m3", false); std::isfinite(r))
                    f.impact.rho_s_kg_per_m3 = r;
-                 f.u_m_m_per_s = row.Number("u_m_m_per_s", false);
+                 f.u_m_m_per_s = bounded("u_m_m_per_s", false);
+                 if (std::isfinite(f.u_m_m_per_s) && !(f.u_m_m_per_s > 0))
+                   throw InputError(row.where() + ": column u_m_m_per_s = " + Cell(f.u_m_m_per_s) +
+                                    ": must be > 0 (m/s) or empty");
                  f.at_rest = row.Field("at_rest") == "1";
-                 if (const double w = row.Number("weight", false); std::isfinite(w)) f.weight = w;
+                 if (const double w = bounded("weight", false); std::isfinite(w)) {
+                   if (!(w > 0))
+                     throw InputError(row.where() + ": column weight = " + Cell(w) +
+                                      ": must be > 0");
+                   f.weight = w;
+                 }
                  for (const auto& [name, member] : FeatureColumns()) {
                    Measured& m = f.*member;
-                   m.value = row.Number(name, false);
-                   m.std_error = row.Number(std::string(name) + "_se", false);
+                   m.value = bounded(name, false);
+                   const std::string se = std::string(name) + "_se";
+                   m.std_error = bounded(se, false);
+                   if (std::isfinite(m.std_error) && !(m.std_error > 0))
+                     throw InputError(row.where() + ": column " + se + " = " + Cell(m.std_error) +
+                                      ": a standard error must be > 0 (or empty)");
                    m.quality = ParseQuality(row.Field(std::string(name) + "_quality"), row.where());
                    if (m.usable() && !std::isfinite(m.value))
                      throw InputError(row.where() + ": column " + name + ": empty but quality is " +
@@ -110,7 +152,8 @@ std::vector<CaseFeatures> ReadFeaturesCsv(const std::filesystem::path& path) {
                  }
                  for (const auto& v : f.impact.Validate()) throw InputError(row.where() + ": " + v);
                  out.push_back(std::move(f));
-               });
+               },
+               check_header);
   return out;
 }
 

@@ -12,8 +12,13 @@ std::recursive_mutex& Mutex() {
 }
 
 void SilenceErrorStack() {
-  static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  // HDF5 keeps the error-printing setting per thread (thread-safe build):
+  // every thread that calls HDF5 turns it off for itself.
+  thread_local bool silenced = false;
+  if (!silenced) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    silenced = true;
+  }
 }
 
 namespace {

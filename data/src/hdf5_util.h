@@ -20,7 +20,8 @@ namespace impactfit::data::h5 {
 // under this lock (the campaign runner writes from several threads).
 std::recursive_mutex& Mutex();
 
-// Turns the automatic error stack printing off (once per process).
+// Turns the automatic error stack printing off (once per thread: HDF5
+// keeps that setting per thread).
 void SilenceErrorStack();
 
 // HDF5's innermost error message of the current stack ("" if none), then

@@ -118,9 +118,10 @@ double CsvRow::Number(std::string_view column, bool required) const {
   return *v;
 }
 
-void ReadCsvTable(const std::filesystem::path& path, const char* what,
-                  const std::vector<std::string>& required, const std::string& expected,
-                  const std::function<void(const CsvRow&)>& on_row) {
+void ReadCsvTable(
+    const std::filesystem::path& path, const char* what, const std::vector<std::string>& required,
+    const std::string& expected, const std::function<void(const CsvRow&)>& on_row,
+    const std::function<void(const std::vector<std::string>&, const std::string&)>& on_header) {
   const std::string file = path.string();
   std::ifstream in(path);
   if (!in) throw InputError(file + ": cannot open " + what);
@@ -128,6 +129,7 @@ void ReadCsvTable(const std::filesystem::path& path, const char* what,
   std::string raw;
   std::size_t line_no = 0;
   bool have_header = false;
+  std::size_t header_size = 0;
   while (std::getline(in, raw)) {
     ++line_no;
     const std::string_view line = TrimLine(raw, line_no == 1);
@@ -135,7 +137,18 @@ void ReadCsvTable(const std::filesystem::path& path, const char* what,
     auto fields = SplitFields(line, ',');
     const std::string where = file + ":" + std::to_string(line_no);
     if (!have_header) {
-      for (std::size_t i = 0; i < fields.size(); ++i) columns[std::string(fields[i])] = i;
+      for (std::size_t i = 0; i < fields.size(); ++i) {
+        if (fields[i].empty())
+          throw InputError(where + ": header column " + std::to_string(i + 1) + ": empty name");
+        if (!columns.emplace(std::string(fields[i]), i).second)
+          throw InputError(where + ": column \"" + std::string(fields[i]) + "\" appears twice");
+      }
+      header_size = fields.size();
+      if (on_header) {
+        std::vector<std::string> names;
+        for (const auto f : fields) names.emplace_back(f);
+        on_header(names, where);
+      }
       for (const auto& c : required)
         if (!columns.contains(c))
           throw InputError(where + ": missing column \"" + c + "\"" +
@@ -143,6 +156,10 @@ void ReadCsvTable(const std::filesystem::path& path, const char* what,
       have_header = true;
       continue;
     }
+    if (fields.size() != header_size)
+      throw InputError(where + ": " + std::to_string(fields.size()) + " cells; the header has " +
+                       std::to_string(header_size) + " (" +
+                       (fields.size() < header_size ? "a truncated row" : "extra cells") + ")");
     on_row(CsvRow(&columns, std::move(fields), where));
   }
   if (!have_header) throw InputError(file + ": empty " + what + " (no header row)");

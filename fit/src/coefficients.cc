@@ -1,5 +1,8 @@
 #include "impactfit/fit/coefficients.h"
 
+#include <cmath>
+#include <cstdio>
+
 namespace impactfit::fit {
 
 const std::array<CoefficientInfo, kNumCoefficients>& CoefficientTable() {
@@ -31,6 +34,23 @@ std::optional<Coef> CoefficientByName(std::string_view name) {
     if (info.name == name) return info.id;
   }
   return std::nullopt;
+}
+
+std::vector<std::string> ValidateMaterialConstants(const MaterialConstants& m) {
+  auto num = [](double x) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", x);
+    return std::string(b);
+  };
+  std::vector<std::string> v;
+  if (!(std::isfinite(m.k_p) && m.k_p > 1.0 && m.k_p <= 100.0))
+    v.push_back("k_p = " + num(m.k_p) + ": must be in (1, 100] (passive thrust coefficient)");
+  if (!(std::isfinite(m.n_cr) && m.n_cr > 0.0 && m.n_cr < 1.0))
+    v.push_back("n_cr = " + num(m.n_cr) + ": must be in (0, 1) (critical-state porosity)");
+  if (!(std::isfinite(m.u_m_m_per_s) && m.u_m_m_per_s > 0.0 && m.u_m_m_per_s <= 10000.0))
+    v.push_back("u_m = " + num(m.u_m_m_per_s) +
+                ": must be in (0, 10000] (compression-wave velocity, m/s)");
+  return v;
 }
 
 const std::array<std::string_view, 7>& LawNames() {

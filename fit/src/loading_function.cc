@@ -49,10 +49,7 @@ LoadingFunction::LoadingFunction(const ImpactCase& c, const CoefficientSet& coef
   Violations violations;
   for (auto& m : c.Validate()) violations.Add(std::move(m));
   const MaterialConstants& m = coefficients.material;
-  if (!(m.k_p > 0.0)) violations.Add("k_p = " + Num(m.k_p) + ": must be > 0");
-  if (!(m.n_cr > 0.0 && m.n_cr < 1.0)) violations.Add("n_cr = " + Num(m.n_cr) + ": must be in (0, 1)");
-  if (!(m.u_m_m_per_s > 0.0) || !std::isfinite(m.u_m_m_per_s))
-    violations.Add("u_m = " + Num(m.u_m_m_per_s) + ": must be > 0 (compression-wave velocity, m/s)");
+  for (auto& message : ValidateMaterialConstants(m)) violations.Add(std::move(message));
   for (const auto& info : CoefficientTable()) {
     if (!std::isfinite(coefficients[info.id]))
       violations.Add(std::string(info.name) + " = " + Num(coefficients[info.id]) +

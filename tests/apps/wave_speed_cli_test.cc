@@ -49,13 +49,13 @@ TEST_F(WaveSpeedCli, BadInputsGiveOneLineErrorsAndExit2) {
                   "--stiffness-rule = 'harmonic'; must be series, mean or constant");
   ExpectErrorLine(RunWave("--n0 0.45 --u0 -2"), "--u0 = -2; must be > 0");
   ExpectErrorLine(RunWave("--n0 0.45 --D 0"), "--D = 0; must be > 0");
-  ExpectErrorLine(RunWave("--n0 0.45 --threads two"), "--threads = 'two'; must be an integer in [0, 256]");
+  ExpectErrorLine(RunWave("--n0 0.45 --threads two"), "--threads = 'two'; must be an integer in [0, 1024]");
   ExpectErrorLine(RunWave("--n0 0.45 --seed -1"), "--seed = '-1'");
   ExpectErrorLine(RunWave("--n0 0.45 --arrival-fraction 1"), "--arrival-fraction = 1; must be in (0, 1)");
   // Infeasible porosity: the scene's own rule names n0 and its bound.
   ExpectErrorLine(RunWave("--n0 0.30"), "n0 = 0.3");
   // Stations beyond the mass: L too short for the default stations.
-  ExpectErrorLine(RunWave("--n0 0.45 --L 3 --D 0.1 --h0 1"), "first_station_distance = 2");
+  ExpectErrorLine(RunWave("--n0 0.45 --L 3 --D 0.1 --h0 1"), "--L = 3; must be > 3.429 m");
   // Several problems: every one is reported, each on its own "error:" line.
   const Result many = RunWave("--n0 2 --u0 0 --preset x");
   EXPECT_EQ(many.code, 2);

@@ -65,7 +65,7 @@ TEST(FeaturesCsv, ErrorsNameLineAndColumn) {
               std::string::npos)
         << e.what();
   }
-  std::ofstream(p) << "id,h0_m,alpha0_deg,u0_m_per_s,n0\nX,3,95,8,0.45\n";
+  std::ofstream(p) << "id,h0_m,alpha0_deg,u0_m_per_s,n0,b\nX,3,95,8,0.45,\n";
   try {
     ReadFeaturesCsv(p);
     FAIL();

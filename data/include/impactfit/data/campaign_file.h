@@ -16,10 +16,17 @@ struct CampaignCase {
   std::string tag;    // "T01".."T19" or empty
 };
 
+// Case ids name files (<id>.h5): 1 to 64 characters of [A-Za-z0-9_.-], not
+// starting with '.' (so no path separator, no "..", no hidden file).
+// ReadCampaign refuses any other id (InputError naming the file and line).
+// Returns "" for a valid id, else why it is not.
+std::string CaseIdProblem(const std::string& id);
+
 std::vector<CampaignCase> ReadCampaign(const std::filesystem::path& path);
 
 // Finds a case by row id or Table 3 tag; throws InputError listing what exists.
+// `option` names the option that gave the name, for the message.
 const CampaignCase& FindCase(const std::vector<CampaignCase>& cases, const std::string& id_or_tag,
-                             const std::filesystem::path& path);
+                             const std::filesystem::path& path, const std::string& option = "--case");
 
 }  // namespace impactfit::data

@@ -63,11 +63,16 @@ class CsvRow {
 
 // Reads a comma-separated table with a header row: a UTF-8 BOM, CRLF, blank
 // lines and '#' comment lines are skipped. Every `required` column must be in
-// the header (else InputError naming the file, line, column and `expected`).
+// the header (else InputError naming the file, line, column and `expected`);
+// a header naming a column twice, and a row with fewer or more cells than the
+// header, are refused (InputError naming the file and line).
 // Calls `on_row` for each data row. `what` names the table in messages
 // ("campaign file"). Throws InputError for an unreadable or empty file.
-void ReadCsvTable(const std::filesystem::path& path, const char* what,
-                  const std::vector<std::string>& required, const std::string& expected,
-                  const std::function<void(const CsvRow&)>& on_row);
+// `on_header`, when given, is called once with the header's column names and
+// "file:line" (to refuse a table of the wrong kind).
+void ReadCsvTable(
+    const std::filesystem::path& path, const char* what, const std::vector<std::string>& required,
+    const std::string& expected, const std::function<void(const CsvRow&)>& on_row,
+    const std::function<void(const std::vector<std::string>&, const std::string&)>& on_header = {});
 
 }  // namespace impactfit::data

@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace impactfit::fit {
 
@@ -69,6 +70,13 @@ struct MaterialConstants {
   double n_cr = std::numeric_limits<double>::quiet_NaN();  // critical-state porosity [-]
   double u_m_m_per_s = std::numeric_limits<double>::quiet_NaN();  // compression-wave velocity
 };
+
+// The one check of material constants every command applies (coefficient
+// files when read, --um overrides): k_p in (1, 100] (a passive thrust
+// coefficient, above 1), n_cr in (0, 1) (a porosity), u_m in (0, 10000] m/s
+// (a compression-wave velocity; granular media: 100-500 m/s). Returns one
+// "name = value: must be ..." line per violation, empty when valid.
+std::vector<std::string> ValidateMaterialConstants(const MaterialConstants& m);
 
 // A closed interval [lo, hi].
 struct Range {
