@@ -153,6 +153,12 @@ TEST_F(DataSafety, FullDiskGivesOneErrorAndLeavesNothing) {
     EXPECT_TRUE(Has(c.err, "No space left on device")) << c.err;
     std::istringstream lines(c.err);
     for (std::string line; std::getline(lines, line);) EXPECT_EQ(line.rfind("error: ", 0), 0u) << line;
+    const Result rc = Run("recalibrate --campaign " + P("c2.csv") +
+                          " --um 150 --t-end 0.3 --bootstrap 0 --jobs 2 --threads 1 -o " + P("recal"));
+    EXPECT_EQ(rc.code, 1) << rc.err;
+    EXPECT_FALSE(Has(rc.err, "HDF5")) << rc.err;
+    std::istringstream rlines(rc.err);
+    for (std::string line; std::getline(rlines, line);) EXPECT_EQ(line.rfind("error: ", 0), 0u) << line;
   }
   ExpectNoLeftovers(dir_);
   // A real full file system (needs root; CI runs as root).
