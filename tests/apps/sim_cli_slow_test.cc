@@ -254,8 +254,12 @@ TEST_F(SimRun, CampaignConfinedTestPerPorosityFeedsUm) {
             w45.um_impulse_m_per_s);
   EXPECT_NE(Slurp(out / "wave_speed" / "index.csv").find("0.45,quick,complete,"), std::string::npos);
 
-  // Another seed: the stored confined tests belong to other settings and run again.
-  const Result seed2 = Run(cmd + " --resume --seed 2");
+  // Another seed: --resume refuses the finished cases made with seed 1;
+  // --force-resume keeps them, and the confined tests (other settings) run again.
+  const Result refused = Run(cmd + " --resume --seed 2");
+  EXPECT_EQ(refused.code, 2) << refused.err;
+  EXPECT_NE(refused.err.find("--seed = 1 in"), std::string::npos) << refused.err;
+  const Result seed2 = Run(cmd + " --force-resume --seed 2");
   ASSERT_EQ(seed2.code, 0) << seed2.err << seed2.out;
   EXPECT_NE(seed2.out.find("2 porosities, 0 already complete, 2 to run"), std::string::npos) << seed2.out;
 }
