@@ -146,6 +146,8 @@ CoefficientFile ReadCoefficientFile(const std::filesystem::path& path, bool allo
   if (std::isnan(out.set.material.k_p)) r.Fail("$.constants", "missing constant \"k_p\"");
   if (std::isnan(out.set.material.n_cr)) r.Fail("$.constants", "missing constant \"n_cr\"");
   if (std::isnan(out.set.material.u_m_m_per_s)) r.Fail("$.constants", "missing constant \"u_m\"");
+  for (const std::string& m : fit::ValidateMaterialConstants(out.set.material))
+    r.Fail("$.constants", m);
   if (doc.contains("u_m_by_n0")) {
     const json& t = r.Member(doc["u_m_by_n0"], "$.u_m_by_n0", "table");
     if (!t.is_array() || t.empty()) r.Fail("$.u_m_by_n0.table", "expected a non-empty list");
