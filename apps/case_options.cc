@@ -96,7 +96,7 @@ ResolvedCase ResolveCase(const CaseOptions& o) {
       o.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(o.coeffs);
   r.coefficients = ReadPredictionCoefficients(coeffs);
   r.coefficients_path = coeffs.string();
-  if (um) r.coefficients.material.u_m_m_per_s = *um;
+  if (um) r.coefficients.material.SetCaseUm(*um);
   return r;
 }
 
@@ -110,6 +110,11 @@ fit::CoefficientSet ReadPredictionCoefficients(const std::filesystem::path& path
               << (rec.reason.empty() ? std::string("no value") : rec.reason)
               << "); its published value " << rec.published << " is used\n";
   }
+  if (!file.set.fitness.for_design)
+    std::cerr << "warning: " << path.string() << " is not for design: "
+              << (file.set.fitness.verdict.empty() ? std::string("its recalibration says so")
+                                                   : file.set.fitness.verdict)
+              << "\n";
   return file.set;
 }
 

@@ -21,5 +21,6 @@ void AddExportCommand(CLI::App& app, Runner* runner);
 void AddCampaignCommand(CLI::App& app, Runner* runner);
 void AddWaveSpeedCommand(CLI::App& app, Runner* runner);
 void AddRecalibrateCommand(CLI::App& app, Runner* runner);
+void AddBundleCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

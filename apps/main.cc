@@ -39,6 +39,7 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddCampaignCommand(app, &runner);
     impactfit::apps::AddWaveSpeedCommand(app, &runner);
     impactfit::apps::AddRecalibrateCommand(app, &runner);
+    impactfit::apps::AddBundleCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

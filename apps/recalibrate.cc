@@ -51,6 +51,11 @@ struct RecalibrateConfig {
   RunOptions run;
   bool resume = false, force_resume = false, include_outside = false, include_doubtful = false,
        global = false, no_cross_validation = false;
+  // Records mode: fit the datasets of `records` (default: the bundled
+  // paper-resolution records when neither --preset nor --campaign is given)
+  // instead of running a campaign; `verify` of them are re-simulated first.
+  std::string records, verify = "2";
+  bool preset_given = false;
 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -119,8 +124,161 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
             int campaign_status, std::chrono::steady_clock::time_point t_start,
             RecalibrationReport* report_out);
 
-int RunRecalibrate(const RecalibrateConfig& cfg) {
+// ---- records mode -----------------------------------------------------------
+
+std::string ConfigText(const data::ConfigMap& c, const char* key) {
+  const auto it = c.find(key);
+  if (it == c.end()) return "";
+  if (const auto* s = std::get_if<std::string>(&it->second)) return *s;
+  if (const auto* i = std::get_if<std::int64_t>(&it->second)) return std::to_string(*i);
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", std::get<double>(it->second));
+  return b;
+}
+
+// The run options that made a record, from its /config (the keys `simulate`
+// writes), so that it can be run again with the same settings.
+RunOptions RunOptionsOfRecord(const data::Dataset& ds) {
+  const auto& c = ds.config;
+  RunOptions o;
+  o.preset = ConfigText(c, "preset");
+  o.time_step_safety = ConfigText(c, "time_step_safety");
+  o.seed = ConfigText(c, "seed");
+  o.width_factor = ConfigText(c, "width_factor");
+  o.output_interval = ConfigText(c, "output_interval_s");
+  o.stiffness_rule = ConfigText(c, "material.stiffness_rule");
+  o.um = ConfigText(c, "u_m_m_per_s");
+  if (ConfigText(c, "D_source") != "preset") o.D = ConfigText(c, "D_m");
+  if (ConfigText(c, "end_time_source") != "preset") o.t_end = ConfigText(c, "end_time_s");
+  o.no_stop_at_rest = ConfigText(c, "stop_at_rest") == "0";
+  const std::string el = ConfigText(c, "effective_length_rule");
+  o.effective_length = !el.empty() && el.rfind("off", 0) != 0;
+  return o;
+}
+
+// Compares the series of a re-simulated case with its record: "bit for bit"
+// when every value of t, f, h and the kinetic energy is the same, else the
+// largest difference of each.
+std::string CompareSeries(const data::Dataset& a, const data::Dataset& b, bool* identical) {
+  *identical = a.series.t_s == b.series.t_s;
+  std::string out;
+  if (!*identical) {
+    out = "time axes differ (" + std::to_string(a.series.t_s.size()) + " vs " +
+          std::to_string(b.series.t_s.size()) + " samples)";
+    return out;
+  }
+  for (const char* name : {data::kForceChannel, data::kContactHeightChannel,
+                           data::kKineticEnergyChannel}) {
+    const data::Channel* x = a.series.Find(name);
+    const data::Channel* y = b.series.Find(name);
+    if (!x || !y) continue;
+    if (x->values == y->values) continue;
+    *identical = false;
+    double worst = 0, scale = 0;
+    for (std::size_t i = 0; i < x->values.size() && i < y->values.size(); ++i) {
+      worst = std::max(worst, std::abs(x->values[i] - y->values[i]));
+      scale = std::max(scale, std::abs(x->values[i]));
+    }
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s%s differs by up to %.3g (%.2g %% of its maximum)",
+                  out.empty() ? "" : "; ", name, worst, scale > 0 ? 100 * worst / scale : 0.0);
+    out += buf;
+  }
+  if (*identical) out = "bit for bit (" + std::to_string(a.series.t_s.size()) + " samples of t, f, h, kinetic energy)";
+  return out;
+}
+
+// Re-simulates the `count` cheapest of `ids` (by the campaign planner's
+// estimate) with the settings each record was made with, into verify_dir,
+// and compares each with its record. Returns the report lines.
+std::vector<std::string> VerifyRecords(const std::vector<std::string>& ids, const fs::path& records,
+                                       const fs::path& campaign_path, const fs::path& verify_dir,
+                                       int count, bool resume, std::vector<std::string>* failures) {
+  std::vector<std::string> lines;
+  if (count <= 0 || ids.empty()) return lines;
+  const data::Dataset first = data::ReadDataset(records / (ids.front() + ".h5"));
+  CampaignConfig plan;
+  plan.file = campaign_path.string();
+  for (const auto& id : ids) plan.cases += (plan.cases.empty() ? "" : ",") + id;
+  plan.output = (verify_dir / "plan").string();
+  plan.run = RunOptionsOfRecord(first);
+  const CampaignSetup setup = PrepareCampaign(plan);
+  std::vector<std::size_t> order(setup.cases.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return setup.costs[a].particle_steps < setup.costs[b].particle_steps;
+  });
+  if (order.size() > static_cast<std::size_t>(count)) order.resize(static_cast<std::size_t>(count));
+  for (std::size_t k : order) {
+    const std::string id = setup.cases[k].id;
+    const data::Dataset record = data::ReadDataset(records / (id + ".h5"));
+    CampaignConfig run;
+    run.file = campaign_path.string();
+    run.cases = id;
+    run.output = verify_dir.string();
+    run.run = RunOptionsOfRecord(record);
+    run.resume = resume;
+    const auto t0 = std::chrono::steady_clock::now();
+    const int status = RunCampaign(run);
+    const double wall = Seconds(t0);
+    const fs::path again = verify_dir / (id + ".h5");
+    std::string why;
+    if (status != 0 || !data::IsCompleteDataset(again, &why)) {
+      failures->push_back(id + " (verification): the re-simulation failed" +
+                          (why.empty() ? "" : ": " + why));
+      continue;
+    }
+    bool identical = false;
+    const std::string cmp = CompareSeries(record, data::ReadDataset(again), &identical);
+    char head[200];
+    std::snprintf(head, sizeof head, "%s re-simulated (preset %s, time-step safety %s, seed %s; %.0f s): ",
+                  id.c_str(), run.run.preset.c_str(), run.run.time_step_safety.c_str(),
+                  run.run.seed.c_str(), wall);
+    lines.push_back(head + cmp);
+    std::printf("verification: %s\n", lines.back().c_str());
+  }
+  return lines;
+}
+
+int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   const auto t_start = std::chrono::steady_clock::now();
+  RecalibrateConfig cfg = cfg_in;
+  const bool from_records = !cfg.records.empty() || (!cfg.preset_given && cfg.campaign.empty());
+  fs::path records_dir;
+  int verify_count = 0;
+  if (from_records) {
+    const bool packaged = cfg.records.empty();
+    records_dir = packaged ? data::PackagedDataDir() / "records" / "paper80" : fs::path(cfg.records);
+    std::vector<std::string> ids;
+    if (fs::is_directory(records_dir))
+      for (const auto& e : fs::directory_iterator(records_dir))
+        if (e.is_regular_file() && e.path().extension() == ".h5") ids.push_back(e.path().stem().string());
+    std::sort(ids.begin(), ids.end());
+    if (ids.empty())
+      throw InputError(packaged ? "the bundled records (" + records_dir.string() +
+                                      ") are missing: give --records DIR, or --preset quick|paper to "
+                                      "run a campaign"
+                                : "--records = '" + cfg.records + "': must be a folder of datasets (.h5)");
+    for (const auto& [name, value] :
+         {std::pair{"--D", cfg.run.D}, {"--stiffness-rule", cfg.run.stiffness_rule},
+          {"--t-end", cfg.run.t_end}, {"--seed", cfg.run.seed}, {"--um", cfg.run.um},
+          {"--time-step-safety", cfg.run.time_step_safety}, {"--width-factor", cfg.run.width_factor},
+          {"--output-interval", cfg.run.output_interval}})
+      if (!value.empty())
+        throw InputError(std::string(name) + " = " + value +
+                         ": the records carry their own settings; give --preset quick|paper to run "
+                         "a campaign with other ones");
+    const data::Dataset first = data::ReadDataset(records_dir / (ids.front() + ".h5"));
+    const std::string threads = cfg.run.threads;
+    cfg.run = RunOptionsOfRecord(first);
+    cfg.run.threads = threads;
+    if (cfg.cases.empty())
+      for (const auto& id : ids) cfg.cases += (cfg.cases.empty() ? "" : ",") + id;
+    verify_count = static_cast<int>(ParseNumberOption("--verify", cfg.verify));
+    if (verify_count < 0 || verify_count > 80 ||
+        static_cast<double>(verify_count) != ParseNumberOption("--verify", cfg.verify))
+      throw InputError("--verify = " + cfg.verify + ": must be a whole number in [0, 80]");
+  }
   Violations v;
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   // --jobs auto (the default): the campaign schedules by case size
@@ -150,6 +308,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   // data, not the flow, and would leave every quick case out, so it is waived
   // for the quick preset and the report says so. Every other condition holds.
   std::string waived;
+  const double unwaived_d_over_h0_max = published.domain.d_over_h0_max;
   if (cfg.run.preset != "paper" && std::isfinite(published.domain.d_over_h0_max)) {
     char b[160];
     std::snprintf(b, sizeof b,
@@ -157,13 +316,16 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
                   "docs/campaign.md)",
                   published.domain.d_over_h0_max, cfg.run.preset.c_str());
     waived = b;
+    // Only for choosing the cases: the refit's file keeps the bound (a
+    // preset's waiver never loosens the domain a designer reads).
     published.domain.d_over_h0_max = 1.0;  // a grain no larger than the flow
   }
   const fs::path campaign_path =
       cfg.campaign.empty() ? data::DefaultCampaignPath() : fs::path(cfg.campaign);
-  const fs::path dir = cfg.output.empty() ? fs::path("recalibration-" + cfg.run.preset)
-                                          : fs::path(cfg.output);
-  const fs::path runs = dir / "runs";
+  const fs::path dir = cfg.output.empty()
+                           ? fs::path(from_records ? "recalibration" : "recalibration-" + cfg.run.preset)
+                           : fs::path(cfg.output);
+  const fs::path runs = from_records ? records_dir : dir / "runs";
   // The campaign's input errors (options, campaign rows) before the folder
   // is touched: planning writes nothing.
   CampaignConfig camp;
@@ -174,7 +336,12 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
   camp.jobs = auto_jobs ? "auto" : std::to_string(jobs);
   camp.resume = cfg.resume || cfg.force_resume;
   camp.force_resume = cfg.force_resume;
-  PrepareCampaign(camp);
+  if (!from_records) PrepareCampaign(camp);
+  else {
+    Violations sel;
+    SelectCases(data::ReadCampaign(campaign_path), cfg.cases, campaign_path, &sel);
+    sel.ThrowIfAny();
+  }
   // Nothing this job writes may be one of its inputs, and one job per folder.
   data::CheckOutputFolder("-o", dir);
   for (const char* name : {"features.csv", "coefficients.json", "cross_validation.csv", "report.md",
@@ -201,16 +368,37 @@ int RunRecalibrate(const RecalibrateConfig& cfg) {
         {"--um", cfg.run.um}})
     if (!value.empty()) report.settings.emplace_back(name, value);
   report.preset = cfg.run.preset;
+  report.paper_resolution = waived.empty();
+  report.unwaived_d_over_h0_max = unwaived_d_over_h0_max;
   report.campaign_file = campaign_path.string();
   report.published_file = start_path.string();
   report.output_dir = dir.string();
   report.created_utc = data::NowUtcIso8601();
   if (!waived.empty()) report.settings.emplace_back("validity domain", waived);
 
-  // 1. Campaign (validates every case before running any).
-  Stage(1, "campaign");
   auto t0 = std::chrono::steady_clock::now();
-  const int campaign_status = RunCampaign(camp);
+  int campaign_status = 0;
+  if (from_records) {
+    // 1. The records, and the DEM proving itself on a few of them.
+    Stage(1, "records and their verification");
+    report.records_dir = records_dir.string();
+    std::vector<std::string> ids;
+    for (std::size_t b = 0, e; b < cfg.cases.size(); b = e + 1) {
+      e = cfg.cases.find(',', b);
+      if (e == std::string::npos) e = cfg.cases.size();
+      ids.push_back(cfg.cases.substr(b, e - b));
+    }
+    std::printf("records: %zu dataset(s) in %s (preset %s); re-simulating the %d cheapest\n",
+                ids.size(), records_dir.string().c_str(), cfg.run.preset.c_str(), verify_count);
+    std::vector<std::string> failures;
+    report.verification = VerifyRecords(ids, records_dir, campaign_path, dir / "verify",
+                                        verify_count, true, &failures);
+    for (const auto& f : failures) report.failed_runs.push_back(f);
+  } else {
+    // 1. Campaign (validates every case before running any).
+    Stage(1, "campaign");
+    campaign_status = RunCampaign(camp);
+  }
   report.campaign_wall_s = Seconds(t0);
   // From here on files exist: a failure is a runtime failure (exit 1).
   try {
@@ -275,11 +463,16 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
   report.fit = fit::FitLaws(cases, published, opt);
   report.fit_wall_s = Seconds(t0);
   std::cout << fit::FormatFitTable(report.fit);
-  const fit::CoefficientSet refit = fit::FittedCoefficientSet(
+  fit::CoefficientSet refit = fit::FittedCoefficientSet(
       report.fit, published, cases,
       "impactfit recalibrate (preset " + cfg.run.preset + ", " + std::to_string(cases.size()) +
-          " cases of " + campaign_path.filename().string() + ")");
+          " cases of " + (report.records_dir.empty() ? campaign_path.filename().string()
+                                                      : "the records " + report.records_dir) + ")");
+  if (!waived.empty()) refit.domain.d_over_h0_max = report.unwaived_d_over_h0_max;
+  report.refit_domain = refit.domain;
   const fs::path coeffs_path = dir / "coefficients.json";
+  // Written now and again with its verdict once the validation is done.
+  refit.fitness = {false, "validation not finished"};
   data::WriteFitResultFile(coeffs_path, report.fit, refit);
   std::printf("wrote %s (%.1f s with %d bootstrap resamples)\n", coeffs_path.string().c_str(),
               report.fit_wall_s, opt.bootstrap_resamples);
@@ -323,6 +516,27 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
     std::cout << "skipped (--no-cross-validation)\n";
   }
   report.validation_wall_s = Seconds(t0);
+  // What the runs themselves cost (each dataset records its wall time), so
+  // that reused runs and records are not shown as free.
+  for (const auto& f : files) {
+    try {
+      const data::Dataset ds = data::ReadDataset(f);
+      for (const auto& p : ds.provenance)
+        if (auto it = p.parameters.find("wall_s"); it != p.parameters.end())
+          if (const auto* w = std::get_if<double>(&it->second)) {
+            report.runs_recorded_wall_s += *w;
+            ++report.runs_with_recorded_wall;
+            break;
+          }
+    } catch (const std::exception&) {
+    }
+  }
+  report.runs_total = static_cast<int>(files.size());
+  const Verdict verdict = JudgeRecalibration(report);
+  std::string plain = verdict.use;
+  for (std::size_t k; (k = plain.find("**")) != std::string::npos;) plain.erase(k, 2);
+  refit.fitness = {verdict.for_design, plain};
+  data::WriteFitResultFile(coeffs_path, report.fit, refit);
   report.total_wall_s = Seconds(t_start);
 
   const fs::path report_path = dir / "report.md";
@@ -358,6 +572,12 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
       "recalibrate",
       "The main job: campaign -> features -> law fits (18 coefficients, with uncertainty) -> "
       "leave-one-out validation -> report, all in one folder");
+  cmd->add_option("--records", cfg->records,
+                  "Fit these datasets instead of running a campaign (the default, without "
+                  "--preset or --campaign: the bundled paper-resolution records)");
+  cmd->add_option("--verify", cfg->verify,
+                  "With records: re-simulate this many of them (the cheapest) and compare bit for "
+                  "bit (default 2; 0: none)");
   cmd->add_option("--campaign", cfg->campaign,
                   "Campaign file (CSV; default the packaged data/campaigns/paper80.csv)");
   cmd->add_option("--cases", cfg->cases, "Comma-separated row ids or Table 3 tags (default: all)");
@@ -387,7 +607,11 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--coeffs", cfg->coeffs,
                   "Published/start coefficient file (default data/coefficients/published.json)");
   AddRunOptions(cmd, &cfg->run);
-  cmd->callback([cfg, runner] { *runner = [cfg] { return RunRecalibrate(*cfg); }; });
+  CLI::Option* preset = cmd->get_option("--preset");
+  cmd->callback([cfg, runner, preset] {
+    cfg->preset_given = preset->count() > 0;
+    *runner = [cfg] { return RunRecalibrate(*cfg); };
+  });
 }
 
 }  // namespace impactfit::apps

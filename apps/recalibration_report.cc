@@ -171,12 +171,102 @@ void CrossValidationSection(const fit::CrossValidationResult& cv, std::string* s
 
 }  // namespace
 
+Verdict JudgeRecalibration(const RecalibrationReport& r) {
+  Verdict v;
+  int fitted = 0, not_identifiable = 0, not_converged = 0, with_ci = 0, inside = 0;
+  for (const auto& c : r.fit.coefficients) {
+    if (c.status == fit::EstimateStatus::kFitted) ++fitted;
+    if (c.status == fit::EstimateStatus::kNotIdentifiable) ++not_identifiable;
+    if (c.status == fit::EstimateStatus::kNotConverged) ++not_converged;
+    if (c.status == fit::EstimateStatus::kFitted && c.ci95) {
+      ++with_ci;
+      if (c.published >= c.ci95->first && c.published <= c.ci95->second) ++inside;
+    }
+  }
+  int laws_ok = 0;
+  std::string laws_short;
+  for (const auto& law : r.fit.laws) {
+    bool all = true;
+    for (const auto& c : law.coefficients) all = all && c.status == fit::EstimateStatus::kFitted;
+    if (all && law.converged) ++laws_ok;
+    else laws_short += (laws_short.empty() ? "" : ", ") + law.law;
+  }
+  v.findings.push_back(std::to_string(laws_ok) + " of " + std::to_string(r.fit.laws.size()) +
+                       " laws fitted in full" + (laws_short.empty() ? "" : " (not: " + laws_short + ")") +
+                       "; " + std::to_string(fitted) + " of 18 coefficients fitted, " +
+                       std::to_string(not_identifiable) + " not identifiable, " +
+                       std::to_string(not_converged) + " not converged.");
+  v.findings.push_back(std::to_string(inside) + " of " + std::to_string(with_ci) +
+                       " published values lie inside the refit's 95 % intervals.");
+  bool loo_ok = false;
+  if (r.cross_validation && r.cross_validation->compared > 0) {
+    const auto& cv = *r.cross_validation;
+    struct M {
+      const char* name;
+      double pub, refit;
+    } metrics[] = {{"mean NRMSE", cv.mean_nrmse_published, cv.mean_nrmse_refitted},
+                   {"mean |error| on f_max", cv.mean_abs_peak_error_published, cv.mean_abs_peak_error_refitted},
+                   {"mean |error| on the impulse", cv.mean_abs_impulse_error_published,
+                    cv.mean_abs_impulse_error_refitted},
+                   {"mean |error| on f_res", cv.mean_abs_residual_error_published,
+                    cv.mean_abs_residual_error_refitted}};
+    int no_worse = 0;
+    std::string line = "Leave-one-out over " + std::to_string(cv.compared) + " cases, refit against published:";
+    for (const auto& m : metrics) {
+      const bool ok = m.refit <= m.pub;
+      no_worse += ok;
+      line += std::string(" ") + m.name + " " + Num(m.refit, 3) + " vs " + Num(m.pub, 3) +
+              (ok ? " (no worse);" : " (**worse**);");
+    }
+    loo_ok = no_worse == 4;
+    v.findings.push_back(line);
+  } else {
+    v.findings.push_back("No leave-one-out validation: the refit's predictive error is unknown.");
+  }
+  if (!r.paper_resolution)
+    v.findings.push_back("The runs are coarser than the paper's resolution requirement D/h0 <= 0.067 "
+                         "(waived for the fit).");
+  if (!r.verification.empty())
+    v.findings.push_back(r.verification_exact
+                             ? "Every re-simulated record came out bit for bit."
+                             : "A re-simulated record differs from the bundled one (see Records).");
+  v.for_design = r.paper_resolution && fitted == 18 && not_converged == 0 && loo_ok &&
+                 r.verification_exact && r.failed_runs.empty();
+  char domain[200];
+  const auto& d = r.refit_domain;
+  std::snprintf(domain, sizeof domain,
+                "h0 %.3g-%.3g m, alpha0 %.3g-%.3g deg, n0 %.3g-%.3g, u0 %.3g-%.3g m/s, and the "
+                "general conditions (Fr0 < %.3g, L/h0 >= %.3g, D/h0 <= %.3g)",
+                d.h0_m.lo, d.h0_m.hi, d.alpha0_deg.lo, d.alpha0_deg.hi, d.n0.lo, d.n0.hi,
+                d.u0_m_per_s.lo, d.u0_m_per_s.hi, d.fr0_max, d.l_over_h0_min, d.d_over_h0_max);
+  v.use = v.for_design
+              ? std::string("**Use for design inside the validity domain**: ") + domain +
+                    "; `predict --band 95` gives the prediction intervals."
+              : "**Check of the chain only, not for design**: the conditions for design (paper "
+                "resolution, every coefficient fitted, leave-one-out no worse than the published "
+                "set on all four measures, records reproduced) do not all hold; use the published "
+                "coefficients for design.";
+  return v;
+}
+
 std::string FormatRecalibrationReport(const RecalibrationReport& r,
                                       const fit::CoefficientSet& published) {
   std::string s = "# ImpactFit recalibration report\n\n";
   s += "Created " + r.created_utc + " by impactfit " + kVersion + " (" + kGitRevision +
        "). Preset `" + r.preset + "`, campaign `" + r.campaign_file + "`, published coefficients `" +
        r.published_file + "`. SI units; forces per unit width in kN/m.\n\n";
+  const Verdict verdict = JudgeRecalibration(r);
+  s += "## Verdict\n\n" + verdict.use + "\n\n";
+  for (const auto& f : verdict.findings) s += "- " + f + "\n";
+  s += "\n";
+  for (const auto& png : r.figures) s += "![" + png + "](" + png + ")\n\n";
+  if (!r.records_dir.empty()) {
+    s += "## Records\n\nFitted the bundled records in `" + r.records_dir +
+         "` (no campaign run). The DEM re-simulated some of them with their own settings:\n\n";
+    if (r.verification.empty()) s += "- none (`--verify 0`)\n";
+    for (const auto& line : r.verification) s += "- " + line + "\n";
+    s += "\n";
+  }
   s += "Files in `" + r.output_dir + "`: `runs/` (one HDF5 dataset per case and `index.csv`), "
        "`features.csv` (per-case features), `coefficients.json` (the refit; "
        "`impactfit predict --coeffs coefficients.json ...` uses it), `cross_validation.csv`, "
@@ -184,7 +274,11 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
   s += "## Settings\n\n| setting | value |\n|---|---|\n";
   for (const auto& [k, v] : r.settings) s += "| " + k + " | " + Cell(v) + " |\n";
   s += "\n## Run time (wall)\n\n| stage | s |\n|---|---|\n";
-  s += "| campaign (DEM runs, skipped when resumed) | " + Num(r.campaign_wall_s, 4) + " |\n";
+  s += std::string("| ") + (r.records_dir.empty() ? "campaign (DEM runs; reused runs take no time here)"
+                                                  : "re-simulation of the verified records") +
+       " | " + Num(r.campaign_wall_s, 4) + " |\n";
+  s += "| the runs' own cost, as each dataset records it (" + std::to_string(r.runs_with_recorded_wall) +
+       " of " + std::to_string(r.runs_total) + " runs) | " + Num(r.runs_recorded_wall_s, 5) + " |\n";
   s += "| feature extraction | " + Num(r.extraction_wall_s, 3) + " |\n";
   s += "| law fits (" + std::to_string(r.bootstrap_resamples) + " bootstrap resamples) | " +
        Num(r.fit_wall_s, 3) + " |\n";

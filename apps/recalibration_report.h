@@ -33,7 +33,29 @@ struct RecalibrationReport {
   fit::FitChainResult fit;
   std::optional<fit::CrossValidationResult> cross_validation;
   std::optional<fit::GlobalFitResult> global;
+  std::string records_dir;                // records mode: the datasets fitted
+  std::vector<std::string> verification;  // records mode: re-simulated cases against their records
+  bool verification_exact = true;         // every re-simulated case bit for bit its record
+  bool paper_resolution = false;          // the runs meet D/h0 <= 0.067 (no waiver)
+  std::vector<std::string> figures;       // PNG files written beside the report (relative names)
+  fit::ValidityDomain refit_domain;       // the validity domain written into the refit
+  double unwaived_d_over_h0_max = 0;      // the start set's D/h0 bound before any waiver
+  double runs_recorded_wall_s = 0;        // sum of the runs' own recorded wall times
+  int runs_with_recorded_wall = 0, runs_total = 0;
 };
+
+// What a refit may be used for, in plain words (the report's first section and
+// the coefficient file's "fitness"). For design only when every condition
+// holds: paper resolution (no D/h0 waiver), every coefficient fitted (none
+// not identifiable or not converged), the leave-one-out errors no worse than
+// the published coefficients' on each of NRMSE, f_max, impulse and f_res,
+// and, with records, every re-simulated case bit for bit its record.
+struct Verdict {
+  bool for_design = false;
+  std::string use;                   // one sentence: what the file may be used for
+  std::vector<std::string> findings;  // the facts the verdict rests on, one per line
+};
+Verdict JudgeRecalibration(const RecalibrationReport& r);
 
 // Markdown. `published` gives the published values (also in the fit result)
 // and the names of the coefficients for the global fit.

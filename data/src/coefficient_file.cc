@@ -164,6 +164,14 @@ CoefficientFile ReadCoefficientFile(const std::filesystem::path& path, bool allo
     }
   }
 
+  if (doc.contains("fitness")) {
+    const json& f = doc["fitness"];
+    if (!f.is_object() || !f.contains("for_design") || !f["for_design"].is_boolean())
+      r.Fail("$.fitness.for_design", "expected true or false");
+    out.set.fitness.for_design = f["for_design"].get<bool>();
+    if (f.contains("verdict") && f["verdict"].is_string())
+      out.set.fitness.verdict = f["verdict"].get<std::string>();
+  }
   const json& v = r.Member(doc, "$", "validity");
   fit::ValidityDomain& d = out.set.domain;
   d.fr0_max = r.Number(v, "$.validity", "Fr0_max");
@@ -272,6 +280,8 @@ void WriteCoefficientFile(const std::filesystem::path& path, const CoefficientFi
                                  "interpolate linearly in n0 and take the end values beyond"},
                         {"table", table}};
   }
+  doc["fitness"] = {{"for_design", file.set.fitness.for_design},
+                    {"verdict", file.set.fitness.verdict}};
   const auto& d = file.set.domain;
   auto pair = [](const fit::Range& r) { return json::array({r.lo, r.hi}); };
   doc["validity"] = {{"Fr0_max", d.fr0_max},

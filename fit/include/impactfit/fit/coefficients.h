@@ -119,6 +119,12 @@ struct CoefficientSet {
   MaterialConstants material;
   ValidityDomain domain;
   std::string source;  // citation or the command that produced the set
+  // What the set may be used for: the published set is for design; a refit
+  // carries its recalibration's verdict (predict and check warn when not).
+  struct Fitness {
+    bool for_design = true;
+    std::string verdict;
+  } fitness;
 
   CoefficientSet() { values.fill(std::numeric_limits<double>::quiet_NaN()); }
   double& operator[](Coef c) { return values[Index(c)]; }
