@@ -243,6 +243,26 @@ std::vector<std::string> VerifyRecords(const std::vector<std::string>& ids, cons
 int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   const auto t_start = std::chrono::steady_clock::now();
   RecalibrateConfig cfg = cfg_in;
+  Violations v;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  // --jobs auto (the default): the campaign schedules by case size
+  // (campaign.h, kWideCaseParticles); the extraction uses every core.
+  const bool auto_jobs = cfg.jobs.empty() || cfg.jobs == "auto";
+  const int jobs = auto_jobs ? static_cast<int>(cores)
+                             : static_cast<int>(WholeNumber("--jobs", cfg.jobs, 1, kMaxThreads, &v, "auto or "));
+  fit::LawFitOptions opt;
+  opt.bootstrap_resamples =
+      static_cast<int>(WholeNumber("--bootstrap", cfg.bootstrap, 0, 1'000'000, &v));
+  opt.seed = static_cast<std::uint64_t>(
+      WholeNumber("--bootstrap-seed", cfg.seed, 0, 1'000'000'000'000LL, &v));
+  opt.include_outside = cfg.include_outside;
+  opt.include_doubtful = cfg.include_doubtful;
+  opt.loss = cfg.loss == "huber"    ? fit::RobustLoss::kHuber
+             : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
+                                    : fit::RobustLoss::kNone;
+  v.ThrowIfAny();
+  for (auto& m : opt.Validate()) v.Add(std::move(m));
+  v.ThrowIfAny();
   const bool from_records = !cfg.records.empty() || (!cfg.preset_given && cfg.campaign.empty());
   fs::path records_dir;
   int verify_count = 0;
@@ -279,26 +299,6 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
         static_cast<double>(verify_count) != ParseNumberOption("--verify", cfg.verify))
       throw InputError("--verify = " + cfg.verify + ": must be a whole number in [0, 80]");
   }
-  Violations v;
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  // --jobs auto (the default): the campaign schedules by case size
-  // (campaign.h, kWideCaseParticles); the extraction uses every core.
-  const bool auto_jobs = cfg.jobs.empty() || cfg.jobs == "auto";
-  const int jobs = auto_jobs ? static_cast<int>(cores)
-                             : static_cast<int>(WholeNumber("--jobs", cfg.jobs, 1, kMaxThreads, &v, "auto or "));
-  fit::LawFitOptions opt;
-  opt.bootstrap_resamples =
-      static_cast<int>(WholeNumber("--bootstrap", cfg.bootstrap, 0, 1'000'000, &v));
-  opt.seed = static_cast<std::uint64_t>(
-      WholeNumber("--bootstrap-seed", cfg.seed, 0, 1'000'000'000'000LL, &v));
-  opt.include_outside = cfg.include_outside;
-  opt.include_doubtful = cfg.include_doubtful;
-  opt.loss = cfg.loss == "huber"    ? fit::RobustLoss::kHuber
-             : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
-                                    : fit::RobustLoss::kNone;
-  v.ThrowIfAny();
-  for (auto& m : opt.Validate()) v.Add(std::move(m));
-  v.ThrowIfAny();
 
   const fs::path start_path =
       cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : fs::path(cfg.coeffs);

@@ -50,3 +50,4 @@ impactfit_add_test(data_safety_cli_test SOURCES data_safety_cli_test.cc
   LIBS impactfit_data nlohmann_json::nlohmann_json)
 target_compile_definitions(data_safety_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(data_safety_cli_test impactfit)
+impactfit_add_test(recalibration_verdict_test SOURCES recalibration_verdict_test.cc LIBS impactfit_cli)

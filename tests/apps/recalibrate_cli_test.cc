@@ -15,8 +15,9 @@ class Recalibrate : public CliFixture {};
 
 TEST_F(Recalibrate, RunsTheChainWritesEveryFileAndResumes) {
   const fs::path out = dir_ / "recal";
-  const std::string args = "recalibrate --cases C65,C72,C75 --include-outside --bootstrap 20 -o " +
-                           out.string();
+  const std::string args =
+      "recalibrate --preset quick --cases C65,C72,C75 --include-outside --bootstrap 20 -o " +
+      out.string();
   const Result r = Run(args);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   for (const char* f : {"runs/C65.h5", "runs/C72.h5", "runs/C75.h5", "runs/index.csv",
@@ -50,6 +51,31 @@ TEST_F(Recalibrate, RunsTheChainWritesEveryFileAndResumes) {
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_NE(again.out.find("3 already complete, 0 to run"), std::string::npos) << again.out;
   EXPECT_EQ(fs::last_write_time(out / "runs/C65.h5"), mtime);
+  // The reused runs' own cost is reported, not the zero of this run.
+  EXPECT_NE(Slurp(out / "report.md").find("(3 of 3 runs)"), std::string::npos);
+  // The quick preset's D/h0 waiver chose the cases; the refit's file keeps the bound.
+  EXPECT_DOUBLE_EQ(j["validity"]["D_over_h0_max"].get<double>(), 0.067);
+  EXPECT_FALSE(j["fitness"]["for_design"].get<bool>());
+  EXPECT_NE(p.err.find("is not for design"), std::string::npos) << p.err;
+
+  // Records mode: the runs bundled, then fitted without a campaign, and the
+  // cheapest re-simulated with its own settings: bit for bit.
+  const fs::path recs = dir_ / "recs";
+  const Result b = Run("bundle " + (out / "runs").string() + " -o " + recs.string());
+  ASSERT_EQ(b.code, 0) << b.out << b.err;
+  EXPECT_NE(b.out.find("bundled 3 dataset(s)"), std::string::npos) << b.out;
+  const fs::path out2 = dir_ / "from_records";
+  const Result rr = Run("recalibrate --records " + recs.string() +
+                        " --verify 1 --include-outside --bootstrap 0 -o " + out2.string());
+  ASSERT_EQ(rr.code, 0) << rr.out << rr.err;
+  const std::string rep = Slurp(out2 / "report.md");
+  EXPECT_NE(rep.find("## Verdict"), std::string::npos);
+  EXPECT_NE(rep.find("re-simulated (preset quick"), std::string::npos) << rep;
+  EXPECT_NE(rep.find("bit for bit"), std::string::npos) << rep;
+  // The records carry their settings: a run option is refused.
+  const Result bad = Run("recalibrate --records " + recs.string() + " --seed 3 -o " + (dir_ / "x").string());
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x"));
 }
 
 TEST_F(Recalibrate, BadInputStopsBeforeAnyRun) {
