@@ -13,6 +13,7 @@
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/curve_csv.h"
 #include "impactfit/fit/loading_function.h"
+#include "impactfit/fit/prediction_band.h"
 #include "impactfit/fit/validity.h"
 #include "report.h"
 
@@ -21,7 +22,7 @@ namespace {
 
 struct PredictConfig {
   CaseOptions inputs;
-  std::string t_end, dt = "1e-3", output, shape = "exponential";
+  std::string t_end, dt = "1e-3", output, shape = "exponential", band, format = "csv";
   bool json = false;
   bool output_given = false;  // -o given (possibly empty: refused)
 };
@@ -34,11 +35,32 @@ constexpr double kMinSamplesPerPeriod = 20;
 constexpr double kMaxFroude = 100;
 
 int RunPredict(const PredictConfig& cfg) {
-  if (cfg.output_given) {
+  const data::CurveFormat format = cfg.format == "abaqus"     ? data::CurveFormat::kAbaqus
+                                   : cfg.format == "opensees" ? data::CurveFormat::kOpenSees
+                                                              : data::CurveFormat::kCsv;
+  const bool to_stdout = cfg.output_given && cfg.output == "-";
+  if (to_stdout && format == data::CurveFormat::kOpenSees)
+    throw InputError("-o = -: --format opensees writes several files; give a file name");
+  if (to_stdout && cfg.json)
+    throw InputError("-o = -: standard output already carries --json; give a file name");
+  if (cfg.output_given && !to_stdout) {
     std::vector<std::filesystem::path> inputs;
     if (!cfg.inputs.coeffs.empty()) inputs.emplace_back(cfg.inputs.coeffs);
     if (!cfg.inputs.campaign.empty()) inputs.emplace_back(cfg.inputs.campaign);
     data::CheckOutputFile("-o", cfg.output, inputs);
+    if (format == data::CurveFormat::kOpenSees) {
+      std::filesystem::path stem = cfg.output;
+      stem.replace_extension();
+      for (const char* suffix : {"_time.txt", "_force.txt", "_force_lo.txt", "_force_hi.txt"})
+        data::CheckOutputFile("-o", stem.string() + suffix, inputs);
+    }
+  }
+  std::optional<double> band_level;
+  if (!cfg.band.empty()) {
+    const double p = ParseNumberOption("--band", cfg.band);
+    if (!(p > 0.0 && p < 100.0))
+      throw InputError("--band = " + cfg.band + ": must be in (0, 100) (per cent, e.g. 95)");
+    band_level = p / 100.0;
   }
   const ResolvedCase rc = ResolveCase(cfg.inputs);
   const double dt = ParseNumberOption("--dt", cfg.dt);
@@ -77,7 +99,28 @@ int RunPredict(const PredictConfig& cfg) {
   lf.Sample(t_end, dt, &curve);
   const fit::PredictionSummary s = lf.Summarize(curve);
   const fit::ValidityReport validity = fit::CheckValidity(rc.impact, rc.coefficients.domain);
-  if (cfg.output_given) data::WriteCurveCsv(cfg.output, curve);
+  std::optional<fit::PredictionBand> band;
+  if (band_level)
+    band = fit::ComputePredictionBand(rc.impact, rc.coefficients, shape, curve, *band_level);
+  if (cfg.output_given) {
+    std::vector<double> h, moment;
+    lf.DesignChannels(curve, &h, &moment);
+    data::DesignCurve out;
+    out.curve = &curve;
+    out.contact_height_m = &h;
+    out.moment_kNm_per_m = &moment;
+    if (band) {
+      out.f_lo = &band->f_lo_kN_per_m;
+      out.f_hi = &band->f_hi_kN_per_m;
+    }
+    char title[256];
+    std::snprintf(title, sizeof title, "%s: h0 = %g m, alpha0 = %g deg, u0 = %g m/s, n0 = %g; coefficients %s",
+                  rc.label.c_str(), rc.impact.h0_m, rc.impact.alpha0_deg, rc.impact.u0_m_per_s,
+                  rc.impact.n0, rc.coefficients_path.c_str());
+    out.title = title;
+    data::WriteDesignCurve(cfg.output, format, out);
+    if (to_stdout) return 0;
+  }
 
   if (cfg.json) {
     nlohmann::json j = {{"case", rc.label},
@@ -86,7 +129,7 @@ int RunPredict(const PredictConfig& cfg) {
                         {"u0_m_per_s", rc.impact.u0_m_per_s},
                         {"n0", rc.impact.n0},
                         {"rho_kg_per_m3", rc.impact.BulkDensity()},
-                        {"u_m_m_per_s", rc.coefficients.material.u_m_m_per_s},
+                        {"u_m_m_per_s", rc.coefficients.material.UmAt(rc.impact.n0)},
                         {"Fr0", s.fr0},
                         {"t_bar_s", s.t_bar_s},
                         {"T_s", s.period_s},
@@ -109,6 +152,16 @@ int RunPredict(const PredictConfig& cfg) {
                         {"coefficients", rc.coefficients_path},
                         {"validity", ValidityJson(validity)}};
     if (!cfg.output.empty()) j["output"] = cfg.output;
+    if (band) {
+      j["band_level_percent"] = band->level * 100.0;
+      j["band_note"] = band->note;
+      j["f_p_kN_per_m_lo"] = band->f_p_lo;
+      j["f_p_kN_per_m_hi"] = band->f_p_hi;
+      j["impulse_kNs_per_m_lo"] = band->impulse_lo;
+      j["impulse_kNs_per_m_hi"] = band->impulse_hi;
+      j["f_res_kN_per_m_lo"] = band->f_res_lo;
+      j["f_res_kN_per_m_hi"] = band->f_res_hi;
+    }
     std::cout << j.dump(2) << '\n';
     return 0;
   }
@@ -122,6 +175,11 @@ int RunPredict(const PredictConfig& cfg) {
               s.u_r_m_per_s);
   std::printf("  first peak time       %.4f s        (t_p* T, Eq. 11)\n", s.t_p_first_s);
   std::printf("  f_max                 %.1f kN/m at t = %.3f s\n", s.f_p_kN_per_m, s.t_p_s);
+  if (band)
+    std::printf("  %2g %% prediction      f_max %.1f-%.1f kN/m, impulse %.1f-%.1f kN s/m, f_res "
+                "%.1f-%.1f kN/m (%s)\n",
+                band->level * 100, band->f_p_lo, band->f_p_hi, band->impulse_lo, band->impulse_hi,
+                band->f_res_lo, band->f_res_hi, band->note.c_str());
   std::printf("  f_res                 %.1f kN/m     (k_res* = %.3f, h_res* = %.3f)\n",
               s.f_res_kN_per_m, s.k_res_star, s.h_res_star);
   std::printf("  h_res                 %.3f m\n", s.h_res_m);
@@ -131,8 +189,10 @@ int RunPredict(const PredictConfig& cfg) {
               "reconstructed, %s)\n",
               s.c1, s.c2, s.b, cfg.shape.c_str());
   if (!cfg.output.empty())
-    std::printf("  curve                 %s (%zu samples, t_s,force_kN_per_m)\n",
-                cfg.output.c_str(), curve.t_s.size());
+    std::printf("  curve                 %s (%s, %zu samples: force%s, contact height, resultant "
+                "height, overturning moment)\n",
+                cfg.output.c_str(), cfg.format.c_str(), curve.t_s.size(),
+                band ? " with its band" : "");
   std::fflush(stdout);
   PrintValidity(std::cout, validity);
   return 0;
@@ -150,7 +210,17 @@ void AddPredictCommand(CLI::App& app, Runner* runner) {
                   "height has grown within 1e-3 of h_res)");
   cmd->add_option("--dt", cfg->dt, "Sampling step [s] (default 1e-3)");
   CLI::Option* output =
-      cmd->add_option("-o,--output", cfg->output, "Write the curve as CSV (t_s,force_kN_per_m)");
+      cmd->add_option("-o,--output", cfg->output,
+                      "Write the curve (- for standard output): t_s, force_kN_per_m, the band's "
+                      "f_lo/f_hi_kN_per_m with --band, contact_height_m, resultant_height_m, "
+                      "overturning_moment_kNm_per_m");
+  cmd->add_option("--format", cfg->format,
+                  "Format of -o: csv (default), abaqus (*AMPLITUDE), opensees (timeSeries Path "
+                  "with its time and value files)")
+      ->check(CLI::IsMember({"csv", "abaqus", "opensees"}));
+  cmd->add_option("--band", cfg->band,
+                  "Prediction interval P % (e.g. 95): the coefficients' covariance and the "
+                  "scatter of DEM cases about the laws, from a refit's coefficient file");
   cmd->add_option("--contact-height", cfg->shape,
                   "Shape of the reconstructed Eq. 17: exponential (default) or hyperbolic")
       ->check(CLI::IsMember({"exponential", "hyperbolic"}));

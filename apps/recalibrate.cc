@@ -500,6 +500,8 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
     if (!cfg.no_cross_validation) {
       if (used.size() >= 3) {
         report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt);
+        refit.scatter = fit::ScatterOfFolds(*report.cross_validation);
+        report.coverage = fit::LeaveOneOutCoverage(*report.cross_validation, 0.95);
         std::cout << fit::FormatCrossValidation(*report.cross_validation);
         data::WriteCrossValidationCsv(dir / "cross_validation.csv", *report.cross_validation);
       } else {

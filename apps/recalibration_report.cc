@@ -327,6 +327,16 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
   s += "\n## Validation: leave-one-case-out\n\n";
   if (r.cross_validation) CrossValidationSection(*r.cross_validation, &s);
   else s += "Not run.\n";
+  if (r.coverage && r.coverage->folds > 0) {
+    const auto& c = *r.coverage;
+    s += "\n### Coverage of the 95 % prediction intervals (leave-one-out)\n\n"
+         "Each held-out case against the interval built from the scatter of the other cases "
+         "about their refits (the coefficients' part, which only widens `predict --band`, left "
+         "out):\n\n| quantity | covered | cases |\n|---|---|---|\n";
+    s += "| f_p | " + Num(100 * c.f_p, 3) + " % | " + std::to_string(c.folds) + " |\n";
+    s += "| impulse | " + Num(100 * c.impulse, 3) + " % | " + std::to_string(c.folds) + " |\n";
+    s += "| f_res | " + Num(100 * c.f_res, 3) + " % | " + std::to_string(c.folds_f_res) + " |\n";
+  }
 
   if (r.global) {
     const auto& g = *r.global;

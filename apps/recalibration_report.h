@@ -32,6 +32,7 @@ struct RecalibrationReport {
   std::vector<CaseUm> u_m_by_case;
   fit::FitChainResult fit;
   std::optional<fit::CrossValidationResult> cross_validation;
+  std::optional<fit::Coverage> coverage;  // leave-one-out coverage of the 95 % prediction intervals
   std::optional<fit::GlobalFitResult> global;
   std::string records_dir;                // records mode: the datasets fitted
   std::vector<std::string> verification;  // records mode: re-simulated cases against their records

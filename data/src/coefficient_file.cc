@@ -218,6 +218,41 @@ CoefficientFile ReadCoefficientFile(const std::filesystem::path& path, bool allo
       out.laws.push_back(std::move(rec));
     }
   }
+  // The covariance, block-diagonal per law: each law's correlation times the
+  // standard errors of its coefficients.
+  {
+    constexpr std::size_t N = fit::kNumCoefficients;
+    std::vector<double> cov(N * N, 0.0);
+    bool any = false;
+    for (const LawRecord& l : out.laws) {
+      if (l.correlation.size() != l.coefficients.size()) continue;
+      for (std::size_t a = 0; a < l.coefficients.size(); ++a)
+        for (std::size_t b = 0; b < l.coefficients.size(); ++b) {
+          const auto ia = fit::CoefficientByName(l.coefficients[a]);
+          const auto ib = fit::CoefficientByName(l.coefficients[b]);
+          if (!ia || !ib) continue;
+          const auto& sa = out.records[fit::Index(*ia)].std_error;
+          const auto& sb = out.records[fit::Index(*ib)].std_error;
+          const double rho = l.correlation[a][b];
+          if (!sa || !sb || !std::isfinite(rho)) continue;
+          cov[fit::Index(*ia) * N + fit::Index(*ib)] = rho * *sa * *sb;
+          any = true;
+        }
+    }
+    if (any) out.set.covariance = std::move(cov);
+  }
+  if (auto it = doc.find("prediction_scatter"); it != doc.end() && it->is_object()) {
+    auto& sc = out.set.scatter;
+    const auto num = [&](const char* k) {
+      return it->contains(k) && (*it)[k].is_number() ? (*it)[k].get<double>()
+                                                      : std::numeric_limits<double>::quiet_NaN();
+    };
+    sc.log_f_p = num("log_f_p");
+    sc.log_impulse = num("log_impulse");
+    sc.log_f_res = num("log_f_res");
+    sc.nrmse = num("nrmse");
+    sc.cases = it->value("cases", 0);
+  }
   return out;
 }
 
@@ -257,7 +292,24 @@ void WriteCoefficientFile(const std::filesystem::path& path, const CoefficientFi
         for (double x : row) jr.push_back(std::isfinite(x) ? json(x) : json(nullptr));
         corr.push_back(jr);
       }
+      // The covariance of the law's coefficients (correlation times standard
+      // errors), written out for tools that read only this file.
+      json cov = json::array();
+      for (std::size_t a = 0; a < l.correlation.size(); ++a) {
+        json jr = json::array();
+        for (std::size_t b = 0; b < l.correlation[a].size(); ++b) {
+          const auto ia = fit::CoefficientByName(l.coefficients[a]);
+          const auto ib = fit::CoefficientByName(l.coefficients[b]);
+          const auto& sa = ia ? file.records[fit::Index(*ia)].std_error : std::nullopt;
+          const auto& sb = ib ? file.records[fit::Index(*ib)].std_error : std::nullopt;
+          const double x = sa && sb ? l.correlation[a][b] * *sa * *sb
+                                    : std::numeric_limits<double>::quiet_NaN();
+          jr.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+        }
+        cov.push_back(jr);
+      }
       laws.push_back({{"law", l.law},
+                      {"covariance", cov},
                       {"cases", l.cases},
                       {"dof", l.dof},
                       {"termination", l.termination},
@@ -279,6 +331,16 @@ void WriteCoefficientFile(const std::filesystem::path& path, const CoefficientFi
                         {"note", "u_m used by the fit per porosity (confined tests); predictions "
                                  "interpolate linearly in n0 and take the end values beyond"},
                         {"table", table}};
+  }
+  if (file.set.scatter.cases > 0) {
+    const auto& sc = file.set.scatter;
+    const auto n = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+    doc["prediction_scatter"] = {
+        {"note", "scatter of DEM cases about the laws' predictions, from the leave-one-out: RMS "
+                 "of log(predicted/DEM) for f_p, impulse and f_res, RMS NRMSE of f(t); predict "
+                 "--band adds it to the coefficients' covariance"},
+        {"log_f_p", n(sc.log_f_p)}, {"log_impulse", n(sc.log_impulse)},
+        {"log_f_res", n(sc.log_f_res)}, {"nrmse", n(sc.nrmse)}, {"cases", sc.cases}};
   }
   doc["fitness"] = {{"for_design", file.set.fitness.for_design},
                     {"verdict", file.set.fitness.verdict}};

@@ -2,8 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <vector>
 
 #include "impactfit/core/error.h"
+#include "impactfit/fit/student_t.h"
 
 namespace impactfit::fit {
 namespace {
@@ -117,6 +120,76 @@ std::string FormatCrossValidation(const CrossValidationResult& r) {
                 r.mean_abs_residual_error_published, r.mean_abs_residual_error_refitted);
   s += line;
   return s;
+}
+
+namespace {
+
+struct LogErrors {
+  std::vector<double> f_p, impulse, f_res, nrmse;
+};
+
+LogErrors LogErrorsOf(const CrossValidationResult& r) {
+  LogErrors e;
+  for (const auto& f : r.folds) {
+    if (!f.refitted) continue;
+    const auto& c = *f.refitted;
+    if (1.0 + c.peak_error > 0 && 1.0 + c.impulse_error > 0) {
+      e.f_p.push_back(std::log1p(c.peak_error));
+      e.impulse.push_back(std::log1p(c.impulse_error));
+      e.nrmse.push_back(c.nrmse);
+      e.f_res.push_back(c.residual_error && 1.0 + *c.residual_error > 0
+                            ? std::log1p(*c.residual_error)
+                            : std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  return e;
+}
+
+double Rms(const std::vector<double>& x, std::size_t skip = static_cast<std::size_t>(-1)) {
+  double s = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (i == skip || !std::isfinite(x[i])) continue;
+    s += x[i] * x[i];
+    ++n;
+  }
+  return n > 0 ? std::sqrt(s / n) : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+CoefficientSet::Scatter ScatterOfFolds(const CrossValidationResult& r) {
+  const LogErrors e = LogErrorsOf(r);
+  CoefficientSet::Scatter s;
+  s.cases = static_cast<int>(e.f_p.size());
+  if (s.cases == 0) return s;
+  s.log_f_p = Rms(e.f_p);
+  s.log_impulse = Rms(e.impulse);
+  s.log_f_res = Rms(e.f_res);
+  s.nrmse = Rms(e.nrmse);
+  return s;
+}
+
+Coverage LeaveOneOutCoverage(const CrossValidationResult& r, double level) {
+  const LogErrors e = LogErrorsOf(r);
+  Coverage c;
+  const std::size_t n = e.f_p.size();
+  if (n < 4) return c;
+  const double t = StudentTQuantile(0.5 * (1.0 + level), static_cast<double>(n - 2));
+  int fp = 0, imp = 0, fres = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    fp += std::abs(e.f_p[i]) <= t * Rms(e.f_p, i);
+    imp += std::abs(e.impulse[i]) <= t * Rms(e.impulse, i);
+    if (std::isfinite(e.f_res[i])) {
+      fres += std::abs(e.f_res[i]) <= t * Rms(e.f_res, i);
+      ++c.folds_f_res;
+    }
+  }
+  c.folds = static_cast<int>(n);
+  c.f_p = static_cast<double>(fp) / static_cast<double>(n);
+  c.impulse = static_cast<double>(imp) / static_cast<double>(n);
+  c.f_res = c.folds_f_res > 0 ? static_cast<double>(fres) / c.folds_f_res : 0.0;
+  return c;
 }
 
 }  // namespace impactfit::fit

@@ -164,6 +164,24 @@ CoefficientSet FittedCoefficientSet(const FitChainResult& result, const Coeffici
   if (first) {  // no case used: keep the start envelope
     out.domain = start.domain;
   }
+  // Covariance, block-diagonal per law, from each law's correlation and the
+  // coefficients' standard errors.
+  out.covariance.assign(kNumCoefficients * kNumCoefficients, 0.0);
+  bool any = false;
+  for (const LawFitResult& law : result.laws) {
+    const auto& cs = law.coefficients;
+    if (law.correlation.size() != cs.size()) continue;
+    for (std::size_t a = 0; a < cs.size(); ++a)
+      for (std::size_t b = 0; b < cs.size(); ++b) {
+        if (!cs[a].std_error || !cs[b].std_error) continue;
+        const double r = law.correlation[a][b];
+        if (!std::isfinite(r)) continue;
+        out.covariance[Index(cs[a].id) * kNumCoefficients + Index(cs[b].id)] =
+            r * *cs[a].std_error * *cs[b].std_error;
+        any = true;
+      }
+  }
+  if (!any) out.covariance.clear();
   // The u_m the fit used, per porosity (the mean of the cases' own u_m at
   // each n0), so that predictions use what the fit saw.
   std::map<double, std::pair<double, int>> um;

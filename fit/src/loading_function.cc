@@ -163,6 +163,25 @@ void LoadingFunction::Sample(double t_end_s, double dt_s, Curve* out) const {
   }
 }
 
+void LoadingFunction::DesignChannels(const Curve& curve, std::vector<double>* h_m,
+                                     std::vector<double>* moment_kNm_per_m) const {
+  const LoadingTerms<double>& p = terms_;
+  const std::size_t n = curve.t_s.size();
+  h_m->resize(n);
+  moment_kNm_per_m->resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ts = curve.t_s[i] / p.period_s;
+    const double h_star = ContactHeightStar(ts, p);
+    const double c = std::cos(std::numbers::pi * (ts - p.t_p_star));
+    const double xi = DecayXi(ts, p);
+    const double inertial = p.inertial_prefactor * h_star * c * c * xi * force_scale_kN_per_m_;
+    const double residual = p.f_res_star * (1.0 - xi) * force_scale_kN_per_m_;
+    const double h = h_star * case_.h0_m;
+    (*h_m)[i] = h;
+    (*moment_kNm_per_m)[i] = inertial * h / 2.0 + residual * h / 3.0;
+  }
+}
+
 PredictionSummary LoadingFunction::Summarize(const Curve& curve) const {
   PredictionSummary s;
   s.fr0 = terms_.fr0;

@@ -125,6 +125,21 @@ struct CoefficientSet {
     bool for_design = true;
     std::string verdict;
   } fitness;
+  // Covariance of the coefficients, kNumCoefficients^2 row-major in Coef
+  // order (block-diagonal per law for the staged fits: the laws are fitted to
+  // different features); empty when unknown (the published set).
+  std::vector<double> covariance;
+  // Scatter of DEM cases about the laws' predictions (model discrepancy), as
+  // measured by the recalibration's leave-one-out: RMS over the held-out
+  // cases of log(predicted/DEM) for the peak, impulse and residual force,
+  // and of the NRMSE of f(t); `cases` = how many. NaN when unknown.
+  struct Scatter {
+    double log_f_p = std::numeric_limits<double>::quiet_NaN();
+    double log_impulse = std::numeric_limits<double>::quiet_NaN();
+    double log_f_res = std::numeric_limits<double>::quiet_NaN();
+    double nrmse = std::numeric_limits<double>::quiet_NaN();
+    int cases = 0;
+  } scatter;
 
   CoefficientSet() { values.fill(std::numeric_limits<double>::quiet_NaN()); }
   double& operator[](Coef c) { return values[Index(c)]; }

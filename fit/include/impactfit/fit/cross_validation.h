@@ -48,4 +48,20 @@ CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
 
 std::string FormatCrossValidation(const CrossValidationResult& r);
 
+// The scatter of the held-out cases about the refit's predictions
+// (CoefficientSet::Scatter): RMS of log(predicted/DEM) per summary value and
+// RMS NRMSE, over the folds where the refit could predict.
+CoefficientSet::Scatter ScatterOfFolds(const CrossValidationResult& r);
+
+// Leave-one-out coverage of the prediction intervals at `level`: for each
+// fold, is log(predicted/DEM) inside +- t s, s the scatter of the OTHER folds
+// (t: Student, their count - 1 degrees of freedom)? The coefficients' part
+// of the interval, which only widens it, is left out, so this is a lower
+// bound of the coverage of `predict --band`.
+struct Coverage {
+  double f_p = 0, impulse = 0, f_res = 0;  // fraction of folds covered
+  int folds = 0, folds_f_res = 0;
+};
+Coverage LeaveOneOutCoverage(const CrossValidationResult& r, double level);
+
 }  // namespace impactfit::fit

@@ -231,6 +231,15 @@ class LoadingFunction {
 
   PredictionSummary Summarize(const Curve& curve) const;
 
+  // Design channels at the curve's times: the contact height h(t) [m] and the
+  // overturning moment about the base per unit width [kN m/m], from Eq. 7's
+  // two parts as the paper derives them: the inertial part f_i* xi is the
+  // integral of a uniform pressure over h (resultant at h/2), the residual
+  // part f_res* (1 - xi) of a linear one (resultant at h/3). The height of
+  // the resultant is M/f.
+  void DesignChannels(const Curve& curve, std::vector<double>* h_m,
+                      std::vector<double>* moment_kNm_per_m) const;
+
  private:
   ImpactCase case_;
   LoadingTerms<double> terms_;
