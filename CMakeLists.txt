@@ -25,6 +25,7 @@ find_package(Ceres 2.0 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(CLI11 2.1 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Boost 1.71 REQUIRED)  # header-only: Boost.Math (Student t)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # MPI is optional: without it `campaign --mpi` says "built without MPI".
 if(IMPACTFIT_MPI)

@@ -13,7 +13,7 @@ build_dir="${BUILD_DIR:-build}"
 
 packages=(
   cmake make g++ git pkg-config
-  libceres-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev
+  libceres-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libboost-math-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   openmpi-bin libopenmpi-dev  # optional for the build: `campaign --mpi` and its test
 )

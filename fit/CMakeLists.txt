@@ -22,7 +22,7 @@ add_library(impactfit_fit
 target_include_directories(impactfit_fit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_fit
   PUBLIC impactfit_core
-  PRIVATE impactfit_warnings Ceres::ceres Eigen3::Eigen)
+  PRIVATE impactfit_warnings Ceres::ceres Eigen3::Eigen Boost::headers)
 
 # glibc's libmvec (vector exp/log) for the sampled-curve hot path, x86-64 only.
 find_library(IMPACTFIT_LIBMVEC NAMES mvec)
