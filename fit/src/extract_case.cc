@@ -15,8 +15,10 @@ std::string Num(double v) {
   return os.str();
 }
 
-// Relative standard error of the model fit's T above which T is doubtful.
-constexpr double kPeriodMaxRelError = 0.05;
+// Relative standard error of the model fit's T above which T is doubtful:
+// beyond it the value says little; below it the standard error weighs the
+// case in the laws.
+constexpr double kPeriodMaxRelError = 0.25;
 
 }  // namespace
 

@@ -824,11 +824,12 @@ Measured GrowthRate(const ImpactRecord& r, const Measured& h_res, const std::vec
   const double se = cov ? beta * std::sqrt(cov->cov(0, 0)) : kNaN;
   Measured out = Good(beta, se,
                       "fit of Eq. 17 (reconstructed) h = h_res - (h_res - h0) exp(-beta (t - t_bar)) "
-                      "to " + Num(static_cast<double>(m)) + " h samples from t_bar (Eq. 2) on");
-  if (!cov)
-    MarkDoubtful(&out, "rank-deficient fit, no standard error");
-  else if (cov->tau_capped)
-    MarkDoubtful(&out, "autocorrelation sum capped: error is a lower bound");
+                      "to " + Num(static_cast<double>(m)) + " h samples from t_bar (Eq. 2) on" +
+                          (cov && cov->tau_capped
+                               ? "; autocorrelation sum capped (the shape misfits slowly): the "
+                                 "error is a lower bound"
+                               : ""));
+  if (!cov) MarkDoubtful(&out, "rank-deficient fit, no standard error");
   if (!(se / beta <= kGrowthMaxRelError))
     MarkDoubtful(&out, "relative standard error above " + Num(100.0 * kGrowthMaxRelError) + " %");
   if (h_res.quality == Quality::kDoubtful) MarkDoubtful(&out, "h_res is doubtful");

@@ -115,7 +115,7 @@ struct CaseModelFitOptions {
   double min_c1 = 0.05, max_c1 = 10.0;
   double min_c2 = 1e-3, max_c2 = 1e3;
   int phase_starts = 8;
-  int max_num_iterations = 200;
+  int max_num_iterations = 1000;
   std::vector<std::string> Validate() const;
 };
 
