@@ -2,6 +2,8 @@
 // JSON keys of the public contract (README, "Command line"), no partial output files.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -50,9 +52,23 @@ TEST_F(Cli, PredictWritesCsvAtomically) {
   std::ifstream in(csv);
   std::string header;
   std::getline(in, header);
-  EXPECT_EQ(header, "t_s,force_kN_per_m");
+  // The force first (the columns every reader relies on), then the design
+  // channels.
+  EXPECT_EQ(header,
+            "t_s,force_kN_per_m,contact_height_m,resultant_height_m,overturning_moment_kNm_per_m");
   int rows = 0;
-  for (std::string line; std::getline(in, line);) ++rows;
+  for (std::string line; std::getline(in, line);) {
+    ++rows;
+    double t, f, h, y, m;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf", &t, &f, &h, &y, &m), 5) << line;
+    if (f > 0) {
+      // Uniform (inertial) and linear (residual) pressures over h: the
+      // resultant lies between h/3 and h/2, and M = f y.
+      EXPECT_GE(y, h / 3 - 1e-9) << line;
+      EXPECT_LE(y, h / 2 + 1e-9) << line;
+      EXPECT_NEAR(m, f * y, 1e-9 * std::abs(m) + 1e-12) << line;
+    }
+  }
   EXPECT_EQ(rows, 101);  // t = 0, 0.01, ..., 1
   // Only the CSV is left (no temporary files).
   int files = 0;

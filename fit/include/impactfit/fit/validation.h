@@ -3,8 +3,14 @@
 //
 // Metrics, all dimensionless (README, `impactfit validate`):
 //   nrmse          RMS over the record of (f_pred - f_meas), divided by the
-//                  measured peak force max f_meas;
-//   peak_error     max f_pred / max f_meas - 1 (signed, relative);
+//                  measured peak force;
+//   peak_error     max f_pred / measured peak - 1 (signed, relative);
+// The peaks, measured and predicted, are the maxima of the record and of the
+// prediction at its times, both averaged over the feature extraction's
+// smoothing width w = 0.5 h0/u_m (at least 3 samples): the loading function
+// describes the force of the mass, not a one-sample spike of the first
+// grains (at alpha0 = 90 deg up to 1.5 times the linear-impulse force in
+// 1 ms DEM records).
 //   impulse_error  integral f_pred / integral f_meas - 1 over the record's time
 //                  span (trapezoid on the record's own time samples);
 //   residual_error f_res,pred / f_res,meas - 1, when the measured residual force
