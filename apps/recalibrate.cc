@@ -19,6 +19,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "campaign.h"
@@ -484,22 +485,28 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
   Stage(4, "cross-validation");
   t0 = std::chrono::steady_clock::now();
   if (!cfg.no_cross_validation || cfg.global) {
+    // The training cases (the fit's) and, among them, the held-out ones:
+    // always the cases inside the validity domain, so that training domains
+    // are compared on the same cases.
+    const fit::ValidityPartition part = fit::PartitionByValidity(cases, published.domain);
+    std::set<std::string> outside_ids;
+    for (const auto& e : part.outside) outside_ids.insert(e.id);
     std::vector<fit::CaseFeatures> used;
     std::vector<fs::path> used_files;
+    std::vector<bool> evaluate;
     for (std::size_t i = 0; i < cases.size(); ++i) {
-      const bool outside =
-          std::any_of(report.fit.outside_domain.begin(), report.fit.outside_domain.end(),
-                      [&](const fit::ExcludedCase& e) { return e.id == cases[i].id; });
-      if (!outside) {
+      const bool outside = outside_ids.count(cases[i].id) > 0;
+      if (!outside || opt.include_outside) {
         used.push_back(cases[i]);
         used_files.push_back(files[i]);
+        evaluate.push_back(!outside || part.inside.empty());
       }
     }
     const CaseCurves curves = LoadCurves(used_files, used, settings.default_u_m_m_per_s,
                                          "cross-validation");
     if (!cfg.no_cross_validation) {
       if (used.size() >= 3) {
-        report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt);
+        report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
         refit.scatter = fit::ScatterOfFolds(*report.cross_validation);
         report.coverage = fit::LeaveOneOutCoverage(*report.cross_validation, 0.95);
         std::cout << fit::FormatCrossValidation(*report.cross_validation);

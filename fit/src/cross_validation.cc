@@ -31,7 +31,11 @@ std::optional<CurveComparison> Compare(const CaseFeatures& c, const CaseRecord& 
 
 CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
                                   const std::vector<CaseRecord>& records,
-                                  const CoefficientSet& start, LawFitOptions options) {
+                                  const CoefficientSet& start, LawFitOptions options,
+                                  const std::vector<bool>* evaluate) {
+  if (evaluate && evaluate->size() != cases.size())
+    throw InputError("cross-validation: the evaluation mask has " + std::to_string(evaluate->size()) +
+                     " entries for " + std::to_string(cases.size()) + " cases");
   if (cases.size() != records.size())
     throw InputError("cross-validation: " + std::to_string(cases.size()) + " cases but " +
                      std::to_string(records.size()) + " records");
@@ -39,6 +43,7 @@ CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
   options.bootstrap_resamples = 0;
   CrossValidationResult out;
   for (std::size_t i = 0; i < cases.size(); ++i) {
+    if (evaluate && !(*evaluate)[i]) continue;  // trains every fold, is never held out
     FoldResult fold;
     fold.id = cases[i].id;
     std::vector<CaseFeatures> others;

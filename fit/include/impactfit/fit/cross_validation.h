@@ -41,10 +41,14 @@ struct CrossValidationResult {
 };
 
 // `records[i]` belongs to `cases[i]`. Bootstrap is switched off in the folds.
+// `evaluate` (optional, one entry per case): only the cases marked true are
+// held out and scored; the others train every fold (so that two training
+// domains can be compared on the same held-out cases).
 // Throws InputError when the sizes differ or fewer than 3 cases are given.
 CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
                                   const std::vector<CaseRecord>& records,
-                                  const CoefficientSet& start, LawFitOptions options);
+                                  const CoefficientSet& start, LawFitOptions options,
+                                  const std::vector<bool>* evaluate = nullptr);
 
 std::string FormatCrossValidation(const CrossValidationResult& r);
 
