@@ -74,5 +74,5 @@ if(IMPACTFIT_BUILD_BENCH)
 endif()
 
 include(GNUInstallDirs)
-install(DIRECTORY data/coefficients data/campaigns data/examples
+install(DIRECTORY data/coefficients data/campaigns data/examples data/records
         DESTINATION ${CMAKE_INSTALL_DATADIR}/impactfit)

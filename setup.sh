@@ -15,6 +15,7 @@ packages=(
   cmake make g++ git pkg-config
   libceres-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libboost-math-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-numpy python3-matplotlib  # the recalibration report's figures
   openmpi-bin libopenmpi-dev  # optional for the build: `campaign --mpi` and its test
 )
 
@@ -38,9 +39,10 @@ cmake --build "$build_dir" -j "$jobs" >&2
 
 case "$job" in
   run)
-    # The main job: a quick recalibration (campaign -> fit -> validation ->
-    # report), resumed from the runs already made by an earlier call.
-    "$build_dir/bin/impactfit" recalibrate --preset quick --resume
+    # The main job: the recalibration from the bundled paper-resolution
+    # records (features -> fits -> validation -> report with its verdict and
+    # figures), the DEM re-simulating two of them; into recalibration/.
+    "$build_dir/bin/impactfit" recalibrate --resume
     ;;
   test)
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs"

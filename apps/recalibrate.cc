@@ -9,8 +9,13 @@
 //   cross_validation.csv           leave-one-case-out, per case
 //   report.md                      the human-readable report
 // Each file is written atomically. --resume reuses complete runs.
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -42,6 +47,8 @@
 #include "impactfit/fit/law_fits.h"
 #include "recalibration_report.h"
 #include "sim_options.h"
+
+extern char** environ;
 
 namespace impactfit::apps {
 namespace {
@@ -125,6 +132,40 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
             int campaign_status, std::chrono::steady_clock::time_point t_start,
             RecalibrationReport* report_out);
 
+// The report's figures (laws.png, loo.png), drawn by the project's plotting
+// script with Debian's python3-matplotlib (setup.sh installs it); returns the
+// files written, or an empty list with the reason in *why.
+std::vector<std::string> DrawFigures(const fs::path& dir, std::string* why) {
+  const fs::path script =
+      data::PackagedDataDir().parent_path() / "scripts" / "records" / "plot_recalibration.py";
+  if (!fs::exists(script)) {
+    *why = "the plotting script " + script.string() + " is not installed";
+    return {};
+  }
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string script_s = script.string(), dir_s = dir.string();
+  std::vector<char*> argv = {const_cast<char*>(python.c_str()), const_cast<char*>(script_s.c_str()),
+                             const_cast<char*>(dir_s.c_str()), nullptr};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int spawned = posix_spawnp(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  int status = 0;
+  if (spawned != 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status) ||
+      WEXITSTATUS(status) != 0) {
+    *why = "drawing failed (" + python + " with numpy and matplotlib is needed: apt-get install "
+           "python3-matplotlib)";
+    return {};
+  }
+  std::vector<std::string> out;
+  for (const char* png : {"laws.png", "loo.png"})
+    if (fs::exists(dir / png)) out.push_back(png);
+  return out;
+}
+
 // ---- records mode -----------------------------------------------------------
 
 std::string ConfigText(const data::ConfigMap& c, const char* key) {
@@ -133,8 +174,8 @@ std::string ConfigText(const data::ConfigMap& c, const char* key) {
   if (const auto* s = std::get_if<std::string>(&it->second)) return *s;
   if (const auto* i = std::get_if<std::int64_t>(&it->second)) return std::to_string(*i);
   char b[40];
-  std::snprintf(b, sizeof b, "%.17g", std::get<double>(it->second));
-  return b;
+  const auto r = std::to_chars(b, b + sizeof b, std::get<double>(it->second));  // shortest exact
+  return std::string(b, r.ptr);
 }
 
 // The run options that made a record, from its /config (the keys `simulate`
@@ -194,7 +235,9 @@ std::string CompareSeries(const data::Dataset& a, const data::Dataset& b, bool* 
 // and compares each with its record. Returns the report lines.
 std::vector<std::string> VerifyRecords(const std::vector<std::string>& ids, const fs::path& records,
                                        const fs::path& campaign_path, const fs::path& verify_dir,
-                                       int count, bool resume, std::vector<std::string>* failures) {
+                                       int count, bool resume, std::vector<std::string>* failures,
+                                       bool* all_exact) {
+  *all_exact = true;
   std::vector<std::string> lines;
   if (count <= 0 || ids.empty()) return lines;
   const data::Dataset first = data::ReadDataset(records / (ids.front() + ".h5"));
@@ -219,6 +262,7 @@ std::vector<std::string> VerifyRecords(const std::vector<std::string>& ids, cons
     run.output = verify_dir.string();
     run.run = RunOptionsOfRecord(record);
     run.resume = resume;
+    const bool reused = resume && data::IsCompleteDataset(verify_dir / (id + ".h5"));
     const auto t0 = std::chrono::steady_clock::now();
     const int status = RunCampaign(run);
     const double wall = Seconds(t0);
@@ -231,10 +275,12 @@ std::vector<std::string> VerifyRecords(const std::vector<std::string>& ids, cons
     }
     bool identical = false;
     const std::string cmp = CompareSeries(record, data::ReadDataset(again), &identical);
+    if (!identical) *all_exact = false;
     char head[200];
-    std::snprintf(head, sizeof head, "%s re-simulated (preset %s, time-step safety %s, seed %s; %.0f s): ",
+    std::snprintf(head, sizeof head, "%s re-simulated (preset %s, time-step safety %s, seed %s; %s): ",
                   id.c_str(), run.run.preset.c_str(), run.run.time_step_safety.c_str(),
-                  run.run.seed.c_str(), wall);
+                  run.run.seed.c_str(),
+                  reused ? "reused from an earlier call" : (std::to_string(static_cast<int>(wall + 0.5)) + " s").c_str());
     lines.push_back(head + cmp);
     std::printf("verification: %s\n", lines.back().c_str());
   }
@@ -393,7 +439,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
                 ids.size(), records_dir.string().c_str(), cfg.run.preset.c_str(), verify_count);
     std::vector<std::string> failures;
     report.verification = VerifyRecords(ids, records_dir, campaign_path, dir / "verify",
-                                        verify_count, true, &failures);
+                                        verify_count, true, &failures, &report.verification_exact);
     for (const auto& f : failures) report.failed_runs.push_back(f);
   } else {
     // 1. Campaign (validates every case before running any).
@@ -548,6 +594,9 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
   data::WriteFitResultFile(coeffs_path, report.fit, refit);
   report.total_wall_s = Seconds(t_start);
 
+  std::string no_figures;
+  report.figures = DrawFigures(dir, &no_figures);
+  if (report.figures.empty()) std::cerr << "warning: no figures: " << no_figures << "\n";
   const fs::path report_path = dir / "report.md";
   data::WriteTextFileAtomic(report_path, FormatRecalibrationReport(report, published));
   std::printf("\nrecalibration: %zu cases in %.0f s (campaign %.0f s, extraction %.1f s, fit %.1f s, "

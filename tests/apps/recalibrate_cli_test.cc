@@ -4,6 +4,8 @@
 // reusing the runs, and bad input stopping before any run.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.h"
@@ -72,6 +74,14 @@ TEST_F(Recalibrate, RunsTheChainWritesEveryFileAndResumes) {
   EXPECT_NE(rep.find("## Verdict"), std::string::npos);
   EXPECT_NE(rep.find("re-simulated (preset quick"), std::string::npos) << rep;
   EXPECT_NE(rep.find("bit for bit"), std::string::npos) << rep;
+  // The figures, drawn with Debian's python3-matplotlib (setup.sh installs it).
+  if (std::system("/usr/bin/python3 -c 'import matplotlib, numpy' 2>/dev/null") == 0) {
+    for (const char* png : {"laws.png", "loo.png"}) {
+      EXPECT_TRUE(fs::exists(out2 / png)) << png;
+      EXPECT_GT(fs::file_size(out2 / png), 1000u) << png;
+      EXPECT_NE(rep.find(std::string("](") + png + ")"), std::string::npos) << png;
+    }
+  }
   // The records carry their settings: a run option is refused.
   const Result bad = Run("recalibrate --records " + recs.string() + " --seed 3 -o " + (dir_ / "x").string());
   EXPECT_EQ(bad.code, 2) << bad.err;
