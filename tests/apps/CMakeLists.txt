@@ -51,3 +51,5 @@ impactfit_add_test(data_safety_cli_test SOURCES data_safety_cli_test.cc
 target_compile_definitions(data_safety_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(data_safety_cli_test impactfit)
 impactfit_add_test(recalibration_verdict_test SOURCES recalibration_verdict_test.cc LIBS impactfit_cli)
+impactfit_add_test(recalibration_records_test SOURCES recalibration_records_test.cc LIBS impactfit_cli impactfit_data
+  LABELS slow)
