@@ -94,7 +94,7 @@ TEST_F(DataSafety, OutputThroughSymlinkWritesItsTargetAndDevicesAreRefused) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::is_symlink(dir_ / "l.csv"));
   ASSERT_TRUE(fs::is_regular_file(fs::symlink_status(dir_ / "t.csv")));
-  EXPECT_EQ(Slurp(dir_ / "t.csv").rfind("t_s,force_kN_per_m\n", 0), 0u);
+  EXPECT_EQ(Slurp(dir_ / "t.csv").rfind("t_s,force_kN_per_m,", 0), 0u);
   MakeBase();
   ExpectRefused(Run("export " + P("base.h5") + " -o /dev/null"), "is not a regular file");
   EXPECT_TRUE(fs::is_character_file("/dev/null"));

@@ -35,17 +35,28 @@ TEST(Validation, PerfectRecordHasZeroErrors) {
 
 TEST(Validation, ScaledRecordGivesKnownRelativeErrors) {
   // A record 20 % above the prediction everywhere: predicted/measured - 1 =
-  // 1/1.2 - 1 = -1/6 for peak and impulse, and nrmse = 0.2 rms(f)/(1.2 max f).
+  // 1/1.2 - 1 = -1/6 for peak and impulse, and nrmse = 0.2 rms(f)/peak, the
+  // peak of the record averaged over w = 0.5 h0/u_m (validation.h).
   const LoadingFunction lf = T01();
   Curve curve;
   lf.Sample(3.0, 1e-3, &curve);
   std::vector<double> meas(curve.force_kN_per_m);
-  double sq = 0, peak = 0;
+  double sq = 0;
   for (double& f : meas) {
     sq += (0.2 * f) * (0.2 * f);
     f *= 1.2;
-    peak = std::max(peak, f);
   }
+  const double w = 0.5 * 3.0 / 160.0;  // T01: h0 = 3 m, published u_m = 160 m/s
+  double peak = 0, raw_peak = 0;
+  for (std::size_t i = 0; i < meas.size(); ++i) {
+    double s = 0;
+    int n = 0;
+    for (std::size_t j = 0; j < meas.size(); ++j)
+      if (std::abs(curve.t_s[j] - curve.t_s[i]) <= 0.5 * w + 1e-12) s += meas[j], ++n;
+    peak = std::max(peak, s / n);
+    raw_peak = std::max(raw_peak, meas[i]);
+  }
+  EXPECT_LT(peak, raw_peak);  // the averaging is not a no-op on this curve
   const auto c = CompareWithRecord(lf, curve.t_s, meas, 1.2 * lf.ResidualForce_kN_per_m());
   EXPECT_NEAR(c.peak_error, -1.0 / 6.0, 1e-12);
   EXPECT_NEAR(c.impulse_error, -1.0 / 6.0, 1e-12);
