@@ -232,10 +232,11 @@ std::string CompareSeries(const data::Dataset& a, const data::Dataset& b, bool* 
 
 // Re-simulates the `count` cheapest of `ids` (by the campaign planner's
 // estimate) with the settings each record was made with, into verify_dir,
-// and compares each with its record. Returns the report lines.
+// and compares each with its record (a re-simulation already there is
+// reused). Returns the report lines.
 std::vector<std::string> VerifyRecords(const std::vector<std::string>& ids, const fs::path& records,
                                        const fs::path& campaign_path, const fs::path& verify_dir,
-                                       int count, bool resume, std::vector<std::string>* failures,
+                                       int count, std::vector<std::string>* failures,
                                        bool* all_exact) {
   *all_exact = true;
   std::vector<std::string> lines;
@@ -261,8 +262,8 @@ std::vector<std::string> VerifyRecords(const std::vector<std::string>& ids, cons
     run.cases = id;
     run.output = verify_dir.string();
     run.run = RunOptionsOfRecord(record);
-    run.resume = resume;
-    const bool reused = resume && data::IsCompleteDataset(verify_dir / (id + ".h5"));
+    run.resume = true;  // a re-simulation already in the folder is reused
+    const bool reused = data::IsCompleteDataset(verify_dir / (id + ".h5"));
     const auto t0 = std::chrono::steady_clock::now();
     const int status = RunCampaign(run);
     const double wall = Seconds(t0);
@@ -439,7 +440,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
                 ids.size(), records_dir.string().c_str(), cfg.run.preset.c_str(), verify_count);
     std::vector<std::string> failures;
     report.verification = VerifyRecords(ids, records_dir, campaign_path, dir / "verify",
-                                        verify_count, true, &failures, &report.verification_exact);
+                                        verify_count, &failures, &report.verification_exact);
     for (const auto& f : failures) report.failed_runs.push_back(f);
   } else {
     // 1. Campaign (validates every case before running any).

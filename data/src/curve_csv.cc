@@ -63,12 +63,6 @@ void Column(const std::filesystem::path& p, const std::vector<double>& v) {
 
 }  // namespace
 
-void WriteCurveCsv(const std::filesystem::path& path, const fit::Curve& curve) {
-  DesignCurve c;
-  c.curve = &curve;
-  WriteDesignCurve(path, CurveFormat::kCsv, c);
-}
-
 std::vector<std::filesystem::path> WriteDesignCurve(const std::filesystem::path& path,
                                                     CurveFormat format, const DesignCurve& c) {
   if (path == "-") {

@@ -6,9 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
-#include <optional>
 #include <limits>
+#include <optional>
+#include <sstream>
 
 #include <Eigen/Dense>
 

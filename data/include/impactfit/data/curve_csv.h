@@ -21,8 +21,6 @@
 
 namespace impactfit::data {
 
-void WriteCurveCsv(const std::filesystem::path& path, const fit::Curve& curve);
-
 enum class CurveFormat { kCsv, kAbaqus, kOpenSees };
 
 struct DesignCurve {
