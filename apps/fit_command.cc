@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <memory>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/fit/cross_validation.h"
+#include "impactfit/fit/decay_law_fit.h"
 #include "impactfit/fit/global_fit.h"
 #include "impactfit/data/fit_result_file.h"
 #include "impactfit/data/paths.h"
@@ -30,7 +32,9 @@ struct FitConfig {
   std::vector<std::string> inputs;
   std::vector<std::string> laws;
   std::vector<std::string> weights;  // source=weight
-  std::string output, coeffs, loss = "none", loss_scale = "1", bootstrap = "0", seed = "1", um;
+  std::string output, coeffs, loss = "none", loss_scale = "1", bootstrap = "0", seed = "1", um,
+              decay_laws = "curves";
+  bool decay_laws_given = false;
   bool include_outside = false;
   bool include_doubtful = false;
   bool cross_validate = false;
@@ -86,6 +90,7 @@ int RunFit(const FitConfig& cfg) {
   opt.seed = static_cast<std::uint64_t>(whole("--seed", cfg.seed, 1e12));
   opt.include_outside = cfg.include_outside;
   opt.include_doubtful = cfg.include_doubtful;
+  opt.decay_laws_from_curves = cfg.decay_laws == "curves";
   if (!cfg.um.empty())
     if (const auto um = number("--um", cfg.um)) {
       if (!(*um > 0 && *um <= 10000)) v.Add("--um = " + cfg.um + ": must be in (0, 10000] (m/s)");
@@ -126,6 +131,19 @@ int RunFit(const FitConfig& cfg) {
         throw InputError(f.string() + ": " +
                          (cfg.cross_validate ? std::string("--cross-validate") : std::string("--global")) +
                          " needs datasets (.h5) with their records, not feature tables");
+  // The decay laws come from the curves when every input has them; from
+  // feature tables only when asked for or when they are all there is.
+  const bool all_datasets = std::all_of(files.begin(), files.end(),
+                                        [](const auto& f) { return f.extension() == ".h5"; });
+  if (opt.decay_laws_from_curves && !all_datasets) {
+    if (cfg.decay_laws_given)
+      for (const auto& f : files)
+        if (f.extension() != ".h5")
+          throw InputError(f.string() + ": --decay-laws curves needs datasets (.h5) with their "
+                           "records, not feature tables");
+    opt.decay_laws_from_curves = false;
+    std::printf("c1 and c2 laws fitted to the per-case features (feature tables carry no curves)\n");
+  }
   const fit::CoefficientSet start = data::ReadCoefficientFile(start_path).set;
   ExtractionSettings settings;
   settings.default_u_m_m_per_s = opt.u_m_m_per_s.value_or(start.material.u_m_m_per_s);
@@ -133,7 +151,13 @@ int RunFit(const FitConfig& cfg) {
   std::vector<fit::CaseFeatures> cases = LoadFeatures(files, settings);
   for (auto& c : cases)
     if (auto it = weight_of.find(c.source); it != weight_of.end()) c.weight *= it->second;
-  const fit::FitChainResult result = fit::FitLaws(cases, start, opt);
+  std::optional<CaseCurves> curves;
+  if (opt.decay_laws_from_curves || cfg.cross_validate || cfg.global)
+    curves = LoadCurves(files, cases, settings.default_u_m_m_per_s,
+                        cfg.cross_validate || cfg.global ? "--cross-validate and --global"
+                                                         : "--decay-laws curves");
+  const fit::FitChainResult result =
+      curves ? fit::FitLawsToRecords(cases, curves->records, start, opt) : fit::FitLaws(cases, start, opt);
 
   std::printf("fit of %d cases from %zu file(s); start and published values: %s\n",
               result.cases_in, files.size(), start_path.string().c_str());
@@ -147,13 +171,11 @@ int RunFit(const FitConfig& cfg) {
   for (const auto& f : files) source << ", " << f.filename().string();
   source << ")";
   if (cfg.cross_validate || cfg.global) {
-    const CaseCurves curves =
-        LoadCurves(files, cases, settings.default_u_m_m_per_s, "--cross-validate and --global");
     if (cfg.cross_validate)
-      std::cout << '\n' << fit::FormatCrossValidation(fit::LeaveOneOut(cases, curves.records, start, opt));
+      std::cout << '\n' << fit::FormatCrossValidation(fit::LeaveOneOut(cases, curves->records, start, opt));
     if (cfg.global) {
       const fit::CoefficientSet staged = fit::FittedCoefficientSet(result, start, cases, "staged");
-      std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves.curves, staged), staged);
+      std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves->curves, staged), staged);
     }
   }
   // Written last: a later failure (bad input found by --cross-validate or
@@ -192,6 +214,12 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--include-doubtful", cfg->include_doubtful,
                 "Let doubtful features enter the law fits (left out and listed by default)");
   cmd->add_option("--um", cfg->um, "u_m [m/s] for cases without a measured one (u_r law)");
+  cmd->add_option("--decay-laws", cfg->decay_laws,
+                  "c1 and c2 laws (Eqs. 21-24) fitted to the force curves with every other term "
+                  "from its law (curves, default when every input is a dataset) or to the per-case "
+                  "c1, c2 (features)")
+      ->check(CLI::IsMember({"curves", "features"}))
+      ->each([cfg](const std::string&) { cfg->decay_laws_given = true; });
   cmd->add_flag("--global", cfg->global,
                 "Then fit all 18 coefficients jointly to the whole curves (Eq. 7, and h(t) with "
                 "Eq. 17 where recorded), from the staged values; needs datasets");

@@ -43,6 +43,7 @@
 #include "impactfit/data/fit_result_file.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/cross_validation.h"
+#include "impactfit/fit/decay_law_fit.h"
 #include "impactfit/fit/global_fit.h"
 #include "impactfit/fit/law_fits.h"
 #include "recalibration_report.h"
@@ -55,7 +56,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RecalibrateConfig {
-  std::string campaign, cases, output, jobs, bootstrap = "200", seed = "1", coeffs, loss = "none";
+  std::string campaign, cases, output, jobs, bootstrap = "200", seed = "1", coeffs, loss = "none",
+              decay_laws = "curves";
   RunOptions run;
   bool resume = false, force_resume = false, include_outside = false, include_doubtful = false,
        global = false, no_cross_validation = false;
@@ -305,6 +307,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
       WholeNumber("--bootstrap-seed", cfg.seed, 0, 1'000'000'000'000LL, &v));
   opt.include_outside = cfg.include_outside;
   opt.include_doubtful = cfg.include_doubtful;
+  opt.decay_laws_from_curves = cfg.decay_laws == "curves";
   opt.loss = cfg.loss == "huber"    ? fit::RobustLoss::kHuber
              : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
                                     : fit::RobustLoss::kNone;
@@ -409,7 +412,10 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
                      {"bootstrap seed", std::to_string(opt.seed)},
                      {"robust loss", cfg.loss},
                      {"cases outside the validity domain", cfg.include_outside ? "kept" : "left out"},
-                     {"doubtful features", cfg.include_doubtful ? "kept" : "left out"}};
+                     {"doubtful features", cfg.include_doubtful ? "kept" : "left out"},
+                     {"decay laws (c1, c2)", opt.decay_laws_from_curves
+                                                 ? "fitted to the force curves"
+                                                 : "fitted to the per-case features"}};
   for (const auto& [name, value] :
        {std::pair{"--D", cfg.run.D}, {"--stiffness-rule", cfg.run.stiffness_rule},
         {"--t-end", cfg.run.t_end}, {"--threads", cfg.run.threads}, {"--seed (packing)", cfg.run.seed},
@@ -508,7 +514,11 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
   Stage(3, "law fits");
   if (!waived.empty()) std::cout << "validity domain: " << waived << "\n";
   t0 = std::chrono::steady_clock::now();
-  report.fit = fit::FitLaws(cases, published, opt);
+  // The force records, for the decay laws (fitted to the curves) and the
+  // validation.
+  const CaseCurves all_curves =
+      LoadCurves(files, cases, settings.default_u_m_m_per_s, "the decay laws and the validation");
+  report.fit = fit::FitLawsToRecords(cases, all_curves.records, published, opt);
   report.fit_wall_s = Seconds(t0);
   std::cout << fit::FormatFitTable(report.fit);
   fit::CoefficientSet refit = fit::FittedCoefficientSet(
@@ -539,18 +549,17 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
     std::set<std::string> outside_ids;
     for (const auto& e : part.outside) outside_ids.insert(e.id);
     std::vector<fit::CaseFeatures> used;
-    std::vector<fs::path> used_files;
+    CaseCurves curves;
     std::vector<bool> evaluate;
     for (std::size_t i = 0; i < cases.size(); ++i) {
       const bool outside = outside_ids.count(cases[i].id) > 0;
       if (!outside || opt.include_outside) {
         used.push_back(cases[i]);
-        used_files.push_back(files[i]);
+        curves.records.push_back(all_curves.records[i]);
+        curves.curves.push_back(all_curves.curves[i]);
         evaluate.push_back(!outside || part.inside.empty());
       }
     }
-    const CaseCurves curves = LoadCurves(used_files, used, settings.default_u_m_m_per_s,
-                                         "cross-validation");
     if (!cfg.no_cross_validation) {
       if (used.size() >= 3) {
         report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
@@ -659,6 +668,10 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
                 "Keep cases outside the validity domain in the fits (left out and listed by default)");
   cmd->add_flag("--include-doubtful", cfg->include_doubtful,
                 "Let doubtful features enter the law fits (left out and listed by default)");
+  cmd->add_option("--decay-laws", cfg->decay_laws,
+                  "c1 and c2 laws (Eqs. 21-24) fitted to the force curves with every other term "
+                  "from its law (curves, default) or to the per-case c1, c2 (features)")
+      ->check(CLI::IsMember({"curves", "features"}));
   cmd->add_flag("--global", cfg->global,
                 "Also fit all 18 coefficients jointly to the whole curves (beyond the paper)");
   cmd->add_flag("--no-cross-validation", cfg->no_cross_validation,

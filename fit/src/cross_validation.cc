@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "impactfit/core/error.h"
+#include "impactfit/fit/decay_law_fit.h"
 #include "impactfit/fit/student_t.h"
 
 namespace impactfit::fit {
@@ -50,7 +51,11 @@ CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
     others.reserve(cases.size() - 1);
     for (std::size_t j = 0; j < cases.size(); ++j)
       if (j != i) others.push_back(cases[j]);
-    const FitChainResult fit = FitLaws(others, start, options);
+    std::vector<CaseRecord> other_records;
+    other_records.reserve(cases.size() - 1);
+    for (std::size_t j = 0; j < cases.size(); ++j)
+      if (j != i) other_records.push_back(records[j]);
+    const FitChainResult fit = FitLawsToRecords(others, other_records, start, options);
     std::string fallback;
     for (const auto& c : fit.coefficients)
       if (c.status == EstimateStatus::kNotIdentifiable || c.status == EstimateStatus::kNotConverged)

@@ -902,6 +902,8 @@ std::vector<std::string> LawFitOptions::Validate() const {
   }
   if (!(std::isfinite(loss_scale) && loss_scale > 0))
     v.push_back("loss_scale = " + Num(loss_scale) + "; must be finite and > 0");
+  if (!(std::isfinite(decay_peak_weight) && decay_peak_weight >= 0))
+    v.push_back("decay_peak_weight = " + Num(decay_peak_weight) + "; must be finite and >= 0");
   if (bootstrap_resamples < 0 || bootstrap_resamples > 1'000'000)
     v.push_back("bootstrap_resamples = " + std::to_string(bootstrap_resamples) +
                 "; must be in [0, 1000000]");

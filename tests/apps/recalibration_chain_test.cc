@@ -2,8 +2,10 @@
 // Eq. 17 with the published coefficients over the 80-case design, with
 // seeded multiplicative noise (each sample times 1 + eps, eps ~ N(0, sigma)),
 // written as HDF5 datasets, read back and extracted exactly as
-// `impactfit fit` / `recalibrate` do (apps::LoadFeatures), then the seven
-// law fits. The chain must recover the model that made the data:
+// `impactfit fit` / `recalibrate` do (apps::LoadFeatures, apps::LoadCurves),
+// then the seven law fits, with the decay laws fitted to the curves (the
+// default, fit::FitLawsToRecords) and to the per-case features. Both
+// estimators must recover the model that made the data:
 // - at sigma = 1e-4, every coefficient within 1 % of its published value, or
 //   within 0.1 of its standard error where 1 % of the value is smaller (the
 //   coefficients near zero);
@@ -25,6 +27,7 @@
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/paths.h"
+#include "impactfit/fit/decay_law_fit.h"
 #include "impactfit/fit/law_fits.h"
 #include "impactfit/fit/laws.h"
 
@@ -48,7 +51,7 @@ double RestTime_s(const fit::LoadingFunction& lf) {
   return t_star * p.period_s;
 }
 
-fit::FitChainResult RunChain(double sigma, unsigned seed, const fs::path& dir) {
+fit::FitChainResult RunChain(double sigma, unsigned seed, const fs::path& dir, bool decay_from_curves) {
   fs::create_directories(dir);
   const auto design = data::ReadCampaign(data::DefaultCampaignPath());
   std::vector<fs::path> files;
@@ -93,8 +96,12 @@ fit::FitChainResult RunChain(double sigma, unsigned seed, const fs::path& dir) {
   settings.law_start = &Published();
   const auto cases = apps::LoadFeatures(files, settings);
   EXPECT_EQ(cases.size(), design.size());
+  const apps::CaseCurves curves =
+      apps::LoadCurves(files, cases, settings.default_u_m_m_per_s, "the chain test");
   fs::remove_all(dir);
-  return fit::FitLaws(cases, Published(), {});
+  fit::LawFitOptions options;
+  options.decay_laws_from_curves = decay_from_curves;
+  return fit::FitLawsToRecords(cases, curves.records, Published(), options);
 }
 
 fs::path TempDir(const char* name) {
@@ -112,8 +119,10 @@ void Print(const fit::FitChainResult& r) {
                 law.termination.c_str());
 }
 
-TEST(RecalibrationChain, NearlyNoiselessRecordsReturnThePublishedCoefficients) {
-  const fit::FitChainResult r = RunChain(1e-4, 1, TempDir("clean"));
+class RecalibrationChain : public ::testing::TestWithParam<bool> {};
+
+TEST_P(RecalibrationChain, NearlyNoiselessRecordsReturnThePublishedCoefficients) {
+  const fit::FitChainResult r = RunChain(1e-4, 1, TempDir("clean"), GetParam());
   Print(r);
   ASSERT_EQ(r.coefficients.size(), fit::kNumCoefficients);
   for (const auto& e : r.coefficients) {
@@ -142,8 +151,8 @@ std::array<double, 7> Laws(const double* k, const fit::MaterialConstants& m, dou
                             c(Coef::kA4Intercept))};
 }
 
-TEST(RecalibrationChain, OnePercentNoiseGivesThePublishedLawsWithinTheirIntervals) {
-  const fit::FitChainResult r = RunChain(0.01, 2, TempDir("noisy"));
+TEST_P(RecalibrationChain, OnePercentNoiseGivesThePublishedLawsWithinTheirIntervals) {
+  const fit::FitChainResult r = RunChain(0.01, 2, TempDir("noisy"), GetParam());
   Print(r);
   ASSERT_EQ(r.coefficients.size(), fit::kNumCoefficients);
   std::array<double, fit::kNumCoefficients> fitted{};
@@ -176,6 +185,11 @@ TEST(RecalibrationChain, OnePercentNoiseGivesThePublishedLawsWithinTheirInterval
     EXPECT_LE(worst[k], 0.02) << names[k];
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(DecayLaws, RecalibrationChain, ::testing::Values(true, false),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return std::string(p.param ? "FromCurves" : "FromFeatures");
+                         });
 
 }  // namespace
 }  // namespace impactfit

@@ -2,7 +2,8 @@
 // as `impactfit recalibrate` runs it: every law fitted, the leave-one-out
 // coverage of the 95 % prediction intervals of f_max, impulse and f_res
 // between 85 and 99 %, and the refit's leave-one-out errors no worse than
-// the published coefficients' on the NRMSE of f(t), the impulse and f_res.
+// the published coefficients' on all four measures: the NRMSE of f(t),
+// f_max, the impulse and f_res.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/cross_validation.h"
+#include "impactfit/fit/decay_law_fit.h"
 #include "impactfit/fit/law_fits.h"
 
 namespace impactfit {
@@ -33,7 +35,9 @@ TEST(RecalibrationRecords, BundledRecordsGiveCalibratedIntervalsAndABetterRefit)
   settings.default_u_m_m_per_s = published.material.u_m_m_per_s;
   settings.law_start = &published;
   const std::vector<fit::CaseFeatures> cases = apps::LoadFeatures(files, settings);
-  const fit::FitChainResult fit = fit::FitLaws(cases, published, {});
+  const apps::CaseCurves all_curves =
+      apps::LoadCurves(files, cases, settings.default_u_m_m_per_s, "test");
+  const fit::FitChainResult fit = fit::FitLawsToRecords(cases, all_curves.records, published, {});
   for (const auto& c : fit.coefficients)
     EXPECT_EQ(c.status, fit::EstimateStatus::kFitted) << c.name << ": " << c.reason;
 
@@ -63,6 +67,7 @@ TEST(RecalibrationRecords, BundledRecordsGiveCalibratedIntervalsAndABetterRefit)
               cv.mean_abs_impulse_error_refitted, cv.mean_abs_residual_error_published,
               cv.mean_abs_residual_error_refitted);
   EXPECT_LE(cv.mean_nrmse_refitted, cv.mean_nrmse_published);
+  EXPECT_LE(cv.mean_abs_peak_error_refitted, cv.mean_abs_peak_error_published);
   EXPECT_LE(cv.mean_abs_impulse_error_refitted, cv.mean_abs_impulse_error_published);
   EXPECT_LE(cv.mean_abs_residual_error_refitted, cv.mean_abs_residual_error_published);
 }

@@ -1,6 +1,7 @@
 // Leave-one-case-out cross-validation of the recalibrated loading function
 // (docs/recalibration.md): for each case i, the laws are refitted on every other
-// case (FitLaws with the same options), and case i's record is predicted with
+// case (FitLawsToRecords with the same options: the decay laws from the
+// other cases' curves unless options.decay_laws_from_curves is false), and case i's record is predicted with
 // that refit and with the published coefficients; both are compared with the
 // record (validation.h: NRMSE of f(t), errors on f_max, impulse and f_res).
 // A coefficient the reduced set cannot identify falls back to the start

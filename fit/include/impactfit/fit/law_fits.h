@@ -99,6 +99,12 @@ struct LawFitOptions {
   // before the Jacobian counts as rank-deficient.
   double min_reciprocal_condition_number = 1e-14;
   std::optional<double> u_m_m_per_s;  // for cases without their own u_m (u_r law)
+  // Where the force records are at hand (FitLawsToRecords, decay_law_fit.h):
+  // the c1 and c2 laws fitted to the curves (true) or to the per-case c1, c2
+  // features (false, what FitLaws alone does); the peak's weight lambda in
+  // the curve fit.
+  bool decay_laws_from_curves = true;
+  double decay_peak_weight = 1.0;  // >= 0
 
   // Every violation, "field = value; must be ...".
   std::vector<std::string> Validate() const;
