@@ -121,6 +121,7 @@ CaseCurves LoadCurves(const std::vector<fs::path>& files,
     g.weight = cases[i].weight;
     g.t_s = ds.series.t_s;
     g.f_kN_per_m = force->values;
+    if (cases[i].f_res_kN_per_m.usable()) g.f_res_kN_per_m = cases[i].f_res_kN_per_m.value;
     if (const data::Channel* h = ds.series.Find(data::kContactHeightChannel);
         h != nullptr && h->components == 1)
       g.h_m = h->values;

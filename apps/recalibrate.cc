@@ -57,7 +57,7 @@ namespace fs = std::filesystem;
 
 struct RecalibrateConfig {
   std::string campaign, cases, output, jobs, bootstrap = "200", seed = "1", coeffs, loss = "none",
-              decay_laws = "curves";
+              decay_laws = "curves", estimator = "global";
   RunOptions run;
   bool resume = false, force_resume = false, include_outside = false, include_doubtful = false,
        global = false, no_cross_validation = false;
@@ -308,6 +308,8 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   opt.include_outside = cfg.include_outside;
   opt.include_doubtful = cfg.include_doubtful;
   opt.decay_laws_from_curves = cfg.decay_laws == "curves";
+  if (cfg.global && cfg.estimator != "global")
+    v.Add("--global (deprecated, the default) contradicts --estimator " + cfg.estimator);
   opt.loss = cfg.loss == "huber"    ? fit::RobustLoss::kHuber
              : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
                                     : fit::RobustLoss::kNone;
@@ -413,6 +415,8 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
                      {"robust loss", cfg.loss},
                      {"cases outside the validity domain", cfg.include_outside ? "kept" : "left out"},
                      {"doubtful features", cfg.include_doubtful ? "kept" : "left out"},
+                     {"estimator", cfg.estimator == "global" ? "global fit (from the staged fit)"
+                                                             : "staged law fits"},
                      {"decay laws (c1, c2)", opt.decay_laws_from_curves
                                                  ? "fitted to the force curves"
                                                  : "fitted to the per-case features"}};
@@ -541,7 +545,8 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
   // 4. Validation: leave-one-case-out over the cases the fit used.
   Stage(4, "cross-validation");
   t0 = std::chrono::steady_clock::now();
-  if (!cfg.no_cross_validation || cfg.global) {
+  const bool global = cfg.estimator == "global";
+  if (!cfg.no_cross_validation || global) {
     // The training cases (the fit's) and, among them, the held-out ones:
     // always the cases inside the validity domain, so that training domains
     // are compared on the same cases.
@@ -560,9 +565,45 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
         evaluate.push_back(!outside || part.inside.empty());
       }
     }
+    // The final estimator: the global fit of the 18 coefficients to the
+    // curves, started from the staged fit (unless --estimator staged, or
+    // when it cannot be had: then the staged fit is the result, and the
+    // report says why).
+    if (global && used.size() >= 3) {
+      const fit::CoefficientSet staged_set =
+          fit::FittedCoefficientSet(report.fit, published, used, "staged");
+      report.global = fit::FitGlobal(curves.curves, staged_set);
+      std::cout << fit::FormatGlobalFit(*report.global, staged_set);
+      if (report.global->converged && report.global->std_errors) {
+        report.staged_fit = report.fit;
+        report.fit = fit::GlobalAsChainResult(*report.staged_fit, *report.global);
+        data::WriteFitResultFile(dir / "coefficients_staged.json", *report.staged_fit, refit);
+        std::printf("wrote %s (the staged fit, for comparison)\n",
+                    (dir / "coefficients_staged.json").string().c_str());
+        refit = fit::FittedCoefficientSet(report.fit, published, cases, refit.source + ", global fit");
+        if (!waived.empty()) refit.domain.d_over_h0_max = report.unwaived_d_over_h0_max;
+        report.refit_domain = refit.domain;
+      } else {
+        report.global_note = "the global fit " +
+                             std::string(report.global->converged
+                                             ? "has no covariance (" + report.global->covariance_error + ")"
+                                             : "did not converge (" + report.global->termination + ")") +
+                             ": the staged fit is the result";
+        std::cout << report.global_note << "\n";
+      }
+    }
     if (!cfg.no_cross_validation) {
       if (used.size() >= 3) {
-        report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
+        if (report.staged_fit) {
+          report.staged_cross_validation =
+              fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
+          std::cout << "staged fit, " << fit::FormatCrossValidation(*report.staged_cross_validation)
+                    << "\nglobal fit (the result), ";
+          report.cross_validation =
+              fit::LeaveOneOut(used, curves.records, published, opt, &evaluate, &curves.curves);
+        } else {
+          report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
+        }
         refit.scatter = fit::ScatterOfFolds(*report.cross_validation);
         report.coverage = fit::LeaveOneOutCoverage(*report.cross_validation, 0.95);
         std::cout << fit::FormatCrossValidation(*report.cross_validation);
@@ -570,12 +611,6 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
       } else {
         std::cout << "skipped: fewer than 3 cases inside the validity domain\n";
       }
-    }
-    if (cfg.global && !used.empty()) {
-      const fit::CoefficientSet staged =
-          fit::FittedCoefficientSet(report.fit, published, used, "staged");
-      report.global = fit::FitGlobal(curves.curves, staged);
-      std::cout << '\n' << fit::FormatGlobalFit(*report.global, staged);
     }
   } else {
     std::cout << "skipped (--no-cross-validation)\n";
@@ -672,8 +707,12 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
                   "c1 and c2 laws (Eqs. 21-24) fitted to the force curves with every other term "
                   "from its law (curves, default) or to the per-case c1, c2 (features)")
       ->check(CLI::IsMember({"curves", "features"}));
-  cmd->add_flag("--global", cfg->global,
-                "Also fit all 18 coefficients jointly to the whole curves (beyond the paper)");
+  cmd->add_option("--estimator", cfg->estimator,
+                  "The result: the global fit of the 18 coefficients to the curves, started from "
+                  "the staged law fits (global, default; the staged fit is written beside it and "
+                  "compared in the report), or the staged law fits alone (staged)")
+      ->check(CLI::IsMember({"global", "staged"}));
+  cmd->add_flag("--global", cfg->global, "Deprecated: the default (--estimator global)");
   cmd->add_flag("--no-cross-validation", cfg->no_cross_validation,
                 "Skip the leave-one-case-out validation");
   cmd->add_option("--coeffs", cfg->coeffs,

@@ -341,6 +341,11 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
   if (r.global) {
     const auto& g = *r.global;
     s += "\n## Global fit (all 18 coefficients jointly against the whole curves)\n\n";
+    s += r.staged_fit ? "The result (`coefficients.json`): the staged law fits (`coefficients_staged.json`) "
+                        "refined by one fit of the coefficients to every training case's force "
+                        "record, contact height h(t), averaged peak and residual force together "
+                        "(the k_res* breakpoint held at its staged value). "
+                      : "Not the result: " + Cell(r.global_note) + ". ";
     s += "Termination " + g.termination + " after " + std::to_string(g.iterations) +
          " iterations over " + std::to_string(g.cases) + " cases; RMS of the per-case NRMSE " +
          Num(g.rms_nrmse_start, 3) + " (staged) -> " + Num(g.rms_nrmse_final, 3) + " (global)";
@@ -349,11 +354,37 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
     else
       s += ".\n\n";
     if (!g.std_errors) s += "Standard errors not available: " + Cell(g.covariance_error) + "\n\n";
-    s += "| coefficient | published | global | std. error |\n|---|---|---|---|\n";
+    s += "| coefficient | published | staged | global | std. error (case-clustered) |\n"
+         "|---|---|---|---|---|\n";
     const auto& table = fit::CoefficientTable();
-    for (std::size_t i = 0; i < fit::kNumCoefficients; ++i)
+    for (std::size_t i = 0; i < fit::kNumCoefficients; ++i) {
+      const auto id = static_cast<fit::Coef>(i);
+      const bool held = std::find(g.held.begin(), g.held.end(), id) != g.held.end();
+      const auto& st = r.staged_fit ? r.staged_fit->coefficients[i] : r.fit.coefficients[i];
       s += "| `" + std::string(table[i].name) + "` | " + Num(published.values[i]) + " | " +
-           Num(g.values[i]) + " | " + (g.std_errors ? Num((*g.std_errors)[i], 2) : "-") + " |\n";
+           (st.value ? Num(*st.value) : "-") + " | " + (held ? "held" : Num(g.values[i])) + " | " +
+           (held ? "-" : g.std_errors ? Num((*g.std_errors)[i], 2) : "-") + " |\n";
+    }
+    if (r.staged_cross_validation && r.cross_validation) {
+      const auto& gv = *r.cross_validation;
+      const auto& st = *r.staged_cross_validation;
+      s += "\nLeave-one-out, side by side (each fold refits without the held-out case: the "
+           "staged fit, then the global fit from it), over " + std::to_string(gv.compared) +
+           " cases (staged: " + std::to_string(st.compared) + "):\n\n"
+           "| mean over the held-out cases | published | staged | global (the result) |\n"
+           "|---|---|---|---|\n";
+      const auto row = [&](const char* name, double pub, double staged, double glob) {
+        s += std::string("| ") + name + " | " + Num(pub, 3) + " | " + Num(staged, 3) + " | " +
+             Num(glob, 3) + " |\n";
+      };
+      row("NRMSE of f(t)", gv.mean_nrmse_published, st.mean_nrmse_refitted, gv.mean_nrmse_refitted);
+      row("abs. error on f_max", gv.mean_abs_peak_error_published, st.mean_abs_peak_error_refitted,
+          gv.mean_abs_peak_error_refitted);
+      row("abs. error on the impulse", gv.mean_abs_impulse_error_published,
+          st.mean_abs_impulse_error_refitted, gv.mean_abs_impulse_error_refitted);
+      row("abs. error on f_res", gv.mean_abs_residual_error_published,
+          st.mean_abs_residual_error_refitted, gv.mean_abs_residual_error_refitted);
+    }
   }
   return s;
 }

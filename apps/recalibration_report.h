@@ -33,7 +33,13 @@ struct RecalibrationReport {
   fit::FitChainResult fit;
   std::optional<fit::CrossValidationResult> cross_validation;
   std::optional<fit::Coverage> coverage;  // leave-one-out coverage of the 95 % prediction intervals
+  // The global fit (the default estimator: then `fit` holds it as a law-fit
+  // result, `staged_fit` the staged fit it started from, `cross_validation`
+  // its leave-one-out and `staged_cross_validation` the staged fit's).
   std::optional<fit::GlobalFitResult> global;
+  std::optional<fit::FitChainResult> staged_fit;
+  std::optional<fit::CrossValidationResult> staged_cross_validation;
+  std::string global_note;  // why the global fit is not the result, when it is not
   std::string records_dir;                // records mode: the datasets fitted
   std::vector<std::string> verification;  // records mode: re-simulated cases against their records
   bool verification_exact = true;         // every re-simulated case bit for bit its record

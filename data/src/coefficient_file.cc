@@ -241,6 +241,40 @@ CoefficientFile ReadCoefficientFile(const std::filesystem::path& path, bool allo
     }
     if (any) out.set.covariance = std::move(cov);
   }
+  // The full covariance, where the file has it (it also holds the
+  // covariances between laws fitted jointly), in place of the per-law one.
+  if (auto it = doc.find("covariance"); it != doc.end() && it->is_object()) {
+    constexpr std::size_t N = fit::kNumCoefficients;
+    const json& order = it->value("order", json::array());
+    const json& matrix = it->value("matrix", json::array());
+    if (!order.is_array() || !matrix.is_array() || order.size() != N || matrix.size() != N)
+      throw InputError(path.string() + ": covariance must have an \"order\" of the " +
+                       std::to_string(N) + " coefficient names and an " + std::to_string(N) +
+                       " x " + std::to_string(N) + " \"matrix\"");
+    std::array<std::size_t, N> index{};
+    for (std::size_t a = 0; a < N; ++a) {
+      const auto id = order[a].is_string() ? fit::CoefficientByName(order[a].get<std::string>())
+                                           : std::nullopt;
+      if (!id) throw InputError(path.string() + ": covariance order entry " + std::to_string(a + 1) +
+                                " is not a coefficient name");
+      index[a] = fit::Index(*id);
+    }
+    std::vector<double> cov(N * N, 0.0);
+    for (std::size_t a = 0; a < N; ++a) {
+      if (!matrix[a].is_array() || matrix[a].size() != N)
+        throw InputError(path.string() + ": covariance matrix row " + std::to_string(a + 1) +
+                         " must hold " + std::to_string(N) + " numbers or nulls");
+      for (std::size_t b = 0; b < N; ++b) {
+        const json& x = matrix[a][b];
+        if (x.is_null()) continue;
+        if (!x.is_number() || !std::isfinite(x.get<double>()))
+          throw InputError(path.string() + ": covariance matrix entry (" + std::to_string(a + 1) +
+                           ", " + std::to_string(b + 1) + ") must be a finite number or null");
+        cov[index[a] * N + index[b]] = x.get<double>();
+      }
+    }
+    out.set.covariance = std::move(cov);
+  }
   if (auto it = doc.find("prediction_scatter"); it != doc.end() && it->is_object()) {
     auto& sc = out.set.scatter;
     const auto num = [&](const char* k) {
@@ -331,6 +365,23 @@ void WriteCoefficientFile(const std::filesystem::path& path, const CoefficientFi
                         {"note", "u_m used by the fit per porosity (confined tests); predictions "
                                  "interpolate linearly in n0 and take the end values beyond"},
                         {"table", table}};
+  }
+  if (file.set.covariance.size() == fit::kNumCoefficients * fit::kNumCoefficients) {
+    constexpr std::size_t N = fit::kNumCoefficients;
+    json order = json::array(), matrix = json::array();
+    for (const auto& info : fit::CoefficientTable()) order.push_back(std::string(info.name));
+    for (std::size_t a = 0; a < N; ++a) {
+      json row = json::array();
+      for (std::size_t b = 0; b < N; ++b) {
+        const double x = file.set.covariance[a * N + b];
+        row.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+      }
+      matrix.push_back(row);
+    }
+    doc["covariance"] = {{"order", order},
+                         {"note", "covariance of the 18 coefficients in their own units, rows and "
+                                  "columns in this order; zero between laws fitted separately"},
+                         {"matrix", matrix}};
   }
   if (file.set.scatter.cases > 0) {
     const auto& sc = file.set.scatter;

@@ -33,7 +33,8 @@ std::optional<CurveComparison> Compare(const CaseFeatures& c, const CaseRecord& 
 CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
                                   const std::vector<CaseRecord>& records,
                                   const CoefficientSet& start, LawFitOptions options,
-                                  const std::vector<bool>* evaluate) {
+                                  const std::vector<bool>* evaluate,
+                                  const std::vector<GlobalFitCase>* global_curves) {
   if (evaluate && evaluate->size() != cases.size())
     throw InputError("cross-validation: the evaluation mask has " + std::to_string(evaluate->size()) +
                      " entries for " + std::to_string(cases.size()) + " cases");
@@ -41,6 +42,9 @@ CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
     throw InputError("cross-validation: " + std::to_string(cases.size()) + " cases but " +
                      std::to_string(records.size()) + " records");
   if (cases.size() < 3) throw InputError("cross-validation: needs at least 3 cases");
+  if (global_curves && global_curves->size() != cases.size())
+    throw InputError("cross-validation: " + std::to_string(cases.size()) + " cases but " +
+                     std::to_string(global_curves->size()) + " curves for the global fit");
   options.bootstrap_resamples = 0;
   CrossValidationResult out;
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -61,7 +65,19 @@ CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
       if (c.status == EstimateStatus::kNotIdentifiable || c.status == EstimateStatus::kNotConverged)
         fallback += (fallback.empty() ? "" : ", ") + c.name;
     if (!fallback.empty()) fold.note = "start value kept for " + fallback;
-    const CoefficientSet refit = FittedCoefficientSet(fit, start, others, "leave-one-out");
+    CoefficientSet refit = FittedCoefficientSet(fit, start, others, "leave-one-out");
+    if (global_curves) {
+      std::vector<GlobalFitCase> other_curves;
+      other_curves.reserve(cases.size() - 1);
+      for (std::size_t j = 0; j < cases.size(); ++j)
+        if (j != i) other_curves.push_back((*global_curves)[j]);
+      GlobalFitOptions g;
+      g.compute_covariance = false;
+      const GlobalFitResult global = FitGlobal(other_curves, refit, g);
+      if (global.converged) refit.values = global.values;
+      else fold.note += (fold.note.empty() ? "" : "; ") + std::string("global fit did not converge (") +
+                        global.termination + "), staged values kept";
+    }
     fold.published = Compare(cases[i], records[i], start, &fold.note);
     fold.refitted = Compare(cases[i], records[i], refit, &fold.note);
     if (fold.published && fold.refitted) {

@@ -181,6 +181,13 @@ CoefficientSet FittedCoefficientSet(const FitChainResult& result, const Coeffici
         any = true;
       }
   }
+  for (const auto& x : result.cross_covariance) {
+    if (result.coefficients[Index(x.a)].status != EstimateStatus::kFitted ||
+        result.coefficients[Index(x.b)].status != EstimateStatus::kFitted)
+      continue;
+    out.covariance[Index(x.a) * kNumCoefficients + Index(x.b)] = x.value;
+    out.covariance[Index(x.b) * kNumCoefficients + Index(x.a)] = x.value;
+  }
   if (!any) out.covariance.clear();
   // The u_m the fit used, per porosity (the mean of the cases' own u_m at
   // each n0), so that predictions use what the fit saw.

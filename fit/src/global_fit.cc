@@ -2,10 +2,16 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Dense>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "impactfit/core/error.h"
+#include "impactfit/fit/student_t.h"
+#include "peak_measure.h"
 
 namespace impactfit::fit {
 namespace {
@@ -17,6 +23,11 @@ struct CaseCost {
   MaterialConstants material;
   double force_scale_kN_per_m;
   double wf, wh;  // per-residual weights
+  // The peak term (decay_law_fit.h's): the first `full` samples, the
+  // averaging width, the record's averaged peak (f* units) and its weight.
+  std::size_t full = 0;
+  double window_s = 0, peak_star = 0, wp = 0;
+  std::vector<double> t_full;
 
   template <typename T>
   bool operator()(T const* const* params, T* residuals) const {
@@ -26,14 +37,21 @@ struct CaseCost {
         TermsStatus::kOk)
       return false;
     const std::size_t n = c->t_s.size();
+    std::vector<T> model(full);
     for (std::size_t i = 0; i < n; ++i) {
       const T ts = c->t_s[i] / terms.period_s;
-      residuals[i] = wf * (c->f_kN_per_m[i] / force_scale_kN_per_m - ForceStar(ts, terms));
+      const T f = ForceStar(ts, terms);
+      if (i < full) model[i] = f;
+      residuals[i] = wf * (c->f_kN_per_m[i] / force_scale_kN_per_m - f);
     }
     for (std::size_t i = 0; i < c->h_m.size(); ++i) {
       const T ts = c->t_s[i] / terms.period_s;
       residuals[n + i] = wh * (c->h_m[i] / c->impact.h0_m - ContactHeightStar(ts, terms));
     }
+    residuals[n + c->h_m.size()] =
+        wp * (internal::SplitPeak(t_full, model.data(), full, window_s) - peak_star);
+    if (c->f_res_kN_per_m)
+      residuals[n + c->h_m.size() + 1] = wp * (terms.f_res_star - *c->f_res_kN_per_m / force_scale_kN_per_m);
     return true;
   }
 };
@@ -69,6 +87,8 @@ std::vector<std::string> GlobalFitOptions::Validate() const {
   std::vector<std::string> v;
   if (max_num_iterations < 1)
     v.push_back("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
+  if (!(std::isfinite(peak_weight) && peak_weight >= 0))
+    v.push_back("peak_weight = " + std::to_string(peak_weight) + "; must be finite and >= 0");
   if (!(function_tolerance > 0))
     v.push_back("function_tolerance = " + std::to_string(function_tolerance) + "; must be > 0");
   return v;
@@ -94,24 +114,62 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
   std::array<double, kNumCoefficients> x = start.values;
   out.rms_nrmse_start = RmsNrmse(cases, x.data(), start.material);
   ceres::Problem problem;
-  std::vector<CaseCost*> keep;
+  std::vector<ceres::CostFunction*> costs;  // owned by the problem
   for (const auto& c : cases) {
     MaterialConstants m = start.material;
     m.SetCaseUm(c.u_m_m_per_s);
-    const double wf = c.weight / std::sqrt(static_cast<double>(c.t_s.size()));
-    const double wh = c.h_m.empty() ? 0.0 : c.weight / std::sqrt(static_cast<double>(c.h_m.size()));
-    auto* cost = new ceres::DynamicAutoDiffCostFunction<CaseCost, kStride>(
-        new CaseCost{&c, m, c.impact.ForceScale_N_per_m() / 1000.0, wf, wh});
+    auto* functor = new CaseCost{&c, m, c.impact.ForceScale_N_per_m() / 1000.0, 0, 0, 0, 0, 0, 0, {}};
+    // Each case weighs in by its force NRMSE (residuals over the record's
+    // averaged peak F_k, per sqrt of its sample count) and by its peak once
+    // more with weight options.peak_weight, as the decay laws' curve fit.
+    const std::size_t n = c.t_s.size();
+    const double dt = (c.t_s.back() - c.t_s.front()) / static_cast<double>(n - 1);
+    functor->window_s = std::max(0.5 * c.impact.h0_m / m.UmAt(c.impact.n0), 3.0 * dt);
+    double peak = -std::numeric_limits<double>::infinity(), t_peak = 0;
+    {
+      std::vector<double> fs(n);
+      for (std::size_t i = 0; i < n; ++i) fs[i] = c.f_kN_per_m[i] / functor->force_scale_kN_per_m;
+      const std::vector<double> means = internal::WindowMeans(c.t_s, fs.data(), n, functor->window_s);
+      for (std::size_t i = 0; i < n; ++i)
+        if (means[i] > peak) {
+          peak = means[i];
+          t_peak = c.t_s[i];
+        }
+      LoadingTerms<double> terms;
+      double t_cut = t_peak + functor->window_s;
+      if (ComputeTerms(c.impact, start.values.data(), m, ContactHeightShape::kExponential, &terms) ==
+          TermsStatus::kOk)
+        t_cut = std::max(t_cut, c.impact.TBar_s() + 3.0 * terms.period_s);
+      while (functor->full < n && c.t_s[functor->full] <= t_cut) ++functor->full;
+      functor->t_full.assign(c.t_s.begin(), c.t_s.begin() + static_cast<std::ptrdiff_t>(functor->full));
+      std::vector<double> head(fs.begin(), fs.begin() + static_cast<std::ptrdiff_t>(functor->full));
+      functor->peak_star = internal::SplitPeak(functor->t_full, head.data(), functor->full,
+                                               functor->window_s);
+    }
+    const double f_scale = peak > 0 ? peak : 1.0;
+    functor->wf = c.weight / (f_scale * std::sqrt(static_cast<double>(n)));
+    functor->wh = c.h_m.empty() ? 0.0 : c.weight / std::sqrt(static_cast<double>(c.h_m.size()));
+    functor->wp = c.weight * options.peak_weight / f_scale;
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<CaseCost, kStride>(functor);
     cost->AddParameterBlock(static_cast<int>(kNumCoefficients));
-    cost->SetNumResiduals(static_cast<int>(c.t_s.size() + c.h_m.size()));
+    const int extra = 1 + (c.f_res_kN_per_m ? 1 : 0);
+    cost->SetNumResiduals(static_cast<int>(c.t_s.size() + c.h_m.size()) + extra);
     problem.AddResidualBlock(cost, nullptr, x.data());
-    out.residuals += static_cast<int>(c.t_s.size() + c.h_m.size());
+    costs.push_back(cost);
+    out.residuals += static_cast<int>(c.t_s.size() + c.h_m.size()) + extra;
   }
   out.cases = static_cast<int>(cases.size());
+  std::vector<int> held;
+  for (Coef id : options.held) held.push_back(static_cast<int>(Index(id)));
+  std::sort(held.begin(), held.end());
+  held.erase(std::unique(held.begin(), held.end()), held.end());
+  if (!held.empty())
+    problem.SetManifold(x.data(), new ceres::SubsetManifold(static_cast<int>(kNumCoefficients), held));
   ceres::Solver::Options so;
   so.max_num_iterations = options.max_num_iterations;
   so.function_tolerance = options.function_tolerance;
   so.linear_solver_type = ceres::DENSE_QR;
+  so.logging_type = ceres::SILENT;
   so.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
@@ -124,26 +182,61 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
   out.values = x;
   out.rms_nrmse_final = RmsNrmse(cases, x.data(), start.material);
   if (options.compute_covariance && out.converged) {
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::DENSE_SVD;
-    co.min_reciprocal_condition_number = 1e-14;
-    ceres::Covariance cov(co);
-    std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
-    const int dof = out.residuals - static_cast<int>(kNumCoefficients);
-    if (dof <= 0) {
-      out.covariance_error = "not identifiable: fewer residuals than coefficients";
-    } else if (!cov.Compute(blocks, &problem)) {
+    // Case-clustered sandwich covariance: the residuals of one record are
+    // strongly correlated, so each case, not each sample, is one
+    // independent unit; scaled by K/(K - p).
+    constexpr int N = static_cast<int>(kNumCoefficients);
+    std::vector<int> free;
+    for (int k = 0; k < N; ++k)
+      if (!std::binary_search(held.begin(), held.end(), k)) free.push_back(k);
+    const int P = static_cast<int>(free.size());
+    const int K = out.cases;
+    Eigen::MatrixXd bread = Eigen::MatrixXd::Zero(P, P), meat = Eigen::MatrixXd::Zero(P, P);
+    bool evaluated = true;
+    for (ceres::CostFunction* cost : costs) {
+      const int m = cost->num_residuals();
+      std::vector<double> r(static_cast<std::size_t>(m)), j(static_cast<std::size_t>(m) * N);
+      const double* p[1] = {x.data()};
+      double* jac[1] = {j.data()};
+      if (!cost->Evaluate(p, r.data(), jac)) {
+        evaluated = false;
+        break;
+      }
+      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Jall(
+          j.data(), m, N);
+      Eigen::MatrixXd J(m, P);
+      for (int c = 0; c < P; ++c) J.col(c) = Jall.col(free[static_cast<std::size_t>(c)]);
+      const Eigen::Map<const Eigen::VectorXd> R(r.data(), m);
+      bread += J.transpose() * J;
+      const Eigen::VectorXd g = J.transpose() * R;
+      meat += g * g.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(bread);
+    const double lmax = evaluated ? eig.eigenvalues().maxCoeff() : 0.0;
+    const double lmin = evaluated ? eig.eigenvalues().minCoeff() : 0.0;
+    if (K <= P) {
+      out.covariance_error = "not identifiable: " + std::to_string(K) + " cases for " +
+                             std::to_string(P) + " free coefficients (the covariance counts cases)";
+    } else if (!evaluated) {
+      out.covariance_error = "the Jacobian could not be evaluated at the optimum";
+    } else if (!(lmax > 0) || !(lmin / lmax >= 1e-14)) {
       out.covariance_error =
-          "not identifiable jointly: the Jacobian of the 18 coefficients is rank-deficient for "
+          "not identifiable jointly: the Jacobian of the free coefficients is rank-deficient for "
           "these cases (e.g. without h(t), h_res* and k_res* trade off in f_res*)";
     } else {
-      std::array<double, kNumCoefficients * kNumCoefficients> c{};
-      cov.GetCovarianceBlock(x.data(), x.data(), c.data());
-      const double sigma2 = 2.0 * summary.final_cost / dof;
-      std::array<double, kNumCoefficients> se{};
-      for (std::size_t k = 0; k < kNumCoefficients; ++k)
-        se[k] = std::sqrt(std::max(0.0, c[k * kNumCoefficients + k] * sigma2));
+      const Eigen::MatrixXd inv = bread.inverse();
+      const Eigen::MatrixXd cov = inv * meat * inv * (static_cast<double>(K) / (K - P));
+      std::array<double, kNumCoefficients> se{};  // 0 for the held coefficients
+      out.covariance.assign(kNumCoefficients * kNumCoefficients, 0.0);
+      for (int a = 0; a < P; ++a) {
+        const auto fa = static_cast<std::size_t>(free[static_cast<std::size_t>(a)]);
+        se[fa] = std::sqrt(std::max(0.0, cov(a, a)));
+        for (int c = 0; c < P; ++c)
+          out.covariance[fa * kNumCoefficients + static_cast<std::size_t>(free[static_cast<std::size_t>(c)])] =
+              cov(a, c);
+      }
       out.std_errors = se;
+      out.held = options.held;
     }
   }
   return out;
@@ -170,6 +263,66 @@ std::string FormatGlobalFit(const GlobalFitResult& r, const CoefficientSet& star
     s += line;
   }
   return s;
+}
+
+FitChainResult GlobalAsChainResult(const FitChainResult& staged, const GlobalFitResult& global) {
+  FitChainResult out = staged;
+  constexpr std::size_t N = kNumCoefficients;
+  const bool ok = global.converged && global.std_errors && global.covariance.size() == N * N;
+  const std::string reason =
+      !global.converged ? "the global fit did not converge (" + global.termination + ")"
+                        : "the global fit has no covariance: " + global.covariance_error;
+  const int dof = global.cases - static_cast<int>(N);
+  const double t975 = ok && dof > 0 ? StudentTQuantile(0.975, dof) : 0.0;
+  const auto cov = [&global](std::size_t a, std::size_t b) { return global.covariance[a * N + b]; };
+  for (CoefficientEstimate& e : out.coefficients) {
+    if (e.status != EstimateStatus::kFitted) continue;
+    if (std::find(global.held.begin(), global.held.end(), e.id) != global.held.end()) continue;
+    const std::size_t k = Index(e.id);
+    e.bootstrap_ci95.reset();
+    e.termination = global.termination;
+    if (!ok) {
+      e.status = global.converged ? EstimateStatus::kNotIdentifiable : EstimateStatus::kNotConverged;
+      e.reason = reason;
+      e.value.reset();
+      e.std_error.reset();
+      e.ci95.reset();
+      continue;
+    }
+    const double v = global.values[k], se = (*global.std_errors)[k];
+    e.value = v;
+    e.std_error = se;
+    e.ci95 = std::make_pair(v - t975 * se, v + t975 * se);
+  }
+  out.cross_covariance.clear();
+  for (LawFitResult& law : out.laws) {
+    law.termination = global.termination;
+    law.converged = global.converged;
+    law.note = "global fit of the 18 coefficients to the curves (case-clustered covariance)";
+    law.bootstrap_resamples = 0;
+    law.bootstrap_failures = 0;
+    const std::size_t n = law.coefficients.size();
+    law.correlation.assign(n, std::vector<double>(n, std::numeric_limits<double>::quiet_NaN()));
+    for (std::size_t a = 0; a < n; ++a) {
+      law.coefficients[a] = out.coefficients[Index(law.coefficients[a].id)];
+      if (law.coefficients[a].status != EstimateStatus::kFitted) continue;
+      for (std::size_t b = 0; b < n; ++b) {
+        const std::size_t ia = Index(law.coefficients[a].id), ib = Index(law.coefficients[b].id);
+        const double d = ok ? std::sqrt(cov(ia, ia) * cov(ib, ib)) : 0.0;
+        law.correlation[a][b] = d > 0 ? cov(ia, ib) / d : std::numeric_limits<double>::quiet_NaN();
+      }
+    }
+  }
+  if (ok) {
+    std::vector<std::string> law_of(N);
+    for (const LawFitResult& law : out.laws)
+      for (const auto& e : law.coefficients) law_of[Index(e.id)] = law.law;
+    for (std::size_t a = 0; a < N; ++a)
+      for (std::size_t b = a + 1; b < N; ++b)
+        if (law_of[a] != law_of[b] && cov(a, a) > 0 && cov(b, b) > 0)
+          out.cross_covariance.push_back({static_cast<Coef>(a), static_cast<Coef>(b), cov(a, b)});
+  }
+  return out;
 }
 
 }  // namespace impactfit::fit

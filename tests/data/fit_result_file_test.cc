@@ -73,5 +73,40 @@ TEST(FitResultFileTest, RoundTripsFittedNotIdentifiableAndNotRequested) {
   EXPECT_TRUE(ReadCoefficientFile(PublishedCoefficientsPath()).laws.empty());
 }
 
+// The full 18 x 18 covariance comes back entry for entry, including the
+// covariances between laws fitted jointly (c1 with c2), which the per-law
+// summaries cannot hold.
+TEST(FitResultFileTest, RoundTripsTheFullCovarianceWithCrossLawEntries) {
+  const fit::CoefficientSet published = ReadCoefficientFile(PublishedCoefficientsPath()).set;
+  std::vector<fit::ImpactCase> cases;
+  for (double alpha0 : {40.0, 60.0, 80.0, 90.0})
+    for (double u0 : {2.0, 4.0, 8.0, 12.0}) {
+      fit::ImpactCase c;
+      c.h0_m = 3;
+      c.alpha0_deg = alpha0;
+      c.u0_m_per_s = u0;
+      c.n0 = 0.45;
+      cases.push_back(c);
+    }
+  const auto features = fit::SyntheticFeatures(cases, published);
+  fit::LawFitOptions o;
+  o.laws = {"c1", "c2"};
+  fit::FitChainResult r = fit::FitLaws(features, published, o);
+  r.cross_covariance.push_back({fit::Coef::kC1Amp, fit::Coef::kA4Intercept, -1.25e-4});
+  const fit::CoefficientSet set = fit::FittedCoefficientSet(r, published, features, "test fit");
+  constexpr std::size_t N = fit::kNumCoefficients;
+  ASSERT_EQ(set.covariance.size(), N * N);
+  const std::size_t i = fit::Index(fit::Coef::kC1Amp), j = fit::Index(fit::Coef::kA4Intercept);
+  EXPECT_DOUBLE_EQ(set.covariance[i * N + j], -1.25e-4);
+  EXPECT_DOUBLE_EQ(set.covariance[j * N + i], -1.25e-4);
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("impactfit_fit_result_cov_test_" + std::to_string(::getpid()) + ".json");
+  WriteFitResultFile(path, r, set);
+  const CoefficientFile back = ReadCoefficientFile(path, /*allow_missing_values=*/true);
+  std::filesystem::remove(path);
+  ASSERT_EQ(back.set.covariance.size(), N * N);
+  for (std::size_t k = 0; k < N * N; ++k) EXPECT_DOUBLE_EQ(back.set.covariance[k], set.covariance[k]) << k;
+}
+
 }  // namespace
 }  // namespace impactfit::data

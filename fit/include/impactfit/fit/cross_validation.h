@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "impactfit/fit/features.h"
+#include "impactfit/fit/global_fit.h"
 #include "impactfit/fit/law_fits.h"
 #include "impactfit/fit/validation.h"
 
@@ -45,11 +46,16 @@ struct CrossValidationResult {
 // `evaluate` (optional, one entry per case): only the cases marked true are
 // held out and scored; the others train every fold (so that two training
 // domains can be compared on the same held-out cases).
+// `global_curves` (optional, one per case): each fold's staged refit is then
+// the start of the global fit (global_fit.h) over the other cases' curves,
+// and the global fit's values are the ones scored: the global fit's own
+// leave-one-out.
 // Throws InputError when the sizes differ or fewer than 3 cases are given.
 CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
                                   const std::vector<CaseRecord>& records,
                                   const CoefficientSet& start, LawFitOptions options,
-                                  const std::vector<bool>* evaluate = nullptr);
+                                  const std::vector<bool>* evaluate = nullptr,
+                                  const std::vector<GlobalFitCase>* global_curves = nullptr);
 
 std::string FormatCrossValidation(const CrossValidationResult& r);
 

@@ -175,6 +175,13 @@ struct FitChainResult {
   std::vector<CoefficientEstimate> coefficients;   // all 18 in Coef order
   std::vector<ExcludedCase> outside_domain;        // left out by the validity check
   int cases_in = 0;                                // features given
+  // Covariances between coefficients of different laws fitted jointly (the
+  // decay laws fitted to the curves, decay_law_fit.h), each pair once.
+  struct CrossCovariance {
+    Coef a{}, b{};
+    double value = 0;
+  };
+  std::vector<CrossCovariance> cross_covariance;
 };
 
 // Runs the requested laws. `start` gives the published values (start point
