@@ -569,6 +569,7 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
     // curves, started from the staged fit (unless --estimator staged, or
     // when it cannot be had: then the staged fit is the result, and the
     // report says why).
+    std::optional<fit::CoefficientSet> staged_refit;  // written beside the result
     if (global && used.size() >= 3) {
       const fit::CoefficientSet staged_set =
           fit::FittedCoefficientSet(report.fit, published, used, "staged");
@@ -577,9 +578,7 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
       if (report.global->converged && report.global->std_errors) {
         report.staged_fit = report.fit;
         report.fit = fit::GlobalAsChainResult(*report.staged_fit, *report.global);
-        data::WriteFitResultFile(dir / "coefficients_staged.json", *report.staged_fit, refit);
-        std::printf("wrote %s (the staged fit, for comparison)\n",
-                    (dir / "coefficients_staged.json").string().c_str());
+        staged_refit = refit;
         refit = fit::FittedCoefficientSet(report.fit, published, cases, refit.source + ", global fit");
         if (!waived.empty()) refit.domain.d_over_h0_max = report.unwaived_d_over_h0_max;
         report.refit_domain = refit.domain;
@@ -605,12 +604,21 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
           report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
         }
         refit.scatter = fit::ScatterOfFolds(*report.cross_validation);
+        if (staged_refit && report.staged_cross_validation)
+          staged_refit->scatter = fit::ScatterOfFolds(*report.staged_cross_validation);
         report.coverage = fit::LeaveOneOutCoverage(*report.cross_validation, 0.95);
         std::cout << fit::FormatCrossValidation(*report.cross_validation);
         data::WriteCrossValidationCsv(dir / "cross_validation.csv", *report.cross_validation);
       } else {
         std::cout << "skipped: fewer than 3 cases inside the validity domain\n";
       }
+    }
+    if (staged_refit) {
+      staged_refit->fitness = {false, "the staged fit, for comparison: the recalibration's result "
+                                      "is coefficients.json (the global fit)"};
+      data::WriteFitResultFile(dir / "coefficients_staged.json", *report.staged_fit, *staged_refit);
+      std::printf("wrote %s (the staged fit, for comparison)\n",
+                  (dir / "coefficients_staged.json").string().c_str());
     }
   } else {
     std::cout << "skipped (--no-cross-validation)\n";

@@ -267,10 +267,14 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
     for (const auto& line : r.verification) s += "- " + line + "\n";
     s += "\n";
   }
-  s += "Files in `" + r.output_dir + "`: `runs/` (one HDF5 dataset per case and `index.csv`), "
+  s += "Files in `" + r.output_dir + "`: " +
+       std::string(r.records_dir.empty()
+                       ? "`runs/` (one HDF5 dataset per case and `index.csv`), "
+                       : "`verify/` (the re-simulated records), ") +
        "`features.csv` (per-case features), `coefficients.json` (the refit; "
-       "`impactfit predict --coeffs coefficients.json ...` uses it), `cross_validation.csv`, "
-       "this report.\n\n";
+       "`impactfit predict --coeffs coefficients.json ...` uses it), " +
+       std::string(r.staged_fit ? "`coefficients_staged.json` (the staged fit it started from), " : "") +
+       "`cross_validation.csv`, this report.\n\n";
   s += "## Settings\n\n| setting | value |\n|---|---|\n";
   for (const auto& [k, v] : r.settings) s += "| " + k + " | " + Cell(v) + " |\n";
   s += "\n## Run time (wall)\n\n| stage | s |\n|---|---|\n";

@@ -170,6 +170,10 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
   so.function_tolerance = options.function_tolerance;
   so.linear_solver_type = ceres::DENSE_QR;
   so.logging_type = ceres::SILENT;
+  // A step into a region where some case's function is undefined (no
+  // decay, h_res*^2 <= 0) is refused and the trust region shrinks: allow
+  // many in a row, far from the optimum they are the rule.
+  so.max_num_consecutive_invalid_steps = 100;
   so.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
@@ -272,7 +276,7 @@ FitChainResult GlobalAsChainResult(const FitChainResult& staged, const GlobalFit
   const std::string reason =
       !global.converged ? "the global fit did not converge (" + global.termination + ")"
                         : "the global fit has no covariance: " + global.covariance_error;
-  const int dof = global.cases - static_cast<int>(N);
+  const int dof = global.cases - static_cast<int>(N - global.held.size());
   const double t975 = ok && dof > 0 ? StudentTQuantile(0.975, dof) : 0.0;
   const auto cov = [&global](std::size_t a, std::size_t b) { return global.covariance[a * N + b]; };
   for (CoefficientEstimate& e : out.coefficients) {
@@ -290,6 +294,7 @@ FitChainResult GlobalAsChainResult(const FitChainResult& staged, const GlobalFit
       continue;
     }
     const double v = global.values[k], se = (*global.std_errors)[k];
+    e.cases = global.cases;
     e.value = v;
     e.std_error = se;
     e.ci95 = std::make_pair(v - t975 * se, v + t975 * se);

@@ -28,6 +28,8 @@
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/decay_law_fit.h"
+#include "impactfit/fit/global_fit.h"
+#include "impactfit/fit/validity.h"
 #include "impactfit/fit/law_fits.h"
 #include "impactfit/fit/laws.h"
 
@@ -51,7 +53,13 @@ double RestTime_s(const fit::LoadingFunction& lf) {
   return t_star * p.period_s;
 }
 
-fit::FitChainResult RunChain(double sigma, unsigned seed, const fs::path& dir, bool decay_from_curves) {
+struct Chain {
+  fit::FitChainResult staged;
+  std::vector<fit::CaseFeatures> cases;
+  apps::CaseCurves curves;
+};
+
+Chain RunChainWithCurves(double sigma, unsigned seed, const fs::path& dir, bool decay_from_curves) {
   fs::create_directories(dir);
   const auto design = data::ReadCampaign(data::DefaultCampaignPath());
   std::vector<fs::path> files;
@@ -101,7 +109,11 @@ fit::FitChainResult RunChain(double sigma, unsigned seed, const fs::path& dir, b
   fs::remove_all(dir);
   fit::LawFitOptions options;
   options.decay_laws_from_curves = decay_from_curves;
-  return fit::FitLawsToRecords(cases, curves.records, Published(), options);
+  return {fit::FitLawsToRecords(cases, curves.records, Published(), options), cases, curves};
+}
+
+fit::FitChainResult RunChain(double sigma, unsigned seed, const fs::path& dir, bool decay_from_curves) {
+  return RunChainWithCurves(sigma, seed, dir, decay_from_curves).staged;
 }
 
 fs::path TempDir(const char* name) {
@@ -184,6 +196,53 @@ TEST_P(RecalibrationChain, OnePercentNoiseGivesThePublishedLawsWithinTheirInterv
                 100 * worst[k]);
     EXPECT_LE(worst[k], 0.02) << names[k];
   }
+}
+
+// The global fit (recalibrate's result) recovers the published
+// coefficients from the in-domain records too, started 3 % off every law
+// the curves inform (the k_res* breakpoint is held). It is a refinement of
+// the staged fit, not a search: the period and the phase of cos^2 make the
+// curve fit multimodal, and from 10 % off it stops in a local minimum.
+TEST(RecalibrationChainGlobal, StartedOffTheGlobalFitReturnsThePublishedCoefficients) {
+  const Chain chain = RunChainWithCurves(1e-4, 3, TempDir("global"), true);
+  std::vector<fit::GlobalFitCase> in_domain;
+  for (std::size_t i = 0; i < chain.cases.size(); ++i)
+    if (!fit::CheckValidity(chain.cases[i].impact, Published().domain).AnyFail())
+      in_domain.push_back(chain.curves.curves[i]);
+  ASSERT_GT(in_domain.size(), 30u);
+  // Each law's coefficients scaled together, by 1.03 and 0.97 in turn (so
+  // that every law stays defined: a2(alpha0) is a small difference of large
+  // terms near 90 deg, which independent changes would turn negative).
+  fit::CoefficientSet start = Published();
+  const std::vector<std::vector<fit::Coef>> laws = {
+      {fit::Coef::kA1Slope, fit::Coef::kA1Intercept},
+      {fit::Coef::kKresExponent},
+      {fit::Coef::kCnSlope, fit::Coef::kCnIntercept},
+      {fit::Coef::kBDecay, fit::Coef::kA2Quad, fit::Coef::kA2Lin, fit::Coef::kA2Const},
+      {fit::Coef::kUrCoeff, fit::Coef::kUrExponent},
+      {fit::Coef::kC1Amp, fit::Coef::kA3Slope, fit::Coef::kA3Intercept},
+      {fit::Coef::kC2Slope, fit::Coef::kA4Slope, fit::Coef::kA4Intercept}};
+  for (std::size_t l = 0; l < laws.size(); ++l)
+    for (fit::Coef id : laws[l]) start[id] *= (l % 2 == 0 ? 1.03 : 0.97);
+  const fit::GlobalFitResult g = fit::FitGlobal(in_domain, start);
+  ASSERT_TRUE(g.converged) << g.message;
+  std::printf("global fit: %s, %d iterations, cost %g -> %g; %s\n", g.termination.c_str(),
+              g.iterations, g.cost_start, g.cost_final, g.message.c_str());
+  for (const auto& info : fit::CoefficientTable()) {
+    if (!g.std_errors) {
+      const std::size_t k = fit::Index(info.id);
+      std::printf("%-14s published %10.5g  global %10.5g\n", std::string(info.name).c_str(),
+                  Published().values[k], g.values[k]);
+      continue;
+    }
+    SCOPED_TRACE(std::string(info.name));
+    const std::size_t k = fit::Index(info.id);
+    const double pub = Published().values[k];
+    std::printf("%-14s published %10.5g  global %10.5g +- %.3g\n", std::string(info.name).c_str(),
+                pub, g.values[k], (*g.std_errors)[k]);
+    EXPECT_NEAR(g.values[k], pub, std::max(0.01 * std::abs(pub), 0.1 * (*g.std_errors)[k]));
+  }
+  ASSERT_TRUE(g.std_errors.has_value()) << g.covariance_error;
 }
 
 INSTANTIATE_TEST_SUITE_P(DecayLaws, RecalibrationChain, ::testing::Values(true, false),

@@ -1,5 +1,6 @@
 // The chain on the bundled paper-resolution records (data/records/paper80),
-// as `impactfit recalibrate` runs it: every law fitted, the leave-one-out
+// as `impactfit recalibrate` runs it (the staged fit, then the global fit
+// from it, the result): every law fitted, the global fit's leave-one-out
 // coverage of the 95 % prediction intervals of f_max, impulse and f_res
 // between 85 and 99 %, and the refit's leave-one-out errors no worse than
 // the published coefficients' on all four measures: the NRMSE of f(t),
@@ -40,6 +41,18 @@ TEST(RecalibrationRecords, BundledRecordsGiveCalibratedIntervalsAndABetterRefit)
   const fit::FitChainResult fit = fit::FitLawsToRecords(cases, all_curves.records, published, {});
   for (const auto& c : fit.coefficients)
     EXPECT_EQ(c.status, fit::EstimateStatus::kFitted) << c.name << ": " << c.reason;
+  {
+    // The global fit over the in-domain cases converges with a covariance.
+    const fit::ValidityPartition inside = fit::PartitionByValidity(cases, published.domain);
+    std::vector<fit::GlobalFitCase> in_curves;
+    for (std::size_t i = 0; i < cases.size(); ++i)
+      for (const auto& c : inside.inside)
+        if (c.id == cases[i].id) in_curves.push_back(all_curves.curves[i]);
+    const fit::GlobalFitResult g = fit::FitGlobal(
+        in_curves, fit::FittedCoefficientSet(fit, published, inside.inside, "staged"));
+    EXPECT_TRUE(g.converged) << g.message;
+    EXPECT_TRUE(g.std_errors.has_value()) << g.covariance_error;
+  }
 
   const fit::ValidityPartition part = fit::PartitionByValidity(cases, published.domain);
   ASSERT_EQ(part.inside.size(), 39u);
@@ -51,7 +64,7 @@ TEST(RecalibrationRecords, BundledRecordsGiveCalibratedIntervalsAndABetterRefit)
   const apps::CaseCurves curves =
       apps::LoadCurves(used_files, part.inside, settings.default_u_m_m_per_s, "test");
   const fit::CrossValidationResult cv =
-      fit::LeaveOneOut(part.inside, curves.records, published, {});
+      fit::LeaveOneOut(part.inside, curves.records, published, {}, nullptr, &curves.curves);
   ASSERT_EQ(cv.compared, 39);
   const fit::Coverage cover = fit::LeaveOneOutCoverage(cv, 0.95);
   std::printf("coverage of the 95 %% intervals: f_max %.3f, impulse %.3f, f_res %.3f (%d folds)\n",

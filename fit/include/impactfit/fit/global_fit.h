@@ -1,7 +1,11 @@
-// Global fit (beyond the paper): all 18 coefficients at once
+// Global fit (beyond the paper; recalibrate's result, started from the
+// staged law fits): all 18 coefficients at once
 // against every case's whole force-time curve through Eq. 7 -- and, where a
 // record has the contact-height channel, its h(t) through Eq. 17 -- started
-// from the staged law fits.
+// from the staged law fits. A refinement, not a search: the period and the
+// phase of cos^2 make the curve fit multimodal (from 3 % off the published
+// laws it returns them; from 10 % off it can stop in a local minimum), so
+// the start must be the staged fit.
 //
 // Residuals, for case k with N_k force samples (and M_k height samples):
 //   r = w_k (f_i/(1/2 rho g h0^2) - f*(t_i/T)) / (F_k sqrt(N_k)),
@@ -82,7 +86,7 @@ std::string FormatGlobalFit(const GlobalFitResult& r, const CoefficientSet& star
 
 // The global fit as a law-fit result, for the coefficient file: every
 // coefficient the staged fit estimated takes the global value, its standard
-// error and a Student-t 95 % interval (cases - 18 degrees of freedom); the
+// error and a Student-t 95 % interval (cases - free coefficients degrees of freedom); the
 // laws' correlations and the covariances between laws come from the joint
 // covariance (FittedCoefficientSet then carries all of it). Bootstrap
 // intervals are dropped. When the global fit did not converge, or has no
