@@ -92,12 +92,18 @@ ResolvedCase ResolveCase(const CaseOptions& o) {
   if (um && !(*um > 0.0)) v.Add("--um = " + o.um + ": must be > 0 (m/s)");
   v.ThrowIfAny();
 
+  r.coefficients = LoadCaseCoefficients(o, um, &r.coefficients_path);
+  return r;
+}
+
+fit::CoefficientSet LoadCaseCoefficients(const CaseOptions& o, const std::optional<double>& um,
+                                         std::string* path) {
   const std::filesystem::path coeffs =
       o.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(o.coeffs);
-  r.coefficients = ReadPredictionCoefficients(coeffs);
-  r.coefficients_path = coeffs.string();
-  if (um) r.coefficients.material.SetCaseUm(*um);
-  return r;
+  fit::CoefficientSet set = ReadPredictionCoefficients(coeffs);
+  *path = coeffs.string();
+  if (um) set.material.SetCaseUm(*um);
+  return set;
 }
 
 fit::CoefficientSet ReadPredictionCoefficients(const std::filesystem::path& path) {

@@ -40,6 +40,12 @@ double ParseNumberOption(const std::string& option, const std::string& text);
 std::optional<double> ParseOptionalNumber(const std::string& option, const std::string& text,
                                           Violations* errors);
 
+// The coefficient set of --coeffs (the published file without it) read with
+// ReadPredictionCoefficients, with --um (already parsed: `um`, > 0) applied;
+// *path receives the file's name. Shared by every case of `predict --batch`.
+fit::CoefficientSet LoadCaseCoefficients(const CaseOptions& o, const std::optional<double>& um,
+                                         std::string* path);
+
 // The coefficient set for prediction from a coefficient file. A refit
 // (`fit -o`, `recalibrate`) may hold coefficients its data could not identify
 // ("value": null): each is replaced by its published value (the file's

@@ -1,18 +1,23 @@
 // `impactfit predict`: the published (or a refitted) loading function for one
-// case, as a summary (text or --json) and optionally a CSV curve.
+// case, as a summary (text or --json) and optionally a CSV curve; with
+// --batch, the summaries of every case of a table in one CSV.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "case_options.h"
 #include "commands.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
+#include "impactfit/data/case_table.h"
 #include "impactfit/data/curve_csv.h"
 #include "impactfit/fit/loading_function.h"
+#include "impactfit/fit/prediction.h"
 #include "impactfit/fit/prediction_band.h"
 #include "impactfit/fit/validity.h"
 #include "report.h"
@@ -22,19 +27,132 @@ namespace {
 
 struct PredictConfig {
   CaseOptions inputs;
-  std::string t_end, dt = "1e-3", output, shape = "exponential", band, format = "csv";
+  std::string t_end, dt = "1e-3", output, shape = "exponential", band, format = "csv", batch;
   bool json = false;
   bool output_given = false;  // -o given (possibly empty: refused)
+  bool format_given = false;
+  bool batch_given = false;  // --batch given (possibly empty: refused)
 };
 
-// At least this many samples per oscillation period T: fewer cannot show
-// the curve (its peak, impulse and decay would be artefacts of the sampling).
-constexpr double kMinSamplesPerPeriod = 20;
-// Fr0 = u0/sqrt(g h0) above this is no granular flow (rock avalanches reach
-// ~20); the loading function would give meaningless numbers.
-constexpr double kMaxFroude = 100;
+// The settings every case shares: --dt, --t-end, --band, --contact-height.
+fit::PredictionSettings ParseSettings(const PredictConfig& cfg) {
+  fit::PredictionSettings s;
+  s.shape = cfg.shape == "hyperbolic" ? fit::ContactHeightShape::kHyperbolic
+                                      : fit::ContactHeightShape::kExponential;
+  if (!cfg.band.empty()) {
+    const double p = ParseNumberOption("--band", cfg.band);
+    if (!(p > 0.0 && p < 100.0))
+      throw InputError("--band = " + cfg.band + ": must be in (0, 100) (per cent, e.g. 95)");
+    s.band_level = p / 100.0;
+  }
+  s.dt_s = ParseNumberOption("--dt", cfg.dt);
+  s.dt_text = cfg.dt;
+  if (!(s.dt_s > 0.0)) throw InputError("--dt = " + cfg.dt + ": must be > 0 (s)");
+  if (!cfg.t_end.empty()) {
+    s.t_end_s = ParseNumberOption("--t-end", cfg.t_end);
+    if (!(*s.t_end_s > 0.0)) throw InputError("--t-end = " + cfg.t_end + ": must be > 0 (s)");
+  }
+  return s;
+}
+
+// A message about one input of a case ("h0 = -1: must be ...", as
+// ImpactCase::Validate and PredictCase word it), for a case-table row: the
+// input named by its column.
+std::string ForRow(const data::CaseTableRow& row, const std::string& message) {
+  static constexpr std::pair<const char*, const char*> kColumns[] = {
+      {"h0 = ", "h0_m"}, {"alpha0 = ", "alpha0_deg"}, {"u0 = ", "u0_m_per_s"},
+      {"n0 = ", "n0"},   {"L = ", "L_m"},             {"D = ", "D_m"}};
+  for (const auto& [prefix, column] : kColumns)
+    if (message.rfind(prefix, 0) == 0)
+      return row.where + ": column " + column + " = " + message.substr(std::string(prefix).size());
+  return row.where + ": " + message;
+}
+
+// At most this many problems of a case table are listed.
+constexpr std::size_t kMaxRowProblems = 20;
+
+int RunBatch(const PredictConfig& cfg) {
+  Violations usage;
+  const CaseOptions& in = cfg.inputs;
+  if (cfg.batch.empty()) usage.Add("--batch: give the case table (CSV)");
+  if (!in.case_id.empty() || !in.campaign.empty() || !in.h0.empty() || !in.alpha0.empty() ||
+      !in.u0.empty() || !in.n0.empty() || !in.L.empty() || !in.D.empty())
+    usage.Add("--batch: the cases come from the table; --case, --campaign, --h0, --alpha0, --u0, "
+              "--n0, --L and --D are for one case (the table's columns h0_m, alpha0_deg, u0_m_per_s, "
+              "n0, L_m, D_m)");
+  if (cfg.json) usage.Add("--batch: --json is for one case; the table is the output");
+  if (cfg.format_given) usage.Add("--batch: --format is for the curve of one case");
+  if (!cfg.output_given)
+    usage.Add("--batch: give -o OUT.csv for the table (-o - for standard output)");
+  usage.ThrowIfAny();
+  const bool to_stdout = cfg.output == "-";
+  std::vector<std::filesystem::path> inputs = {cfg.batch};
+  if (!in.coeffs.empty()) inputs.emplace_back(in.coeffs);
+  if (!to_stdout) data::CheckOutputFile("-o", cfg.output, inputs);
+  const fit::PredictionSettings settings = ParseSettings(cfg);
+  Violations options;
+  const auto rho_s = ParseOptionalNumber("--rho-s", in.rho_s, &options);
+  const auto um = ParseOptionalNumber("--um", in.um, &options);
+  if (rho_s && !(*rho_s > 0.0)) options.Add("--rho-s = " + in.rho_s + ": must be > 0 (kg/m^3)");
+  if (um && !(*um > 0.0)) options.Add("--um = " + in.um + ": must be > 0 (m/s)");
+  options.ThrowIfAny();
+
+  const std::vector<data::CaseTableRow> rows = data::ReadCaseTable(cfg.batch);
+  std::string coefficients_path;
+  // Read once: the file's warnings (a coefficient without a value, not for
+  // design) are printed once for the whole batch.
+  const fit::CoefficientSet set = LoadCaseCoefficients(in, um, &coefficients_path);
+  if (settings.band_level && !fit::CanComputePredictionBand(set))
+    throw InputError("--band: " + coefficients_path + ": " + fit::kNoPredictionBand);
+
+  std::vector<fit::CasePrediction> predictions;
+  predictions.reserve(rows.size());
+  std::size_t problems = 0;
+  Violations listed;
+  const auto problem = [&](std::string m) {
+    if (++problems <= kMaxRowProblems) listed.Add(std::move(m));
+  };
+  for (const auto& row : rows) {
+    fit::ImpactCase c;
+    c.h0_m = row.h0_m;
+    c.alpha0_deg = row.alpha0_deg;
+    c.u0_m_per_s = row.u0_m_per_s;
+    c.n0 = row.n0;
+    c.L_m = row.L_m;
+    c.D_m = row.D_m;
+    if (rho_s) c.rho_s_kg_per_m3 = *rho_s;
+    const auto invalid = c.Validate();
+    for (const auto& m : invalid) problem(ForRow(row, m));
+    if (!invalid.empty()) continue;
+    try {
+      predictions.push_back(fit::PredictCase(c, set, settings));
+      predictions.back().DropSamples();
+    } catch (const InputError& e) {
+      std::istringstream lines(e.what());
+      for (std::string line; std::getline(lines, line);) problem(ForRow(row, line));
+    }
+  }
+  if (problems > kMaxRowProblems)
+    listed.Add(std::to_string(problems - kMaxRowProblems) + " more problems in " + cfg.batch +
+               " not shown");
+  listed.ThrowIfAny();
+  data::WritePredictionTable(cfg.output, rows, predictions, settings.band_level.has_value());
+  if (!to_stdout) {
+    std::size_t undefined = 0, outside = 0;
+    for (const auto& p : predictions) {
+      undefined += p.defined() ? 0u : 1u;
+      outside += p.validity.AnyFail() ? 1u : 0u;
+    }
+    std::printf("%zu cases predicted with %s: %zu outside the validity domain, %zu undefined "
+                "(see the note column); table %s\n",
+                predictions.size(), coefficients_path.c_str(), outside, undefined,
+                cfg.output.c_str());
+  }
+  return 0;
+}
 
 int RunPredict(const PredictConfig& cfg) {
+  if (cfg.batch_given) return RunBatch(cfg);
   const data::CurveFormat format = cfg.format == "abaqus"     ? data::CurveFormat::kAbaqus
                                    : cfg.format == "opensees" ? data::CurveFormat::kOpenSees
                                                               : data::CurveFormat::kCsv;
@@ -55,53 +173,16 @@ int RunPredict(const PredictConfig& cfg) {
         data::CheckOutputFile("-o", stem.string() + suffix, inputs);
     }
   }
-  std::optional<double> band_level;
-  if (!cfg.band.empty()) {
-    const double p = ParseNumberOption("--band", cfg.band);
-    if (!(p > 0.0 && p < 100.0))
-      throw InputError("--band = " + cfg.band + ": must be in (0, 100) (per cent, e.g. 95)");
-    band_level = p / 100.0;
-  }
+  const fit::PredictionSettings settings = ParseSettings(cfg);
   const ResolvedCase rc = ResolveCase(cfg.inputs);
-  const double dt = ParseNumberOption("--dt", cfg.dt);
-  if (!(dt > 0.0)) throw InputError("--dt = " + cfg.dt + ": must be > 0 (s)");
-  const double fr0 = rc.impact.Froude();
-  if (!(fr0 <= kMaxFroude)) {
-    char b[256];
-    std::snprintf(b, sizeof b,
-                  "u0 = %g: gives Fr0 = u0/sqrt(g h0) = %.4g; must be in (0, %g] m/s here "
-                  "(Fr0 <= %g at h0 = %g m)",
-                  rc.impact.u0_m_per_s, fr0,
-                  kMaxFroude * std::sqrt(rc.impact.g_m_per_s2 * rc.impact.h0_m), kMaxFroude,
-                  rc.impact.h0_m);
-    throw InputError(b);
-  }
-  const auto shape = cfg.shape == "hyperbolic" ? fit::ContactHeightShape::kHyperbolic
-                                               : fit::ContactHeightShape::kExponential;
-  const fit::LoadingFunction lf(rc.impact, rc.coefficients, shape);
-  const double period = lf.terms().period_s;
-  if (!(dt <= period / kMinSamplesPerPeriod)) {
-    char b[256];
-    std::snprintf(b, sizeof b,
-                  "--dt = %s: must be in (0, %.4g] s, T/%g with the oscillation period T = %.4g s "
-                  "(fewer samples per period cannot resolve the curve)",
-                  cfg.dt.c_str(), period / kMinSamplesPerPeriod, kMinSamplesPerPeriod, period);
-    throw InputError(b);
-  }
-  double t_end = 0;
-  if (cfg.t_end.empty()) {
-    t_end = lf.SettleTime_s();
-  } else {
-    t_end = ParseNumberOption("--t-end", cfg.t_end);
-    if (!(t_end > 0.0)) throw InputError("--t-end = " + cfg.t_end + ": must be > 0 (s)");
-  }
-  fit::Curve curve;
-  lf.Sample(t_end, dt, &curve);
-  const fit::PredictionSummary s = lf.Summarize(curve);
-  const fit::ValidityReport validity = fit::CheckValidity(rc.impact, rc.coefficients.domain);
-  std::optional<fit::PredictionBand> band;
-  if (band_level)
-    band = fit::ComputePredictionBand(rc.impact, rc.coefficients, shape, curve, *band_level);
+  fit::CasePrediction prediction = fit::PredictCase(rc.impact, rc.coefficients, settings);
+  if (!prediction.defined()) throw InputError(prediction.undefined);
+  const fit::LoadingFunction& lf = *prediction.function;
+  const fit::Curve& curve = prediction.curve;
+  const fit::PredictionSummary& s = *prediction.summary;
+  const fit::ValidityReport& validity = prediction.validity;
+  const std::optional<fit::PredictionBand>& band = prediction.band;
+  const double dt = settings.dt_s;
   if (cfg.output_given) {
     std::vector<double> h, moment;
     lf.DesignChannels(curve, &h, &moment);
@@ -213,7 +294,7 @@ void AddPredictCommand(CLI::App& app, Runner* runner) {
       cmd->add_option("-o,--output", cfg->output,
                       "Write the curve (- for standard output): t_s, force_kN_per_m, the band's "
                       "f_lo/f_hi_kN_per_m with --band, contact_height_m, resultant_height_m, "
-                      "overturning_moment_kNm_per_m");
+                      "overturning_moment_kNm_per_m; with --batch, the table of predictions");
   cmd->add_option("--format", cfg->format,
                   "Format of -o: csv (default), abaqus (*AMPLITUDE), opensees (timeSeries Path "
                   "with its time and value files)")
@@ -225,8 +306,20 @@ void AddPredictCommand(CLI::App& app, Runner* runner) {
                   "Shape of the reconstructed Eq. 17: exponential (default) or hyperbolic")
       ->check(CLI::IsMember({"exponential", "hyperbolic"}));
   cmd->add_flag("--json", cfg->json, "Print the summary as JSON");
-  cmd->callback([cfg, runner, output] {
+  CLI::Option* batch = cmd->add_option(
+      "--batch", cfg->batch,
+      "Predict every case of a CSV table (columns h0_m, alpha0_deg, n0, u0_m_per_s; optional id, "
+      "L_m, D_m; group and tag ignored, other columns refused: a campaign file works as it is) "
+      "into the CSV of -o (- for standard output): per row the inputs, the --json summary values "
+      "under their names, with --band their _lo/_hi, validity (inside, outside, "
+      "inside_where_checked), validity_failed, validity_unknown and a note where the function is "
+      "undefined for the case. A bad row: exit 2 naming the row, nothing written. Takes --coeffs, "
+      "--um, --rho-s, --dt, --t-end, --band, --contact-height");
+  CLI::Option* format = cmd->get_option("--format");
+  cmd->callback([cfg, runner, output, batch, format] {
     cfg->output_given = output->count() > 0;
+    cfg->batch_given = batch->count() > 0;
+    cfg->format_given = format->count() > 0;
     *runner = [cfg] { return RunPredict(*cfg); };
   });
 }

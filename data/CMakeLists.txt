@@ -4,6 +4,7 @@
 add_library(impactfit_data
   src/atomic_file.cc
   src/campaign_file.cc
+  src/case_table.cc
   src/coefficient_file.cc
   src/cross_validation_csv.cc
   src/fit_result_file.cc

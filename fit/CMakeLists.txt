@@ -14,6 +14,7 @@ add_library(impactfit_fit
   src/law_fits.cc
   src/loading_function.cc
   src/validation.cc
+  src/prediction.cc
   src/prediction_band.cc
   src/signal.cc
   src/student_t.cc

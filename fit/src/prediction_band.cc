@@ -24,20 +24,35 @@ Values Evaluate(const ImpactCase& c, const CoefficientSet& set, ContactHeightSha
   return {std::move(curve.force_kN_per_m), s.f_p_kN_per_m, s.impulse_kNs_per_m, s.f_res_kN_per_m};
 }
 
+bool HasCovariance(const CoefficientSet& set) {
+  return set.covariance.size() == kNumCoefficients * kNumCoefficients;
+}
+
+bool HasScatter(const CoefficientSet& set) {
+  const auto& sc = set.scatter;
+  return sc.cases >= 3 && std::isfinite(sc.log_f_p) && std::isfinite(sc.log_impulse) &&
+         std::isfinite(sc.nrmse);
+}
+
 }  // namespace
+
+const char* const kNoPredictionBand =
+    "the coefficient file carries neither a covariance nor the scatter of DEM cases about its "
+    "laws: no band (a refit by `impactfit recalibrate` has both)";
+
+bool CanComputePredictionBand(const CoefficientSet& set) {
+  return HasCovariance(set) || HasScatter(set);
+}
 
 PredictionBand ComputePredictionBand(const ImpactCase& c, const CoefficientSet& set,
                                      ContactHeightShape shape, const Curve& curve, double level) {
   if (!(level > 0.0 && level < 1.0))
     throw InputError("band level = " + std::to_string(level) + ": must be in (0, 1)");
   constexpr std::size_t N = kNumCoefficients;
-  const bool have_cov = set.covariance.size() == N * N;
+  const bool have_cov = HasCovariance(set);
   const auto& sc = set.scatter;
-  const bool have_scatter = sc.cases >= 3 && std::isfinite(sc.log_f_p) &&
-                            std::isfinite(sc.log_impulse) && std::isfinite(sc.nrmse);
-  if (!have_cov && !have_scatter)
-    throw InputError("the coefficient file carries neither a covariance nor the scatter of DEM "
-                     "cases about its laws: no band (a refit by `impactfit recalibrate` has both)");
+  const bool have_scatter = HasScatter(set);
+  if (!have_cov && !have_scatter) throw InputError(kNoPredictionBand);
   PredictionBand band;
   band.level = level;
   band.with_coefficients = have_cov;

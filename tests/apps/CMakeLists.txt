@@ -53,3 +53,7 @@ add_dependencies(data_safety_cli_test impactfit)
 impactfit_add_test(recalibration_verdict_test SOURCES recalibration_verdict_test.cc LIBS impactfit_cli)
 impactfit_add_test(recalibration_records_test SOURCES recalibration_records_test.cc LIBS impactfit_cli impactfit_data
   LABELS slow)
+impactfit_add_test(predict_batch_cli_test SOURCES predict_batch_cli_test.cc
+  LIBS impactfit_data nlohmann_json::nlohmann_json)
+target_compile_definitions(predict_batch_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
+add_dependencies(predict_batch_cli_test impactfit)

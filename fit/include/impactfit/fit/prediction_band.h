@@ -33,6 +33,11 @@ struct PredictionBand {
   std::string note;                // what the band includes
 };
 
+// Whether the set carries what a band needs (a covariance, or the scatter of
+// at least 3 cases); kNoPredictionBand says why not.
+bool CanComputePredictionBand(const CoefficientSet& set);
+extern const char* const kNoPredictionBand;
+
 // `curve` is the central prediction (LoadingFunction::Sample with t_end, dt);
 // level in (0, 1). Throws InputError when the set has neither a covariance
 // nor a scatter, or level is outside (0, 1).
