@@ -1,4 +1,4 @@
-#include "impactfit/dem/block_balance.h"
+#include "block_balance.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 // BalanceBlocks (block_balance.h): the engine's split of its blocks among
 // threads, from each thread's measured busy time.
-#include "impactfit/dem/block_balance.h"
+#include "block_balance.h"
 
 #include <gtest/gtest.h>
 

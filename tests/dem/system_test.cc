@@ -178,7 +178,7 @@ TEST(SystemTest, ResultsAreBitwiseIdenticalForAnyThreadCount) {
 }
 
 TEST(SystemTest, VectorPairSelectionGivesTheScalarBits) {
-  // The AVX-512 overlap test (engine.cc) against the scalar loop, with
+  // The AVX-512 overlap test (avx512_kernels.cc) against the scalar loop, with
   // contacts closing and opening (the packing thrown sideways into a wall),
   // rebuilds and reorders, on 1 and 2 threads; with it the AVX-512
   // integration and per-grain energy sums against the flat SIMD loop and
@@ -274,7 +274,7 @@ TEST(SystemTest, FusedPassesGiveTheTwoPassBits) {
 
 TEST(SystemTest, PairPreTestKeepsEveryPairAtTheThreshold) {
   // The AVX-512 pair pass pre-tests in single precision with a widened cut
-  // (engine.cc, SelectCandidatesAvx512); a pair it wrongly dropped would lose
+  // (avx512_kernels.cc, SelectCandidatesAvx512); a pair it wrongly dropped would lose
   // its force. Grains set within 1e-11 m of touching (either side), far from
   // the origin (|x| ~ 300 m, where a float's ulp is 3e-5 m), must give the
   // scalar path's forces bit for bit: the same pairs in contact, the same
