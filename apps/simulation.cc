@@ -252,6 +252,9 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   s.dt_s = run.summary.time_step_s;
   s.wall_s = packing_wall_s + run.wall_s;
   s.ns_per_particle_step = run.ns_per_particle_step;
+  s.pack_s = packing_wall_s;
+  s.step_s = run.wall_s;
+  s.step_ns_per_particle_step = run.ns_per_particle_step;
   s.threads = run.threads;
   s.stop_reason = ds.stop_reason;
   s.stop_message = run.summary.message;
@@ -296,6 +299,9 @@ nlohmann::json SummaryJson(const SimulationSummary& s) {
   j["dt_s"] = s.dt_s;
   j["wall_s"] = s.wall_s;
   j["ns_per_particle_step"] = s.ns_per_particle_step;
+  j["pack_s"] = s.pack_s;
+  j["step_s"] = s.step_s;
+  j["step_ns_per_particle_step"] = s.step_ns_per_particle_step;
   j["threads"] = s.threads;
   j["stop_reason"] = s.stop_reason;
   j["f_max_kN_per_m"] = s.f_max_kN_per_m;

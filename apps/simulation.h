@@ -81,7 +81,7 @@ SimulationPlan PlanSimulation(const SimulationRequest& request);
 // What a planned run will cost, before it runs, so that `campaign` can start
 // the largest cases first. particles = the grain count the packing will hold
 // (scene::SceneConfig::ExpectedParticleCount); dt_s = the engine's own rule
-// time_step_safety·sqrt(m(r_min)/k_max) (dem/src/engine.cc) over the extreme
+// time_step_safety·sqrt(m(r_min)/k_max) (dem/src/engine_setup.cc) over the extreme
 // grain sizes; steps = end_time_s / dt_s, an upper bound (a run that comes to
 // rest stops sooner); particle_steps = particles × steps, the cost measure
 // (the engine's cost per particle-step is about constant, docs/campaign.md).
@@ -93,7 +93,12 @@ CostEstimate EstimateCost(const SimulationPlan& plan);
 struct SimulationSummary {
   std::size_t particles = 0;
   std::int64_t steps = 0;
+  // wall_s = pack_s + step_s: the packing (scene::BuildScene) and the
+  // stepping (impact::RunImpact's Run with its sampling; the engine's
+  // construction is in neither). ns_per_particle_step and
+  // step_ns_per_particle_step are both step_s / (particles x steps).
   double dt_s = 0, wall_s = 0, ns_per_particle_step = 0;
+  double pack_s = 0, step_s = 0, step_ns_per_particle_step = 0;
   int threads = 1;
   std::string stop_reason, stop_message;
   double f_max_kN_per_m = 0, t_max_s = 0, f_res_kN_per_m = 0, h_res_m = 0;

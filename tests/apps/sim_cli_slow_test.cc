@@ -38,7 +38,18 @@ TEST_F(SimRun, JsonKeysDatasetAndDeterminism) {
   EXPECT_EQ(keys, (std::set<std::string>{"particles", "steps", "dt_s", "wall_s",
                                          "ns_per_particle_step", "threads", "stop_reason",
                                          "f_max_kN_per_m", "t_max_s", "f_res_kN_per_m", "h_res_m",
-                                         "porosity", "energy_audit_error"}));
+                                         "porosity", "energy_audit_error", "pack_s", "step_s",
+                                         "step_ns_per_particle_step"}));
+  // The packing and the stepping timed apart: their sum is wall_s, and the
+  // ns per particle-step are the stepping's alone.
+  EXPECT_GT(j["pack_s"].get<double>(), 0.0);
+  EXPECT_GT(j["step_s"].get<double>(), 0.0);
+  EXPECT_NEAR(j["pack_s"].get<double>() + j["step_s"].get<double>(), j["wall_s"].get<double>(),
+              1e-9 * j["wall_s"].get<double>());
+  EXPECT_DOUBLE_EQ(j["step_ns_per_particle_step"].get<double>(),
+                   1e9 * j["step_s"].get<double>() /
+                       (j["particles"].get<double>() * j["steps"].get<double>()));
+  EXPECT_EQ(j["step_ns_per_particle_step"], j["ns_per_particle_step"]);
   EXPECT_EQ(j["stop_reason"], "time limit");
   EXPECT_EQ(j["threads"], 1);
   EXPECT_GT(j["particles"].get<int>(), 500);
