@@ -256,7 +256,7 @@ class EngineCore {
   std::pair<std::size_t, std::size_t> ThreadBlocks() const;
 
   // The two passes of a step over the blocks [first_block, last_block),
-  // called by the threads of StepOnce's team (which orders them: fused, or
+  // called by the threads of StepInTeam's team (which orders them: fused, or
   // two passes with a barrier between).
   void ComputePairForces(std::size_t first_block, std::size_t last_block);
   // Block `blk`'s overlapping pairs into the batch (resetting those that

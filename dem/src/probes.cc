@@ -28,6 +28,8 @@ void EngineCore::SumCoordination(std::size_t b, std::size_t begin, std::size_t e
   }
 }
 
+// The block sums, added in block order, into the step's energies, wall
+// forces, contact heights and coordination numbers.
 void EngineCore::Measure() {
   const std::size_t nb = num_blocks();
   const std::size_t num_walls = walls_.size();
@@ -81,6 +83,9 @@ void EngineCore::Measure() {
   energy_.gravity_work_J = initial_gravitational_J_ - grav;
 }
 
+// False, with the message, when the step tripped a guard rail: an overlap
+// beyond max_overlap_fraction (the first block's first) or a non-finite
+// energy.
 bool EngineCore::CheckGuards(std::string* message) {
   const std::size_t nb = num_blocks();
   const BlockSums* trip = nullptr;
