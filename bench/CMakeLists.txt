@@ -12,6 +12,9 @@ impactfit_add_bench(fit_bench SOURCES fit_bench.cc LIBS impactfit_fit impactfit_
 
 impactfit_add_bench(packing_bench SOURCES packing_bench.cc LIBS impactfit_scene)
 impactfit_add_bench(dem_bench SOURCES dem_bench.cc LIBS impactfit_dem impactfit_data)
+# The engine on the paper's own scene (T01 at the paper preset), built as
+# `impactfit simulate` builds it, without the CLI (impact/ and scene/ only).
+impactfit_add_bench(paper_scene_bench SOURCES paper_scene_bench.cc LIBS impactfit_impact)
 
 # The resolution study: the table logic is a pure library
 # (tests/bench/resolution_table_test.cc), the study a library over the CLI's
