@@ -175,7 +175,7 @@ int RunFit(const FitConfig& cfg) {
       std::cout << '\n' << fit::FormatCrossValidation(fit::LeaveOneOut(cases, curves->records, start, opt));
     if (cfg.global) {
       const fit::CoefficientSet staged = fit::FittedCoefficientSet(result, start, cases, "staged");
-      std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves->curves, staged), staged);
+      std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves->curves, staged, fit::GlobalOptionsFor(result)), staged);
     }
   }
   // Written last: a later failure (bad input found by --cross-validate or

@@ -573,7 +573,7 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
     if (global && used.size() >= 3) {
       const fit::CoefficientSet staged_set =
           fit::FittedCoefficientSet(report.fit, published, used, "staged");
-      report.global = fit::FitGlobal(curves.curves, staged_set);
+      report.global = fit::FitGlobal(curves.curves, staged_set, fit::GlobalOptionsFor(report.fit));
       std::cout << fit::FormatGlobalFit(*report.global, staged_set);
       if (report.global->converged && report.global->std_errors) {
         report.staged_fit = report.fit;

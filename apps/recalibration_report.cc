@@ -348,7 +348,7 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
     s += r.staged_fit ? "The result (`coefficients.json`): the staged law fits (`coefficients_staged.json`) "
                         "refined by one fit of the coefficients to every training case's force "
                         "record, contact height h(t), averaged peak and residual force together "
-                        "(the k_res* breakpoint held at its staged value). "
+                        "(the k_res* breakpoint, and any coefficient the staged fit could not estimate, held at its staged value). "
                       : "Not the result: " + Cell(r.global_note) + ". ";
     s += "Termination " + g.termination + " after " + std::to_string(g.iterations) +
          " iterations over " + std::to_string(g.cases) + " cases; RMS of the per-case NRMSE " +

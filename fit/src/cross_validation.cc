@@ -71,7 +71,7 @@ CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
       other_curves.reserve(cases.size() - 1);
       for (std::size_t j = 0; j < cases.size(); ++j)
         if (j != i) other_curves.push_back((*global_curves)[j]);
-      GlobalFitOptions g;
+      GlobalFitOptions g = GlobalOptionsFor(fit);
       g.compute_covariance = false;
       const GlobalFitResult global = FitGlobal(other_curves, refit, g);
       if (global.converged) refit.values = global.values;

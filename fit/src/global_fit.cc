@@ -269,6 +269,15 @@ std::string FormatGlobalFit(const GlobalFitResult& r, const CoefficientSet& star
   return s;
 }
 
+GlobalFitOptions GlobalOptionsFor(const FitChainResult& staged) {
+  GlobalFitOptions o;
+  for (const CoefficientEstimate& e : staged.coefficients)
+    if (e.status != EstimateStatus::kFitted &&
+        std::find(o.held.begin(), o.held.end(), e.id) == o.held.end())
+      o.held.push_back(e.id);
+  return o;
+}
+
 FitChainResult GlobalAsChainResult(const FitChainResult& staged, const GlobalFitResult& global) {
   FitChainResult out = staged;
   constexpr std::size_t N = kNumCoefficients;

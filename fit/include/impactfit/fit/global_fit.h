@@ -78,6 +78,12 @@ struct GlobalFitResult {
   int cases = 0, residuals = 0;
 };
 
+// The options for a global fit started from `staged`: besides the default
+// held coefficients, every coefficient the staged fit did not estimate is
+// held at its start value (the coefficient file then uses that value, so the
+// others must not adapt to a different one).
+GlobalFitOptions GlobalOptionsFor(const FitChainResult& staged);
+
 // Throws InputError on invalid options or cases (empty, mismatched lengths).
 GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const CoefficientSet& start,
                           const GlobalFitOptions& options = {});
