@@ -6,28 +6,38 @@
 #
 #   notebooks/make_inputs.sh [--build-dir DIR] [--inputs DIR]
 #
-# Layout (the names `impactfit recalibrate` will write, so that the notebooks
-# can later read a recalibration folder unchanged):
-#   runs/<id>.h5, runs/index.csv   quick-preset DEM runs of NB_CASES (campaign)
-#   features.csv                   impactfit extract RUNS (table: extract.txt); RUNS = the
-#                                  files runs/index.csv lists as done
-#   coefficients.json, fit.txt     impactfit fit --include-outside (JSON + table)
-#   validate.json                  impactfit validate RUNS --coeffs coefficients.json
+# The DEM data are the 80 bundled paper-resolution records
+# (data/records/paper80: t, force, contact height, kinetic energy, case and
+# run metadata; no DEM is run for them here). Layout:
+#   runs/<id>.h5, runs/index.csv   links to the records and their index (id, tag, inputs,
+#                                  run wall time, f_max, f_res from each record's dem_run step)
+#   recalibration/                 impactfit recalibrate --records RECORDS -o recalibration:
+#                                  coefficients.json (the result, global fit),
+#                                  coefficients_staged.json, features.csv (= impactfit
+#                                  extract RECORDS), cross_validation.csv, report.md
+#   features.csv, coefficients.json, coefficients_staged.json, cross_validation.csv
+#                                  links into recalibration/
 #   predict/<tag>.<set>.csv|json   loading function for T01-T19, set = published|refitted
+#                                  (refitted: coefficients.json, with --band 95)
 #   laws/grid.json                 predict --json sweeps for the law curves and bands
 #   predict/features/<id>.json     predict --json at each features.csv row (its Fr0)
-#   measured/source/<stem>.csv|json  a measurement-like record and its sidecar (made
-#                                  here from a DEM run unless NB_MEASURED_SRC is set)
+#   predict/band/<id>.json         predict --band 95 --json (refitted) at each row
+#   measured/source/<stem>.csv|json  a measurement-like record and its sidecar (one of the
+#                                  records, exported, unless NB_MEASURED_SRC is set)
 #   measured/<stem>.h5             the ingested dataset; <stem>.<set>.csv|json its
 #                                  predictions; validate.<set>.json
-#   speed/                         only with IMPACTFIT_NB_PAPER=1: see speed_error.sh
+#   speed/                         T01 at the quick preset (one simulate, a few s) for the
+#                                  speed/error notebook; with IMPACTFIT_NB_PAPER=1 also
+#                                  the paper preset (see speed_error.sh)
 #
 # Environment:
-#   NB_CASES        campaign rows (ids or Table 3 tags), comma-separated
-#   NB_JOBS         campaign --jobs (default 2; this machine has 2 cores)
+#   NB_RECORDS      folder of datasets to draw and fit instead of data/records/paper80
+#                   (e.g. the runs/ of a campaign, whose full datasets also hold the
+#                   coordination and energy-audit channels)
+#   NB_RECORD_MEASURED  the record exported and ingested as the measurement-like record
+#                   (default C26: h0 3 m, alpha0 80 deg, u0 4 m/s, not a Table 3 test)
 #   NB_MEASURED_SRC a folder of measurement CSVs, each with a JSON sidecar <stem>.json
-#                   (e.g. data/examples once it lands). Unset: one record is made here
-#                   from a DEM run (simulate, export, ingest).
+#                   (e.g. data/examples once it lands), ingested instead
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 src="$(cd "$here/.." && pwd)"
@@ -45,13 +55,8 @@ inputs="${inputs:-$build/notebooks/inputs}"
 bin="$build/bin/impactfit"
 [[ -x "$bin" ]] || { echo "error: $bin not found; build first (cmake --build $build)" >&2; exit 1; }
 py=/usr/bin/python3
-campaign="$src/data/campaigns/paper80.csv"
 published="$src/data/coefficients/published.json"
-# The Table 3 series without its two most expensive quick rows (T17: n0 = 0.40,
-# D shrinks to 0.267 m, ~20,000 grains, ~2 min; T11: h0 = 2 m) to stay within
-# the 5-minute budget; add them with NB_CASES.
-cases="${NB_CASES:-T01,T02,T03,T04,T05,T06,T07,T08,T09,T10,T12,T13,T14,T15,T16,T18,T19}"
-jobs="${NB_JOBS:-2}"
+records="$(cd "${NB_RECORDS:-$src/data/records/paper80}" && pwd)"
 mkdir -p "$inputs"/{runs,predict,laws,measured}
 cd "$inputs"
 t_step=$(date +%s.%N); what="start"
@@ -78,43 +83,85 @@ try() {
   fi
 }
 
-if [[ ! -f runs/index.csv ]] || [[ "$(cat runs/.cases 2>/dev/null)" != "$cases" ]]; then
-  step "campaign --preset quick --cases $cases --jobs $jobs"
-  "$bin" campaign "$campaign" --preset quick --cases "$cases" --jobs "$jobs" -o runs --resume
-  echo "$cases" > runs/.cases
-  rm -rf features.csv coefficients.json fit.txt validate.json predict/*.refitted.* laws predict/features
-  mkdir -p laws
+# Another records folder than last time: everything made from the records is redone.
+if [[ "$(cat runs/.records 2>/dev/null)" != "$records" ]]; then
+  rm -rf runs recalibration features.csv coefficients.json coefficients_staged.json \
+    cross_validation.csv report.md predict laws measured
+  mkdir -p runs predict laws measured
 fi
-# The runs of this campaign (runs/ may hold older cases from another NB_CASES).
+if [[ ! -f runs/index.csv ]]; then
+  step "index the records in $records"
+  # Links, not copies; the index holds what the notebooks look cases up by (tag, inputs)
+  # and each record's own run summary (its dem_run provenance step).
+  "$py" - "$records" runs <<'EOF'
+import csv, os, pathlib, sys
+import h5py
+src, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+rows = []
+for p in sorted(src.glob("*.h5")):
+    with h5py.File(p, "r") as f:
+        if f.attrs.get("schema") != "impactfit.dataset" or f.attrs.get("complete") != 1:
+            continue
+        case, cfg = f["case"].attrs, f["config"].attrs
+        run = {}
+        for g in f.get("provenance", {}).values():
+            if g.attrs.get("step") == "dem_run" and "parameters" in g:
+                run = dict(g["parameters"].attrs)
+        tag = cfg.get("case_tag", "")
+        rows.append({"id": f.attrs.get("id", p.stem), "tag": tag if isinstance(tag, str) else tag.decode(),
+                     "h0_m": case["h0_m"], "alpha0_deg": case["alpha0_deg"],
+                     "u0_m_per_s": case["u0_m_per_s"], "n0": case["n0"], "L_m": case["L_m"],
+                     "status": "done", "wall_s": run.get("wall_s", ""),
+                     "f_max_kN_per_m": run.get("f_max_kN_per_m", ""),
+                     "f_res_kN_per_m": run.get("f_res_kN_per_m", ""), "file": p.name})
+    link = out / p.name
+    if link.is_symlink() or link.exists():
+        link.unlink()
+    link.symlink_to(p)
+if not rows:
+    sys.exit(f"error: {src} holds no complete ImpactFit dataset")
+with open(out / "index.csv", "w", newline="") as fh:
+    fh.write(f"# the records of {src} (links); wall_s, f_max, f_res: each record's dem_run step\n")
+    w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+    w.writeheader()
+    w.writerows(rows)
+print(f"runs/index.csv: {len(rows)} records")
+EOF
+  echo "$records" > runs/.records
+fi
 mapfile -t run_files < <("$py" -c 'import csv,sys
-for r in csv.DictReader(open(sys.argv[1])):
+for r in csv.DictReader(l for l in open(sys.argv[1]) if not l.startswith("#")):
     if r["status"] == "done": print("runs/" + r["file"].split("/")[-1])' runs/index.csv)
-[[ ${#run_files[@]} -gt 0 ]] || { echo "error: runs/index.csv lists no finished run" >&2; exit 1; }
-if [[ ! -f features.csv ]]; then
-  step "extract"
-  "$bin" extract "${run_files[@]}" -o features.csv > extract.txt 2> extract.log
+[[ ${#run_files[@]} -gt 0 ]] || { echo "error: runs/index.csv lists no record" >&2; exit 1; }
+
+# The refit: recalibrate on the records (no campaign): features (the table `impactfit
+# extract RECORDS` writes), the staged law fits, the global fit of the 18 coefficients
+# (the result, coefficients.json, with the covariance and the cases' scatter that
+# `predict --band` uses), the leave-one-case-out validation and report.md. ~2.5-4 min
+# (most of it the leave-one-out; re-simulating the two cheapest records ~20 s).
+if [[ ! -f recalibration/report.md ]]; then
+  step "recalibrate --records (fit, leave-one-out, report)"
+  rm -rf recalibration features.csv coefficients.json laws predict/*.refitted.* predict/features \
+    predict/band measured/*.refitted.* measured/validate.refitted.*
+  mkdir -p laws
+  "$bin" recalibrate --records "$records" -o recalibration > recalibrate.txt 2> recalibrate.log \
+    || { tail -20 recalibrate.log >&2; echo "error: recalibrate failed (recalibrate.log)" >&2; exit 1; }
+  tail -3 recalibrate.txt
 fi
-if [[ ! -f coefficients.json ]]; then
-  step "fit --include-outside"
-  # Exit 1 means some law's solver did not converge: the JSON still records it,
-  # and the laws notebook shows it, so it does not stop the inputs.
-  "$bin" fit features.csv --include-outside -o coefficients.json | tee fit.txt || true
-  [[ -f coefficients.json ]] || { echo "error: fit wrote no coefficients.json" >&2; exit 1; }
-fi
-if [[ ! -f validate.json ]]; then
-  step "validate"
-  try validate.error "$bin" validate "${run_files[@]}" --coeffs coefficients.json -o validate.json \
-    > validate.txt
-fi
+for f in features.csv coefficients.json coefficients_staged.json cross_validation.csv report.md; do
+  [[ -e "$f" ]] || ln -s "recalibration/$f" "$f"
+done
 
 step "predict T01-T19, published and refitted"
 # Loading function for every Table 3 test (cheap: a few ms each), published and
-# refitted, whether or not its DEM run is in NB_CASES.
+# refitted (coefficients.json, with its 95 % prediction interval: the csv's
+# f_lo/f_hi_kN_per_m columns, the json's *_lo/*_hi), whether or not its record is
+# in RECORDS.
 for c in T01 T02 T03 T04 T05 T06 T07 T08 T09 T10 T11 T12 T13 T14 T15 T16 T17 T18 T19; do
   for set in published refitted; do
-    coeffs="$published"; [[ "$set" == refitted ]] && coeffs="$inputs/coefficients.json"
+    coeffs=(--coeffs "$published"); [[ "$set" == refitted ]] && coeffs=(--coeffs "$inputs/coefficients.json" --band 95)
     if [[ ! -f "predict/$c.$set.json" ]]; then
-      try "predict/$c.$set.error" "$bin" predict --case "$c" --coeffs "$coeffs" --t-end 3 \
+      try "predict/$c.$set.error" "$bin" predict --case "$c" "${coeffs[@]}" --t-end 3 \
         --dt 1e-3 -o "predict/$c.$set.csv" --json > "predict/$c.$set.json"
     fi
   done
@@ -123,25 +170,37 @@ done
 if [[ ! -f laws/grid.json ]]; then
   step "predict sweeps for the laws"
   "$py" "$here/predict_grid.py" "$bin" "$published" "$inputs/coefficients.json" laws/grid.json \
-    features.csv predict/features
+    features.csv predict/features predict/band
 fi
 
-# A measurement-like record until data/examples/ lands: a DEM run at inputs
-# the campaign does not hold (alpha0 70 deg, u0 6 m/s), exported to CSV and
-# ingested as a flume record with a JSON sidecar, like a lab file.
+# A measurement-like record until data/examples/ lands: one of the records
+# (NB_RECORD_MEASURED, default C26: h0 3 m, alpha0 80 deg, u0 4 m/s, inside the
+# validity domain, not a Table 3 test), exported to CSV and ingested as a flume
+# record with a JSON sidecar written from the record's case, like a lab file.
 if [[ -z "${NB_MEASURED_SRC:-}" ]]; then
-  if [[ ! -f measured/source/dem_a70_u6.csv ]]; then
-    step "measurement-like record: simulate, export"
+  mrec="${NB_RECORD_MEASURED:-C26}"
+  if [[ ! -f "measured/source/record_$mrec.csv" ]]; then
+    step "measurement-like record: export $mrec"
     mkdir -p measured/source
-    "$bin" simulate --h0 3 --alpha0 70 --u0 6 --n0 0.45 --L 60 --preset quick --threads 1 \
-      --seed 7 --quiet -o measured/source/dem_a70_u6.run.h5 --json \
-      > measured/source/dem_a70_u6.simulate.json
-    "$bin" export measured/source/dem_a70_u6.run.h5 -o measured/source/dem_a70_u6.csv
-    cat > measured/source/dem_a70_u6.json <<'EOF'
-{"h0_m": 3, "u0_m_per_s": 6, "alpha0_deg": 70, "n0": 0.45, "L_m": 60, "width_m": 4.0, "D_m": 0.5,
- "sampling_rate_Hz": 200, "source": "flume", "id": "dem_a70_u6",
- "material": "DEM quick preset (stand-in for a measured record)",
- "notes": "made by notebooks/make_inputs.sh: impactfit simulate + export; D = h0/6 (quick preset), width = 8 D; replace by data/examples"}
+    [[ -f "runs/$mrec.h5" ]] || { echo "error: no record runs/$mrec.h5 (NB_RECORD_MEASURED)" >&2; exit 1; }
+    "$bin" export "runs/$mrec.h5" -o "measured/source/record_$mrec.csv"
+    "$py" - "runs/$mrec.h5" "measured/source/record_$mrec.json" <<'EOF'
+import json, sys
+import h5py
+with h5py.File(sys.argv[1], "r") as f:
+    c, cfg = f["case"].attrs, f["config"].attrs
+    t = f["time_series"]["t_s"][:]
+    rid = f.attrs["id"]
+    preset = cfg.get("preset", "")
+    meta = {"h0_m": float(c["h0_m"]), "u0_m_per_s": float(c["u0_m_per_s"]),
+            "alpha0_deg": float(c["alpha0_deg"]), "n0": float(c["n0"]), "L_m": float(c["L_m"]),
+            "width_m": float(c["width_m"]), "D_m": float(c["D_m"]),
+            "sampling_rate_Hz": round((len(t) - 1) / (t[-1] - t[0])), "source": "flume",
+            "id": f"record_{rid}",
+            "material": f"DEM record {rid}, {preset} preset (stand-in for a measured record)",
+            "notes": f"made by notebooks/make_inputs.sh: impactfit export of the bundled record {rid}; "
+                     "replace by data/examples"}
+json.dump(meta, open(sys.argv[2], "w"), indent=1)
 EOF
   fi
   measured_src="$inputs/measured/source"
@@ -186,8 +245,12 @@ if [[ ! -f measured/validate.published.json && ${#ingested[@]} -gt 0 ]]; then
     --coeffs coefficients.json -o measured/validate.refitted.json > /dev/null
 fi
 
-if [[ "${IMPACTFIT_NB_PAPER:-0}" == 1 ]]; then
-  "$here/speed_error.sh" --build-dir "$build" --out "$inputs/speed"
+# Speed against error (notebook 4): T01 at the quick preset, one thread, against the
+# record of T01 (paper preset); with IMPACTFIT_NB_PAPER=1 also a fresh paper-preset run.
+if [[ ! -f speed/summary.csv ]]; then
+  presets=quick; [[ "${IMPACTFIT_NB_PAPER:-0}" == 1 ]] && presets="quick paper"
+  step "speed/error: simulate T01 ($presets preset)"
+  "$here/speed_error.sh" --build-dir "$build" --out "$inputs/speed" --presets "$presets"
 fi
 step done
 echo "== notebooks inputs ready in $inputs (step times: $inputs/timings.txt) =="

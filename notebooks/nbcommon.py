@@ -2,8 +2,10 @@
 what the CLI wrote, printing provenance, saving figures.
 
 No physics here (nor anywhere in the notebooks): every curve drawn comes
-from a file written by `impactfit` (DEM runs, `predict`, `extract`, `fit`,
-`validate`). Environment (set by notebooks/run.sh):
+from a file written by `impactfit` (DEM datasets, `predict`, `extract`,
+`recalibrate`, `validate`). The DEM datasets are the bundled paper-resolution
+records (data/records/paper80), linked into INPUTS/runs by make_inputs.sh.
+Environment (set by notebooks/run.sh):
   IMPACTFIT_NB_INPUTS  folder built by notebooks/make_inputs.sh
                        (default: ../build/notebooks/inputs)
   IMPACTFIT_NB_PNG     where figures are saved as PNG (default: ../build/notebooks/png)
@@ -103,6 +105,16 @@ def read_dataset(path):
         return out
 
 
+def dem_run(d):
+    """The run summary a DEM dataset carries in its dem_run provenance step
+    (f_max, f_res, energy_audit_error = the run's largest |closure error|, wall_s,
+    particles, steps, ...), as a dict; {} if it has none (a measured record)."""
+    for step, params in d.get("steps", []):
+        if step == "dem_run":
+            return {k: (v.item() if hasattr(v, "item") else v) for k, v in params.items()}
+    return {}
+
+
 def read_csv(path):
     """A CSV written by the CLI as {column: array} (numbers where they parse);
     `#` comment lines are skipped."""
@@ -125,7 +137,7 @@ def read_curve(path):
 
 
 def run_index():
-    """runs/index.csv of the campaign: a dict tag-or-id -> row (dict)."""
+    """runs/index.csv (the records make_inputs.sh links): a dict tag-or-id -> row (dict)."""
     with open(INPUTS / "runs" / "index.csv", newline="") as fh:
         rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
     out = {}

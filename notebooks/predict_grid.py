@@ -9,18 +9,21 @@ not re-implement the laws in Python, so the curves are the terms that
 c2, with Fr0) over three sweeps of the inputs. This script only runs the
 CLI and stores what it printed, verbatim, with the arguments used:
 
-    predict_grid.py IMPACTFIT PUBLISHED.json REFITTED.json OUT.json [FEATURES.csv CASES_DIR]
+    predict_grid.py IMPACTFIT PUBLISHED.json REFITTED.json OUT.json [FEATURES.csv CASES_DIR [BAND_DIR]]
 
 With FEATURES.csv (from `impactfit extract`), `predict --json` is also run at
 each row's inputs (published coefficients) and its output written verbatim to
-CASES_DIR/<id>.json: the notebook takes each case's Fr0 from there.
+CASES_DIR/<id>.json: the notebook takes each case's Fr0 from there. With
+BAND_DIR, `predict --band 95 --json` with REFITTED at each row goes to
+BAND_DIR/<id>.json (f_p, f_res, impulse with their 95 % prediction intervals).
 
-The band comes from the delta method. `fit -o` writes each coefficient's
-standard error but no covariance matrix, so the coefficients are treated as
-independent: for every fitted coefficient c of a law, a copy of REFITTED
-with c moved by one hundredth of its standard error is swept as well
-("perturbed" entries), and the notebook forms
-var(law) = sum_c (d law / d c)^2 se_c^2 from the finite differences.
+The law band comes from the delta method: for every fitted coefficient c of a
+law, a copy of REFITTED with c moved by one hundredth of its standard error is
+swept as well ("perturbed" entries); the notebook forms the gradient g of the
+law's term from the finite differences and var(law) = g' C g with C the
+coefficients' covariance (REFITTED's "covariance"; without one, the diagonal of
+standard errors). `predict --band` gives intervals on f(t), f_p, f_res and the
+impulse, not on the laws' terms, so it cannot draw this band itself.
 Standard library only; the predict calls run two at a time.
 """
 import concurrent.futures
@@ -66,11 +69,11 @@ def run_predict(impactfit, coeffs, point):
 
 
 def main(argv):
-    if len(argv) not in (4, 6):
+    if len(argv) not in (4, 6, 7):
         print(__doc__, file=sys.stderr)
         return 2
     impactfit, published, refitted, out_path = argv[:4]
-    if len(argv) == 6:
+    if len(argv) >= 6:
         cases_dir = pathlib.Path(argv[5])
         cases_dir.mkdir(parents=True, exist_ok=True)
         with open(argv[4], newline="") as fh:
@@ -84,6 +87,16 @@ def main(argv):
                 args += ["--D", r["D_m"]]
             p = subprocess.run(args, capture_output=True, text=True, check=True)
             (cases_dir / f"{r['id']}.json").write_text(p.stdout)
+            if len(argv) == 7:
+                band_dir = pathlib.Path(argv[6])
+                band_dir.mkdir(parents=True, exist_ok=True)
+                k = args.index("--coeffs")
+                band_args = args[:k] + ["--coeffs", refitted, "--band", "95"] + args[k + 2:]
+                p = subprocess.run(band_args, capture_output=True, text=True, check=False)
+                if p.returncode == 0:
+                    (band_dir / f"{r['id']}.json").write_text(p.stdout)
+                else:
+                    (band_dir / f"{r['id']}.error").write_text(p.stderr)
         print(f"{cases_dir}: predict --json for {len(rows)} cases")
     out_path = pathlib.Path(out_path)
     perturbed_dir = out_path.parent / "perturbed"

@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
-# The notebooks, headless: build their inputs if missing (quick preset, into
-# the build folder), execute every notebooks/NN_*.ipynb with a kernel backed
-# by /usr/bin/python3, and write HTML and PNG figures. Fails if a notebook
+# The notebooks, headless: build their inputs if missing (from the bundled
+# paper-resolution records, into the build folder), execute every
+# notebooks/NN_*.ipynb with a kernel backed by /usr/bin/python3, and write HTML
+# and PNG figures. Fails if a notebook
 # carries committed outputs or if any cell fails.
 #
 #   notebooks/run.sh [--build-dir DIR] [NOTEBOOK.ipynb...]   (default: build/, all)
 #
 # Outputs: DIR/notebooks/inputs/ (see make_inputs.sh), DIR/notebooks/html/*.html,
 # DIR/notebooks/png/*.png, DIR/notebooks/timings.txt.
-# Environment: NB_CASES, NB_JOBS, NB_MEASURED_SRC (make_inputs.sh); IMPACTFIT_NB_INPUTS
-# (inputs folder, default DIR/notebooks/inputs);
-# IMPACTFIT_NB_PAPER=1 runs the T01 paper-preset comparison (~4.5 min) instead
-# of reading the committed notebooks/data/speed_error/summary.csv.
+# Environment: NB_RECORDS, NB_RECORD_MEASURED, NB_MEASURED_SRC (make_inputs.sh);
+# IMPACTFIT_NB_INPUTS (inputs folder, default DIR/notebooks/inputs);
+# IMPACTFIT_NB_PAPER=1 also runs T01 at the paper preset (speed_error.sh) for the
+# speed/error notebook, beside the record and the committed cache.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 build="$here/../build"
