@@ -36,6 +36,11 @@ TEST_F(Recalibrate, RunsTheChainWritesEveryFileAndResumes) {
     EXPECT_NE(report.find(section), std::string::npos) << section;
   // Three cases of one geometry cannot identify the alpha0 laws: said, not a number.
   EXPECT_NE(report.find("not identifiable"), std::string::npos);
+  // Nor can three cases give the global fit a covariance: the staged fit is
+  // the result, the report says why, and no second coefficient file exists.
+  EXPECT_NE(report.find("Not the result: the global fit has no covariance"), std::string::npos)
+      << report;
+  EXPECT_FALSE(fs::exists(out / "coefficients_staged.json"));
   std::ifstream in(out / "coefficients.json");
   const auto j = nlohmann::json::parse(in);
   ASSERT_EQ(j["coefficients"].size(), 18u);
@@ -91,7 +96,8 @@ TEST_F(Recalibrate, RunsTheChainWritesEveryFileAndResumes) {
 TEST_F(Recalibrate, BadInputStopsBeforeAnyRun) {
   const fs::path out = dir_ / "recal";
   for (const std::string bad :
-       {"--bootstrap -3", "--bootstrap 2.5", "--jobs 0", "--cases NOPE", "--preset fast"}) {
+       {"--bootstrap -3", "--bootstrap 2.5", "--jobs 0", "--cases NOPE", "--preset fast",
+        "--estimator best", "--decay-laws none", "--global --estimator staged"}) {
     const Result r = Run("recalibrate " + bad + " -o " + out.string());
     EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
     EXPECT_NE(r.err.find("error: "), std::string::npos) << bad;
