@@ -67,6 +67,7 @@ def main():
     alphas = sorted({float(r["alpha0_deg"]) for r in feats})
     colours = {a: plt.cm.viridis(i / max(1, len(alphas) - 1)) for i, a in enumerate(alphas)}
     for ax, (name, col) in zip(axes.flat, column.items()):
+        shown = []  # the values drawn, for the axis range (error bars may be huge)
         for r in feats:
             if r[col + "_quality"] != "good":
                 continue
@@ -79,6 +80,7 @@ def main():
             x = n0 - k["n_cr"] if name == "c_n" else fr0
             ax.errorbar(x, y, yerr=se if math.isfinite(se) else None, fmt="o", ms=3,
                         color=colours[a], alpha=0.8)
+            shown.append(y)
         for a in alphas:
             if name == "c_n":
                 x = np.linspace(-0.03, 0.15, 50)
@@ -90,14 +92,22 @@ def main():
                 fit = laws(refit, k, x, a, 0.45)[name]
             ax.plot(x, pub, "--", color=colours[a], lw=1)
             ax.plot(x, fit, "-", color=colours[a], lw=1.5)
+            shown.extend(np.ravel(fit).tolist())
             if name == "c_n":
                 break
-        ax.set_title(f"{name}: points = DEM cases, -- published, - refit")
+        v = np.array([y for y in shown if math.isfinite(y)])
+        if v.size:
+            lo, hi = np.percentile(v, 1), np.percentile(v, 99)
+            pad = 0.1 * (hi - lo) if hi > lo else 0.1 * max(abs(hi), 1.0)
+            ax.set_ylim(lo - pad, hi + pad)
+        ax.set_title(name)
         ax.set_xlabel("Psi0 = n0 - n_cr" if name == "c_n" else "Fr0")
     ax = axes.flat[7]
     for a in alphas:
         ax.plot([], [], "o", color=colours[a], label=f"alpha0 = {a:g} deg")
-    ax.legend(loc="center")
+    ax.plot([], [], "k--", lw=1, label="published")
+    ax.plot([], [], "k-", lw=1.5, label="refit (coefficients.json)")
+    ax.legend(loc="center", title="points: DEM cases (good features)")
     ax.axis("off")
     fig.tight_layout()
     fig.savefig(os.path.join(d, "laws.png"), dpi=90)
