@@ -30,13 +30,13 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
   cmd->add_option("--width-factor", o->width_factor,
                   "Channel width b = factor x D, in [" + scene::FormatNumber(kMinWidthFactor) + ", " +
                       scene::FormatNumber(kMaxWidthFactor) +
-                      "] (default 8, the paper's; narrower is an economy, docs/performance.md, "
+                      "] (default 8, the paper's; narrower is an economy, docs/economy.md, "
                       "Scene economy)");
   cmd->add_flag("--no-stop-at-rest", o->no_stop_at_rest,
                 "Run to the time limit even once the mass is at rest (default: stop at rest)");
   cmd->add_flag("--effective-length", o->effective_length,
                 "Simulate only the front min(L, 30 h0) of a long mass (opt-in economy; "
-                "docs/performance.md, Scene economy)");
+                "docs/economy.md, Scene economy)");
 }
 
 void ApplyRunOptions(const RunOptions& o, SimulationRequest* q, Violations* v) {

@@ -36,7 +36,7 @@ struct SimulationRequest {
   std::optional<double> time_step_safety;
   // Overrides the channel width b = factor·D (the paper's 8, scene_config.h);
   // the lateral walls are smooth, so f = F_x/b is per unit width at any b, and
-  // a narrower channel is an economy (docs/performance.md, Scene economy).
+  // a narrower channel is an economy (docs/economy.md, Scene economy).
   std::optional<double> width_factor;
   bool stop_at_rest = true;
   // --effective-length: simulate only the front min(L, preset factor x h0)

@@ -12,7 +12,7 @@ against the recorded runs (steps are proportional to simulated time) and the
 change of f_res and h_res against the rule the runs used (the first row;
 same trajectory, so a difference is the rule's bias, not seed scatter).
 Runs that reached their time limit keep their record under every rule that
-does not trigger inside it. docs/performance.md, "Scene economy (c)".
+does not trigger inside it. docs/economy.md, "Scene economy (c)".
 """
 import csv
 import glob

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Serial quick-preset runs for the scene-economy study (docs/performance.md, "Scene economy"):
+# Serial quick-preset runs for the scene-economy study (docs/economy.md, "Scene economy"):
 # one DEM job at a time, 1 thread, nice 10, CPU time from /usr/bin/time -v.
 # Usage: IMPACTFIT=build/bin/impactfit OUT=runs scripts/economy/run_length.sh SPEC...
 #   SPEC = L:seed[:u0[:h0[:alpha0]]][:norest]   (defaults u0 8, h0 3, alpha0 60; n0 0.45)

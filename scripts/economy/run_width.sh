@@ -1,5 +1,5 @@
 #!/bin/bash
-# Quick-preset runs for the channel-width economy (docs/performance.md, "Scene economy" (c)):
+# Quick-preset runs for the channel-width economy (docs/economy.md, "Scene economy" (c)):
 # 1 thread per run, nice 10, CPU time from /usr/bin/time -v; JOBS runs at once (default 2).
 # Usage: IMPACTFIT=build/bin/impactfit OUT=runs [PRESET=quick] [JOBS=2] scripts/economy/run_width.sh SPEC...
 #   SPEC = width_factor:seed[:u0[:h0[:alpha0]]]   (defaults u0 8, h0 3, alpha0 60; n0 0.45, L 60)

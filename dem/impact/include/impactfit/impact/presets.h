@@ -21,7 +21,7 @@
 // Effective length (opt-in, `--effective-length`). A
 // mass longer than effective_length_over_h0 x h0 is simulated over its front
 // part only: L_sim = min(L, 30 h0). This is an empirical rule, measured, not a
-// proof that the dropped grains cannot reach the pile (docs/performance.md,
+// proof that the dropped grains cannot reach the pile (docs/economy.md,
 // "Scene economy": quick preset, 2-4 seeds per length, differences of the
 // seed means with their standard errors):
 //  - a bound from sliding and passive thrust, u0^2/(2 mu_b g) + k_p (h0 +
