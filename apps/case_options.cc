@@ -106,6 +106,29 @@ fit::CoefficientSet LoadCaseCoefficients(const CaseOptions& o, const std::option
   return set;
 }
 
+CLI::Option* AddContactHeightOption(CLI::App* cmd, std::string* shape, const std::string& what,
+                                    bool with_hyperbolic) {
+  std::vector<std::string> names = {"exponential", "tbar"};
+  if (with_hyperbolic) names.insert(names.begin() + 1, "hyperbolic");
+  return cmd->add_option("--contact-height", *shape, what)->check(CLI::IsMember(names));
+}
+
+fit::ContactHeightShape ResolveContactHeight(const std::string& given,
+                                             const fit::CoefficientSet& set,
+                                             const std::string& coefficients_path) {
+  if (given.empty()) return set.contact_height_shape;
+  const auto shape = fit::ContactHeightShapeByName(given);
+  if (!shape)
+    throw InputError("--contact-height = " + given +
+                     ": must be exponential, hyperbolic or tbar (the form of Eq. 17)");
+  if (*shape != set.contact_height_shape && set.contact_height_shape_stated)
+    std::cerr << "warning: --contact-height " << given << " differs from " << coefficients_path
+              << "'s contact_height_shape "
+              << fit::ContactHeightShapeName(set.contact_height_shape)
+              << " (the form its b law was fitted for); " << given << " is used\n";
+  return *shape;
+}
+
 fit::CoefficientSet ReadPredictionCoefficients(const std::filesystem::path& path) {
   data::CoefficientFile file = data::ReadCoefficientFile(path, /*allow_missing_values=*/true);
   for (const auto& rec : file.records) {

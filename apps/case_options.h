@@ -46,6 +46,20 @@ std::optional<double> ParseOptionalNumber(const std::string& option, const std::
 fit::CoefficientSet LoadCaseCoefficients(const CaseOptions& o, const std::optional<double>& um,
                                          std::string* path);
 
+// --contact-height exponential|hyperbolic|tbar (the forms of Eq. 17,
+// `hyperbolic` only where `with_hyperbolic`) into *shape; empty when absent.
+CLI::Option* AddContactHeightOption(CLI::App* cmd, std::string* shape, const std::string& what,
+                                    bool with_hyperbolic);
+
+// The contact height to use with `set`: the --contact-height given (`given`
+// non-empty) or else the coefficient file's (its key contact_height_shape).
+// When both are there and differ, one warning line on stderr naming both;
+// the option wins. A file without the key (the published one) states no
+// form: no warning.
+fit::ContactHeightShape ResolveContactHeight(const std::string& given,
+                                             const fit::CoefficientSet& set,
+                                             const std::string& coefficients_path);
+
 // The coefficient set for prediction from a coefficient file. A refit
 // (`fit -o`, `recalibrate`) may hold coefficients its data could not identify
 // ("value": null): each is replaced by its published value (the file's

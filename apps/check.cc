@@ -16,12 +16,22 @@ constexpr int kExitOutside = 3;
 
 struct CheckConfig {
   CaseOptions inputs;
+  std::string shape;  // --contact-height; empty: the coefficient file's
   bool json = false;
 };
 
 int RunCheck(const CheckConfig& cfg) {
   const ResolvedCase rc = ResolveCase(cfg.inputs);
-  const fit::ValidityReport r = fit::CheckValidity(rc.impact, rc.coefficients.domain);
+  fit::ValidityReport r = fit::CheckValidity(rc.impact, rc.coefficients.domain);
+  const fit::ContactHeightShape shape =
+      ResolveContactHeight(cfg.shape, rc.coefficients, rc.coefficients_path);
+  if (shape == fit::ContactHeightShape::kPerTBar) {
+    // b per unit t_bar: the function is undefined where t_bar = 0.
+    const bool ok = rc.impact.alpha0_deg < 90.0;
+    r.conditions.push_back({"contact height tbar", "alpha0 < 90 deg", rc.impact.alpha0_deg,
+                            "< 90 deg", ok ? fit::ConditionStatus::kPass : fit::ConditionStatus::kFail,
+                            "Eq. 17 per unit t_bar; t_bar = 0 at alpha0 = 90 (Eq. 2)"});
+  }
   if (cfg.json) {
     nlohmann::json j = ValidityJson(r);
     j["case"] = rc.label;
@@ -42,6 +52,11 @@ void AddCheckCommand(CLI::App& app, Runner* runner) {
   CLI::App* cmd = app.add_subcommand(
       "check", "Validity domain of the loading function for a case (exit 0 inside, 3 outside)");
   AddCaseOptions(cmd, &cfg->inputs);
+  AddContactHeightOption(cmd, &cfg->shape,
+                         "Form of the reconstructed Eq. 17 the coefficients are for (default: "
+                         "the coefficient file's contact_height_shape); tbar adds the condition "
+                         "alpha0 < 90 deg",
+                         /*with_hyperbolic=*/true);
   cmd->add_flag("--json", cfg->json, "Print the conditions as JSON");
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunCheck(*cfg); }; });
 }

@@ -20,6 +20,7 @@ namespace {
 struct ExtractConfig {
   std::vector<std::string> inputs;
   std::string output, um, coeffs;
+  std::string shape;  // --contact-height; empty: the coefficient file's
   bool notes = false;
 };
 
@@ -47,6 +48,9 @@ int RunExtract(const ExtractConfig& cfg) {
   const fit::CoefficientSet law_start = data::ReadCoefficientFile(
       cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs)).set;
   settings.law_start = &law_start;
+  settings.contact_height_shape = ResolveContactHeight(
+      cfg.shape, law_start,
+      cfg.coeffs.empty() ? data::PublishedCoefficientsPath().string() : cfg.coeffs);
   if (!cfg.um.empty()) {
     settings.default_u_m_m_per_s = ParseNumberOption("--um", cfg.um);
     if (!(settings.default_u_m_m_per_s > 0))
@@ -102,6 +106,12 @@ void AddExtractCommand(CLI::App& app, Runner* runner) {
                   "u_m [m/s] for datasets that do not record one (default: the coefficient "
                   "file's, 160)");
   cmd->add_option("--coeffs", cfg->coeffs, "Coefficient file whose u_m is the default");
+  AddContactHeightOption(cmd, &cfg->shape,
+                         "Form of Eq. 17 the feature b is a rate for: exponential, b = beta T; "
+                         "tbar, b = beta t_bar (Eq. 2; missing at alpha0 = 90). Default: the "
+                         "coefficient file's contact_height_shape (exponential for the published "
+                         "file)",
+                         /*with_hyperbolic=*/false);
   cmd->add_flag("--notes", cfg->notes, "Print why each feature that is not good is doubtful or missing");
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunExtract(*cfg); }; });
 }

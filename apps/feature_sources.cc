@@ -64,7 +64,9 @@ fit::CaseFeatures ExtractDatasetFeatures(const fs::path& h5, const ExtractionSet
   if (auto it = ds.config.find("u_m_m_per_s"); it != ds.config.end())
     if (const double* v = std::get_if<double>(&it->second)) rec.u_m_m_per_s = *v;
   try {
-    fit::CaseFeatures f = fit::ExtractCaseFeatures(rec, {}, {}, settings.law_start);
+    fit::FeatureExtractionOptions options;
+    options.contact_height_shape = settings.contact_height_shape;
+    fit::CaseFeatures f = fit::ExtractCaseFeatures(rec, options, {}, settings.law_start);
     f.u_m_m_per_s = rec.u_m_m_per_s;
     return f;
   } catch (const InputError& e) {

@@ -29,6 +29,9 @@ struct ExtractionSettings {
   // Coefficients whose law values start each case's model fit (c1, c2, and T
   // where the post-peak window finds none); null: c1 = c2 = 1.
   const fit::CoefficientSet* law_start = nullptr;
+  // The Eq. 17 form the per-case b is a rate for (--contact-height): b =
+  // beta T (exponential) or beta t_bar (tbar).
+  fit::ContactHeightShape contact_height_shape = fit::ContactHeightShape::kExponential;
 };
 
 // Per-case features of one dataset: its record through ExtractCaseFeatures.

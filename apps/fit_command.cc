@@ -32,6 +32,7 @@ struct FitConfig {
   std::vector<std::string> inputs;
   std::vector<std::string> laws;
   std::vector<std::string> weights;  // source=weight
+  std::string shape;  // --contact-height; empty: the start file's
   std::string output, coeffs, loss = "none", loss_scale = "1", bootstrap = "0", seed = "1", um,
               decay_laws = "curves";
   bool decay_laws_given = false;
@@ -144,8 +145,13 @@ int RunFit(const FitConfig& cfg) {
     opt.decay_laws_from_curves = false;
     std::printf("c1 and c2 laws fitted to the per-case features (feature tables carry no curves)\n");
   }
-  const fit::CoefficientSet start = data::ReadCoefficientFile(start_path).set;
+  const fit::CoefficientSet start = [&] {
+    fit::CoefficientSet s = data::ReadCoefficientFile(start_path).set;
+    s.contact_height_shape = ResolveContactHeight(cfg.shape, s, start_path.string());
+    return s;
+  }();
   ExtractionSettings settings;
+  settings.contact_height_shape = start.contact_height_shape;
   settings.default_u_m_m_per_s = opt.u_m_m_per_s.value_or(start.material.u_m_m_per_s);
   settings.law_start = &start;
   std::vector<fit::CaseFeatures> cases = LoadFeatures(files, settings);
@@ -229,6 +235,12 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--weight", cfg->weights, "Per-source weight, e.g. --weight flume=2")
       ->delimiter(',');
   cmd->add_option("--coeffs", cfg->coeffs, "Start/published coefficient file (default published)");
+  AddContactHeightOption(cmd, &cfg->shape,
+                         "Form of Eq. 17 the b law is fitted for, written into -o's "
+                         "contact_height_shape: exponential, b = beta T; tbar, b = beta t_bar (Eq. "
+                         "2; cases at alpha0 = 90 have no b). Default: the --coeffs file's "
+                         "(exponential for the published file)",
+                         /*with_hyperbolic=*/false);
   cmd->callback([cfg, runner, output] {
     cfg->output_given = output->count() > 0;
     *runner = [cfg] { return RunFit(*cfg); };

@@ -27,18 +27,19 @@ namespace {
 
 struct PredictConfig {
   CaseOptions inputs;
-  std::string t_end, dt = "1e-3", output, shape = "exponential", band, format = "csv", batch;
+  std::string t_end, dt = "1e-3", output, band, format = "csv", batch;
+  // --contact-height as given; empty: the coefficient file's contact_height_shape.
+  std::string shape;
   bool json = false;
   bool output_given = false;  // -o given (possibly empty: refused)
   bool format_given = false;
   bool batch_given = false;  // --batch given (possibly empty: refused)
 };
 
-// The settings every case shares: --dt, --t-end, --band, --contact-height.
+// The settings every case shares: --dt, --t-end, --band (the contact height
+// is set once the coefficient file is read: ResolveContactHeight).
 fit::PredictionSettings ParseSettings(const PredictConfig& cfg) {
   fit::PredictionSettings s;
-  s.shape = cfg.shape == "hyperbolic" ? fit::ContactHeightShape::kHyperbolic
-                                      : fit::ContactHeightShape::kExponential;
   if (!cfg.band.empty()) {
     const double p = ParseNumberOption("--band", cfg.band);
     if (!(p > 0.0 && p < 100.0))
@@ -89,7 +90,7 @@ int RunBatch(const PredictConfig& cfg) {
   std::vector<std::filesystem::path> inputs = {cfg.batch};
   if (!in.coeffs.empty()) inputs.emplace_back(in.coeffs);
   if (!to_stdout) data::CheckOutputFile("-o", cfg.output, inputs);
-  const fit::PredictionSettings settings = ParseSettings(cfg);
+  fit::PredictionSettings settings = ParseSettings(cfg);
   Violations options;
   const auto rho_s = ParseOptionalNumber("--rho-s", in.rho_s, &options);
   const auto um = ParseOptionalNumber("--um", in.um, &options);
@@ -102,6 +103,7 @@ int RunBatch(const PredictConfig& cfg) {
   // Read once: the file's warnings (a coefficient without a value, not for
   // design) are printed once for the whole batch.
   const fit::CoefficientSet set = LoadCaseCoefficients(in, um, &coefficients_path);
+  settings.shape = ResolveContactHeight(cfg.shape, set, coefficients_path);
   if (settings.band_level && !fit::CanComputePredictionBand(set))
     throw InputError("--band: " + coefficients_path + ": " + fit::kNoPredictionBand);
 
@@ -173,8 +175,10 @@ int RunPredict(const PredictConfig& cfg) {
         data::CheckOutputFile("-o", stem.string() + suffix, inputs);
     }
   }
-  const fit::PredictionSettings settings = ParseSettings(cfg);
+  fit::PredictionSettings settings = ParseSettings(cfg);
   const ResolvedCase rc = ResolveCase(cfg.inputs);
+  settings.shape = ResolveContactHeight(cfg.shape, rc.coefficients, rc.coefficients_path);
+  const std::string shape_name(fit::ContactHeightShapeName(settings.shape));
   fit::CasePrediction prediction = fit::PredictCase(rc.impact, rc.coefficients, settings);
   if (!prediction.defined()) throw InputError(prediction.undefined);
   const fit::LoadingFunction& lf = *prediction.function;
@@ -229,7 +233,7 @@ int RunPredict(const PredictConfig& cfg) {
                         {"impulse_kNs_per_m", s.impulse_kNs_per_m},
                         {"t_end_s", s.t_end_s},
                         {"dt_s", dt},
-                        {"contact_height_shape", cfg.shape + " (Eq. 17 reconstructed)"},
+                        {"contact_height_shape", shape_name + " (Eq. 17 reconstructed)"},
                         {"coefficients", rc.coefficients_path},
                         {"validity", ValidityJson(validity)}};
     if (!cfg.output.empty()) j["output"] = cfg.output;
@@ -268,7 +272,7 @@ int RunPredict(const PredictConfig& cfg) {
               s.t_end_s);
   std::printf("  decay                 c1 = %.4f, c2 = %.4f; growth b = %.4f (Eq. 17 "
               "reconstructed, %s)\n",
-              s.c1, s.c2, s.b, cfg.shape.c_str());
+              s.c1, s.c2, s.b, shape_name.c_str());
   if (!cfg.output.empty())
     std::printf("  curve                 %s (%s, %zu samples: force%s, contact height, resultant "
                 "height, overturning moment)\n",
@@ -302,9 +306,14 @@ void AddPredictCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--band", cfg->band,
                   "Prediction interval P % (e.g. 95): the coefficients' covariance and the "
                   "scatter of DEM cases about the laws, from a refit's coefficient file");
-  cmd->add_option("--contact-height", cfg->shape,
-                  "Shape of the reconstructed Eq. 17: exponential (default) or hyperbolic")
-      ->check(CLI::IsMember({"exponential", "hyperbolic"}));
+  AddContactHeightOption(
+      cmd, &cfg->shape,
+      "Form of the reconstructed Eq. 17 for t > t_bar (default: the coefficient file's "
+      "contact_height_shape, exponential for the published file): exponential, h_res* - "
+      "(h_res* - 1) exp(-b (t* - t_bar*)), b per unit T; hyperbolic, 1 + (h_res* - 1) b tau/(1 + "
+      "b tau); tbar, h_res* - (h_res* - 1) exp(-b (t*/t_bar* - 1)), b per unit t_bar (needs "
+      "alpha0 < 90). Differing from the file's: a warning, the option is used",
+      /*with_hyperbolic=*/true);
   cmd->add_flag("--json", cfg->json, "Print the summary as JSON");
   CLI::Option* batch = cmd->add_option(
       "--batch", cfg->batch,

@@ -58,6 +58,7 @@ namespace fs = std::filesystem;
 struct RecalibrateConfig {
   std::string campaign, cases, output, jobs, bootstrap = "200", seed = "1", coeffs, loss = "none",
               decay_laws = "curves", estimator = "global";
+  std::string shape;  // --contact-height; empty: the --coeffs file's
   RunOptions run;
   bool resume = false, force_resume = false, include_outside = false, include_doubtful = false,
        global = false, no_cross_validation = false;
@@ -356,6 +357,8 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   const fs::path start_path =
       cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : fs::path(cfg.coeffs);
   fit::CoefficientSet published = data::ReadCoefficientFile(start_path).set;
+  published.contact_height_shape =
+      ResolveContactHeight(cfg.shape, published, start_path.string());
   // The quick preset runs at D/h0 = 1/6, coarser than the domain's D/h0 bound
   // (the paper's resolution requirement): that condition is about the DEM
   // data, not the flow, and would leave every quick case out, so it is waived
@@ -498,6 +501,7 @@ int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
   settings.default_u_m_source = "published coefficients";
   settings.refuse_blow_up = true;  // a run that blew up is listed, not fitted
   settings.law_start = &published;
+  settings.contact_height_shape = published.contact_height_shape;
   std::vector<std::string> extraction_failures;
   std::vector<fit::CaseFeatures> cases = ExtractAll(&files, settings, jobs, &extraction_failures);
   for (auto& e : extraction_failures) {
@@ -723,6 +727,12 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--global", cfg->global, "Deprecated: the default (--estimator global)");
   cmd->add_flag("--no-cross-validation", cfg->no_cross_validation,
                 "Skip the leave-one-case-out validation");
+  AddContactHeightOption(cmd, &cfg->shape,
+                         "Form of Eq. 17 the b law is fitted for, written into the refit's "
+                         "contact_height_shape: exponential, b = beta T; tbar, b = beta t_bar (Eq. "
+                         "2; cases at alpha0 = 90 have no b). Default: the --coeffs file's "
+                         "(exponential for the published file)",
+                         /*with_hyperbolic=*/false);
   cmd->add_option("--coeffs", cfg->coeffs,
                   "Published/start coefficient file (default data/coefficients/published.json)");
   AddRunOptions(cmd, &cfg->run);

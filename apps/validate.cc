@@ -24,6 +24,7 @@ namespace {
 struct ValidateConfig {
   std::vector<std::string> inputs;
   std::string coeffs, output, um;
+  std::string shape;  // --contact-height; empty: the coefficient file's
   bool output_given = false;
 };
 
@@ -35,6 +36,7 @@ int RunValidate(const ValidateConfig& cfg) {
   const std::filesystem::path coeffs_path =
       cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs);
   fit::CoefficientSet set = ReadPredictionCoefficients(coeffs_path);
+  const fit::ContactHeightShape shape = ResolveContactHeight(cfg.shape, set, coeffs_path.string());
   if (!cfg.um.empty()) {
     set.material.u_m_m_per_s = ParseNumberOption("--um", cfg.um);
     if (!(set.material.u_m_m_per_s > 0)) throw InputError("--um = " + cfg.um + ": must be > 0 (m/s)");
@@ -51,6 +53,7 @@ int RunValidate(const ValidateConfig& cfg) {
   ExtractionSettings settings;
   settings.default_u_m_m_per_s = set.material.u_m_m_per_s;
   settings.law_start = &set;
+  settings.contact_height_shape = shape;
   nlohmann::json out = nlohmann::json::array();
   std::printf("coefficients: %s\n", coeffs_path.string().c_str());
   std::printf("%-16s %-7s %7s %8s %8s %8s %8s %9s  %s\n", "dataset", "source", "Fr0", "nrmse",
@@ -69,7 +72,7 @@ int RunValidate(const ValidateConfig& cfg) {
     if (cfg.um.empty())
       if (auto it = ds.config.find("u_m_m_per_s"); it != ds.config.end())
         if (const double* v = std::get_if<double>(&it->second)) case_set.material.u_m_m_per_s = *v;
-    const fit::LoadingFunction lf(impact, case_set);
+    const fit::LoadingFunction lf(impact, case_set, shape);
     std::optional<double> f_res;
     if (features.f_res_kN_per_m.usable()) f_res = features.f_res_kN_per_m.value;
     const fit::CurveComparison c =
@@ -125,6 +128,10 @@ void AddValidateCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--coeffs", cfg->coeffs, "Coefficient file (default published)");
   cmd->add_option("--um", cfg->um, "u_m [m/s] for every dataset (default: the dataset's or the "
                                    "coefficient file's)");
+  AddContactHeightOption(cmd, &cfg->shape,
+                         "Form of the reconstructed Eq. 17 (default: the coefficient file's "
+                         "contact_height_shape, exponential for the published file)",
+                         /*with_hyperbolic=*/true);
   CLI::Option* output = cmd->add_option("-o,--output", cfg->output, "Write the comparison as JSON");
   cmd->callback([cfg, runner, output] {
     cfg->output_given = output->count() > 0;

@@ -89,6 +89,17 @@ CoefficientFile ReadCoefficientFile(const std::filesystem::path& path, bool allo
 
   CoefficientFile out;
   out.set.source = r.String(doc, "$", "source");
+  // The Eq. 17 form the b law is a rate for; files without the key (the
+  // published one, files written before it) mean the exponential form.
+  if (auto it = doc.find("contact_height_shape"); it != doc.end()) {
+    const std::string shape = r.String(doc, "$", "contact_height_shape");
+    const auto parsed = fit::ContactHeightShapeByName(shape);
+    if (!parsed)
+      r.Fail("$.contact_height_shape",
+             "unknown contact height shape \"" + shape + "\" (expected exponential, hyperbolic or tbar)");
+    out.set.contact_height_shape = *parsed;
+    out.set.contact_height_shape_stated = true;
+  }
   out.records.resize(fit::kNumCoefficients);
   std::vector<bool> seen(fit::kNumCoefficients, false);
   const json& list = r.Member(doc, "$", "coefficients");
@@ -295,6 +306,7 @@ void WriteCoefficientFile(const std::filesystem::path& path, const CoefficientFi
   doc["schema"] = kSchema;
   doc["schema_version"] = kSchemaVersion;
   doc["source"] = file.set.source;
+  doc["contact_height_shape"] = std::string(fit::ContactHeightShapeName(file.set.contact_height_shape));
   json list = json::array();
   for (std::size_t k = 0; k < fit::kNumCoefficients; ++k) {
     const auto& info = fit::CoefficientTable()[k];

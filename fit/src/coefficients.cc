@@ -74,4 +74,23 @@ double MaterialConstants::UmAt(double n0) const {
   return u_m_by_n0.back().second;
 }
 
+std::string_view ContactHeightShapeName(ContactHeightShape shape) {
+  switch (shape) {
+    case ContactHeightShape::kExponential:
+      return "exponential";
+    case ContactHeightShape::kHyperbolic:
+      return "hyperbolic";
+    case ContactHeightShape::kPerTBar:
+      return "tbar";
+  }
+  return "exponential";
+}
+
+std::optional<ContactHeightShape> ContactHeightShapeByName(std::string_view name) {
+  for (const auto shape : {ContactHeightShape::kExponential, ContactHeightShape::kHyperbolic,
+                           ContactHeightShape::kPerTBar})
+    if (name == ContactHeightShapeName(shape)) return shape;
+  return std::nullopt;
+}
+
 }  // namespace impactfit::fit

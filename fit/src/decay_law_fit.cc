@@ -31,6 +31,7 @@ struct CurveCase {
   std::string id;
   ImpactCase impact;
   MaterialConstants material;
+  ContactHeightShape shape = ContactHeightShape::kExponential;  // the staged set's Eq. 17 form
   double force_scale_kN_per_m = 1;  // 1/2 rho g h0^2, kN/m
   std::vector<double> t_s, f_star, weight;  // kept samples; weight = w_k sqrt(dt/t_k)/F_k
   std::size_t full = 0;             // the first `full` samples are consecutive, at full rate
@@ -49,7 +50,7 @@ struct CurveCost {
     for (std::size_t k = 0; k < kNumCoefficients; ++k) coef[k] = T((*held)[k]);
     for (int k = 0; k < kP; ++k) coef[Index(kDecay[static_cast<std::size_t>(k)])] = params[0][k];
     LoadingTerms<T> terms;
-    if (ComputeTerms(c->impact, coef.data(), c->material, ContactHeightShape::kExponential, &terms) !=
+    if (ComputeTerms(c->impact, coef.data(), c->material, c->shape, &terms) !=
         TermsStatus::kOk)
       return false;
     const std::size_t n = c->t_s.size();
@@ -70,10 +71,11 @@ std::optional<CurveCase> MakeCase(const CaseFeatures& f, const CaseRecord& rec,
   c.id = f.id;
   c.impact = f.impact;
   c.material = staged.material;
+  c.shape = staged.contact_height_shape;  // kTBarZero at alpha0 = 90 for tbar: no curve case
   if (std::isfinite(f.u_m_m_per_s) && f.u_m_m_per_s > 0) c.material.SetCaseUm(f.u_m_m_per_s);
   LoadingTerms<double> terms;
-  if (ComputeTerms(c.impact, staged.values.data(), c.material, ContactHeightShape::kExponential,
-                   &terms) != TermsStatus::kOk)
+  if (ComputeTerms(c.impact, staged.values.data(), c.material, c.shape, &terms) !=
+      TermsStatus::kOk)
     return std::nullopt;
   c.force_scale_kN_per_m = c.impact.ForceScale_N_per_m() / 1000.0;
   const std::size_t n = rec.t_s.size();

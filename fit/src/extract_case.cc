@@ -38,11 +38,19 @@ CaseFeatures ExtractCaseFeatures(const ImpactRecord& record,
   need(!grows || f.growth_rate_per_s.usable(), "growth rate of h(t)");
   // Start T: the post-peak window fit, else the start set's u_r law.
   double t0 = f.period_s.usable() ? f.period_s.value : std::numeric_limits<double>::quiet_NaN();
+  // Only T, c1 and c2 of the law terms are used, which do not depend on the
+  // form of Eq. 17; where the per-t_bar form is undefined (alpha0 = 90) they
+  // are taken from the exponential form's terms.
   LoadingTerms<double> law_terms;
-  const bool have_law =
-      law_start != nullptr && ComputeTerms(c, law_start->data(), law_start->material,
-                                           ContactHeightShape::kExponential, &law_terms) ==
-                                  TermsStatus::kOk;
+  const auto law_status = [&](ContactHeightShape shape) {
+    return ComputeTerms(c, law_start->data(), law_start->material, shape, &law_terms);
+  };
+  bool have_law = false;
+  if (law_start != nullptr) {
+    TermsStatus status = law_status(options.contact_height_shape);
+    if (status == TermsStatus::kTBarZero) status = law_status(ContactHeightShape::kExponential);
+    have_law = status == TermsStatus::kOk;
+  }
   if (!std::isfinite(t0) && have_law) t0 = law_terms.period_s;
   need(std::isfinite(t0), "a start for T");
   const auto leave_missing = [&f](const std::string& why) {
@@ -94,8 +102,20 @@ CaseFeatures ExtractCaseFeatures(const ImpactRecord& record,
   const double ur = 2.0 * c.h0_m / r.period_s;
   f.u_r_m_per_s = {ur, ur * se(r.period_se) / r.period_s, f.period_s.quality, "2 h0/T (Eq. 6)"};
 
-  // b = beta T with the model's T.
-  if (grows) {
+  // b = beta T with the model's T; for the per-t_bar form of Eq. 17, b =
+  // beta t_bar with Eq. 2's t_bar (exact: no T in it). The model fit above
+  // holds h(t) = h_res - (h_res - h0) exp(-beta (t - t_bar)) either way.
+  if (grows && options.contact_height_shape == ContactHeightShape::kPerTBar) {
+    const Measured& beta = f.growth_rate_per_s;
+    if (c.alpha0_deg >= 90.0) {
+      f.b = {nan, nan, Quality::kMissing,
+             "alpha0 = 90 deg: t_bar = 0, b = beta t_bar (contact height tbar) undefined"};
+    } else {
+      const double b = beta.value * c.TBar_s();
+      f.b = {b, b * beta.std_error / beta.value, beta.quality,
+             "b = beta t_bar, t_bar of Eq. 2 (contact height tbar); " + beta.note};
+    }
+  } else if (grows) {
     const Measured& beta = f.growth_rate_per_s;
     const double b = beta.value * r.period_s;
     const double rel_beta = beta.std_error / beta.value;

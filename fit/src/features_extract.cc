@@ -1076,7 +1076,18 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
   }
 
   cf.growth_rate_per_s = has_h ? GrowthRate(r, cf.h_res_m, hs, h_tau_floor) : Missing(no_h);
-  if (cf.growth_rate_per_s.usable() && cf.period_s.usable()) {
+  if (o.contact_height_shape == ContactHeightShape::kPerTBar) {
+    // b per unit t_bar (Eq. 2's), undefined where t_bar = 0.
+    const Measured& g = cf.growth_rate_per_s;
+    const double t_bar = r.impact.TBar_s();
+    if (!g.usable())
+      cf.b = Missing(g.note);
+    else if (!(t_bar > 0.0))
+      cf.b = Missing("alpha0 = 90 deg: t_bar = 0, b = beta t_bar (contact height tbar) undefined");
+    else
+      cf.b = {g.value * t_bar, g.std_error * t_bar, g.quality,
+              "b = beta t_bar, t_bar of Eq. 2 (contact height tbar); " + g.note};
+  } else if (cf.growth_rate_per_s.usable() && cf.period_s.usable()) {
     const Measured& g = cf.growth_rate_per_s;
     const double b = g.value * cf.period_s.value;
     const double rb = g.std_error / g.value, rt = cf.period_s.std_error / cf.period_s.value;

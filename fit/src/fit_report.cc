@@ -126,6 +126,9 @@ std::string FormatFitTable(const FitChainResult& result) {
 CoefficientSet FittedCoefficientSet(const FitChainResult& result, const CoefficientSet& start,
                                     const std::vector<CaseFeatures>& cases,
                                     const std::string& source) {
+  // A copy of the start set: its material constants, its domain (widened
+  // below) and its contact_height_shape, the Eq. 17 form the fitted b law is
+  // a rate for (the features' b were made for it).
   CoefficientSet out = start;
   for (const CoefficientEstimate& e : result.coefficients)
     if (e.status == EstimateStatus::kFitted && e.value) out[e.id] = *e.value;

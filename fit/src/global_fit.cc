@@ -28,12 +28,13 @@ struct CaseCost {
   std::size_t full = 0;
   double window_s = 0, peak_star = 0, wp = 0;
   std::vector<double> t_full;
+  ContactHeightShape shape;  // the start set's form of Eq. 17
 
   template <typename T>
   bool operator()(T const* const* params, T* residuals) const {
     const T* coef = params[0];
     LoadingTerms<T> terms;
-    if (ComputeTerms(c->impact, coef, material, ContactHeightShape::kExponential, &terms) !=
+    if (ComputeTerms(c->impact, coef, material, shape, &terms) !=
         TermsStatus::kOk)
       return false;
     const std::size_t n = c->t_s.size();
@@ -57,14 +58,14 @@ struct CaseCost {
 };
 
 double RmsNrmse(const std::vector<GlobalFitCase>& cases, const double* coef,
-                const MaterialConstants& base) {
+                const MaterialConstants& base, ContactHeightShape shape) {
   double sum = 0;
   int n = 0;
   for (const auto& c : cases) {
     MaterialConstants m = base;
     m.SetCaseUm(c.u_m_m_per_s);
     LoadingTerms<double> terms;
-    if (ComputeTerms(c.impact, coef, m, ContactHeightShape::kExponential, &terms) != TermsStatus::kOk)
+    if (ComputeTerms(c.impact, coef, m, shape, &terms) != TermsStatus::kOk)
       continue;
     const double scale = c.impact.ForceScale_N_per_m() / 1000.0;
     double sq = 0, peak = 0;
@@ -112,13 +113,20 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
 
   GlobalFitResult out;
   std::array<double, kNumCoefficients> x = start.values;
-  out.rms_nrmse_start = RmsNrmse(cases, x.data(), start.material);
+  out.rms_nrmse_start = RmsNrmse(cases, x.data(), start.material, start.contact_height_shape);
   ceres::Problem problem;
   std::vector<ceres::CostFunction*> costs;  // owned by the problem
+  int used = 0;
   for (const auto& c : cases) {
+    // The per-t_bar contact height is undefined at alpha0 = 90 (t_bar = 0):
+    // such a case cannot enter a fit in that form.
+    if (start.contact_height_shape == ContactHeightShape::kPerTBar && !(c.impact.TBar_s() > 0.0))
+      continue;
+    ++used;
     MaterialConstants m = start.material;
     m.SetCaseUm(c.u_m_m_per_s);
-    auto* functor = new CaseCost{&c, m, c.impact.ForceScale_N_per_m() / 1000.0, 0, 0, 0, 0, 0, 0, {}};
+    auto* functor = new CaseCost{&c, m, c.impact.ForceScale_N_per_m() / 1000.0, 0, 0, 0, 0, 0, 0, {},
+                                 start.contact_height_shape};
     // Each case weighs in by its force NRMSE (residuals over the record's
     // averaged peak F_k, per sqrt of its sample count) and by its peak once
     // more with weight options.peak_weight, as the decay laws' curve fit.
@@ -137,7 +145,7 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
         }
       LoadingTerms<double> terms;
       double t_cut = t_peak + functor->window_s;
-      if (ComputeTerms(c.impact, start.values.data(), m, ContactHeightShape::kExponential, &terms) ==
+      if (ComputeTerms(c.impact, start.values.data(), m, start.contact_height_shape, &terms) ==
           TermsStatus::kOk)
         t_cut = std::max(t_cut, c.impact.TBar_s() + 3.0 * terms.period_s);
       while (functor->full < n && c.t_s[functor->full] <= t_cut) ++functor->full;
@@ -158,7 +166,10 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
     costs.push_back(cost);
     out.residuals += static_cast<int>(c.t_s.size() + c.h_m.size()) + extra;
   }
-  out.cases = static_cast<int>(cases.size());
+  if (used == 0)
+    throw InputError("global fit: no case with alpha0 < 90 deg, which the contact height tbar "
+                     "needs (t_bar = 0 at 90 deg)");
+  out.cases = used;
   std::vector<int> held;
   for (Coef id : options.held) held.push_back(static_cast<int>(Index(id)));
   std::sort(held.begin(), held.end());
@@ -184,7 +195,7 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
   out.cost_start = summary.initial_cost;
   out.cost_final = summary.final_cost;
   out.values = x;
-  out.rms_nrmse_final = RmsNrmse(cases, x.data(), start.material);
+  out.rms_nrmse_final = RmsNrmse(cases, x.data(), start.material, start.contact_height_shape);
   if (options.compute_covariance && out.converged) {
     // Case-clustered sandwich covariance: the residuals of one record are
     // strongly correlated, so each case, not each sample, is one

@@ -22,6 +22,13 @@ constexpr double kSettleFraction = 1e-3;  // xi and the h* growth below this: se
 
 }  // namespace
 
+std::string TBarZeroMessage(double alpha0_deg) {
+  return "alpha0 = " + Num(alpha0_deg) +
+         ": must be in (0, 90) deg for the contact height tbar (--contact-height tbar or the "
+         "coefficient file's contact_height_shape: b is a rate per unit t_bar, and t_bar = 0 at "
+         "alpha0 = 90, Eq. 2)";
+}
+
 std::vector<std::string> ImpactCase::Validate() const {
   std::vector<std::string> v;
   auto positive = [&v](const char* name, double x, const char* what) {
@@ -44,7 +51,7 @@ std::vector<std::string> ImpactCase::Validate() const {
 }
 
 LoadingFunction::LoadingFunction(const ImpactCase& c, const CoefficientSet& coefficients,
-                                 ContactHeightShape shape)
+                                 std::optional<ContactHeightShape> shape)
     : case_(c), force_scale_kN_per_m_(c.ForceScale_N_per_m() / 1000.0) {
   Violations violations;
   for (auto& m : c.Validate()) violations.Add(std::move(m));
@@ -59,9 +66,12 @@ LoadingFunction::LoadingFunction(const ImpactCase& c, const CoefficientSet& coef
 
   const std::string inputs = "h0 = " + Num(c.h0_m) + " m, alpha0 = " + Num(c.alpha0_deg) +
                              " deg, u0 = " + Num(c.u0_m_per_s) + " m/s, n0 = " + Num(c.n0);
-  switch (ComputeTerms(c, coefficients.data(), m, shape, &terms_)) {
+  switch (ComputeTerms(c, coefficients.data(), m, shape.value_or(coefficients.contact_height_shape),
+                       &terms_)) {
     case TermsStatus::kOk:
       break;
+    case TermsStatus::kTBarZero:
+      throw InputError(TBarZeroMessage(c.alpha0_deg));
     case TermsStatus::kHresUndefined:
       throw InputError("the residual height is undefined for " + inputs + ": Fr0^2 + a1 = " +
                        Num(terms_.h_res_star_sq) +
@@ -93,7 +103,9 @@ double LoadingFunction::SettleTime_s() const {
   const double log_inv = std::log(1.0 / kSettleFraction);
   double t_star = std::pow(log_inv / terms_.c2, 1.0 / terms_.c1);
   if (terms_.h_res_star > 1.0 && terms_.b > 0.0)
-    t_star = std::max(t_star, terms_.t_bar_star + log_inv / terms_.b);
+    t_star = std::max(t_star, terms_.shape == ContactHeightShape::kPerTBar
+                                  ? terms_.t_bar_star * (1.0 + log_inv / terms_.b)
+                                  : terms_.t_bar_star + log_inv / terms_.b);
   else  // h* rises linearly to min(1, h_res*) and stays there
     t_star = std::max(t_star, std::min(1.0, terms_.h_res_star) * terms_.t_bar_star);
   return t_star * terms_.period_s;
@@ -130,8 +142,13 @@ void LoadingFunction::Sample(double t_end_s, double dt_s, Curve* out) const {
   const double dts = dt_s / p.period_s;  // step in t*
   const double omega = std::numbers::pi * dts;
   const double rot_c = std::cos(omega), rot_s = std::sin(omega);
-  const bool grows = p.h_res_star >= 1.0 && p.shape == ContactHeightShape::kExponential;
-  const double growth_ratio = std::exp(-p.b * dts);
+  // Both exponential forms: h* = h_res* - (h_res* - 1) exp(-rate (t* - t_bar*)),
+  // with rate = b (per unit T) or b/t_bar* (per unit t_bar, t_bar* > 0 there).
+  const bool per_tbar = p.shape == ContactHeightShape::kPerTBar;
+  const bool grows =
+      p.h_res_star >= 1.0 && (p.shape == ContactHeightShape::kExponential || per_tbar);
+  const double rate = per_tbar ? p.b / p.t_bar_star : p.b;
+  const double growth_ratio = std::exp(-rate * dts);
   double* t_out = out->t_s.data();
   double* f_out = out->force_kN_per_m.data();
   for (std::size_t i = 0; i < n; ++i) f_out[i] = static_cast<double>(i) * dts;
@@ -143,7 +160,7 @@ void LoadingFunction::Sample(double t_end_s, double dt_s, Curve* out) const {
       const double phase = std::numbers::pi * (ts - p.t_p_star);
       cph = std::cos(phase);
       sph = std::sin(phase);
-      growth = std::exp(-p.b * (ts - p.t_bar_star));
+      growth = std::exp(-rate * (ts - p.t_bar_star));
     }
     double h_star;
     if (grows && ts >= p.t_bar_star) {

@@ -47,9 +47,14 @@ std::vector<CaseFeatures> SyntheticFeatures(const std::vector<ImpactCase>& cases
     f.impact = c;
     f.u_m_m_per_s = material.u_m_m_per_s;
     f.at_rest = true;
+    // The set's form of Eq. 17 (b's meaning). Where the per-t_bar form is
+    // undefined (alpha0 = 90) only b is: the other terms are the exponential
+    // form's, which are the same.
     LoadingTerms<double> t;
-    const TermsStatus status =
-        ComputeTerms(c, coefficients.data(), material, ContactHeightShape::kExponential, &t);
+    TermsStatus status =
+        ComputeTerms(c, coefficients.data(), material, coefficients.contact_height_shape, &t);
+    const bool no_b = status == TermsStatus::kTBarZero;
+    if (no_b) status = ComputeTerms(c, coefficients.data(), material, ContactHeightShape::kExponential, &t);
     const bool report = options.report_std_errors;
     // Draw every feature in a fixed order whatever the status, so that the
     // noise of one case does not depend on another case's status.
@@ -67,7 +72,7 @@ std::vector<CaseFeatures> SyntheticFeatures(const std::vector<ImpactCase>& cases
       f.h_res_star = h;
       f.k_res_star = kr;
       f.tp_over_tbar = c.alpha0_deg >= 90.0 ? Missing("alpha0 = 90: t_bar = 0") : cn;
-      f.b = b;
+      f.b = no_b ? Missing("alpha0 = 90: t_bar = 0, b per unit t_bar undefined") : b;
       f.u_r_m_per_s = ur;
       f.c1 = c1;
       f.c2 = c2;

@@ -2,6 +2,7 @@
 // JSON keys of the public contract (README, "Command line"), no partial output files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "cli_fixture.h"
+#include "impactfit/data/paths.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -105,6 +107,59 @@ TEST_F(Cli, FailedPredictLeavesNoOutputFile) {
   EXPECT_EQ(r.code, 2);
   EXPECT_FALSE(fs::exists(csv));
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 0);
+}
+
+// The per-t_bar contact height is undefined at alpha0 = 90 (t_bar = 0):
+// exit 2, one error line naming alpha0 and its range, nothing written.
+TEST_F(Cli, PredictContactHeightTBar) {
+  const Result ok = Run("predict --case T01 --contact-height tbar --json");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  // The published file states no form (it reads as exponential): no warning.
+  EXPECT_EQ(ok.err, "");
+  const auto j = nlohmann::json::parse(ok.out);
+  EXPECT_EQ(j["contact_height_shape"].get<std::string>().rfind("tbar", 0), 0u);
+  const fs::path csv = dir_ / "t90.csv";
+  const Result r =
+      Run("predict --h0 3 --alpha0 90 --u0 8 --n0 0.45 --contact-height tbar -o " + csv.string());
+  ExpectErrorLines(r, "alpha0 = 90: must be in (0, 90) deg for the contact height tbar");
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(csv));
+  EXPECT_EQ(FileCount(), 0u);
+  // The default form is defined there.
+  EXPECT_EQ(Run("predict --h0 3 --alpha0 90 --u0 8 --n0 0.45").code, 0);
+  ExpectErrorLines(Run("predict --case T01 --contact-height per_tbar"), "--contact-height");
+  // check lists the condition for the form.
+  const Result c = Run("check --h0 3 --alpha0 90 --u0 8 --n0 0.45 --contact-height tbar --json");
+  EXPECT_EQ(c.code, 3) << c.out << c.err;
+}
+
+// A coefficient file's contact_height_shape is used unless --contact-height
+// says otherwise; the option wins, with a warning when they differ.
+TEST_F(Cli, PredictUsesTheFilesContactHeight) {
+  std::ifstream in(impactfit::data::PublishedCoefficientsPath());
+  auto doc = nlohmann::json::parse(in);
+  doc["contact_height_shape"] = "tbar";
+  const fs::path coeffs = dir_ / "tbar.json";
+  std::ofstream(coeffs) << doc.dump();
+  const Result file = Run("predict --case T01 --json --coeffs " + coeffs.string());
+  ASSERT_EQ(file.code, 0) << file.err;
+  EXPECT_EQ(file.err, "");
+  const auto jf = nlohmann::json::parse(file.out);
+  EXPECT_EQ(jf["contact_height_shape"].get<std::string>().rfind("tbar", 0), 0u);
+  const Result opt = Run("predict --case T01 --json --contact-height tbar");
+  ASSERT_EQ(opt.code, 0) << opt.err;
+  EXPECT_EQ(nlohmann::json::parse(opt.out)["f_p_kN_per_m"], jf["f_p_kN_per_m"]);
+  const Result over =
+      Run("predict --case T01 --json --contact-height exponential --coeffs " + coeffs.string());
+  ASSERT_EQ(over.code, 0) << over.err;
+  EXPECT_NE(over.err.find("warning: --contact-height exponential differs from"), std::string::npos)
+      << over.err;
+  EXPECT_NE(over.err.find("contact_height_shape tbar"), std::string::npos) << over.err;
+  EXPECT_EQ(nlohmann::json::parse(over.out)["contact_height_shape"].get<std::string>().rfind(
+                "exponential", 0),
+            0u);
+  ExpectErrorLines(Run("predict --h0 3 --alpha0 90 --u0 8 --n0 0.45 --coeffs " + coeffs.string()),
+                   "alpha0 = 90: must be in (0, 90) deg");
 }
 
 TEST_F(Cli, CheckExitCodes) {

@@ -93,6 +93,34 @@ TEST_F(TempDir, RoundTrip) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
 }
 
+TEST_F(TempDir, PublishedFileReadsAsExponentialContactHeight) {
+  EXPECT_EQ(nlohmann::json::parse(Published()).count("contact_height_shape"), 0u);
+  const CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
+  EXPECT_EQ(f.set.contact_height_shape, fit::ContactHeightShape::kExponential);
+  EXPECT_FALSE(f.set.contact_height_shape_stated);
+}
+
+TEST_F(TempDir, ContactHeightShapeRoundTrips) {
+  CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
+  for (const auto shape : {fit::ContactHeightShape::kPerTBar, fit::ContactHeightShape::kHyperbolic,
+                           fit::ContactHeightShape::kExponential}) {
+    f.set.contact_height_shape = shape;
+    const fs::path p = dir_ / "c.json";
+    WriteCoefficientFile(p, f);
+    std::ifstream in(p);
+    EXPECT_EQ(nlohmann::json::parse(in)["contact_height_shape"],
+              std::string(fit::ContactHeightShapeName(shape)));
+    EXPECT_EQ(ReadCoefficientFile(p).set.contact_height_shape, shape);
+    EXPECT_TRUE(ReadCoefficientFile(p).set.contact_height_shape_stated);
+  }
+  auto doc = nlohmann::json::parse(Published());
+  doc["contact_height_shape"] = "per_tbar";
+  ExpectInputError(Write("shape.json", doc.dump()),
+                   "$.contact_height_shape: unknown contact height shape \"per_tbar\"");
+  doc["contact_height_shape"] = 2;
+  ExpectInputError(Write("shape2.json", doc.dump()), "$.contact_height_shape: expected a string");
+}
+
 TEST_F(TempDir, UmPerPorosityIsWrittenReadAndUsedByPrediction) {
   CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
   EXPECT_TRUE(f.set.material.u_m_by_n0.empty());  // the published set: one u_m

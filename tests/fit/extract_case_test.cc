@@ -65,5 +65,53 @@ TEST(ExtractCase, NoHeightChannelLeavesC1C2MissingWithReason) {
   EXPECT_TRUE(f.period_s.usable());
 }
 
+// A record made with the per-t_bar contact height: extraction for that form
+// gives b = beta t_bar (Eq. 2's t_bar, no T in it), which is the law's b.
+TEST(ExtractCase, PerTBarRecordGivesBetaTimesTBar) {
+  const CoefficientSet set = data::ReadCoefficientFile(data::PublishedCoefficientsPath()).set;
+  ImpactCase c;
+  c.h0_m = 3;
+  c.alpha0_deg = 60;
+  c.u0_m_per_s = 8;
+  c.n0 = 0.45;
+  const LoadingFunction lf(c, set, ContactHeightShape::kPerTBar);
+  const auto& p = lf.terms();
+  ASSERT_GT(p.h_res_star, 1.0);
+  FeatureExtractionOptions options;
+  options.contact_height_shape = ContactHeightShape::kPerTBar;
+  const CaseFeatures f =
+      ExtractCaseFeatures(RecordOf(lf, set.material.u_m_m_per_s, true), options);
+  ASSERT_TRUE(f.growth_rate_per_s.usable()) << f.growth_rate_per_s.note;
+  ASSERT_TRUE(f.b.usable()) << f.b.note;
+  // Closed form: h = h_res - (h_res - h0) exp(-(b/t_bar)(t - t_bar)), so the
+  // growth rate is beta = b/t_bar and b = beta t_bar.
+  EXPECT_DOUBLE_EQ(f.b.value, f.growth_rate_per_s.value * c.TBar_s());
+  EXPECT_NEAR(f.growth_rate_per_s.value, p.b / c.TBar_s(), 0.02 * p.b / c.TBar_s());
+  EXPECT_NEAR(f.b.value, p.b, 0.02 * p.b);
+  EXPECT_NE(f.b.note.find("beta t_bar"), std::string::npos) << f.b.note;
+  // The same record read in the default form: b = beta T instead.
+  const CaseFeatures g = ExtractCaseFeatures(RecordOf(lf, set.material.u_m_m_per_s, true));
+  ASSERT_TRUE(g.b.usable()) << g.b.note;
+  EXPECT_NEAR(g.b.value, g.growth_rate_per_s.value * g.period_s.value, 1e-9 * g.b.value);
+}
+
+TEST(ExtractCase, PerTBarLeavesBMissingAtAlpha90) {
+  const CoefficientSet set = data::ReadCoefficientFile(data::PublishedCoefficientsPath()).set;
+  ImpactCase c;
+  c.h0_m = 3;
+  c.alpha0_deg = 90;
+  c.u0_m_per_s = 8;
+  c.n0 = 0.45;
+  const LoadingFunction lf(c, set);  // the record: any form (t_bar = 0)
+  FeatureExtractionOptions options;
+  options.contact_height_shape = ContactHeightShape::kPerTBar;
+  const CaseFeatures f =
+      ExtractCaseFeatures(RecordOf(lf, set.material.u_m_m_per_s, true), options, {}, &set);
+  EXPECT_EQ(f.b.quality, Quality::kMissing);
+  EXPECT_NE(f.b.note.find("alpha0 = 90"), std::string::npos) << f.b.note;
+  EXPECT_TRUE(f.period_s.usable()) << f.period_s.note;
+  EXPECT_TRUE(f.c1.usable()) << f.c1.note;
+}
+
 }  // namespace
 }  // namespace impactfit::fit

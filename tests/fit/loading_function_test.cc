@@ -295,5 +295,113 @@ TEST(LoadingFunction, SampledCurveMatchesPointwiseEvaluation) {
   }
 }
 
+// The per-t_bar form of Eq. 17 (ContactHeightShape::kPerTBar):
+//   h = h0 [h_res* - (h_res* - 1) exp(-b (t/t_bar - 1))]  for t >= t_bar,
+// b a rate per unit t_bar, so T drops out of the growth.
+TEST(LoadingFunctionPerTBar, ContinuousAtTBarAndTendsToHres) {
+  const LoadingFunction lf(T01(), Published(), ContactHeightShape::kPerTBar);
+  ASSERT_GT(lf.terms().h_res_star, 1.0);
+  const double tb = T01().TBar_s();
+  const double eps = 1e-9;
+  EXPECT_NEAR(lf.ContactHeightAt_m(tb - eps), 3.0, 1e-6);
+  EXPECT_NEAR(lf.ContactHeightAt_m(tb + eps), 3.0, 1e-6);
+  EXPECT_EQ(lf.ContactHeightAt_m(tb), 3.0);
+  EXPECT_NEAR(lf.ForceAt_kN_per_m(tb - eps), lf.ForceAt_kN_per_m(tb + eps), 1e-4);
+  EXPECT_NEAR(lf.ContactHeightAt_m(1e4), 3.0 * lf.terms().h_res_star, 1e-9);
+  // Monotone growth past t_bar.
+  double last = 3.0;
+  for (double t = tb; t < 20 * tb; t += 0.01) {
+    const double h = lf.ContactHeightAt_m(t);
+    EXPECT_GE(h, last - 1e-12) << t;
+    last = h;
+  }
+}
+
+TEST(LoadingFunctionPerTBar, MatchesClosedFormInPhysicalTime) {
+  for (const auto& ic : {T01(), Case(3, 75, 8, 0.45), Case(5, 80, 12, 0.5)}) {
+    const LoadingFunction lf(ic, Published(), ContactHeightShape::kPerTBar);
+    const double h_res = lf.terms().h_res_star, b = lf.terms().b, tb = ic.TBar_s();
+    ASSERT_GT(h_res, 1.0);
+    // b is the published law's value (Eqs. 18-19), whatever the form.
+    EXPECT_EQ(b, LoadingFunction(ic, Published()).terms().b);
+    for (const double k : {1.0, 1.5, 2.0, 4.0, 10.0}) {
+      const double t = k * tb;
+      const double closed = ic.h0_m * (h_res - (h_res - 1.0) * std::exp(-b * (k - 1.0)));
+      EXPECT_NEAR(lf.ContactHeightAt_m(t), closed, 1e-12 * closed) << "t/t_bar = " << k;
+    }
+    // The rise before t_bar is the linear one of every form.
+    EXPECT_NEAR(lf.ContactHeightAt_m(0.5 * tb), 0.5 * ic.h0_m, 1e-12);
+  }
+}
+
+TEST(LoadingFunctionPerTBar, JetDerivativeMatchesClosedForm) {
+  using J = ceres::Jet<double, 1>;
+  const LoadingFunction lf(T01(), Published(), ContactHeightShape::kPerTBar);
+  const auto& p = lf.terms();
+  LoadingTerms<J> q;
+  q.t_bar_star = J(p.t_bar_star);
+  q.h_res_star = J(p.h_res_star);
+  q.b = J(p.b, 0);  // d/db
+  q.shape = ContactHeightShape::kPerTBar;
+  const double ts = 3.0 * p.t_bar_star;
+  const J h = ContactHeightStar(ts, q);
+  const double e = std::exp(-p.b * (ts / p.t_bar_star - 1.0));
+  EXPECT_NEAR(h.a, p.h_res_star - (p.h_res_star - 1.0) * e, 1e-14);
+  EXPECT_NEAR(h.v[0], (p.h_res_star - 1.0) * (ts / p.t_bar_star - 1.0) * e, 1e-12);
+}
+
+TEST(LoadingFunctionPerTBar, SampledCurveMatchesPointwiseAndSettles) {
+  const CoefficientSet c = Published();
+  for (const auto& ic : {T01(), Case(3, 40, 2, 0.45), Case(5, 80, 12, 0.5)}) {
+    const LoadingFunction lf(ic, c, ContactHeightShape::kPerTBar);
+    Curve curve;
+    lf.Sample(10.0, 1e-3, &curve);
+    const double scale = lf.Summarize(curve).f_p_kN_per_m;
+    double worst = 0;
+    for (std::size_t i = 0; i < curve.t_s.size(); ++i)
+      worst = std::max(worst, std::abs(curve.force_kN_per_m[i] - lf.ForceAt_kN_per_m(curve.t_s[i])));
+    EXPECT_LT(worst, 1e-12 * scale) << "alpha0 = " << ic.alpha0_deg << " u0 = " << ic.u0_m_per_s;
+    const auto& p = lf.terms();
+    if (p.h_res_star > 1.0) {
+      const double ts = lf.SettleTime_s() / p.period_s;
+      EXPECT_LE(std::exp(-p.b * (ts / p.t_bar_star - 1.0)), 1e-3 * (1 + 1e-9));
+    }
+  }
+}
+
+TEST(LoadingFunctionPerTBar, UndefinedAtAlpha90) {
+  const ImpactCase c = Case(3, 90, 8, 0.45);
+  LoadingTerms<double> t;
+  const CoefficientSet set = Published();
+  EXPECT_EQ(ComputeTerms(c, set.data(), set.material, ContactHeightShape::kPerTBar, &t),
+            TermsStatus::kTBarZero);
+  try {
+    const LoadingFunction lf(c, set, ContactHeightShape::kPerTBar);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("alpha0 = 90: must be in (0, 90) deg", 0), 0u) << m;
+    EXPECT_NE(m.find("tbar"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  // The other forms stay defined there.
+  EXPECT_NO_THROW(LoadingFunction(c, set, ContactHeightShape::kExponential));
+  EXPECT_NO_THROW(LoadingFunction(c, set, ContactHeightShape::kHyperbolic));
+}
+
+TEST(LoadingFunctionPerTBar, DefaultShapeIsTheSets) {
+  CoefficientSet set = Published();
+  EXPECT_EQ(set.contact_height_shape, ContactHeightShape::kExponential);
+  EXPECT_EQ(LoadingFunction(T01(), set).terms().shape, ContactHeightShape::kExponential);
+  set.contact_height_shape = ContactHeightShape::kPerTBar;
+  EXPECT_EQ(LoadingFunction(T01(), set).terms().shape, ContactHeightShape::kPerTBar);
+  EXPECT_EQ(LoadingFunction(T01(), set, ContactHeightShape::kHyperbolic).terms().shape,
+            ContactHeightShape::kHyperbolic);
+  for (const auto shape : {ContactHeightShape::kExponential, ContactHeightShape::kHyperbolic,
+                           ContactHeightShape::kPerTBar})
+    EXPECT_EQ(ContactHeightShapeByName(ContactHeightShapeName(shape)), shape);
+  EXPECT_FALSE(ContactHeightShapeByName("per_tbar").has_value());
+}
+
 }  // namespace
 }  // namespace impactfit::fit

@@ -62,6 +62,19 @@ std::optional<Coef> CoefficientByName(std::string_view name);
 // The names of the laws, in the order of the fit chain.
 const std::array<std::string_view, 7>& LawNames();
 
+// The form of the reconstructed Eq. 17 (the contact height h*(t*) for
+// t* >= t_bar*, docs/model.md §6), and so what the b law (Eqs. 18-19) means:
+//   kExponential: h_res* - (h_res* - 1) exp(-b (t* - t_bar*)), b per unit T;
+//   kHyperbolic:  1 + (h_res* - 1) b tau/(1 + b tau), tau = t* - t_bar*;
+//   kPerTBar:     h_res* - (h_res* - 1) exp(-b (t*/t_bar* - 1)), b per unit
+//                 t_bar (undefined at alpha0 = 90 deg, where t_bar = 0).
+enum class ContactHeightShape { kExponential, kHyperbolic, kPerTBar };
+
+// "exponential", "hyperbolic", "tbar" (the CLI's and the coefficient file's names).
+std::string_view ContactHeightShapeName(ContactHeightShape shape);
+// The shape of a name above; nullopt for any other text.
+std::optional<ContactHeightShape> ContactHeightShapeByName(std::string_view name);
+
 // Material constants the loading function needs beside the coefficients.
 // k_p follows from the residual friction angle phi' = 36 deg, n_cr is the
 // critical-state porosity, u_m the compression-wave velocity (all paper §2,
@@ -119,6 +132,13 @@ struct CoefficientSet {
   MaterialConstants material;
   ValidityDomain domain;
   std::string source;  // citation or the command that produced the set
+  // The Eq. 17 form the set's b law is a rate for (coefficient file key
+  // "contact_height_shape"; exponential when the file has none, as the
+  // published one). Predictions use it unless told otherwise.
+  ContactHeightShape contact_height_shape = ContactHeightShape::kExponential;
+  // Whether the file stated it (a file without the key makes no claim, so a
+  // --contact-height differing from it is not warned about).
+  bool contact_height_shape_stated = false;
   // What the set may be used for: the published set is for design; a refit
   // carries its recalibration's verdict (predict and check warn when not).
   struct Fitness {

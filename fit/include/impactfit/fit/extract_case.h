@@ -4,7 +4,8 @@
 // post-peak window), then the per-case model fit (decay_fit.h, FitCaseModel)
 // that defines T, u_r, the phase t_p* (hence the c_n sample) and c1, c2 as
 // the parameters of the loading function's own terms. b = beta T is then
-// expressed with the model's T. When a quantity the model fit holds is
+// expressed with the model's T (b = beta t_bar instead where the options'
+// contact_height_shape is kPerTBar: the same h(t), b per unit t_bar). When a quantity the model fit holds is
 // missing (e.g. no h(t) channel, so no h_res* or growth rate), T stays the
 // window fit's and the phase, c1 and c2 are left Missing with the reason.
 #pragma once

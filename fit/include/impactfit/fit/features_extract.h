@@ -195,6 +195,10 @@ struct FeatureExtractionOptions {
   double rest_window_fraction = 0.2;        // window when t_rest is unknown, (0, 1)
   int min_rest_window_samples = 20;         // >= 5
   double rest_drift_tolerance = 0.02;       // relative drift allowed over the window, >= 0
+  // The Eq. 17 form the feature b is a rate for (ExtractCaseFeatures): b =
+  // beta T for the exponential and hyperbolic forms, b = beta t_bar (Eq. 2)
+  // for kPerTBar, missing there at alpha0 = 90 deg (t_bar = 0).
+  ContactHeightShape contact_height_shape = ContactHeightShape::kExponential;
 
   // "field = value; must be ..." for each violated rule.
   std::vector<std::string> Validate() const;

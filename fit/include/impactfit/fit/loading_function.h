@@ -16,9 +16,13 @@
 // default shape is OUR RECONSTRUCTION (docs/model.md §6):
 //   h* = t*/t_bar*                                   for t* <  t_bar*,
 //   h* = h_res* - (h_res* - 1) exp(-b (t* - t_bar*)) for t* >= t_bar*,
-// continuous at t_bar* (h* = 1) and tending to h_res*. A hyperbolic
-// alternative 1 + (h_res* - 1) b tau/(1 + b tau) is selectable so that fits
-// can say which shape the data prefer. Where h_res* < 1 (the mass stops
+// continuous at t_bar* (h* = 1) and tending to h_res*. Two alternatives are
+// selectable (ContactHeightShape, coefficients.h): the hyperbolic
+// 1 + (h_res* - 1) b tau/(1 + b tau), and the per-t_bar form
+//   h* = h_res* - (h_res* - 1) exp(-b (t*/t_bar* - 1))  for t* >= t_bar*,
+// where b is a rate per unit t_bar (the reading DEM records favour for the
+// published b law, docs/model.md §6); it is undefined at alpha0 = 90 deg
+// (t_bar = 0), reported as a status. Where h_res* < 1 (the mass stops
 // before its front flattens) h* rises linearly to h_res* and stays there.
 //
 // Hard cases handled here (each has a test):
@@ -70,9 +74,9 @@ struct ImpactCase {
   std::vector<std::string> Validate() const;
 };
 
-enum class ContactHeightShape { kExponential, kHyperbolic };
-
-enum class TermsStatus { kOk, kHresUndefined, kNonPositivePeriod, kNoDecay };
+// kTBarZero: the per-t_bar contact height (ContactHeightShape::kPerTBar)
+// at t_bar = 0 (alpha0 = 90 deg), where it is undefined.
+enum class TermsStatus { kOk, kHresUndefined, kNonPositivePeriod, kNoDecay, kTBarZero };
 
 // Every intermediate quantity of the function for one case.
 template <typename T>
@@ -107,6 +111,7 @@ TermsStatus ComputeTerms(const ImpactCase& c, const T* coef, const MaterialConst
   const auto k = [coef](Coef id) -> const T& { return coef[Index(id)]; };
   t.shape = shape;
   t.fr0 = c.Froude();
+  if (shape == ContactHeightShape::kPerTBar && !(c.TBar_s() > 0.0)) return TermsStatus::kTBarZero;
   const double u_m = m.UmAt(c.n0);
   t.fr_um = u_m / std::sqrt(c.g_m_per_s2 * c.h0_m);
   t.psi0 = c.n0 - m.n_cr;
@@ -148,6 +153,8 @@ T ContactHeightStar(const S& t_star, const LoadingTerms<T>& p) {
     const T bt = p.b * tau;
     return 1.0 + (p.h_res_star - 1.0) * bt / (1.0 + bt);
   }
+  if (p.shape == ContactHeightShape::kPerTBar)  // b per unit t_bar; t_bar* > 0 (ComputeTerms)
+    return p.h_res_star - (p.h_res_star - 1.0) * exp(-p.b * (t_star / p.t_bar_star - 1.0));
   return p.h_res_star - (p.h_res_star - 1.0) * exp(-p.b * tau);
 }
 
@@ -206,9 +213,11 @@ struct PredictionSummary {
 class LoadingFunction {
  public:
   // Throws InputError (naming the inputs) when the function is undefined for
-  // this case: invalid inputs, Fr0^2 + a1 <= 0, u_r <= 0, c1 or c2 <= 0.
+  // this case: invalid inputs, Fr0^2 + a1 <= 0, u_r <= 0, c1 or c2 <= 0,
+  // alpha0 = 90 deg with the per-t_bar contact height. Without `shape`, the
+  // set's contact_height_shape (exponential for the published set).
   LoadingFunction(const ImpactCase& c, const CoefficientSet& coefficients,
-                  ContactHeightShape shape = ContactHeightShape::kExponential);
+                  std::optional<ContactHeightShape> shape = std::nullopt);
 
   const ImpactCase& impact_case() const { return case_; }
   const LoadingTerms<double>& terms() const { return terms_; }
@@ -221,7 +230,8 @@ class LoadingFunction {
   // Default end time: the curve has settled when the decay function has
   // fallen below 1e-3 and the contact height is within 1e-3 of its growth to
   // h_res*:  t_end = T max[(ln 1000/c2)^(1/c1), t_bar* + ln 1000/b]; where
-  // h_res* <= 1 the second term is the end of the linear rise, h_res* t_bar*.
+  // h_res* <= 1 the second term is the end of the linear rise, h_res* t_bar*;
+  // with the per-t_bar form it is t_bar* (1 + ln 1000/b).
   double SettleTime_s() const;
 
   // Samples f at t = 0, dt, ..., up to and including t_end (n = floor(t_end/dt
@@ -249,5 +259,9 @@ class LoadingFunction {
 // Number of samples Sample() produces; throws InputError past kMaxSamples.
 inline constexpr std::size_t kMaxCurveSamples = 50'000'000;
 std::size_t CurveSampleCount(double t_end_s, double dt_s);
+
+// The one message for TermsStatus::kTBarZero: "alpha0 = 90: must be in
+// (0, 90) deg for the contact height tbar (...)".
+std::string TBarZeroMessage(double alpha0_deg);
 
 }  // namespace impactfit::fit
