@@ -28,7 +28,7 @@ int RunCheck(const CheckConfig& cfg) {
   if (shape == fit::ContactHeightShape::kPerTBar) {
     // b per unit t_bar: the function is undefined where t_bar = 0.
     const bool ok = rc.impact.alpha0_deg < 90.0;
-    r.conditions.push_back({"contact height tbar", "alpha0 < 90 deg", rc.impact.alpha0_deg,
+    r.conditions.push_back({"Eq. 17 tbar", "alpha0 < 90 deg", rc.impact.alpha0_deg,
                             "< 90 deg", ok ? fit::ConditionStatus::kPass : fit::ConditionStatus::kFail,
                             "Eq. 17 per unit t_bar; t_bar = 0 at alpha0 = 90 (Eq. 2)"});
   }

@@ -211,6 +211,29 @@ TEST_F(Cli, SynthesizeFitPredictChain) {
   EXPECT_NEAR(nlohmann::json::parse(p.out)["f_res_kN_per_m"].get<double>(), 345.8, 20.0);
 }
 
+// fit --contact-height tbar writes the form into the coefficient file, and
+// predict then uses it without being told.
+TEST_F(Cli, FitWritesItsContactHeight) {
+  const std::string features = (dir_ / "syn.csv").string();
+  const std::string coeffs = (dir_ / "fitted.json").string();
+  ASSERT_EQ(Run("synthesize -o " + features + " --seed 5").code, 0);
+  const Result fit = Run("fit " + features + " --include-outside --contact-height tbar -o " + coeffs);
+  ASSERT_EQ(fit.code, 0) << fit.err;
+  {
+    std::ifstream in(coeffs);
+    EXPECT_EQ(nlohmann::json::parse(in)["contact_height_shape"], "tbar");
+  }
+  const Result p = Run("predict --case T01 --json --coeffs " + coeffs);
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(nlohmann::json::parse(p.out)["contact_height_shape"].get<std::string>().rfind("tbar", 0),
+            0u);
+  const std::string plain = (dir_ / "plain.json").string();
+  ASSERT_EQ(Run("fit " + features + " --include-outside -o " + plain).code, 0);
+  std::ifstream in(plain);
+  EXPECT_EQ(nlohmann::json::parse(in)["contact_height_shape"], "exponential");
+  ExpectErrorLines(Run("fit " + features + " --contact-height hyperbolic"), "--contact-height");
+}
+
 TEST_F(Cli, SingleInclinationDesignCannotIdentifyA2) {
   const std::string features = (dir_ / "syn.csv").string();
   const std::string coeffs = (dir_ / "b.json").string();
