@@ -59,7 +59,7 @@ if(IMPACTFIT_BUILD_TESTS)
   endif()
 endif()
 # Notebooks (notebooks/README.md): `cmake --build build --target notebooks` builds their
-# inputs with the quick preset if missing and executes them headless (HTML and PNG
+# inputs from the bundled records if missing and executes them headless (HTML and PNG
 # under build/notebooks/); needs the Debian python3-* and jupyter-nbconvert packages.
 add_custom_target(notebooks
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/notebooks/run.sh" --build-dir "${CMAKE_BINARY_DIR}"

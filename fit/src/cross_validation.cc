@@ -23,7 +23,8 @@ std::optional<CurveComparison> Compare(const CaseFeatures& c, const CaseRecord& 
     if (c.f_res_kN_per_m.usable()) f_res = c.f_res_kN_per_m.value;
     return CompareWithRecord(lf, rec.t_s, rec.f_kN_per_m, f_res);
   } catch (const InputError& e) {
-    *note += (note->empty() ? "" : "; ") + std::string(e.what());
+    if (note->find(e.what()) == std::string::npos)  // the same reason once, not per set
+      *note += (note->empty() ? "" : "; ") + std::string(e.what());
     return std::nullopt;
   }
 }

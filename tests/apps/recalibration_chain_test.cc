@@ -198,6 +198,11 @@ TEST_P(RecalibrationChain, OnePercentNoiseGivesThePublishedLawsWithinTheirInterv
   }
 }
 
+// One source, two executables (tests/apps/CMakeLists.txt): the default
+// estimator's chain is fast enough for every build, sanitizers included;
+// the per-case decay route and the global fit (minutes under ASan) carry
+// the label slow.
+#ifdef IMPACTFIT_CHAIN_SLOW
 // The global fit (recalibrate's result) recovers the published
 // coefficients from the in-domain records too, started 3 % off every law
 // the curves inform (the k_res* breakpoint is held). It is a refinement of
@@ -245,10 +250,12 @@ TEST(RecalibrationChainGlobal, StartedOffTheGlobalFitReturnsThePublishedCoeffici
   ASSERT_TRUE(g.std_errors.has_value()) << g.covariance_error;
 }
 
-INSTANTIATE_TEST_SUITE_P(DecayLaws, RecalibrationChain, ::testing::Values(true, false),
-                         [](const ::testing::TestParamInfo<bool>& p) {
-                           return std::string(p.param ? "FromCurves" : "FromFeatures");
-                         });
+INSTANTIATE_TEST_SUITE_P(DecayLaws, RecalibrationChain, ::testing::Values(false),
+                         [](const ::testing::TestParamInfo<bool>&) { return std::string("FromFeatures"); });
+#else
+INSTANTIATE_TEST_SUITE_P(DecayLaws, RecalibrationChain, ::testing::Values(true),
+                         [](const ::testing::TestParamInfo<bool>&) { return std::string("FromCurves"); });
+#endif
 
 }  // namespace
 }  // namespace impactfit
