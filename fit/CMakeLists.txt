@@ -2,6 +2,7 @@
 # and Ceres fits. Knows nothing of particles or file formats.
 # Ceres is included by law_fits.cc and decay_fit.cc only (slow headers).
 add_library(impactfit_fit
+  src/clustered_covariance.cc
   src/coefficients.cc
   src/cross_validation.cc
   src/decay_batch.cc

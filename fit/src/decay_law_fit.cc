@@ -10,8 +10,9 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/fit/loading_function.h"
-#include "peak_measure.h"
 #include "impactfit/fit/student_t.h"
+#include "clustered_covariance.h"
+#include "peak_measure.h"
 
 namespace impactfit::fit {
 namespace {
@@ -82,29 +83,15 @@ std::optional<CurveCase> MakeCase(const CaseFeatures& f, const CaseRecord& rec,
   const double duration = rec.t_s.back() - rec.t_s.front();
   if (!(duration > 0)) return std::nullopt;
   const double dt = duration / static_cast<double>(n - 1);
-  const double u_m = c.material.UmAt(c.impact.n0);
-  c.window_s = std::max(0.5 * c.impact.h0_m / u_m, 3.0 * dt);
+  c.window_s = internal::PeakWindow_s(c.impact.h0_m, c.material.UmAt(c.impact.n0), dt);
   std::vector<double> fs(n);
   for (std::size_t i = 0; i < n; ++i) fs[i] = rec.f_kN_per_m[i] / c.force_scale_kN_per_m;
-  // The record's averaged peak and where it lies.
-  double peak = -std::numeric_limits<double>::infinity(), t_peak = 0;
-  {
-    double sum = 0;
-    std::size_t lo = 0, hi = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      while (hi < n && rec.t_s[hi] <= rec.t_s[i] + 0.5 * c.window_s) sum += fs[hi++];
-      while (rec.t_s[lo] < rec.t_s[i] - 0.5 * c.window_s) sum -= fs[lo++];
-      const double mean = sum / static_cast<double>(hi - lo);
-      if (mean > peak) {
-        peak = mean;
-        t_peak = rec.t_s[i];
-      }
-    }
-  }
+  const internal::WindowPeak rec_peak = internal::LargestWindowMean(rec.t_s, fs.data(), n, c.window_s);
+  const double peak = rec_peak.value;
   if (!(peak > 0)) return std::nullopt;
-  // All samples over the impact (to t_bar + 3 T, and past the record's
-  // peak), every s-th after it.
-  const double t_full = std::max(c.impact.TBar_s() + 3.0 * terms.period_s, t_peak + c.window_s);
+  // All samples over the impact, every s-th after it.
+  const double t_full =
+      internal::ImpactPhaseEnd_s(c.impact.TBar_s(), terms.period_s, rec_peak.t_s, c.window_s);
   std::size_t full = 0;
   while (full < n && rec.t_s[full] <= t_full) ++full;
   const std::size_t rest = n - full;
@@ -137,6 +124,12 @@ void FitDecayLawsToCurves(const std::vector<CaseFeatures>& cases,
     for (auto& m : options.Validate()) v.Add(std::move(m));
     v.ThrowIfAny();
   }
+  LawFitResult* laws[2] = {nullptr, nullptr};
+  for (auto& l : fit->laws) {
+    if (l.law == "c1") laws[0] = &l;
+    if (l.law == "c2") laws[1] = &l;
+  }
+  if (!laws[0] || !laws[1]) return;  // not requested
   const CoefficientSet staged = FittedCoefficientSet(*fit, start, cases, "staged");
 
   std::vector<CurveCase> used;
@@ -148,12 +141,6 @@ void FitDecayLawsToCurves(const std::vector<CaseFeatures>& cases,
     if (auto c = MakeCase(cases[i], records[i], staged, options.decay_peak_weight)) used.push_back(std::move(*c));
   }
 
-  LawFitResult* laws[2] = {nullptr, nullptr};
-  for (auto& l : fit->laws) {
-    if (l.law == "c1") laws[0] = &l;
-    if (l.law == "c2") laws[1] = &l;
-  }
-  if (!laws[0] || !laws[1]) return;  // not requested
   const int K = static_cast<int>(used.size());
   if (K <= kP + 1) return;  // too few curves: the feature-based laws stay
 
@@ -192,43 +179,21 @@ void FitDecayLawsToCurves(const std::vector<CaseFeatures>& cases,
   ceres::Solve(so, &problem, &summary);
   const bool converged = summary.termination_type == ceres::CONVERGENCE;
 
-  // Case-clustered sandwich covariance.
-  Eigen::Matrix<double, kP, kP> bread = Eigen::Matrix<double, kP, kP>::Zero();
-  Eigen::Matrix<double, kP, kP> meat = Eigen::Matrix<double, kP, kP>::Zero();
-  bool evaluated = converged;
-  for (std::size_t k = 0; k < costs.size() && evaluated; ++k) {
-    const int m = costs[k]->num_residuals();
-    std::vector<double> r(static_cast<std::size_t>(m));
-    std::vector<double> j(static_cast<std::size_t>(m) * kP);
-    const double* p[1] = {x.data()};
-    double* jac[1] = {j.data()};
-    if (!costs[k]->Evaluate(p, r.data(), jac)) {
-      evaluated = false;
-      break;
-    }
-    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, kP, Eigen::RowMajor>> J(j.data(), m, kP);
-    const Eigen::Map<const Eigen::VectorXd> R(r.data(), m);
-    bread += J.transpose() * J;
-    const Eigen::Matrix<double, kP, 1> g = J.transpose() * R;
-    meat += g * g.transpose();
-  }
   std::string reason;
-  Eigen::Matrix<double, kP, kP> cov = Eigen::Matrix<double, kP, kP>::Zero();
+  Eigen::MatrixXd cov;
   if (!converged) {
     reason = "the fit of the decay laws to the curves did not converge (" +
              std::string(ceres::TerminationTypeToString(summary.termination_type)) + "): " +
              summary.message;
-  } else if (!evaluated) {
-    reason = "the decay laws' Jacobian could not be evaluated at the optimum";
   } else {
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kP, kP>> eig(bread);
-    const double lmax = eig.eigenvalues().maxCoeff(), lmin = eig.eigenvalues().minCoeff();
-    if (!(lmax > 0) || !(lmin / lmax >= options.min_reciprocal_condition_number)) {
+    const internal::ClusteredCovariance cc = internal::CaseClusteredCovariance(
+        costs, x.data(), kP, {0, 1, 2, 3, 4, 5}, options.min_reciprocal_condition_number);
+    if (cc.status == internal::ClusteredStatus::kNotEvaluated)
+      reason = "the decay laws' Jacobian could not be evaluated at the optimum";
+    else if (cc.status != internal::ClusteredStatus::kOk)
       reason = "rank-deficient Jacobian: the curves do not identify the six decay coefficients";
-    } else {
-      const Eigen::Matrix<double, kP, kP> inv = bread.inverse();
-      cov = inv * meat * inv * (static_cast<double>(K) / static_cast<double>(K - kP));
-    }
+    else
+      cov = cc.cov;
   }
 
   fit->cross_covariance.erase(

@@ -2,7 +2,6 @@
 
 #include <ceres/ceres.h>
 
-#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +10,7 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/fit/student_t.h"
+#include "clustered_covariance.h"
 #include "peak_measure.h"
 
 namespace impactfit::fit {
@@ -132,27 +132,22 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
     // more with weight options.peak_weight, as the decay laws' curve fit.
     const std::size_t n = c.t_s.size();
     const double dt = (c.t_s.back() - c.t_s.front()) / static_cast<double>(n - 1);
-    functor->window_s = std::max(0.5 * c.impact.h0_m / m.UmAt(c.impact.n0), 3.0 * dt);
-    double peak = -std::numeric_limits<double>::infinity(), t_peak = 0;
+    functor->window_s = internal::PeakWindow_s(c.impact.h0_m, m.UmAt(c.impact.n0), dt);
+    std::vector<double> fs(n);
+    for (std::size_t i = 0; i < n; ++i) fs[i] = c.f_kN_per_m[i] / functor->force_scale_kN_per_m;
+    const internal::WindowPeak rec_peak = internal::LargestWindowMean(c.t_s, fs.data(), n, functor->window_s);
+    const double peak = rec_peak.value;
     {
-      std::vector<double> fs(n);
-      for (std::size_t i = 0; i < n; ++i) fs[i] = c.f_kN_per_m[i] / functor->force_scale_kN_per_m;
-      const std::vector<double> means = internal::WindowMeans(c.t_s, fs.data(), n, functor->window_s);
-      for (std::size_t i = 0; i < n; ++i)
-        if (means[i] > peak) {
-          peak = means[i];
-          t_peak = c.t_s[i];
-        }
       LoadingTerms<double> terms;
-      double t_cut = t_peak + functor->window_s;
+      double t_cut = rec_peak.t_s + functor->window_s;
       if (ComputeTerms(c.impact, start.values.data(), m, start.contact_height_shape, &terms) ==
           TermsStatus::kOk)
-        t_cut = std::max(t_cut, c.impact.TBar_s() + 3.0 * terms.period_s);
+        t_cut = internal::ImpactPhaseEnd_s(c.impact.TBar_s(), terms.period_s, rec_peak.t_s,
+                                           functor->window_s);
       while (functor->full < n && c.t_s[functor->full] <= t_cut) ++functor->full;
       functor->t_full.assign(c.t_s.begin(), c.t_s.begin() + static_cast<std::ptrdiff_t>(functor->full));
-      std::vector<double> head(fs.begin(), fs.begin() + static_cast<std::ptrdiff_t>(functor->full));
-      functor->peak_star = internal::SplitPeak(functor->t_full, head.data(), functor->full,
-                                               functor->window_s);
+      functor->peak_star =
+          internal::SplitPeak(functor->t_full, fs.data(), functor->full, functor->window_s);
     }
     const double f_scale = peak > 0 ? peak : 1.0;
     functor->wf = c.weight / (f_scale * std::sqrt(static_cast<double>(n)));
@@ -197,61 +192,41 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
   out.values = x;
   out.rms_nrmse_final = RmsNrmse(cases, x.data(), start.material, start.contact_height_shape);
   if (options.compute_covariance && out.converged) {
-    // Case-clustered sandwich covariance: the residuals of one record are
-    // strongly correlated, so each case, not each sample, is one
-    // independent unit; scaled by K/(K - p).
     constexpr int N = static_cast<int>(kNumCoefficients);
     std::vector<int> free;
     for (int k = 0; k < N; ++k)
       if (!std::binary_search(held.begin(), held.end(), k)) free.push_back(k);
     const int P = static_cast<int>(free.size());
-    const int K = out.cases;
-    Eigen::MatrixXd bread = Eigen::MatrixXd::Zero(P, P), meat = Eigen::MatrixXd::Zero(P, P);
-    bool evaluated = true;
-    for (ceres::CostFunction* cost : costs) {
-      const int m = cost->num_residuals();
-      std::vector<double> r(static_cast<std::size_t>(m)), j(static_cast<std::size_t>(m) * N);
-      const double* p[1] = {x.data()};
-      double* jac[1] = {j.data()};
-      if (!cost->Evaluate(p, r.data(), jac)) {
-        evaluated = false;
+    const internal::ClusteredCovariance cc =
+        internal::CaseClusteredCovariance(costs, x.data(), N, free, 1e-14);
+    switch (cc.status) {
+      case internal::ClusteredStatus::kTooFewCases:
+        out.covariance_error = "not identifiable: " + std::to_string(out.cases) + " cases for " +
+                               std::to_string(P) +
+                               " free coefficients (the covariance counts cases)";
+        break;
+      case internal::ClusteredStatus::kNotEvaluated:
+        out.covariance_error = "the Jacobian could not be evaluated at the optimum";
+        break;
+      case internal::ClusteredStatus::kRankDeficient:
+        out.covariance_error =
+            "not identifiable jointly: the Jacobian of the free coefficients is rank-deficient for "
+            "these cases (e.g. without h(t), h_res* and k_res* trade off in f_res*)";
+        break;
+      case internal::ClusteredStatus::kOk: {
+        std::array<double, kNumCoefficients> se{};  // 0 for the held coefficients
+        out.covariance.assign(kNumCoefficients * kNumCoefficients, 0.0);
+        for (int a = 0; a < P; ++a) {
+          const auto fa = static_cast<std::size_t>(free[static_cast<std::size_t>(a)]);
+          se[fa] = std::sqrt(std::max(0.0, cc.cov(a, a)));
+          for (int c = 0; c < P; ++c)
+            out.covariance[fa * kNumCoefficients +
+                           static_cast<std::size_t>(free[static_cast<std::size_t>(c)])] = cc.cov(a, c);
+        }
+        out.std_errors = se;
+        out.held = options.held;
         break;
       }
-      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Jall(
-          j.data(), m, N);
-      Eigen::MatrixXd J(m, P);
-      for (int c = 0; c < P; ++c) J.col(c) = Jall.col(free[static_cast<std::size_t>(c)]);
-      const Eigen::Map<const Eigen::VectorXd> R(r.data(), m);
-      bread += J.transpose() * J;
-      const Eigen::VectorXd g = J.transpose() * R;
-      meat += g * g.transpose();
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(bread);
-    const double lmax = evaluated ? eig.eigenvalues().maxCoeff() : 0.0;
-    const double lmin = evaluated ? eig.eigenvalues().minCoeff() : 0.0;
-    if (K <= P) {
-      out.covariance_error = "not identifiable: " + std::to_string(K) + " cases for " +
-                             std::to_string(P) + " free coefficients (the covariance counts cases)";
-    } else if (!evaluated) {
-      out.covariance_error = "the Jacobian could not be evaluated at the optimum";
-    } else if (!(lmax > 0) || !(lmin / lmax >= 1e-14)) {
-      out.covariance_error =
-          "not identifiable jointly: the Jacobian of the free coefficients is rank-deficient for "
-          "these cases (e.g. without h(t), h_res* and k_res* trade off in f_res*)";
-    } else {
-      const Eigen::MatrixXd inv = bread.inverse();
-      const Eigen::MatrixXd cov = inv * meat * inv * (static_cast<double>(K) / (K - P));
-      std::array<double, kNumCoefficients> se{};  // 0 for the held coefficients
-      out.covariance.assign(kNumCoefficients * kNumCoefficients, 0.0);
-      for (int a = 0; a < P; ++a) {
-        const auto fa = static_cast<std::size_t>(free[static_cast<std::size_t>(a)]);
-        se[fa] = std::sqrt(std::max(0.0, cov(a, a)));
-        for (int c = 0; c < P; ++c)
-          out.covariance[fa * kNumCoefficients + static_cast<std::size_t>(free[static_cast<std::size_t>(c)])] =
-              cov(a, c);
-      }
-      out.std_errors = se;
-      out.held = options.held;
     }
   }
   return out;

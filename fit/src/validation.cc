@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "impactfit/core/error.h"
+#include "peak_measure.h"
 
 namespace impactfit::fit {
 
@@ -51,25 +52,11 @@ CurveComparison CompareWithRecord(const LoadingFunction& lf, std::span<const dou
     const double h0 = lf.impact_case().h0_m;
     const double u_m = lf.terms().fr_um * std::sqrt(lf.impact_case().g_m_per_s2 * h0);
     const double spacing = (t_s.back() - t_s.front()) / static_cast<double>(t_s.size() - 1);
-    const double w = std::max(0.5 * h0 / u_m, 3.0 * spacing);
-    double best_meas = -std::numeric_limits<double>::infinity(), best_pred = best_meas;
-    double sum_meas = 0, sum_pred = 0;
+    const double w = internal::PeakWindow_s(h0, u_m, spacing);
     std::vector<double> pred(t_s.size());
     for (std::size_t i = 0; i < t_s.size(); ++i) pred[i] = lf.ForceAt_kN_per_m(t_s[i]);
-    std::size_t lo = 0, hi = 0;  // window [lo, hi)
-    for (std::size_t i = 0; i < t_s.size(); ++i) {
-      while (hi < t_s.size() && t_s[hi] <= t_s[i] + 0.5 * w) {
-        sum_meas += f_kN_per_m[hi];
-        sum_pred += pred[hi++];
-      }
-      while (t_s[lo] < t_s[i] - 0.5 * w) {
-        sum_meas -= f_kN_per_m[lo];
-        sum_pred -= pred[lo++];
-      }
-      const double k = static_cast<double>(hi - lo);
-      best_meas = std::max(best_meas, sum_meas / k);
-      best_pred = std::max(best_pred, sum_pred / k);
-    }
+    const double best_meas = internal::LargestWindowMean(t_s, f_kN_per_m.data(), t_s.size(), w).value;
+    const double best_pred = internal::LargestWindowMean(t_s, pred.data(), t_s.size(), w).value;
     if (best_meas > 0.0) {
       c.measured_peak_kN_per_m = best_meas;
       c.predicted_peak_kN_per_m = best_pred;
