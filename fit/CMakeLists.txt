@@ -8,6 +8,7 @@ add_library(impactfit_fit
   src/decay_batch.cc
   src/decay_fit.cc
   src/decay_law_fit.cc
+  src/design.cc
   src/features.cc
   src/extract_case.cc
   src/features_extract.cc
