@@ -1,7 +1,7 @@
 # apps: the `impactfit` CLI, thin glue over dem, fit and data.
 add_library(impactfit_cli STATIC case_options.cc report.cc predict.cc check.cc ingest.cc fit_command.cc feature_sources.cc synthesize.cc extract.cc validate.cc
   simulation.cc sim_options.cc simulate.cc export.cc campaign.cc campaign_run.cc campaign_plan.cc campaign_schedule.cc
-  confined_run.cc wave_speed.cc recalibrate.cc recalibration_report.cc bundle.cc)
+  confined_run.cc wave_speed.cc recalibrate.cc recalibration_report.cc bundle.cc design.cc)
 # The MPI runner of `campaign --mpi` only when MPI was found; a stub otherwise.
 # An object library, so that only campaign_mpi.cc sees MPI's headers and flags.
 if(MPI_C_FOUND)

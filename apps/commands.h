@@ -22,5 +22,6 @@ void AddCampaignCommand(CLI::App& app, Runner* runner);
 void AddWaveSpeedCommand(CLI::App& app, Runner* runner);
 void AddRecalibrateCommand(CLI::App& app, Runner* runner);
 void AddBundleCommand(CLI::App& app, Runner* runner);
+void AddDesignCommand(CLI::App& app, Runner* runner);
 
 }  // namespace impactfit::apps

@@ -40,6 +40,7 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddWaveSpeedCommand(app, &runner);
     impactfit::apps::AddRecalibrateCommand(app, &runner);
     impactfit::apps::AddBundleCommand(app, &runner);
+    impactfit::apps::AddDesignCommand(app, &runner);
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

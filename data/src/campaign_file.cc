@@ -1,6 +1,10 @@
 #include "impactfit/data/campaign_file.h"
 
+#include <charconv>
+#include <set>
+
 #include "impactfit/core/error.h"
+#include "impactfit/data/atomic_file.h"
 #include "impactfit/data/text_table.h"
 
 namespace impactfit::data {
@@ -47,6 +51,47 @@ std::vector<CampaignCase> ReadCampaign(const std::filesystem::path& path) {
                  cases.push_back(std::move(c));
                });
   return cases;
+}
+
+std::string ShortestNumber(double x) {
+  char b[64];
+  const auto r = std::to_chars(b, b + sizeof b, x);
+  return std::string(b, r.ptr);
+}
+
+void WriteCampaign(const std::filesystem::path& path, const std::vector<CampaignCase>& cases,
+                   const std::vector<std::string>& comments, const CampaignExtraColumns& extra) {
+  if (!extra.names.empty() && extra.cells.size() != cases.size())
+    throw InputError("campaign file " + path.string() + ": " + std::to_string(extra.cells.size()) +
+                     " rows of extra cells for " + std::to_string(cases.size()) + " cases");
+  std::set<std::string> ids;
+  for (const CampaignCase& c : cases) {
+    if (const std::string why = CaseIdProblem(c.id); !why.empty())
+      throw InputError("campaign file " + path.string() + ": case id \"" + c.id + "\": " + why);
+    if (!ids.insert(c.id).second)
+      throw InputError("campaign file " + path.string() + ": duplicate case id \"" + c.id + "\"");
+  }
+  AtomicTextFile file(path);
+  std::ostream& out = file.stream();
+  for (const std::string& line : comments) out << "# " << line << '\n';
+  out << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag";
+  for (const std::string& n : extra.names) out << ',' << n;
+  out << '\n';
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const CampaignCase& c = cases[i];
+    out << c.id << ',' << c.group << ',' << ShortestNumber(c.h0_m) << ','
+        << ShortestNumber(c.alpha0_deg) << ',' << ShortestNumber(c.L_m) << ','
+        << ShortestNumber(c.n0) << ',' << ShortestNumber(c.u0_m_per_s) << ',' << c.tag;
+    if (!extra.names.empty()) {
+      if (extra.cells[i].size() != extra.names.size())
+        throw InputError("campaign file " + path.string() + ": case " + c.id + " has " +
+                         std::to_string(extra.cells[i].size()) + " extra cells for " +
+                         std::to_string(extra.names.size()) + " columns");
+      for (const std::string& cell : extra.cells[i]) out << ',' << cell;
+    }
+    out << '\n';
+  }
+  file.Commit();
 }
 
 const CampaignCase& FindCase(const std::vector<CampaignCase>& cases, const std::string& id_or_tag,

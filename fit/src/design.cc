@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <set>
@@ -463,7 +465,10 @@ std::vector<ImpactCase> SpaceFillingCases(const DesignDomain& domain, int count,
     if (q < r.lo) q += step;
     if (q > r.hi) q -= step;
     if (q < r.lo || r.hi - r.lo < step) q = 0.5 * (r.lo + r.hi);
-    return q;
+    // The decimal the step shows (2.9, not 2.9000000000000004).
+    char text[32];
+    std::snprintf(text, sizeof text, "%.10g", q);
+    return std::strtod(text, nullptr);
   };
   std::vector<ImpactCase> out;
   std::set<std::tuple<long long, long long, long long, long long, long long>> seen;

@@ -142,6 +142,28 @@ TEST(Design, ProposedCasesShrinkTheIntervalsMoreThanRandomOnes) {
   EXPECT_GE(identified_design, identified_random);
 }
 
+TEST(Design, NoiseCalibrationRecoversTheNoiseOfTheData) {
+  // Synthetic features with 2 % relative noise (h_res*, k_res*, u_r), 3 % (b)
+  // and 0.02 absolute (c_n, c1, c2), fitted over 60 space-filling cases: the
+  // noise the model calibrates against the fit's covariance is the data's.
+  // One fit's sigma has a relative sd of about 1/sqrt(2 x 58) = 9 %; the
+  // mean over 8 seeds about 3 %, so 10 % is three of its sd.
+  constexpr int kSeeds = 8;
+  const std::vector<ImpactCase> cases = SpaceFillingCases(PaperDomain(), 60, 9, PaperValidity());
+  const std::array<double, 7> truth = {0.02, 0.02, 0.02, 0.03, 0.02, 0.02, 0.02};
+  std::array<double, 7> mean{};
+  for (std::uint64_t s = 1; s <= kSeeds; ++s) {
+    const std::vector<CaseFeatures> f = Features(cases, 40 + s);
+    CoefficientSet set = FittedCoefficientSet(Fit(f), Published(), f, "synthetic");
+    set.domain = Published().domain;
+    DesignOptions o;
+    o.count = 1;
+    const DesignResult d = ProposeDesign(set, f, {{"X", cases.front(), 1.0}}, o);
+    for (std::size_t l = 0; l < 7; ++l) mean[l] += d.law_noise[l] / truth[l] / kSeeds;
+  }
+  for (std::size_t l = 0; l < 7; ++l) EXPECT_NEAR(mean[l], 1.0, 0.1) << LawNames()[l];
+}
+
 TEST(Design, PredictedWidthsFollowTheRefit) {
   // The information model's predicted widths after adding the proposed
   // cases against the widths a refit with those cases gives.

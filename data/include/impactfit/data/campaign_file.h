@@ -26,6 +26,25 @@ std::vector<CampaignCase> ReadCampaign(const std::filesystem::path& path);
 
 // Finds a case by row id or Table 3 tag; throws InputError listing what exists.
 // `option` names the option that gave the name, for the message.
+// Writes a campaign file that ReadCampaign (and so `impactfit campaign`)
+// reads back: '#' comment lines first (`comments`, one per line, without the
+// '#'), the header, one row per case; numbers as the shortest text that
+// reads back as the same double. `extra` adds columns after the eight of a
+// campaign (the reader ignores them): names, and per case one cell per name.
+// Through AtomicTextFile (whole or nothing). Throws InputError for a case id
+// that CaseIdProblem refuses, a duplicate id, or extra cells that do not
+// match the names.
+struct CampaignExtraColumns {
+  std::vector<std::string> names;
+  std::vector<std::vector<std::string>> cells;  // one row per case
+};
+void WriteCampaign(const std::filesystem::path& path, const std::vector<CampaignCase>& cases,
+                   const std::vector<std::string>& comments = {},
+                   const CampaignExtraColumns& extra = {});
+
+// The shortest decimal text that reads back as `x` (std::to_chars).
+std::string ShortestNumber(double x);
+
 const CampaignCase& FindCase(const std::vector<CampaignCase>& cases, const std::string& id_or_tag,
                              const std::filesystem::path& path, const std::string& option = "--case");
 
