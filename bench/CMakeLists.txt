@@ -33,3 +33,6 @@ impactfit_add_bench(resolution_study SOURCES resolution_study_main.cc
 # The machine's own 2-thread ceiling (trivially parallel work), to read
 # dem_bench's speed-up against.
 impactfit_add_bench(scaling_probe SOURCES scaling_probe.cc LIBS OpenMP::OpenMP_CXX)
+
+# The sequential design measured on DEM records (docs/design.md).
+impactfit_add_bench(design_study SOURCES design_study.cc LIBS impactfit_cli CLI11::CLI11)
