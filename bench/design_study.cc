@@ -151,53 +151,12 @@ std::pair<double, std::string> WorstRatio(const std::array<double, fit::kNumCoef
   return {worst, name};
 }
 
-// A space-filling seed in what the laws see, (Fr0, alpha0, n0), normalised
-// over the cases, chosen for little CPU: farthest-point selection where a
-// case's distance to the seed so far is divided by the square root of its
-// cost relative to the median cost, from the cheapest case.
+// The seed: fit::CheapSpaceFillingSeed over the cases with their recorded
+// cost.
 std::vector<std::size_t> SpaceFillingSeed(const Study& s, std::size_t k) {
-  const std::size_t n = s.cases.size();
-  std::vector<std::array<double, 3>> x(n);
-  std::array<double, 3> lo, hi;
-  lo.fill(kInf);
-  hi.fill(-kInf);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& c = s.cases[i].impact;
-    x[i] = {c.Froude(), c.alpha0_deg, c.n0};
-    for (std::size_t d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], x[i][d]);
-      hi[d] = std::max(hi[d], x[i][d]);
-    }
-  }
-  for (auto& p : x)
-    for (std::size_t d = 0; d < 3; ++d) p[d] = hi[d] > lo[d] ? (p[d] - lo[d]) / (hi[d] - lo[d]) : 0.5;
-  std::vector<double> cost = s.cpu_s;
-  std::vector<double> sorted = cost;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted[sorted.size() / 2];
-  const auto dist = [&x](std::size_t a, std::size_t b) {
-    double s2 = 0;
-    for (std::size_t d = 0; d < 3; ++d) s2 += (x[a][d] - x[b][d]) * (x[a][d] - x[b][d]);
-    return std::sqrt(s2);
-  };
-  std::vector<std::size_t> out = {static_cast<std::size_t>(
-      std::min_element(cost.begin(), cost.end()) - cost.begin())};
-  while (out.size() < std::min(k, n)) {
-    std::size_t pick = n;
-    double far = -1;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (std::find(out.begin(), out.end(), i) != out.end()) continue;
-      double m = kInf;
-      for (std::size_t j : out) m = std::min(m, dist(i, j));
-      m /= std::sqrt(cost[i] / median);
-      if (m > far) {
-        far = m;
-        pick = i;
-      }
-    }
-    out.push_back(pick);
-  }
-  return out;
+  std::vector<fit::DesignCandidate> c;
+  for (std::size_t i = 0; i < s.cases.size(); ++i) c.push_back({s.cases[i].id, s.cases[i].impact, s.cpu_s[i]});
+  return fit::CheapSpaceFillingSeed(c, k);
 }
 
 double Cpu(const Study& s, const std::vector<std::size_t>& chosen) {

@@ -492,4 +492,52 @@ std::vector<ImpactCase> SpaceFillingCases(const DesignDomain& domain, int count,
   return out;
 }
 
+std::vector<std::size_t> CheapSpaceFillingSeed(const std::vector<DesignCandidate>& candidates,
+                                               std::size_t k) {
+  const std::size_t n = candidates.size();
+  if (n == 0) return {};
+  std::vector<std::array<double, 3>> x(n);
+  std::array<double, 3> lo, hi;
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < n; ++i) {
+    const ImpactCase& c = candidates[i].impact;
+    x[i] = {c.Froude(), c.alpha0_deg, c.n0};
+    for (std::size_t d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], x[i][d]);
+      hi[d] = std::max(hi[d], x[i][d]);
+    }
+  }
+  for (auto& p : x)
+    for (std::size_t d = 0; d < 3; ++d) p[d] = hi[d] > lo[d] ? (p[d] - lo[d]) / (hi[d] - lo[d]) : 0.5;
+  std::vector<double> sorted;
+  for (const DesignCandidate& c : candidates) sorted.push_back(c.cpu_s);
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[n / 2] > 0 ? sorted[n / 2] : 1.0;
+  std::size_t first = 0;
+  for (std::size_t i = 1; i < n; ++i)
+    if (candidates[i].cpu_s < candidates[first].cpu_s) first = i;
+  std::vector<std::size_t> out = {first};
+  std::vector<double> nearest(n, std::numeric_limits<double>::infinity());
+  while (out.size() < std::min(k, n)) {
+    const std::size_t last = out.back();
+    std::size_t pick = n;
+    double far = -1;
+    for (std::size_t i = 0; i < n; ++i) {
+      double d2 = 0;
+      for (std::size_t d = 0; d < 3; ++d) d2 += (x[i][d] - x[last][d]) * (x[i][d] - x[last][d]);
+      nearest[i] = std::min(nearest[i], std::sqrt(d2));
+      if (std::find(out.begin(), out.end(), i) != out.end()) continue;
+      const double score = nearest[i] / std::sqrt(std::max(candidates[i].cpu_s, 1e-12) / median);
+      if (score > far) {
+        far = score;
+        pick = i;
+      }
+    }
+    if (pick == n) break;
+    out.push_back(pick);
+  }
+  return out;
+}
+
 }  // namespace impactfit::fit

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <map>
 #include <random>
+#include <set>
 #include <vector>
 
 #include "impactfit/core/error.h"
@@ -258,6 +259,42 @@ TEST(Design, UnknownCoefficientsDrawCasesThatIdentifyThem) {
   Seeded known = MakeSeed(4, 10, 300);
   const DesignResult k = ProposeDesign(known.current, known.seed_features, known.pool, o);
   EXPECT_FALSE(k.widths[kb].from_prior);
+}
+
+TEST(Design, SeedIsSpreadOverWhatTheLawsSeeAndCheap) {
+  // Candidates on a 3 x 3 x 2 grid of (Fr0 via u0, alpha0, n0), each at two
+  // costs: the seed takes the cheap copy of each point it picks, and its 6
+  // points span the grid's corners in alpha0 and u0.
+  std::vector<DesignCandidate> c;
+  for (double u0 : {2.0, 7.0, 12.0})
+    for (double a : {40.0, 65.0, 90.0})
+      for (double n0 : {0.40, 0.55})
+        for (double cost : {1.0, 9.0}) {
+          ImpactCase k;
+          k.h0_m = 3;
+          k.alpha0_deg = a;
+          k.u0_m_per_s = u0;
+          k.n0 = n0;
+          k.L_m = 60;
+          c.push_back({"", k, cost});
+        }
+  const std::vector<std::size_t> seed = CheapSpaceFillingSeed(c, 6);
+  ASSERT_EQ(seed.size(), 6u);
+  std::set<std::size_t> distinct(seed.begin(), seed.end());
+  EXPECT_EQ(distinct.size(), 6u);
+  double lo_a = 90, hi_a = 40, lo_u = 12, hi_u = 2;
+  for (std::size_t i : seed) {
+    EXPECT_EQ(c[i].cpu_s, 1.0);
+    lo_a = std::min(lo_a, c[i].impact.alpha0_deg);
+    hi_a = std::max(hi_a, c[i].impact.alpha0_deg);
+    lo_u = std::min(lo_u, c[i].impact.u0_m_per_s);
+    hi_u = std::max(hi_u, c[i].impact.u0_m_per_s);
+  }
+  EXPECT_EQ(lo_a, 40.0);
+  EXPECT_EQ(hi_a, 90.0);
+  EXPECT_EQ(lo_u, 2.0);
+  EXPECT_EQ(hi_u, 12.0);
+  EXPECT_EQ(CheapSpaceFillingSeed(c, 1000).size(), c.size());
 }
 
 TEST(Design, BadOptionsAreRefused) {

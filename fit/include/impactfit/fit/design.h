@@ -127,4 +127,13 @@ struct DesignDomain {
 std::vector<ImpactCase> SpaceFillingCases(const DesignDomain& domain, int count,
                                           std::uint64_t seed, const ValidityDomain& validity);
 
+// A seed design of k of the candidates, for a start without a covariance:
+// space-filling in what the laws see, (Fr0, alpha0, n0), normalised over the
+// candidates, and cheap: farthest-point selection from the cheapest
+// candidate, a candidate's distance to the cases chosen so far divided by
+// the square root of its cost over the median cost. Indices into
+// `candidates`, in the order chosen; all of them when k >= their count.
+std::vector<std::size_t> CheapSpaceFillingSeed(const std::vector<DesignCandidate>& candidates,
+                                               std::size_t k);
+
 }  // namespace impactfit::fit
