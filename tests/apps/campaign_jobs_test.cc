@@ -12,6 +12,7 @@
 #include "campaign_run.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/dataset.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::apps {
 namespace {
@@ -19,21 +20,15 @@ namespace fs = std::filesystem;
 
 int Cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
-class CampaignJobs : public ::testing::Test {
+class CampaignJobs : public test_support::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("impactfit_campaign_jobs_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     // Two tiny cases of different sizes (L 3 m and 6 m at D = 0.15 m).
     std::ofstream(dir_ / "c.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
                                      "S1,A,1,60,3,0.45,4,\n"
                                      "S2,A,1,60,6,0.45,4,\n";
   }
-  void TearDown() override { fs::remove_all(dir_); }
-
   CampaignConfig Config(const std::string& jobs, const std::string& out) const {
     CampaignConfig c;
     c.file = (dir_ / "c.csv").string();
@@ -45,7 +40,6 @@ class CampaignJobs : public ::testing::Test {
     c.run.um = "150";
     return c;
   }
-  fs::path dir_;
 };
 
 TEST_F(CampaignJobs, AutoRunsTheLargeCasesAloneOnAllCoresAndTheOthersOnePerCore) {

@@ -1,4 +1,5 @@
-// Runs the `impactfit` binary in a fresh temporary folder per test.
+// Runs the `impactfit` binary in a fresh temporary folder per test
+// (support/temp_dir.h: removed after the test unless IMPACTFIT_KEEP_TEST_DIRS).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -10,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "support/temp_dir.h"
+
 namespace impactfit::testing_cli {
 namespace fs = std::filesystem;
 
@@ -18,16 +21,8 @@ struct Result {
   std::string out, err;
 };
 
-class CliFixture : public ::testing::Test {
+class CliFixture : public test_support::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           (std::string("impactfit_cli_") + info->test_suite_name() + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
 
   Result Run(const std::string& args) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
@@ -57,7 +52,6 @@ class CliFixture : public ::testing::Test {
     }
     return n;
   }
-  fs::path dir_;
 };
 
 }  // namespace impactfit::testing_cli

@@ -14,7 +14,6 @@
 //   published value inside the 95 % interval for at least 17 of the 18.
 // One tolerance for every coefficient; no per-law allowance.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -32,6 +31,7 @@
 #include "impactfit/fit/validity.h"
 #include "impactfit/fit/law_fits.h"
 #include "impactfit/fit/laws.h"
+#include "support/temp_dir.h"
 
 namespace impactfit {
 namespace {
@@ -116,10 +116,6 @@ fit::FitChainResult RunChain(double sigma, unsigned seed, const fs::path& dir, b
   return RunChainWithCurves(sigma, seed, dir, decay_from_curves).staged;
 }
 
-fs::path TempDir(const char* name) {
-  return fs::temp_directory_path() /
-         (std::string("impactfit_chain_") + name + "_" + std::to_string(::getpid()));
-}
 
 void Print(const fit::FitChainResult& r) {
   for (const auto& e : r.coefficients)
@@ -134,7 +130,7 @@ void Print(const fit::FitChainResult& r) {
 class RecalibrationChain : public ::testing::TestWithParam<bool> {};
 
 TEST_P(RecalibrationChain, NearlyNoiselessRecordsReturnThePublishedCoefficients) {
-  const fit::FitChainResult r = RunChain(1e-4, 1, TempDir("clean"), GetParam());
+  const fit::FitChainResult r = RunChain(1e-4, 1, test_support::TempDir() / "clean", GetParam());
   Print(r);
   ASSERT_EQ(r.coefficients.size(), fit::kNumCoefficients);
   for (const auto& e : r.coefficients) {
@@ -164,7 +160,7 @@ std::array<double, 7> Laws(const double* k, const fit::MaterialConstants& m, dou
 }
 
 TEST_P(RecalibrationChain, OnePercentNoiseGivesThePublishedLawsWithinTheirIntervals) {
-  const fit::FitChainResult r = RunChain(0.01, 2, TempDir("noisy"), GetParam());
+  const fit::FitChainResult r = RunChain(0.01, 2, test_support::TempDir() / "noisy", GetParam());
   Print(r);
   ASSERT_EQ(r.coefficients.size(), fit::kNumCoefficients);
   std::array<double, fit::kNumCoefficients> fitted{};
@@ -209,7 +205,7 @@ TEST_P(RecalibrationChain, OnePercentNoiseGivesThePublishedLawsWithinTheirInterv
 // the staged fit, not a search: the period and the phase of cos^2 make the
 // curve fit multimodal, and from 10 % off it stops in a local minimum.
 TEST(RecalibrationChainGlobal, StartedOffTheGlobalFitReturnsThePublishedCoefficients) {
-  const Chain chain = RunChainWithCurves(1e-4, 3, TempDir("global"), true);
+  const Chain chain = RunChainWithCurves(1e-4, 3, test_support::TempDir() / "global", true);
   std::vector<fit::GlobalFitCase> in_domain;
   for (std::size_t i = 0; i < chain.cases.size(); ++i)
     if (!fit::CheckValidity(chain.cases[i].impact, Published().domain).AnyFail())

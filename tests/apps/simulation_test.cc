@@ -3,7 +3,6 @@
 #include "simulation.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -11,6 +10,7 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/dataset.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::apps {
 namespace {
@@ -111,7 +111,8 @@ TEST(RunSimulation, DatasetHoldsEverythingAndRoundTrips) {
   EXPECT_EQ(std::get<double>(ds.config.at("u_m_m_per_s")), 150.0);
   EXPECT_EQ(std::get<std::int64_t>(ds.config.at("seed")), 3);
 
-  const fs::path path = fs::temp_directory_path() / ("impactfit_simulation_roundtrip_" + std::to_string(::getpid()) + ".h5");
+  const test_support::TempDir dir;
+  const fs::path path = dir / "roundtrip.h5";
   data::WriteDataset(path, ds);
   data::Dataset back = data::ReadDataset(path);
   fs::remove(path);

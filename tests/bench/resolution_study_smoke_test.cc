@@ -5,7 +5,6 @@
 #include "resolution_study.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -15,6 +14,7 @@
 #include <vector>
 
 #include "impactfit/core/error.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::bench {
 namespace {
@@ -33,17 +33,14 @@ std::size_t Count(const std::string& text, const std::string& what) {
   return n;
 }
 
-class ResolutionStudySmoke : public ::testing::Test {
+// The study's output folder is a missing subfolder of the test's temporary
+// folder: the study creates it (and must not when it refuses its input).
+class ResolutionStudySmoke : public test_support::TempDirTest {
  protected:
   void SetUp() override {
-    // One folder per test and process: ctest runs the tests of this fixture at once.
-    dir_ = fs::temp_directory_path() /
-           ("impactfit_resolution_study_smoke_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
+    TempDirTest::SetUp();
+    dir_ = dir_ / "study";
   }
-  void TearDown() override { fs::remove_all(dir_); }
   ResolutionStudyConfig Config() const {
     ResolutionStudyConfig c;
     c.output_dir = dir_;
@@ -57,7 +54,6 @@ class ResolutionStudySmoke : public ::testing::Test {
     c.t_end_s = 0.4;
     return c;
   }
-  fs::path dir_;
 };
 
 TEST_F(ResolutionStudySmoke, WritesTablesAndResumes) {

@@ -9,6 +9,7 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/paths.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
@@ -45,8 +46,8 @@ TEST(Campaign, Paper80MatchesTheDesign) {
 }
 
 TEST(Campaign, ErrorsNameFileLineAndColumn) {
-  const auto dir = std::filesystem::temp_directory_path();
-  const auto p = dir / "impactfit_campaign_bad.csv";
+  const test_support::TempDir dir;
+  const auto p = dir / "campaign_bad.csv";
   std::ofstream(p) << "\xEF\xBB\xBFid,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\r\n"
                       "# comment\r\n\r\nX1,A,3,60,60,0.45,8,\r\nX2,A,3,sixty,60,0.45,8,\r\n";
   try {

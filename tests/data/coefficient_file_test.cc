@@ -9,26 +9,19 @@
 #include "impactfit/core/error.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/loading_function.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
 namespace fs = std::filesystem;
 
-class TempDir : public ::testing::Test {
+class CoefficientFileTest : public test_support::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("impactfit_coef_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   fs::path Write(const std::string& name, const std::string& text) {
     const fs::path p = dir_ / name;
     std::ofstream(p) << text;
     return p;
   }
-  fs::path dir_;
 };
 
 std::string Published() {
@@ -46,7 +39,7 @@ void ExpectInputError(const fs::path& p, const std::string& fragment) {
   }
 }
 
-TEST_F(TempDir, PublishedFileHasEveryCoefficientWithValueEqualToPublished) {
+TEST_F(CoefficientFileTest, PublishedFileHasEveryCoefficientWithValueEqualToPublished) {
   const CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
   ASSERT_EQ(f.records.size(), fit::kNumCoefficients);
   for (std::size_t k = 0; k < fit::kNumCoefficients; ++k) {
@@ -60,7 +53,7 @@ TEST_F(TempDir, PublishedFileHasEveryCoefficientWithValueEqualToPublished) {
   EXPECT_LT(f.set.domain.h0_m.lo, f.set.domain.h0_m.hi);
 }
 
-TEST_F(TempDir, RoundTrip) {
+TEST_F(CoefficientFileTest, RoundTrip) {
   CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
   f.records[3].value = -2.25;
   f.set[fit::Coef::kKresExponent] = -2.25;
@@ -93,14 +86,14 @@ TEST_F(TempDir, RoundTrip) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
 }
 
-TEST_F(TempDir, PublishedFileReadsAsExponentialContactHeight) {
+TEST_F(CoefficientFileTest, PublishedFileReadsAsExponentialContactHeight) {
   EXPECT_EQ(nlohmann::json::parse(Published()).count("contact_height_shape"), 0u);
   const CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
   EXPECT_EQ(f.set.contact_height_shape, fit::ContactHeightShape::kExponential);
   EXPECT_FALSE(f.set.contact_height_shape_stated);
 }
 
-TEST_F(TempDir, ContactHeightShapeRoundTrips) {
+TEST_F(CoefficientFileTest, ContactHeightShapeRoundTrips) {
   CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
   for (const auto shape : {fit::ContactHeightShape::kPerTBar, fit::ContactHeightShape::kHyperbolic,
                            fit::ContactHeightShape::kExponential}) {
@@ -121,7 +114,7 @@ TEST_F(TempDir, ContactHeightShapeRoundTrips) {
   ExpectInputError(Write("shape2.json", doc.dump()), "$.contact_height_shape: expected a string");
 }
 
-TEST_F(TempDir, UmPerPorosityIsWrittenReadAndUsedByPrediction) {
+TEST_F(CoefficientFileTest, UmPerPorosityIsWrittenReadAndUsedByPrediction) {
   CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
   EXPECT_TRUE(f.set.material.u_m_by_n0.empty());  // the published set: one u_m
   EXPECT_EQ(f.set.material.UmAt(0.52), f.set.material.u_m_m_per_s);
@@ -154,7 +147,7 @@ TEST_F(TempDir, UmPerPorosityIsWrittenReadAndUsedByPrediction) {
   ExpectInputError(bad, "$.u_m_by_n0.table[1].n0");
 }
 
-TEST_F(TempDir, BadFilesNameFileAndKey) {
+TEST_F(CoefficientFileTest, BadFilesNameFileAndKey) {
   ExpectInputError(dir_ / "absent.json", "cannot open");
   ExpectInputError(Write("garbage.json", "{ not json"), "not valid JSON");
   auto doc = nlohmann::json::parse(Published());
@@ -174,7 +167,7 @@ TEST_F(TempDir, BadFilesNameFileAndKey) {
   ExpectInputError(Write("validity.json", doc.dump()), "missing key \"Fr0_max\"");
 }
 
-TEST_F(TempDir, WriteIntoMissingFolderFailsCleanly) {
+TEST_F(CoefficientFileTest, WriteIntoMissingFolderFailsCleanly) {
   const CoefficientFile f = ReadCoefficientFile(PublishedCoefficientsPath());
   EXPECT_THROW(WriteCoefficientFile(dir_ / "no" / "such" / "c.json", f), InputError);
   EXPECT_FALSE(fs::exists(dir_ / "no"));

@@ -3,29 +3,24 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <cstdint>
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/dataset.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-class ForeignFileTest : public ::testing::Test {
+class ForeignFileTest : public test_support::TempDirTest {
  protected:
   void SetUp() override {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    dir_ = fs::temp_directory_path() /
-           ("impactfit_foreign_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
   }
-  void TearDown() override { fs::remove_all(dir_); }
   fs::path Written() {
     Dataset ds;
     ds.id = "x";
@@ -44,7 +39,6 @@ class ForeignFileTest : public ::testing::Test {
     }
     return "no error";
   }
-  fs::path dir_;
 };
 
 TEST_F(ForeignFileTest, HdfFileOfAnotherProgram) {

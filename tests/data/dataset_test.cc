@@ -2,7 +2,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -11,6 +10,7 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/core/version.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
@@ -18,16 +18,11 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-class DatasetTest : public ::testing::Test {
+class DatasetTest : public test_support::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("impactfit_dataset_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
   }
-  void TearDown() override { fs::remove_all(dir_); }
   // Files in the folder other than `keep`.
   std::vector<std::string> Listing() const {
     std::vector<std::string> names;
@@ -35,7 +30,6 @@ class DatasetTest : public ::testing::Test {
       names.push_back(e.path().filename().string());
     return names;
   }
-  fs::path dir_;
 };
 
 // A dataset that uses every part of the schema.

@@ -7,12 +7,13 @@
 #include "impactfit/data/curve_csv.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
@@ -75,11 +76,10 @@ std::vector<double> Numbers(const fs::path& p) {
   return v;
 }
 
-class DesignCurve : public ::testing::Test {
+class DesignCurve : public test_support::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("impactfit_design_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     curve_.dt_s = 1e-3;
     for (int i = 0; i < 11; ++i) {
       curve_.t_s.push_back(1e-3 * i);
@@ -92,8 +92,6 @@ class DesignCurve : public ::testing::Test {
     c_.f_hi = &hi_;
     c_.title = "test case";
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
   fit::Curve curve_;
   std::vector<double> lo_, hi_;
   data::DesignCurve c_;

@@ -1,13 +1,13 @@
 #include "impactfit/data/features_csv.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "impactfit/core/error.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
@@ -32,7 +32,8 @@ TEST(FeaturesCsv, RoundTripKeepsValuesErrorsAndQuality) {
   b.source = "flume";
   b.impact.L_m.reset();
   b.at_rest = false;
-  const fs::path p = fs::temp_directory_path() / ("impactfit_features_rt_" + std::to_string(::getpid()) + ".csv");
+  const test_support::TempDir dir;
+  const fs::path p = dir / "features.csv";
   WriteFeaturesCsv(p, {a, b});
   const auto r = ReadFeaturesCsv(p);
   ASSERT_EQ(r.size(), 2u);
@@ -55,7 +56,8 @@ TEST(FeaturesCsv, RoundTripKeepsValuesErrorsAndQuality) {
 }
 
 TEST(FeaturesCsv, ErrorsNameLineAndColumn) {
-  const fs::path p = fs::temp_directory_path() / ("impactfit_features_bad_" + std::to_string(::getpid()) + ".csv");
+  const test_support::TempDir dir;
+  const fs::path p = dir / "bad.csv";
   std::ofstream(p) << "id,h0_m,alpha0_deg,u0_m_per_s,n0,b,b_quality\nX,3,60,8,0.45,,good\n";
   try {
     ReadFeaturesCsv(p);

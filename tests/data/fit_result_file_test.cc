@@ -1,7 +1,6 @@
 #include "impactfit/data/fit_result_file.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -10,6 +9,7 @@
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/synthetic_features.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
@@ -32,7 +32,8 @@ TEST(FitResultFileTest, RoundTripsFittedNotIdentifiableAndNotRequested) {
   o.laws = {"b"};
   const fit::FitChainResult r = fit::FitLaws(features, published, o);
   const fit::CoefficientSet set = fit::FittedCoefficientSet(r, published, features, "test fit");
-  const auto path = std::filesystem::temp_directory_path() / ("impactfit_fit_result_file_test_" + std::to_string(::getpid()) + ".json");
+  const test_support::TempDir dir;
+  const auto path = dir / "fit_result.json";
   WriteFitResultFile(path, r, set);
   const CoefficientFile back = ReadCoefficientFile(path, /*allow_missing_values=*/true);
   std::filesystem::remove(path);
@@ -99,8 +100,8 @@ TEST(FitResultFileTest, RoundTripsTheFullCovarianceWithCrossLawEntries) {
   const std::size_t i = fit::Index(fit::Coef::kC1Amp), j = fit::Index(fit::Coef::kA4Intercept);
   EXPECT_DOUBLE_EQ(set.covariance[i * N + j], -1.25e-4);
   EXPECT_DOUBLE_EQ(set.covariance[j * N + i], -1.25e-4);
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("impactfit_fit_result_cov_test_" + std::to_string(::getpid()) + ".json");
+  const test_support::TempDir dir;
+  const auto path = dir / "fit_result_cov.json";
   WriteFitResultFile(path, r, set);
   const CoefficientFile back = ReadCoefficientFile(path, /*allow_missing_values=*/true);
   std::filesystem::remove(path);

@@ -2,7 +2,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -10,6 +9,7 @@
 #include <random>
 
 #include "impactfit/core/error.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
@@ -212,17 +212,11 @@ TEST(IngestTest, SamplingRateMustMatchTheRecord) {
                   "2000 Hz (within 1 % expected); check the time unit"));
 }
 
-class IngestFileTest : public ::testing::Test {
+class IngestFileTest : public test_support::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("impactfit_ingest_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
 };
 
 TEST_F(IngestFileTest, WritesADatasetThatReadsBack) {

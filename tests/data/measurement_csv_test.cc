@@ -2,11 +2,11 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <fstream>
 
 #include "impactfit/core/error.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
@@ -121,8 +121,8 @@ TEST(MeasurementCsvTest, OptionalChannelsWithTheirUnits) {
 }
 
 TEST(MeasurementCsvTest, ReadsFromDisk) {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("impactfit_csv_" + std::to_string(::getpid()) + ".csv");
+  const test_support::TempDir dir;
+  const auto path = dir / "measurement.csv";
   std::ofstream(path) << "t_ms,force_kN_per_m\n0,1\n1,2\n";
   const auto m = ReadMeasurementCsv(path, {});
   std::filesystem::remove(path);

@@ -10,6 +10,7 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/campaign_index.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
@@ -22,20 +23,14 @@ std::vector<std::string> Lines(const fs::path& p) {
   return out;
 }
 
-class ExportTest : public ::testing::Test {
+class ExportTest : public test_support::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           (std::string("impactfit_export_") +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     rows_.positions_m = {{-1.0, 0.5, 0.25}, {-0.5, 0.75, 0.125}};
     rows_.radii_m = {0.1, 0.05};
     rows_.velocities_m_per_s = {{8.0, 0.0, 0.0}, {8.0, 0.5, -1.0}};
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
   ParticleRows rows_;
 };
 

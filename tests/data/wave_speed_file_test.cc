@@ -9,21 +9,17 @@
 #include <sstream>
 
 #include "impactfit/core/error.h"
+#include "support/temp_dir.h"
 
 namespace impactfit::data {
 namespace {
 namespace fs = std::filesystem;
 
-class WaveSpeedFile : public ::testing::Test {
+class WaveSpeedFile : public test_support::TempDirTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("impactfit_wave_file_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
   }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string Error(const std::string& text) {
     std::ofstream(dir_ / "w.json") << text;
     try {
@@ -33,7 +29,6 @@ class WaveSpeedFile : public ::testing::Test {
     }
     return "";
   }
-  fs::path dir_;
 };
 
 WaveSpeedResult Sample() {

@@ -21,3 +21,4 @@ impactfit_add_test(extract_case_test SOURCES extract_case_test.cc LIBS impactfit
 impactfit_add_test(cross_validation_test SOURCES cross_validation_test.cc LIBS impactfit_fit impactfit_data)
 impactfit_add_test(global_fit_test SOURCES global_fit_test.cc LIBS impactfit_fit impactfit_data)
 impactfit_add_test(prediction_band_test SOURCES prediction_band_test.cc LIBS impactfit_fit impactfit_data)
+impactfit_add_test(fit_report_test SOURCES fit_report_test.cc LIBS impactfit_fit)
