@@ -4,6 +4,13 @@
 // wall candidates listed, the history handed over to the new lists, the
 // reverse slots built. Every phase writes what a serial rebuild writes, in
 // the same order: the lists do not depend on the thread count.
+//
+// The grid (cell_grid.h) is the one the box packer (packing.cc) uses too.
+// Its cells are binned in parallel into 32-bit slots and scanned as runs of
+// z-contiguous cells from a packed float copy; the scene packer's grid
+// (dem/scene/src/cell_grid.h, stretched cells) cannot take its place
+// without re-ordering every packing (docs/performance.md, "Packers and
+// cell grids").
 #include <omp.h>
 
 #include <algorithm>
@@ -12,6 +19,7 @@
 
 #include "avx512_kernels.h"
 #include "block_balance.h"
+#include "cell_grid.h"
 #include "engine_core.h"
 
 namespace impactfit::dem {
@@ -79,18 +87,6 @@ void TeamRunningSums(std::uint32_t* c, std::uint32_t* d, std::size_t lo, std::si
   }
   barrier.Wait();
 }
-
-// The cell of a position (clamped to the grid).
-struct CellGrid {
-  Vec3 lo;
-  std::int64_t nx, ny, nz;
-  double inv_cell;
-  [[gnu::always_inline]] void Coords(const Vec3& x, std::int64_t c[3]) const {
-    c[0] = std::clamp(static_cast<std::int64_t>((x.x - lo.x) * inv_cell), std::int64_t{0}, nx - 1);
-    c[1] = std::clamp(static_cast<std::int64_t>((x.y - lo.y) * inv_cell), std::int64_t{0}, ny - 1);
-    c[2] = std::clamp(static_cast<std::int64_t>((x.z - lo.z) * inv_cell), std::int64_t{0}, nz - 1);
-  }
-};
 
 // The candidate scans of phase 4 for one grain: its row of the half list
 // and its wall candidates.
@@ -347,16 +343,10 @@ void EngineCore::SizeGrid(RebuildThread& t, std::vector<Vec3>& box) {
   if (thread == 0) {
     cell_size_ = 2.0 * max_radius_m_ + skin;
     const double max_cells = std::max(2.0 * static_cast<double>(n_), 64.0);
-    for (;;) {
-      const double e[3] = {hi.x - lo.x, hi.y - lo.y, hi.z - lo.z};
-      double total = 1.0;
-      for (int a = 0; a < 3; ++a) {
-        grid_dims_[a] = static_cast<std::int64_t>(std::floor(e[a] / cell_size_)) + 1;
-        total *= static_cast<double>(grid_dims_[a]);
-      }
-      if (total <= max_cells) break;
-      cell_size_ *= 1.25;  // a sparse scene (grains flung far): coarser cells stay correct
-    }
+    const CellGrid grid = CellGrid::Cover(lo, hi, &cell_size_, max_cells);
+    grid_dims_[0] = grid.nx;
+    grid_dims_[1] = grid.ny;
+    grid_dims_[2] = grid.nz;
     grid_origin_ = lo;
     GrowTo(cell_of_, n_);
     GrowTo(cell_start_, static_cast<std::size_t>(grid_dims_[0] * grid_dims_[1] * grid_dims_[2]) + 1);
@@ -376,23 +366,11 @@ void EngineCore::SortByCell(RebuildThread& t, bool reorder, bool team_reorder) {
   const std::size_t k_lo = t.k_lo, k_hi = t.k_hi;
   const std::int64_t nx = t.nx, ny = t.ny, nz = t.nz;
   const CellGrid grid{t.lo, nx, ny, nz, t.inv_cell};
-  for (std::size_t i = k_lo; i < k_hi; ++i) {
-    std::int64_t c[3];
-    grid.Coords(pos[i], c);
-    cell_of_[i] = static_cast<std::uint32_t>((c[0] * ny + c[1]) * nz + c[2]);
-  }
+  for (std::size_t i = k_lo; i < k_hi; ++i) cell_of_[i] = grid.CellOf(pos[i]);
   TeamBarrier();
   if (t.thread == 0) {
-    const std::size_t num_cells = static_cast<std::size_t>(nx * ny * nz);
-    std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-    for (std::size_t i = 0; i < n_; ++i) ++cell_start_[cell_of_[i] + 1];
-    for (std::size_t c = 0; c < num_cells; ++c) cell_start_[c + 1] += cell_start_[c];
     GrowTo(cell_items_, n_);
-    for (std::size_t i = 0; i < n_; ++i) {
-      cell_items_[cell_start_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
-    }
-    for (std::size_t c = num_cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
-    cell_start_[0] = 0;
+    SortIntoCells(cell_of_.data(), n_, grid.CellCount(), cell_start_.data(), cell_items_.data());
     GrowTo(old_slot_of_new_, n_);
     if (reorder) {
       std::copy(cell_items_.begin(), cell_items_.end(), old_slot_of_new_.begin());

@@ -1,3 +1,11 @@
+// The box packer (packing.h): a test and benchmark fixture (the engine's
+// golden test, dem_bench, the settling tests), not the scene's packer.
+// The scene's (dem/scene/src/packing.cc: stratified diameters, FIRE on a
+// soft energy, the prism's six planes, grains returned in cell order) is
+// another algorithm with other results; either in the other's place changes
+// pinned bits (the engine golden hash 0x6edbc3ffb784425b, dem_bench's
+// 0a90e78e0b07339e, or every scene packing), so both stay. The cell grid is
+// the engine's (cell_grid.h); docs/performance.md, "Packers and cell grids".
 #include "impactfit/dem/packing.h"
 
 #include <algorithm>
@@ -8,6 +16,9 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
+
+#include "cell_grid.h"
 
 namespace impactfit::dem {
 namespace {
@@ -84,41 +95,28 @@ Packing PackBox(const BoxPackingConfig& config) {
     out.centres_m[i] = x;
   }
 
-  // Cell grid over the box, cells one largest diameter wide.
-  const double cell = b;
-  const std::int64_t dims[3] = {static_cast<std::int64_t>((hi.x - lo.x) / cell) + 1,
-                                static_cast<std::int64_t>((hi.y - lo.y) / cell) + 1,
-                                static_cast<std::int64_t>((hi.z - lo.z) / cell) + 1};
-  const std::size_t num_cells = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
-  std::vector<std::uint32_t> start(num_cells + 1), items(n), fill(num_cells), cell_of(n);
-  auto coords = [&](const Vec3& x, std::int64_t c[3]) {
-    c[0] = std::clamp(static_cast<std::int64_t>((x.x - lo.x) / cell), std::int64_t{0}, dims[0] - 1);
-    c[1] = std::clamp(static_cast<std::int64_t>((x.y - lo.y) / cell), std::int64_t{0}, dims[1] - 1);
-    c[2] = std::clamp(static_cast<std::int64_t>((x.z - lo.z) / cell), std::int64_t{0}, dims[2] - 1);
-  };
+  // Cell grid over the box, cells one largest diameter wide (no cap on the
+  // cell count: the box is dense enough for a cell per grain or so).
+  double cell = b;
+  const CellGrid grid = CellGrid::Cover(lo, hi, &cell, std::numeric_limits<double>::infinity());
+  const std::int64_t dims[3] = {grid.nx, grid.ny, grid.nz};
+  const std::size_t num_cells = grid.CellCount();
+  std::vector<std::uint32_t> start(num_cells + 1), items(n), cell_of(n);
   // Pairs are pushed a little beyond contact so the sweeps settle quickly.
   const double gap = 2e-2 * a;
   for (int sweep = 1; sweep <= config.max_sweeps; ++sweep) {
-    std::fill(start.begin(), start.end(), 0);
-    for (std::size_t i = 0; i < n; ++i) {
-      std::int64_t c[3];
-      coords(out.centres_m[i], c);
-      cell_of[i] = static_cast<std::uint32_t>((c[0] * dims[1] + c[1]) * dims[2] + c[2]);
-      ++start[cell_of[i] + 1];
-    }
-    for (std::size_t c = 0; c < num_cells; ++c) start[c + 1] += start[c];
-    std::copy(start.begin(), start.end() - 1, fill.begin());
-    for (std::size_t i = 0; i < n; ++i) items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i) cell_of[i] = grid.CellOf(out.centres_m[i]);
+    SortIntoCells(cell_of.data(), n, num_cells, start.data(), items.data());
 
     std::size_t overlaps = 0;
     double min_gap = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < n; ++i) {
       std::int64_t c[3];
-      coords(out.centres_m[i], c);
+      grid.Coords(out.centres_m[i], c);
       for (std::int64_t ix = std::max<std::int64_t>(c[0] - 1, 0); ix <= std::min(c[0] + 1, dims[0] - 1); ++ix) {
         for (std::int64_t iy = std::max<std::int64_t>(c[1] - 1, 0); iy <= std::min(c[1] + 1, dims[1] - 1); ++iy) {
           for (std::int64_t iz = std::max<std::int64_t>(c[2] - 1, 0); iz <= std::min(c[2] + 1, dims[2] - 1); ++iz) {
-            const std::size_t cc = static_cast<std::size_t>((ix * dims[1] + iy) * dims[2] + iz);
+            const std::size_t cc = grid.Index(ix, iy, iz);
             for (std::uint32_t k = start[cc]; k < start[cc + 1]; ++k) {
               const std::size_t j = items[k];
               if (j <= i) continue;

@@ -2,6 +2,15 @@
 // Positions outside the box are clamped into the edge cells; clamping is
 // 1-Lipschitz per axis, so two points closer than one cell size still fall
 // into the same or adjacent cells.
+//
+// The scene packer's grid, kept apart from the engine's (dem/src/cell_grid.h):
+// its cells are stretched to fill the prism (n = floor(extent / cell), width
+// extent / n) where the engine's are exactly `cell` wide with a partial last
+// cell, and the binning fixes the order of the returned grains. With the
+// engine's cells, packing_bench's T01 (D 0.2 m, n0 0.45) packs in the same
+// 477 FIRE iterations but its positions hash goes from 1ae3c07ac36dbee3 to
+// b640527d05e4234b: every downstream run would change. docs/performance.md,
+// "Packers and cell grids".
 #pragma once
 
 #include <algorithm>
