@@ -1,5 +1,6 @@
 # ImpactFit: impact loading functions of dry granular flows on rigid barriers.
-cmake_minimum_required(VERSION 3.25)
+# 3.18: FindPython3's Development.Module (the Python module); policies as of 3.25.
+cmake_minimum_required(VERSION 3.18...3.25)
 project(impactfit VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -15,14 +16,16 @@ set(IMPACTFIT_SANITIZE "" CACHE STRING "Sanitizers, e.g. address;undefined")
 option(IMPACTFIT_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(IMPACTFIT_BUILD_BENCH "Build the benchmark programs" ON)
 option(IMPACTFIT_MPI "Build `campaign --mpi` when an MPI library is found (optional)" ON)
+option(IMPACTFIT_PYTHON "Build the Python module `impactfit` when pybind11 and the Python 3 headers are found (optional)" ON)
 
 include(cmake/Warnings.cmake)
 include(cmake/Sanitizers.cmake)
 include(cmake/Version.cmake)
+include(cmake/ImpactFitInstall.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.0 REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C CXX)
+find_package(HDF5 REQUIRED COMPONENTS C)  # the C API only (data/src/hdf5_util.cc)
 find_package(CLI11 2.1 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.71 REQUIRED)  # header-only: Boost.Math (Student t)
@@ -45,6 +48,8 @@ add_subdirectory(dem)
 add_subdirectory(fit)
 add_subdirectory(data)
 add_subdirectory(apps)
+# The Python module (docs/python.md): build/python/impactfit*.so.
+add_subdirectory(python)
 
 if(IMPACTFIT_BUILD_TESTS)
   enable_testing()
@@ -67,12 +72,16 @@ add_custom_target(notebooks
   USES_TERMINAL
   COMMENT "Executing the notebooks headless (notebooks/run.sh)")
 add_dependencies(notebooks impactfit)
+if(TARGET impactfit_python)
+  add_dependencies(notebooks impactfit_python)  # predict_grid.py's sweeps
+endif()
 
 if(IMPACTFIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
 
-include(GNUInstallDirs)
 install(DIRECTORY data/coefficients data/campaigns data/examples data/records
-        DESTINATION ${CMAKE_INSTALL_DATADIR}/impactfit)
+        DESTINATION ${IMPACTFIT_INSTALL_DATADIR})
+# The CMake package (find_package(ImpactFit), cmake/ImpactFitInstall.cmake).
+impactfit_install_package()

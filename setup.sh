@@ -16,6 +16,7 @@ packages=(
   libceres-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libboost-math-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-matplotlib  # the recalibration report's figures
+  pybind11-dev python3-pybind11 python3-dev  # the Python module (optional for the build)
   openmpi-bin libopenmpi-dev  # optional for the build: `campaign --mpi` and its test
 )
 

@@ -33,3 +33,4 @@ target_compile_options(impactfit_dem PRIVATE -fno-math-errno -fno-trapping-math 
 # Scene geometry and packing.
 add_subdirectory(scene)
 add_subdirectory(impact)
+impactfit_install_library(impactfit_dem)

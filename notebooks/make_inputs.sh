@@ -19,9 +19,9 @@
 #                                  links into recalibration/
 #   predict/<tag>.<set>.csv|json   loading function for T01-T19, set = published|refitted
 #                                  (refitted: coefficients.json, with --band 95)
-#   laws/grid.json                 predict --json sweeps for the law curves and bands
-#   predict/features/<id>.json     predict --json at each features.csv row (its Fr0)
-#   predict/band/<id>.json         predict --band 95 --json (refitted) at each row
+#   laws/grid.json                 impactfit.predict sweeps (Python module) for the law curves and bands
+#   predict/features/<id>.json     impactfit.predict summary at each features.csv row (its Fr0)
+#   predict/band/<id>.json         impactfit.predict(band=95) summary (refitted) at each row
 #   measured/source/<stem>.csv|json  a measurement-like record and its sidecar (one of the
 #                                  records, exported, unless NB_MEASURED_SRC is set)
 #   measured/<stem>.h5             the ingested dataset; <stem>.<set>.csv|json its
@@ -169,7 +169,7 @@ done
 
 if [[ ! -f laws/grid.json ]]; then
   step "predict sweeps for the laws"
-  "$py" "$here/predict_grid.py" "$bin" "$published" "$inputs/coefficients.json" laws/grid.json \
+  "$py" "$here/predict_grid.py" "$build" "$published" "$inputs/coefficients.json" laws/grid.json \
     features.csv predict/features predict/band
 fi
 

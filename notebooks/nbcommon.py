@@ -3,7 +3,8 @@ what the CLI wrote, printing provenance, saving figures.
 
 No physics here (nor anywhere in the notebooks): every curve drawn comes
 from a file written by `impactfit` (DEM datasets, `predict`, `extract`,
-`recalibrate`, `validate`). The DEM datasets are the bundled paper-resolution
+`recalibrate`, `validate`; the laws' sweeps by predict_grid.py through the
+Python module `impactfit`, docs/python.md). The DEM datasets are the bundled paper-resolution
 records (data/records/paper80), linked into INPUTS/runs by make_inputs.sh.
 Environment (set by notebooks/run.sh):
   IMPACTFIT_NB_INPUTS  folder built by notebooks/make_inputs.sh

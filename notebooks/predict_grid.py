@@ -1,46 +1,51 @@
 #!/usr/bin/env python3
-"""Sweep `impactfit predict --json` over the inputs the laws depend on.
+"""Sweep the loading function over the inputs the laws depend on (Python module).
 
 The laws notebook (03_laws.ipynb) draws each law of the loading function
 (a1, k_res*, c_n, b, u_r, c1, c2) as a curve against Fr0, alpha0 or Psi0,
 for the published and the refitted coefficients, with a 95 % band. It must
-not re-implement the laws in Python, so the curves are the terms that
-`predict --json` prints (h_res_star, k_res_star, c_n, b, u_r_m_per_s, c1,
-c2, with Fr0) over three sweeps of the inputs. This script only runs the
-CLI and stores what it printed, verbatim, with the arguments used:
+not re-implement the laws in Python, so the curves are the terms of the
+summary that `impactfit.predict` returns (the keys of `impactfit predict
+--json`: h_res_star, k_res_star, c_n, b, u_r_m_per_s, c1, c2, with Fr0) over
+three sweeps of the inputs. This script calls the module (docs/python.md),
+in-process, and stores the summaries with the inputs used:
 
-    predict_grid.py IMPACTFIT PUBLISHED.json REFITTED.json OUT.json [FEATURES.csv CASES_DIR [BAND_DIR]]
+    predict_grid.py BUILD_DIR PUBLISHED.json REFITTED.json OUT.json [FEATURES.csv CASES_DIR [BAND_DIR]]
 
-With FEATURES.csv (from `impactfit extract`), `predict --json` is also run at
-each row's inputs (published coefficients) and its output written verbatim to
-CASES_DIR/<id>.json: the notebook takes each case's Fr0 from there. With
-BAND_DIR, `predict --band 95 --json` with REFITTED at each row goes to
-BAND_DIR/<id>.json (f_p, f_res, impulse with their 95 % prediction intervals).
+The module is imported from BUILD_DIR/python (where the build puts
+impactfit*.so). A point the module refuses (ValueError) is stored with
+"exit_code" 2 (the CLI's for the same input) and the message in "error".
+
+With FEATURES.csv (from `impactfit extract`), the summary is also computed at
+each row's inputs (published coefficients) and written to CASES_DIR/<id>.json
+(the keys of `predict --json`): the notebook takes each case's Fr0 from there.
+With BAND_DIR, the summary with the 95 % prediction band (REFITTED, band=95)
+at each row goes to BAND_DIR/<id>.json (f_p, f_res, impulse with their
+intervals), or its error to BAND_DIR/<id>.error.
 
 The law band comes from the delta method: for every fitted coefficient c of a
 law, a copy of REFITTED with c moved by one hundredth of its standard error is
 swept as well ("perturbed" entries); the notebook forms the gradient g of the
 law's term from the finite differences and var(law) = g' C g with C the
 coefficients' covariance (REFITTED's "covariance"; without one, the diagonal of
-standard errors). `predict --band` gives intervals on f(t), f_p, f_res and the
+standard errors). The band of `predict` is on f(t), f_p, f_res and the
 impulse, not on the laws' terms, so it cannot draw this band itself.
-Standard library only; the predict calls run two at a time.
 """
-import concurrent.futures
 import csv
 import json
 import math
 import pathlib
-import subprocess
 import sys
+import warnings
+
+import numpy as np
 
 # The reference case of the sweeps: T01 (h0 3 m, n0 0.45, L 60 m).
 H0_M, N0, L_M = 3.0, 0.45, 60.0
-# Each call is a process start (~0.03 s CPU, 0.1 s wall on a loaded machine): the
-# sweeps are kept coarse (~230 calls) to fit the notebooks' time budget.
-U0_SWEEP = [1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 11.0, 16.0]   # Fr0 0.18 to 2.9 at h0 = 3 m
-ALPHA_SWEEP = [40.0, 50.0, 60.0, 70.0, 80.0, 90.0]
-N0_SWEEP = [0.40, 0.425, 0.45, 0.475, 0.50, 0.525, 0.55]
+# A call takes well under a millisecond (in-process), so the sweeps are fine.
+U0_SWEEP = [float(u) for u in np.round(np.geomspace(1.0, 16.0, 33), 6)]  # Fr0 0.18 to 2.9 at h0 = 3 m
+ALPHA_SWEEP = [float(a) for a in np.arange(40.0, 90.01, 2.5)]
+N0_SWEEP = [float(n) for n in np.round(np.arange(0.40, 0.5501, 0.0125), 6)]
 CURVE_ALPHAS = [40.0, 60.0, 80.0, 90.0]  # published and refitted curves against Fr0
 BAND_ALPHAS = [60.0]  # the band needs perturbed sweeps: only this one
 LAW_SWEEP = {"a1": "alpha0", "kres": "u0", "cn": "n0", "b": "u0", "ur": "u0", "c1": "u0",
@@ -55,16 +60,32 @@ def sweep_points(sweep, alphas):
     return [dict(h0=H0_M, alpha0=60.0, u0=8.0, n0=n) for n in N0_SWEEP]
 
 
-def run_predict(impactfit, coeffs, point):
-    args = [impactfit, "predict", "--h0", str(point["h0"]), "--alpha0", str(point["alpha0"]),
-            "--u0", str(point["u0"]), "--n0", str(point["n0"]), "--L", str(L_M),
-            "--coeffs", str(coeffs), "--t-end", "1", "--json"]
-    p = subprocess.run(args, capture_output=True, text=True, check=False)
-    out = {"inputs": point, "args": args[1:], "exit_code": p.returncode}
-    if p.returncode == 0:
-        out["output"] = json.loads(p.stdout)
-    else:
-        out["error"] = p.stderr.strip()
+def import_module(build_dir):
+    """The `impactfit` module of the build in BUILD_DIR (BUILD_DIR/python)."""
+    folder = pathlib.Path(build_dir) / "python"
+    if not any(folder.glob("impactfit*.so")):
+        raise SystemExit(f"error: {folder}: no impactfit*.so; build the Python module "
+                         "(cmake --build BUILD_DIR --target impactfit_python; needs pybind11-dev)")
+    sys.path.insert(0, str(folder))
+    import impactfit  # pylint: disable=import-outside-toplevel
+    return impactfit
+
+
+def summary(result):
+    """The summary keys of a predict result (its curve arrays dropped)."""
+    return {k: v for k, v in result.items() if not isinstance(v, np.ndarray)}
+
+
+def run_predict(impactfit, coeffs, point, **options):
+    kwargs = dict(h0=point["h0"], alpha0=point["alpha0"], u0=point["u0"], n0=point["n0"],
+                  L=point.get("L", L_M), coeffs=str(coeffs), **options)
+    out = {"inputs": point, "kwargs": kwargs}
+    try:
+        out["output"] = summary(impactfit.predict(**kwargs))
+        out["exit_code"] = 0
+    except ValueError as e:
+        out["exit_code"] = 2
+        out["error"] = f"error: {e}"
     return out
 
 
@@ -72,32 +93,32 @@ def main(argv):
     if len(argv) not in (4, 6, 7):
         print(__doc__, file=sys.stderr)
         return 2
-    impactfit, published, refitted, out_path = argv[:4]
+    build_dir, published, refitted, out_path = argv[:4]
+    impactfit = import_module(build_dir)
     if len(argv) >= 6:
         cases_dir = pathlib.Path(argv[5])
         cases_dir.mkdir(parents=True, exist_ok=True)
+        band_dir = pathlib.Path(argv[6]) if len(argv) == 7 else None
+        if band_dir:
+            band_dir.mkdir(parents=True, exist_ok=True)
         with open(argv[4], newline="") as fh:
             rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
         for r in rows:
-            args = [impactfit, "predict", "--h0", r["h0_m"], "--alpha0", r["alpha0_deg"],
-                    "--u0", r["u0_m_per_s"], "--n0", r["n0"], "--coeffs", published, "--json"]
+            kwargs = dict(h0=float(r["h0_m"]), alpha0=float(r["alpha0_deg"]),
+                          u0=float(r["u0_m_per_s"]), n0=float(r["n0"]))
             if r.get("L_m"):
-                args += ["--L", r["L_m"]]
+                kwargs["L"] = float(r["L_m"])
             if r.get("D_m"):
-                args += ["--D", r["D_m"]]
-            p = subprocess.run(args, capture_output=True, text=True, check=True)
-            (cases_dir / f"{r['id']}.json").write_text(p.stdout)
-            if len(argv) == 7:
-                band_dir = pathlib.Path(argv[6])
-                band_dir.mkdir(parents=True, exist_ok=True)
-                k = args.index("--coeffs")
-                band_args = args[:k] + ["--coeffs", refitted, "--band", "95"] + args[k + 2:]
-                p = subprocess.run(band_args, capture_output=True, text=True, check=False)
-                if p.returncode == 0:
-                    (band_dir / f"{r['id']}.json").write_text(p.stdout)
-                else:
-                    (band_dir / f"{r['id']}.error").write_text(p.stderr)
-        print(f"{cases_dir}: predict --json for {len(rows)} cases")
+                kwargs["D"] = float(r["D_m"])
+            result = summary(impactfit.predict(**kwargs, coeffs=published))
+            (cases_dir / f"{r['id']}.json").write_text(json.dumps(result, indent=2))
+            if band_dir:
+                try:
+                    result = summary(impactfit.predict(**kwargs, coeffs=refitted, band=95.0))
+                    (band_dir / f"{r['id']}.json").write_text(json.dumps(result, indent=2))
+                except ValueError as e:
+                    (band_dir / f"{r['id']}.error").write_text(f"error: {e}\n")
+        print(f"{cases_dir}: impactfit.predict for {len(rows)} cases")
     out_path = pathlib.Path(out_path)
     perturbed_dir = out_path.parent / "perturbed"
     perturbed_dir.mkdir(parents=True, exist_ok=True)
@@ -124,8 +145,7 @@ def main(argv):
                      sweep_points(sweep, alphas)))
 
     tasks = [(j, p) for j in jobs for p in j[6]]
-    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
-        results = list(pool.map(lambda t: run_predict(impactfit, t[0][4], t[1]), tasks))
+    results = [run_predict(impactfit, j[4], p, t_end=1.0) for j, p in tasks]
     entries, i = [], 0
     for label, law, name, step, path, sweep, points in jobs:
         n = len(points)
@@ -133,14 +153,20 @@ def main(argv):
                         "coeffs": path, "sweep": sweep, "predictions": results[i:i + n]})
         i += n
     failed = sum(1 for r in results if r["exit_code"] != 0)
-    doc = {"tool": "impactfit predict --json", "reference_case": {"h0": H0_M, "n0": N0, "L": L_M},
+    doc = {"tool": f"impactfit.predict (Python module {impactfit.__version__})", "reference_case": {"h0": H0_M, "n0": N0, "L": L_M},
            "calls": len(results), "failed_calls": failed, "entries": entries}
     tmp = out_path.with_suffix(".tmp")
     tmp.write_text(json.dumps(doc))
     tmp.replace(out_path)
-    print(f"{out_path}: {len(results)} predict calls ({failed} failed)")
+    print(f"{out_path}: {len(results)} impactfit.predict calls ({failed} failed)")
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    # A refitted set "not for design" warns at every call: say it once.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        status = main(sys.argv[1:])
+    for message in sorted({str(w.message) for w in caught}):
+        print(f"warning: {message}", file=sys.stderr)
+    sys.exit(status)

@@ -24,3 +24,9 @@ add_subdirectory(impact)
 if(IMPACTFIT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# The installed CMake package used by an external project (tests/package).
+add_subdirectory(package)
+# The Python module against the CLI (tests/python), when it is built.
+if(TARGET impactfit_python)
+  add_subdirectory(python)
+endif()

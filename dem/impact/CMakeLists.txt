@@ -5,3 +5,4 @@ target_include_directories(impactfit_impact PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(impactfit_impact
   PUBLIC impactfit_dem impactfit_scene
   PRIVATE impactfit_warnings)
+impactfit_install_library(impactfit_impact)

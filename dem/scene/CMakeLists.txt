@@ -15,3 +15,4 @@ target_link_libraries(impactfit_scene
 # bits.
 target_compile_options(impactfit_scene PRIVATE -fopenmp-simd -fno-math-errno -fno-trapping-math
                                                -ffp-contract=off)
+impactfit_install_library(impactfit_scene)
