@@ -26,12 +26,15 @@ target_include_directories(impactfit_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(impactfit_data
   PUBLIC impactfit_core impactfit_fit impactfit_dem
   PRIVATE impactfit_warnings nlohmann_json::nlohmann_json)
-# HDF5 stays private: public headers leak no HDF5 type.
+# HDF5 stays private: public headers leak no HDF5 type. The installed package
+# names HDF5's C libraries by path, so that a consumer needs neither FindHDF5
+# nor the C language enabled.
 if(TARGET HDF5::HDF5)
-  target_link_libraries(impactfit_data PRIVATE HDF5::HDF5)
+  target_link_libraries(impactfit_data PRIVATE $<BUILD_INTERFACE:HDF5::HDF5>)
 else()
   target_include_directories(impactfit_data SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(impactfit_data PRIVATE ${HDF5_C_LIBRARIES})
+  target_link_libraries(impactfit_data PRIVATE "$<BUILD_INTERFACE:${HDF5_C_LIBRARIES}>")
   target_compile_definitions(impactfit_data PRIVATE ${HDF5_DEFINITIONS})
 endif()
+target_link_libraries(impactfit_data INTERFACE "$<INSTALL_INTERFACE:${HDF5_C_LIBRARIES}>")
 impactfit_install_library(impactfit_data)

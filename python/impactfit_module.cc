@@ -335,22 +335,28 @@ py::dict Terms(const CaseArgs& args, std::optional<std::string> contact_height) 
   fit::LoadingTerms<double> t;
   const fit::TermsStatus status =
       fit::ComputeTerms(rc.impact, rc.set.values.data(), rc.set.material, shape, &t);
+  // How far ComputeTerms got: the terms after the failing check stay None.
+  const int reached = status == fit::TermsStatus::kTBarZero            ? 0
+                      : status == fit::TermsStatus::kNonPositivePeriod ? 1
+                      : status == fit::TermsStatus::kHresUndefined     ? 2
+                                                                       : 3;
+  const auto term = [reached](int stage, double x) { return stage <= reached ? Number(x) : py::none(); };
   py::dict d;
   d["Fr0"] = t.fr0;
-  d["Fr_um"] = t.fr_um;
-  d["psi0"] = t.psi0;
-  d["u_r_m_per_s"] = Number(t.u_r_m_per_s);
-  d["T_s"] = Number(t.period_s);
-  d["t_bar_star"] = Number(t.t_bar_star);
-  d["c_n"] = Number(t.c_n);
-  d["t_p_star"] = Number(t.t_p_star);
-  d["h_res_star_sq"] = Number(t.h_res_star_sq);
-  d["h_res_star"] = Number(t.h_res_star);
-  d["k_res_star"] = Number(t.k_res_star);
-  d["f_res_star"] = Number(t.f_res_star);
-  d["b"] = Number(t.b);
-  d["c1"] = Number(t.c1);
-  d["c2"] = Number(t.c2);
+  d["Fr_um"] = term(1, t.fr_um);
+  d["psi0"] = term(1, t.psi0);
+  d["u_r_m_per_s"] = term(1, t.u_r_m_per_s);
+  d["T_s"] = term(2, t.period_s);
+  d["t_bar_star"] = term(2, t.t_bar_star);
+  d["c_n"] = term(2, t.c_n);
+  d["t_p_star"] = term(2, t.t_p_star);
+  d["h_res_star_sq"] = term(2, t.h_res_star_sq);
+  d["h_res_star"] = term(3, t.h_res_star);
+  d["k_res_star"] = term(3, t.k_res_star);
+  d["f_res_star"] = term(3, t.f_res_star);
+  d["b"] = term(3, t.b);
+  d["c1"] = term(3, t.c1);
+  d["c2"] = term(3, t.c2);
   const char* status_name = status == fit::TermsStatus::kOk                  ? "ok"
                             : status == fit::TermsStatus::kHresUndefined     ? "h_res undefined"
                             : status == fit::TermsStatus::kNonPositivePeriod ? "u_r <= 0"

@@ -225,6 +225,22 @@ class LawsTest(unittest.TestCase):
         t = impactfit.terms(h0=3.0, alpha0=90.0, u0=8.0, n0=0.45, contact_height="tbar")
         self.assertEqual(t["status"], "t_bar = 0")
         self.assertIsNone(t["c1"])
+        self.assertGreater(t["Fr0"], 0)
+        # Fr0^2 + a1 <= 0 (a1_intercept lowered): h_res* undefined, the terms before it given.
+        doc = json.loads(pathlib.Path(impactfit.published_coefficients_path()).read_text())
+        for c in doc["coefficients"]:
+            if c["name"] == "a1_intercept":
+                c["value"] = -5.0
+        with tempfile.TemporaryDirectory() as tmp:
+            path = pathlib.Path(tmp) / "low_a1.json"
+            path.write_text(json.dumps(doc))
+            t = impactfit.terms(h0=3.0, alpha0=60.0, u0=2.0, n0=0.45, coeffs=str(path))
+            with self.assertRaises(ValueError):
+                impactfit.predict(h0=3.0, alpha0=60.0, u0=2.0, n0=0.45, coeffs=str(path))
+        self.assertEqual(t["status"], "h_res undefined")
+        self.assertIsNone(t["h_res_star"])
+        self.assertLess(t["h_res_star_sq"], 0)
+        self.assertIsNotNone(t["c_n"])
         self.assertEqual(len(impactfit.coefficient_names()), 18)
         self.assertEqual(impactfit.law_names(), ["a1", "kres", "cn", "b", "ur", "c1", "c2"])
 
@@ -256,13 +272,11 @@ class DatasetTest(unittest.TestCase):
         path = RECORDS / "C01.h5"
         ds = impactfit.read_dataset(str(path))
         with h5py.File(path, "r") as h:
-            names = []
-            h.visit(names.append)
-            t_name = next(n for n in names if n.endswith("/t_s") or n == "t_s")
-            f_name = next(n for n in names if n.endswith("force_kN_per_m")
-                          and not n.startswith("raw"))
-            np.testing.assert_array_equal(ds["t_s"], h[t_name][()])
-            np.testing.assert_array_equal(ds["channels"]["force_kN_per_m"], h[f_name][()])
+            ts = h["time_series"]
+            np.testing.assert_array_equal(ds["t_s"], ts["t_s"][()])
+            self.assertEqual(list(ds["channels"]), [n for n in ts if n != "t_s"])
+            np.testing.assert_array_equal(ds["channels"]["force_kN_per_m"],
+                                          ts["force_kN_per_m"][()])
 
 
 class FitTest(TmpDir):
