@@ -9,10 +9,13 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -85,8 +88,35 @@ fit::CoefficientSet ReadPredictionCoefficients(const fs::path& path) {
   return file.set;
 }
 
+// The packaged data folder: $IMPACTFIT_DATA_DIR when set; else, for a module
+// installed under a prefix (P/lib/pythonX.Y/dist-packages/impactfit*.so),
+// P/share/impactfit when it holds the published coefficients; else where the
+// libraries look (data/paths.h: beside an installed binary, then the source
+// tree of the build).
+fs::path DataDir() {
+  static const fs::path dir = [] {
+    if (std::getenv("IMPACTFIT_DATA_DIR") == nullptr) {
+      static const int anchor = 0;  // an address inside this module
+      Dl_info info{};
+      if (dladdr(&anchor, &info) != 0 && info.dli_fname != nullptr) {
+        std::error_code ec;
+        const fs::path module = fs::canonical(info.dli_fname, ec);
+        if (!ec) {
+          const fs::path prefix = module.parent_path().parent_path().parent_path().parent_path();
+          const fs::path installed = prefix / "share" / "impactfit";
+          if (fs::is_regular_file(installed / "coefficients" / "published.json", ec)) return installed;
+        }
+      }
+    }
+    return data::PackagedDataDir();
+  }();
+  return dir;
+}
+fs::path PublishedCoefficientsPath() { return DataDir() / "coefficients" / "published.json"; }
+fs::path DefaultCampaignPath() { return DataDir() / "campaigns" / "paper80.csv"; }
+
 fs::path CoefficientsPath(const std::optional<fs::path>& coeffs) {
-  return coeffs ? *coeffs : data::PublishedCoefficientsPath();
+  return coeffs ? *coeffs : PublishedCoefficientsPath();
 }
 
 // The --contact-height rule of `predict`: the option wins, with a warning
@@ -127,7 +157,7 @@ Resolved ResolveCase(const CaseArgs& a) {
     if (a.h0 || a.alpha0 || a.u0 || a.n0 || a.L)
       v.Add("--case: give either --case or the inputs --h0 --alpha0 --u0 --n0 [--L], not both");
     v.ThrowIfAny();
-    const fs::path path = a.campaign ? *a.campaign : data::DefaultCampaignPath();
+    const fs::path path = a.campaign ? *a.campaign : DefaultCampaignPath();
     const auto cases = data::ReadCampaign(path);
     const auto& c = data::FindCase(cases, *a.case_id, path);
     r.impact.h0_m = c.h0_m;
@@ -660,8 +690,9 @@ PYBIND11_MODULE(impactfit, m) {
           return fit::DecaySpeedC2(fr0, alpha0, c, s, i);
         }), arg("Fr0"), arg("alpha0"), arg("c2_slope"), arg("a4_slope"), arg("a4_intercept"),
         "Eqs. 23-24.");
-  m.def("published_coefficients_path", [] { return data::PublishedCoefficientsPath(); },
+  m.def("published_coefficients_path", [] { return PublishedCoefficientsPath(); },
         "The published coefficient file the module uses by default.");
-  m.def("data_dir", [] { return data::PackagedDataDir(); },
-        "The packaged data folder (coefficients/, campaigns/, records/).");
+  m.def("data_dir", [] { return DataDir(); },
+        "The packaged data folder (coefficients/, campaigns/, records/): $IMPACTFIT_DATA_DIR, "
+        "else P/share/impactfit for a module installed under the prefix P, else the build's.");
 }

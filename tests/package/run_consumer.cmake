@@ -1,7 +1,10 @@
 # PackageConsumer: cmake --install BUILD_DIR --prefix WORK_DIR/prefix, then
 # the consumer project in SOURCE_DIR configured with
 # CMAKE_PREFIX_PATH=WORK_DIR/prefix, built and run against the installed CLI's
-# `predict --case T01 --json`. Any failing step fails the test.
+# `predict --case T01 --json`; with PYTHON (and PYTHON_DIR, the module's
+# folder under the prefix), the installed Python module imported from there
+# finds the installed data and gives the same peak. Any failing step fails
+# the test.
 foreach(v BUILD_DIR WORK_DIR SOURCE_DIR GENERATOR CXX_COMPILER)
   if(NOT DEFINED ${v} OR "${${v}}" STREQUAL "")
     message(FATAL_ERROR "run_consumer.cmake: -D${v}=... is required")
@@ -51,3 +54,21 @@ run("installed impactfit predict" "${prefix}/bin/impactfit" predict --case T01 -
 file(WRITE "${WORK_DIR}/T01.json" "${last_output}")
 run("run the consumer" "${consumer_build}/impactfit_consumer" "${WORK_DIR}/T01.json")
 message(STATUS "${last_output}")
+
+if(PYTHON)
+  file(WRITE "${WORK_DIR}/installed_module.py" [=[
+import json, pathlib, sys
+prefix, site, cli_json = pathlib.Path(sys.argv[1]), sys.argv[2], sys.argv[3]
+sys.path.insert(0, str(prefix / site))
+import impactfit
+assert pathlib.Path(impactfit.__file__).resolve().is_relative_to(prefix.resolve()), impactfit.__file__
+assert pathlib.Path(impactfit.data_dir()).resolve() == (prefix / "share" / "impactfit").resolve(), impactfit.data_dir()
+mine = impactfit.predict(case="T01")["f_p_kN_per_m"]
+theirs = json.loads(pathlib.Path(cli_json).read_text())["f_p_kN_per_m"]
+assert mine == theirs, (mine, theirs)
+print(f"installed module {impactfit.__file__}: data {impactfit.data_dir()}, f_p {mine} == CLI")
+]=])
+  run("the installed Python module" "${CMAKE_COMMAND}" -E env --unset=IMPACTFIT_DATA_DIR
+      "${PYTHON}" "${WORK_DIR}/installed_module.py" "${prefix}" "${PYTHON_DIR}" "${WORK_DIR}/T01.json")
+  message(STATUS "${last_output}")
+endif()
