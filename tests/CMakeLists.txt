@@ -30,3 +30,9 @@ if(IMPACTFIT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 impactfit_add_test(temp_dir_test SOURCES support/temp_dir_test.cc)
+# The installed CMake package used by an external project (tests/package).
+add_subdirectory(package)
+# The Python module against the CLI (tests/python), when it is built.
+if(TARGET impactfit_python)
+  add_subdirectory(python)
+endif()
