@@ -44,6 +44,7 @@ add_subdirectory(core)
 add_subdirectory(dem)
 add_subdirectory(fit)
 add_subdirectory(data)
+add_subdirectory(pipeline)
 add_subdirectory(apps)
 
 if(IMPACTFIT_BUILD_TESTS)

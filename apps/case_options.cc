@@ -28,23 +28,6 @@ void AddCaseOptions(CLI::App* cmd, CaseOptions* o) {
                   "Coefficient file (JSON, as written by `impactfit fit`; default: published)");
 }
 
-double ParseNumberOption(const std::string& option, const std::string& text) {
-  const auto v = data::ParseFiniteDouble(text);
-  if (!v) throw InputError(option + " = '" + text + "': not a finite number");
-  return *v;
-}
-
-std::optional<double> ParseOptionalNumber(const std::string& option, const std::string& text,
-                                          Violations* errors) {
-  if (text.empty()) return std::nullopt;
-  try {
-    return ParseNumberOption(option, text);
-  } catch (const InputError& e) {
-    errors->Add(e.what());
-    return std::nullopt;
-  }
-}
-
 ResolvedCase ResolveCase(const CaseOptions& o) {
   ResolvedCase r;
   Violations v;

@@ -11,6 +11,7 @@
 
 #include "impactfit/fit/coefficients.h"
 #include "impactfit/fit/loading_function.h"
+#include "impactfit/pipeline/option_values.h"
 
 namespace impactfit::apps {
 
@@ -32,13 +33,8 @@ struct ResolvedCase {
 // Parses and validates; throws InputError listing every problem.
 ResolvedCase ResolveCase(const CaseOptions& o);
 
-// Strict number parse of an option value; throws InputError naming the option.
-double ParseNumberOption(const std::string& option, const std::string& text);
-
-// The same for an optional option: nullopt when `text` is empty; a bad value
-// is added to *errors (so every problem is reported at once) and gives nullopt.
-std::optional<double> ParseOptionalNumber(const std::string& option, const std::string& text,
-                                          Violations* errors);
+using pipeline::ParseNumberOption;
+using pipeline::ParseOptionalNumber;
 
 // The coefficient set of --coeffs (the published file without it) read with
 // ReadPredictionCoefficients, with --um (already parsed: `um`, > 0) applied;

@@ -7,7 +7,7 @@
 
 #include "case_options.h"
 #include "commands.h"
-#include "feature_sources.h"
+#include "impactfit/pipeline/feature_sources.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/coefficient_file.h"
@@ -15,6 +15,7 @@
 #include "impactfit/data/paths.h"
 
 namespace impactfit::apps {
+using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 
 struct ExtractConfig {

@@ -13,7 +13,7 @@
 
 #include "case_options.h"
 #include "commands.h"
-#include "feature_sources.h"
+#include "impactfit/pipeline/feature_sources.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/coefficient_file.h"
@@ -26,6 +26,7 @@
 #include "impactfit/fit/law_fits.h"
 
 namespace impactfit::apps {
+using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 
 struct FitConfig {
@@ -42,12 +43,6 @@ struct FitConfig {
   bool global = false;
   bool output_given = false;
 };
-
-std::string Num(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", x);
-  return b;
-}
 
 int RunFit(const FitConfig& cfg) {
   Violations v;
@@ -74,21 +69,14 @@ int RunFit(const FitConfig& cfg) {
       return std::nullopt;
     }
   };
-  auto whole = [&v, &number](const std::string& option, const std::string& text, double hi) {
-    const auto x = number(option, text);
-    if (!x) return 0.0;
-    if (*x != std::floor(*x) || *x < 0 || *x > hi) {
-      v.Add(option + " = " + text + ": must be a whole number in [0, " + Num(hi) + "]");
-      return 0.0;
-    }
-    return *x;
-  };
   if (const auto s = number("--loss-scale", cfg.loss_scale)) {
     if (!(*s > 0)) v.Add("--loss-scale = " + cfg.loss_scale + ": must be > 0");
     else opt.loss_scale = *s;
   }
-  opt.bootstrap_resamples = static_cast<int>(whole("--bootstrap", cfg.bootstrap, 1e6));
-  opt.seed = static_cast<std::uint64_t>(whole("--seed", cfg.seed, 1e12));
+  opt.bootstrap_resamples = static_cast<int>(
+      ParseIntegerOption("--bootstrap", cfg.bootstrap, 0, 1'000'000, &v).value_or(0));
+  opt.seed = static_cast<std::uint64_t>(
+      ParseIntegerOption("--seed", cfg.seed, 0, 1'000'000'000'000LL, &v).value_or(0));
   opt.include_outside = cfg.include_outside;
   opt.include_doubtful = cfg.include_doubtful;
   opt.decay_laws_from_curves = cfg.decay_laws == "curves";

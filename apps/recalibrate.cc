@@ -8,50 +8,37 @@
 //   coefficients.json              the refit (as `fit -o` writes; predict --coeffs)
 //   cross_validation.csv           leave-one-case-out, per case
 //   report.md                      the human-readable report
-// Each file is written atomically. --resume reuses complete runs.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
+// Each file is written atomically. --resume reuses complete runs. This file
+// parses the options, checks the folder and prints the stages; the stages
+// themselves are the pipeline's steps (pipeline/recalibration.h).
 #include <algorithm>
-#include <atomic>
-#include <charconv>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <set>
 #include <thread>
 
-#include "campaign.h"
-#include "campaign_run.h"
 #include "case_options.h"
 #include "commands.h"
-#include "feature_sources.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
-#include "impactfit/data/folder_lock.h"
 #include "impactfit/data/coefficient_file.h"
-#include "impactfit/data/cross_validation_csv.h"
 #include "impactfit/data/dataset.h"
-#include "impactfit/data/features_csv.h"
-#include "impactfit/data/fit_result_file.h"
+#include "impactfit/data/folder_lock.h"
 #include "impactfit/data/paths.h"
-#include "impactfit/fit/cross_validation.h"
-#include "impactfit/fit/decay_law_fit.h"
-#include "impactfit/fit/global_fit.h"
 #include "impactfit/fit/law_fits.h"
-#include "recalibration_report.h"
+#include "impactfit/pipeline/campaign.h"
+#include "impactfit/pipeline/campaign_run.h"
+#include "impactfit/pipeline/recalibration.h"
+#include "impactfit/pipeline/recalibration_report.h"
 #include "sim_options.h"
 
-extern char** environ;
-
 namespace impactfit::apps {
+using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 namespace fs = std::filesystem;
 
@@ -77,219 +64,17 @@ void Stage(int k, const char* what) {
   std::cout << "\n== " << k << "/4 " << what << " ==\n" << std::flush;
 }
 
+// A required whole-number option: `fallback` when it is not one (the
+// problem is a line of *v).
 long long WholeNumber(const std::string& option, const std::string& text, long long min,
-                      long long max, Violations* v, const char* alternatives = "") {
-  try {
-    const double x = ParseNumberOption(option, text);
-    if (x != static_cast<double>(static_cast<long long>(x)) || x < static_cast<double>(min) ||
-        x > static_cast<double>(max))
-      throw InputError("");
-    return static_cast<long long>(x);
-  } catch (const InputError&) {
-    v->Add(option + " = " + text + ": must be " + alternatives + "a whole number in [" +
-           std::to_string(min) + ", " + std::to_string(max) + "]");
-    return min;
-  }
+                      long long max, Violations* v, const std::string& alternatives = "") {
+  // Empty text is absent to the parser, but these options have defaults.
+  return ParseIntegerOption(option, text.empty() ? "''" : text, min, max, v, alternatives)
+      .value_or(min);
 }
 
-// Features of the complete runs, extracted by `jobs` threads (HDF5 access is
-// serialized inside data/; the Ceres fits of each case run in parallel).
-// A file that fails is dropped from *files (which stays aligned with the
-// result) and its message appended to *failures.
-std::vector<fit::CaseFeatures> ExtractAll(std::vector<fs::path>* files_in_out,
-                                          const ExtractionSettings& settings, int jobs,
-                                          std::vector<std::string>* failures) {
-  const std::vector<fs::path> files = std::move(*files_in_out);
-  files_in_out->clear();
-  std::vector<std::optional<fit::CaseFeatures>> out(files.size());
-  std::vector<std::string> errors(files.size());
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < files.size(); i = next++) {
-      try {
-        out[i] = ExtractDatasetFeatures(files[i], settings);
-      } catch (const std::exception& e) {
-        errors[i] = e.what();
-      }
-    }
-  };
-  std::vector<std::thread> team;
-  for (int t = 1; t < jobs; ++t) team.emplace_back(work);
-  work();
-  for (auto& t : team) t.join();
-  std::vector<fit::CaseFeatures> cases;
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    if (out[i]) {
-      cases.push_back(std::move(*out[i]));
-      files_in_out->push_back(files[i]);
-    } else {
-      failures->push_back(errors[i]);
-    }
-  }
-  return cases;
-}
-
-int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
-            const fit::CoefficientSet& published, const std::string& waived,
-            const fs::path& campaign_path, const fs::path& dir, const fs::path& runs, int jobs,
-            int campaign_status, std::chrono::steady_clock::time_point t_start,
-            RecalibrationReport* report_out);
-
-// The report's figures (laws.png, loo.png), drawn by the project's plotting
-// script with Debian's python3-matplotlib (setup.sh installs it); returns the
-// files written, or an empty list with the reason in *why.
-std::vector<std::string> DrawFigures(const fs::path& dir, std::string* why) {
-  const fs::path script =
-      data::PackagedDataDir().parent_path() / "scripts" / "records" / "plot_recalibration.py";
-  if (!fs::exists(script)) {
-    *why = "the plotting script " + script.string() + " is not installed";
-    return {};
-  }
-  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string script_s = script.string(), dir_s = dir.string();
-  std::vector<char*> argv = {const_cast<char*>(python.c_str()), const_cast<char*>(script_s.c_str()),
-                             const_cast<char*>(dir_s.c_str()), nullptr};
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  int status = 0;
-  if (spawned != 0 || waitpid(pid, &status, 0) != pid || !WIFEXITED(status) ||
-      WEXITSTATUS(status) != 0) {
-    *why = "drawing failed (" + python + " with numpy and matplotlib is needed: apt-get install "
-           "python3-matplotlib)";
-    return {};
-  }
-  std::vector<std::string> out;
-  for (const char* png : {"laws.png", "loo.png"})
-    if (fs::exists(dir / png)) out.push_back(png);
-  return out;
-}
-
-// ---- records mode -----------------------------------------------------------
-
-std::string ConfigText(const data::ConfigMap& c, const char* key) {
-  const auto it = c.find(key);
-  if (it == c.end()) return "";
-  if (const auto* s = std::get_if<std::string>(&it->second)) return *s;
-  if (const auto* i = std::get_if<std::int64_t>(&it->second)) return std::to_string(*i);
-  char b[40];
-  const auto r = std::to_chars(b, b + sizeof b, std::get<double>(it->second));  // shortest exact
-  return std::string(b, r.ptr);
-}
-
-// The run options that made a record, from its /config (the keys `simulate`
-// writes), so that it can be run again with the same settings.
-RunOptions RunOptionsOfRecord(const data::Dataset& ds) {
-  const auto& c = ds.config;
-  RunOptions o;
-  o.preset = ConfigText(c, "preset");
-  o.time_step_safety = ConfigText(c, "time_step_safety");
-  o.seed = ConfigText(c, "seed");
-  o.width_factor = ConfigText(c, "width_factor");
-  o.output_interval = ConfigText(c, "output_interval_s");
-  o.stiffness_rule = ConfigText(c, "material.stiffness_rule");
-  o.um = ConfigText(c, "u_m_m_per_s");
-  if (ConfigText(c, "D_source") != "preset") o.D = ConfigText(c, "D_m");
-  if (ConfigText(c, "end_time_source") != "preset") o.t_end = ConfigText(c, "end_time_s");
-  o.no_stop_at_rest = ConfigText(c, "stop_at_rest") == "0";
-  const std::string el = ConfigText(c, "effective_length_rule");
-  o.effective_length = !el.empty() && el.rfind("off", 0) != 0;
-  return o;
-}
-
-// Compares the series of a re-simulated case with its record: "bit for bit"
-// when every value of t, f, h and the kinetic energy is the same, else the
-// largest difference of each.
-std::string CompareSeries(const data::Dataset& a, const data::Dataset& b, bool* identical) {
-  *identical = a.series.t_s == b.series.t_s;
-  std::string out;
-  if (!*identical) {
-    out = "time axes differ (" + std::to_string(a.series.t_s.size()) + " vs " +
-          std::to_string(b.series.t_s.size()) + " samples)";
-    return out;
-  }
-  for (const char* name : {data::kForceChannel, data::kContactHeightChannel,
-                           data::kKineticEnergyChannel}) {
-    const data::Channel* x = a.series.Find(name);
-    const data::Channel* y = b.series.Find(name);
-    if (!x || !y) continue;
-    if (x->values == y->values) continue;
-    *identical = false;
-    double worst = 0, scale = 0;
-    for (std::size_t i = 0; i < x->values.size() && i < y->values.size(); ++i) {
-      worst = std::max(worst, std::abs(x->values[i] - y->values[i]));
-      scale = std::max(scale, std::abs(x->values[i]));
-    }
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s%s differs by up to %.3g (%.2g %% of its maximum)",
-                  out.empty() ? "" : "; ", name, worst, scale > 0 ? 100 * worst / scale : 0.0);
-    out += buf;
-  }
-  if (*identical) out = "bit for bit (" + std::to_string(a.series.t_s.size()) + " samples of t, f, h, kinetic energy)";
-  return out;
-}
-
-// Re-simulates the `count` cheapest of `ids` (by the campaign planner's
-// estimate) with the settings each record was made with, into verify_dir,
-// and compares each with its record (a re-simulation already there is
-// reused). Returns the report lines.
-std::vector<std::string> VerifyRecords(const std::vector<std::string>& ids, const fs::path& records,
-                                       const fs::path& campaign_path, const fs::path& verify_dir,
-                                       int count, std::vector<std::string>* failures,
-                                       bool* all_exact) {
-  *all_exact = true;
-  std::vector<std::string> lines;
-  if (count <= 0 || ids.empty()) return lines;
-  const data::Dataset first = data::ReadDataset(records / (ids.front() + ".h5"));
-  CampaignConfig plan;
-  plan.file = campaign_path.string();
-  for (const auto& id : ids) plan.cases += (plan.cases.empty() ? "" : ",") + id;
-  plan.output = (verify_dir / "plan").string();
-  plan.run = RunOptionsOfRecord(first);
-  const CampaignSetup setup = PrepareCampaign(plan);
-  std::vector<std::size_t> order(setup.cases.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return setup.costs[a].particle_steps < setup.costs[b].particle_steps;
-  });
-  if (order.size() > static_cast<std::size_t>(count)) order.resize(static_cast<std::size_t>(count));
-  for (std::size_t k : order) {
-    const std::string id = setup.cases[k].id;
-    const data::Dataset record = data::ReadDataset(records / (id + ".h5"));
-    CampaignConfig run;
-    run.file = campaign_path.string();
-    run.cases = id;
-    run.output = verify_dir.string();
-    run.run = RunOptionsOfRecord(record);
-    run.resume = true;  // a re-simulation already in the folder is reused
-    const bool reused = data::IsCompleteDataset(verify_dir / (id + ".h5"));
-    const auto t0 = std::chrono::steady_clock::now();
-    const int status = RunCampaign(run);
-    const double wall = Seconds(t0);
-    const fs::path again = verify_dir / (id + ".h5");
-    std::string why;
-    if (status != 0 || !data::IsCompleteDataset(again, &why)) {
-      failures->push_back(id + " (verification): the re-simulation failed" +
-                          (why.empty() ? "" : ": " + why));
-      continue;
-    }
-    bool identical = false;
-    const std::string cmp = CompareSeries(record, data::ReadDataset(again), &identical);
-    if (!identical) *all_exact = false;
-    char head[200];
-    std::snprintf(head, sizeof head, "%s re-simulated (preset %s, time-step safety %s, seed %s; %s): ",
-                  id.c_str(), run.run.preset.c_str(), run.run.time_step_safety.c_str(),
-                  run.run.seed.c_str(),
-                  reused ? "reused from an earlier call" : (std::to_string(static_cast<int>(wall + 0.5)) + " s").c_str());
-    lines.push_back(head + cmp);
-    std::printf("verification: %s\n", lines.back().c_str());
-  }
-  return lines;
-}
+int Analyse(const RecalibrateConfig& cfg, const RecalibrationContext& ctx, int campaign_status,
+            std::chrono::steady_clock::time_point t_start, RecalibrationReport* report_out);
 
 int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -348,10 +133,9 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
     cfg.run.threads = threads;
     if (cfg.cases.empty())
       for (const auto& id : ids) cfg.cases += (cfg.cases.empty() ? "" : ",") + id;
-    verify_count = static_cast<int>(ParseNumberOption("--verify", cfg.verify));
-    if (verify_count < 0 || verify_count > 80 ||
-        static_cast<double>(verify_count) != ParseNumberOption("--verify", cfg.verify))
-      throw InputError("--verify = " + cfg.verify + ": must be a whole number in [0, 80]");
+    Violations bad_verify;
+    verify_count = static_cast<int>(WholeNumber("--verify", cfg.verify, 0, 80, &bad_verify));
+    bad_verify.ThrowIfAny();
   }
 
   const fs::path start_path =
@@ -363,19 +147,8 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   // (the paper's resolution requirement): that condition is about the DEM
   // data, not the flow, and would leave every quick case out, so it is waived
   // for the quick preset and the report says so. Every other condition holds.
-  std::string waived;
   const double unwaived_d_over_h0_max = published.domain.d_over_h0_max;
-  if (cfg.run.preset != "paper" && std::isfinite(published.domain.d_over_h0_max)) {
-    char b[160];
-    std::snprintf(b, sizeof b,
-                  "D/h0 <= %g waived: the %s preset runs coarser (its D/h0 error is stated in "
-                  "docs/campaign.md)",
-                  published.domain.d_over_h0_max, cfg.run.preset.c_str());
-    waived = b;
-    // Only for choosing the cases: the refit's file keeps the bound (a
-    // preset's waiver never loosens the domain a designer reads).
-    published.domain.d_over_h0_max = 1.0;  // a grain no larger than the flow
-  }
+  const std::string waived = WaiveResolutionBound(cfg.run.preset, &published);
   const fs::path campaign_path =
       cfg.campaign.empty() ? data::DefaultCampaignPath() : fs::path(cfg.campaign);
   const fs::path dir = cfg.output.empty()
@@ -453,7 +226,8 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
                 ids.size(), records_dir.string().c_str(), cfg.run.preset.c_str(), verify_count);
     std::vector<std::string> failures;
     report.verification = VerifyRecords(ids, records_dir, campaign_path, dir / "verify",
-                                        verify_count, &failures, &report.verification_exact);
+                                        verify_count, &failures, &report.verification_exact,
+                                        std::cout);
     for (const auto& f : failures) report.failed_runs.push_back(f);
   } else {
     // 1. Campaign (validates every case before running any).
@@ -462,200 +236,44 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   }
   report.campaign_wall_s = Seconds(t0);
   // From here on files exist: a failure is a runtime failure (exit 1).
+  RecalibrationContext ctx;
+  ctx.options = opt;
+  ctx.published = published;
+  ctx.waived = waived;
+  ctx.preset = cfg.run.preset;
+  ctx.campaign_path = campaign_path;
+  ctx.dir = dir;
+  ctx.runs = runs;
+  ctx.jobs = jobs;
   try {
-    return Analyse(cfg, opt, published, waived, campaign_path, dir, runs, jobs, campaign_status,
-                   t_start, &report);
+    return Analyse(cfg, ctx, campaign_status, t_start, &report);
   } catch (const InputError& e) {
     throw std::runtime_error(e.what());
   }
 }
 
-int Analyse(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt,
-            const fit::CoefficientSet& published, const std::string& waived,
-            const fs::path& campaign_path, const fs::path& dir, const fs::path& runs, int jobs,
-            int campaign_status, std::chrono::steady_clock::time_point t_start,
-            RecalibrationReport* report_out) {
+// Stages 2-4 and the report, the pipeline's steps (recalibration.h) in turn.
+int Analyse(const RecalibrateConfig& cfg, const RecalibrationContext& ctx, int campaign_status,
+            std::chrono::steady_clock::time_point t_start, RecalibrationReport* report_out) {
   RecalibrationReport& report = *report_out;
-  auto t0 = std::chrono::steady_clock::now();
-
-  // The runs to use: every selected case whose dataset is complete and did
-  // not blow up (a failed case is reported, the others go on).
-  Violations selection;  // already checked by RunCampaign
-  const std::vector<data::CampaignCase> selected =
-      SelectCases(data::ReadCampaign(campaign_path), cfg.cases, campaign_path, &selection);
-  selection.ThrowIfAny();
-  std::vector<fs::path> files;
-  for (const auto& c : selected) {
-    const fs::path f = runs / (c.id + ".h5");
-    std::string why;
-    if (data::IsCompleteDataset(f, &why)) files.push_back(f);
-    else report.failed_runs.push_back(c.id + ": " + why);
-  }
-  report.cases_selected = static_cast<int>(selected.size());
+  std::vector<fs::path> files = CompleteRuns(ctx.campaign_path, cfg.cases, ctx.runs, &report);
 
   // 2. Features.
   Stage(2, "feature extraction");
-  t0 = std::chrono::steady_clock::now();
-  ExtractionSettings settings;
-  settings.default_u_m_m_per_s = published.material.u_m_m_per_s;
-  settings.default_u_m_source = "published coefficients";
-  settings.refuse_blow_up = true;  // a run that blew up is listed, not fitted
-  settings.law_start = &published;
-  settings.contact_height_shape = published.contact_height_shape;
-  std::vector<std::string> extraction_failures;
-  std::vector<fit::CaseFeatures> cases = ExtractAll(&files, settings, jobs, &extraction_failures);
-  for (auto& e : extraction_failures) {
-    std::cerr << "warning: " << e << " (case left out)\n";
-    report.failed_runs.push_back(e);
-  }
-  const fs::path features_path = dir / "features.csv";
-  data::WriteFeaturesCsv(features_path, cases);
-  report.extraction_wall_s = Seconds(t0);
-  std::printf("%zu cases, features written to %s (%.1f s)\n", cases.size(),
-              features_path.string().c_str(), report.extraction_wall_s);
-  if (cases.size() < 3)
-    throw std::runtime_error("only " + std::to_string(cases.size()) +
-                             " complete run(s): too few to fit (see " + (runs / "index.csv").string() +
-                             ")");
+  const std::vector<fit::CaseFeatures> cases = ExtractFeatures(ctx, &files, &report, std::cout);
 
   // 3. Law fits.
   Stage(3, "law fits");
-  if (!waived.empty()) std::cout << "validity domain: " << waived << "\n";
-  t0 = std::chrono::steady_clock::now();
-  // The force records, for the decay laws (fitted to the curves) and the
-  // validation.
-  const CaseCurves all_curves =
-      LoadCurves(files, cases, settings.default_u_m_m_per_s, "the decay laws and the validation");
-  report.fit = fit::FitLawsToRecords(cases, all_curves.records, published, opt);
-  report.fit_wall_s = Seconds(t0);
-  std::cout << fit::FormatFitTable(report.fit);
-  fit::CoefficientSet refit = fit::FittedCoefficientSet(
-      report.fit, published, cases,
-      "impactfit recalibrate (preset " + cfg.run.preset + ", " + std::to_string(cases.size()) +
-          " cases of " + (report.records_dir.empty() ? campaign_path.filename().string()
-                                                      : "the records " + report.records_dir) + ")");
-  if (!waived.empty()) refit.domain.d_over_h0_max = report.unwaived_d_over_h0_max;
-  report.refit_domain = refit.domain;
-  const fs::path coeffs_path = dir / "coefficients.json";
-  // Written now and again with its verdict once the validation is done.
-  refit.fitness = {false, "validation not finished"};
-  data::WriteFitResultFile(coeffs_path, report.fit, refit);
-  std::printf("wrote %s (%.1f s with %d bootstrap resamples)\n", coeffs_path.string().c_str(),
-              report.fit_wall_s, opt.bootstrap_resamples);
-  report.bootstrap_resamples = opt.bootstrap_resamples;
-  report.include_outside = opt.include_outside;
-  for (const auto& c : cases) report.u_m_by_case.push_back({c.id, c.impact.n0, c.u_m_m_per_s});
+  FitOutcome fit = FitRecalibration(ctx, cases, files, &report, std::cout);
 
   // 4. Validation: leave-one-case-out over the cases the fit used.
   Stage(4, "cross-validation");
-  t0 = std::chrono::steady_clock::now();
-  const bool global = cfg.estimator == "global";
-  if (!cfg.no_cross_validation || global) {
-    // The training cases (the fit's) and, among them, the held-out ones:
-    // always the cases inside the validity domain, so that training domains
-    // are compared on the same cases.
-    const fit::ValidityPartition part = fit::PartitionByValidity(cases, published.domain);
-    std::set<std::string> outside_ids;
-    for (const auto& e : part.outside) outside_ids.insert(e.id);
-    std::vector<fit::CaseFeatures> used;
-    CaseCurves curves;
-    std::vector<bool> evaluate;
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-      const bool outside = outside_ids.count(cases[i].id) > 0;
-      if (!outside || opt.include_outside) {
-        used.push_back(cases[i]);
-        curves.records.push_back(all_curves.records[i]);
-        curves.curves.push_back(all_curves.curves[i]);
-        evaluate.push_back(!outside || part.inside.empty());
-      }
-    }
-    // The final estimator: the global fit of the 18 coefficients to the
-    // curves, started from the staged fit (unless --estimator staged, or
-    // when it cannot be had: then the staged fit is the result, and the
-    // report says why).
-    std::optional<fit::CoefficientSet> staged_refit;  // written beside the result
-    if (global && used.size() >= 3) {
-      const fit::CoefficientSet staged_set =
-          fit::FittedCoefficientSet(report.fit, published, used, "staged");
-      report.global = fit::FitGlobal(curves.curves, staged_set, fit::GlobalOptionsFor(report.fit));
-      std::cout << fit::FormatGlobalFit(*report.global, staged_set);
-      if (report.global->converged && report.global->std_errors) {
-        report.staged_fit = report.fit;
-        report.fit = fit::GlobalAsChainResult(*report.staged_fit, *report.global);
-        staged_refit = refit;
-        refit = fit::FittedCoefficientSet(report.fit, published, cases, refit.source + ", global fit");
-        if (!waived.empty()) refit.domain.d_over_h0_max = report.unwaived_d_over_h0_max;
-        report.refit_domain = refit.domain;
-      } else {
-        report.global_note = "the global fit " +
-                             std::string(report.global->converged
-                                             ? "has no covariance (" + report.global->covariance_error + ")"
-                                             : "did not converge (" + report.global->termination + ")") +
-                             ": the staged fit is the result";
-        std::cout << report.global_note << "\n";
-      }
-    }
-    if (!cfg.no_cross_validation) {
-      if (used.size() >= 3) {
-        if (report.staged_fit) {
-          report.staged_cross_validation =
-              fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
-          std::cout << "staged fit, " << fit::FormatCrossValidation(*report.staged_cross_validation)
-                    << "\nglobal fit (the result), ";
-          report.cross_validation =
-              fit::LeaveOneOut(used, curves.records, published, opt, &evaluate, &curves.curves);
-        } else {
-          report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
-        }
-        refit.scatter = fit::ScatterOfFolds(*report.cross_validation);
-        if (staged_refit && report.staged_cross_validation)
-          staged_refit->scatter = fit::ScatterOfFolds(*report.staged_cross_validation);
-        report.coverage = fit::LeaveOneOutCoverage(*report.cross_validation, 0.95);
-        std::cout << fit::FormatCrossValidation(*report.cross_validation);
-        data::WriteCrossValidationCsv(dir / "cross_validation.csv", *report.cross_validation);
-      } else {
-        std::cout << "skipped: fewer than 3 cases inside the validity domain\n";
-      }
-    }
-    if (staged_refit) {
-      staged_refit->fitness = {false, "the staged fit, for comparison: the recalibration's result "
-                                      "is coefficients.json (the global fit)"};
-      data::WriteFitResultFile(dir / "coefficients_staged.json", *report.staged_fit, *staged_refit);
-      std::printf("wrote %s (the staged fit, for comparison)\n",
-                  (dir / "coefficients_staged.json").string().c_str());
-    }
-  } else {
-    std::cout << "skipped (--no-cross-validation)\n";
-  }
-  report.validation_wall_s = Seconds(t0);
-  // What the runs themselves cost (each dataset records its wall time), so
-  // that reused runs and records are not shown as free.
-  for (const auto& f : files) {
-    try {
-      const data::Dataset ds = data::ReadDataset(f);
-      for (const auto& p : ds.provenance)
-        if (auto it = p.parameters.find("wall_s"); it != p.parameters.end())
-          if (const auto* w = std::get_if<double>(&it->second)) {
-            report.runs_recorded_wall_s += *w;
-            ++report.runs_with_recorded_wall;
-            break;
-          }
-    } catch (const std::exception&) {
-    }
-  }
-  report.runs_total = static_cast<int>(files.size());
-  const Verdict verdict = JudgeRecalibration(report);
-  std::string plain = verdict.use;
-  for (std::size_t k; (k = plain.find("**")) != std::string::npos;) plain.erase(k, 2);
-  refit.fitness = {verdict.for_design, plain};
-  data::WriteFitResultFile(coeffs_path, report.fit, refit);
+  ValidateRecalibration(ctx, cases, cfg.estimator == "global", !cfg.no_cross_validation, &fit,
+                        &report, std::cout);
+  AddRecordedRunCosts(files, &report);
+  WriteVerdict(ctx, report, &fit.refit);
   report.total_wall_s = Seconds(t_start);
-
-  std::string no_figures;
-  report.figures = DrawFigures(dir, &no_figures);
-  if (report.figures.empty()) std::cerr << "warning: no figures: " << no_figures << "\n";
-  const fs::path report_path = dir / "report.md";
-  data::WriteTextFileAtomic(report_path, FormatRecalibrationReport(report, published));
+  const fs::path report_path = WriteRecalibrationReport(ctx, &report);
   std::printf("\nrecalibration: %zu cases in %.0f s (campaign %.0f s, extraction %.1f s, fit %.1f s, "
               "validation %.1f s)\nreport: %s\n",
               cases.size(), report.total_wall_s, report.campaign_wall_s, report.extraction_wall_s,

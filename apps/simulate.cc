@@ -18,9 +18,10 @@
 #include "impactfit/data/paths.h"
 #include "impactfit/data/particle_export.h"
 #include "sim_options.h"
-#include "simulation.h"
+#include "impactfit/pipeline/simulation.h"
 
 namespace impactfit::apps {
+using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 
 struct SimulateConfig {
@@ -144,12 +145,12 @@ int RunSimulate(const SimulateConfig& cfg) {
     std::cout << SummaryJson(s).dump(2) << '\n';
   } else {
     std::cout << output.string() << ": " << s.particles << " particles, " << s.steps
-              << " steps of " << s.dt_s << " s, " << s.stop_reason << "; f_max = "
+              << " steps of " << s.dt_s << " s, " << dem::ToString(s.stop_reason) << "; f_max = "
               << s.f_max_kN_per_m << " kN/m at " << s.t_max_s << " s, f_res = " << s.f_res_kN_per_m
               << " kN/m, h_res = " << s.h_res_m << " m; wall " << s.wall_s << " s ("
               << s.ns_per_particle_step << " ns/particle-step, " << s.threads << " threads)\n";
   }
-  if (s.stop_reason == "blow-up") {
+  if (s.stop_reason == dem::StopReason::kBlowUp) {
     std::cerr << "error: the run blew up (" << s.stop_message
               << "); the dataset was written with stop_reason \"blow-up\"\n";
     return 1;

@@ -8,7 +8,8 @@
 
 #include "case_options.h"
 #include "commands.h"
-#include "feature_sources.h"
+#include "impactfit/pipeline/feature_sources.h"
+#include "impactfit/pipeline/run_record.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/coefficient_file.h"
@@ -19,6 +20,7 @@
 #include "report.h"
 
 namespace impactfit::apps {
+using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 
 struct ValidateConfig {
@@ -70,8 +72,7 @@ int RunValidate(const ValidateConfig& cfg) {
     const fit::CaseFeatures features = ExtractDatasetFeatures(file, settings);
     fit::CoefficientSet case_set = set;
     if (cfg.um.empty())
-      if (auto it = ds.config.find("u_m_m_per_s"); it != ds.config.end())
-        if (const double* v = std::get_if<double>(&it->second)) case_set.material.u_m_m_per_s = *v;
+      if (const auto um = ReadRunRecord(ds).u_m_m_per_s) case_set.material.u_m_m_per_s = *um;
     const fit::LoadingFunction lf(impact, case_set, shape);
     std::optional<double> f_res;
     if (features.f_res_kN_per_m.usable()) f_res = features.f_res_kN_per_m.value;

@@ -11,11 +11,12 @@
 #include <string>
 
 #include "commands.h"
-#include "confined_run.h"
+#include "impactfit/pipeline/confined_run.h"
 #include "impactfit/dem/config.h"
 #include "impactfit/impact/confined_test.h"
 
 namespace impactfit::apps {
+using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 
 struct WaveSpeedConfig {

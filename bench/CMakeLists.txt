@@ -13,19 +13,19 @@ impactfit_add_bench(fit_bench SOURCES fit_bench.cc LIBS impactfit_fit impactfit_
 impactfit_add_bench(packing_bench SOURCES packing_bench.cc LIBS impactfit_scene)
 impactfit_add_bench(dem_bench SOURCES dem_bench.cc LIBS impactfit_dem impactfit_data)
 # The engine on the paper's own scene (T01 at the paper preset), built as
-# `impactfit simulate` builds it, without the CLI (impact/ and scene/ only).
-impactfit_add_bench(paper_scene_bench SOURCES paper_scene_bench.cc LIBS impactfit_impact)
+# `impactfit simulate` builds it (the pipeline's plan), without the CLI.
+impactfit_add_bench(paper_scene_bench SOURCES paper_scene_bench.cc LIBS impactfit_pipeline)
 
 # The resolution study: the table logic is a pure library
-# (tests/bench/resolution_table_test.cc), the study a library over the CLI's
-# simulation glue so that its smoke test can call it.
+# (tests/bench/resolution_table_test.cc), the study a library over the
+# pipeline's simulation plan and run so that its smoke test can call it.
 add_library(impactfit_resolution_table STATIC resolution_table.cc)
 target_include_directories(impactfit_resolution_table PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(impactfit_resolution_table PRIVATE impactfit_core impactfit_warnings)
 add_library(impactfit_resolution_study STATIC resolution_study.cc)
-# impactfit_cli is public: the study's config takes its cost defaults from
-# apps/campaign_plan.h (CampaignPlanOptions), as `campaign --plan` does.
-target_link_libraries(impactfit_resolution_study PUBLIC impactfit_resolution_table impactfit_cli
+# impactfit_pipeline is public: the study's config takes its cost defaults from
+# pipeline/campaign_plan.h (DefaultPlanOptions), as `campaign --plan` does.
+target_link_libraries(impactfit_resolution_study PUBLIC impactfit_resolution_table impactfit_pipeline
   PRIVATE impactfit_warnings)
 impactfit_add_bench(resolution_study SOURCES resolution_study_main.cc
   LIBS impactfit_resolution_study impactfit_core CLI11::CLI11)

@@ -5,9 +5,10 @@
 // 60°, L 60 m, n0 0.45, u0 8 m/s) at a preset (default paper: D = 0.2 m,
 // about 31,900 grains in a channel 8D = 1.6 m wide), built exactly as
 // `impactfit simulate --case T01 --preset paper` builds it: the same scene
-// (scene::BuildScene, seed 1), the same impact settings (impact::
-// MakeImpactSetup: frictions, probes, time step, skin, overlap guard from
-// the preset); only the stepping differs (Advance, no sampling to a file).
+// (pipeline::PlanSimulation, then scene::BuildScene, seed 1), the same impact
+// settings (impact::MakeImpactSetup: frictions, probes, time step, skin,
+// overlap guard from the preset); only the stepping differs (Advance, no
+// sampling to a file).
 // For each u0 and thread count it steps from t = 0 to the start of the dense
 // window (after the impact: the compacted pile against the obstacle) and
 // times `--steps` steps there, printing ns per particle-step (wall, and CPU
@@ -41,7 +42,7 @@
 
 #include "impactfit/dem/engine.h"
 #include "impactfit/impact/impact_setup.h"
-#include "impactfit/impact/presets.h"
+#include "impactfit/pipeline/simulation.h"
 #include "impactfit/scene/packing.h"
 #include "impactfit/scene/scene.h"
 
@@ -123,32 +124,23 @@ Options Parse(int argc, char** argv) {
 }
 
 // The scene and settings of `impactfit simulate` for these inputs at the
-// preset, as apps/simulation.cc (PlanSimulation) sets them: D from the
+// preset: the pipeline's own plan (pipeline::PlanSimulation: D from the
 // preset, skin = skin_over_D x D, the preset's time-step safety, output
-// interval and overlap guard, the default frictions and material.
+// interval and overlap guard, the default frictions and material).
 impactfit::impact::ImpactSetup MakeSetup(const Options& o, double u0, int threads,
                                          impactfit::scene::Scene* scene_out) {
-  const impactfit::impact::Preset* preset = impactfit::impact::FindPreset(o.preset);
-  if (preset == nullptr) {
-    throw std::runtime_error("--preset " + o.preset + ": must be one of " +
-                             impactfit::impact::PresetNames());
-  }
-  impactfit::scene::SceneConfig sc;
-  sc.h0_m = o.h0;
-  sc.alpha0_deg = o.alpha0;
-  sc.L_m = o.L;
-  sc.n0 = o.n0;
-  sc.seed = o.seed;
-  sc.D_m = impactfit::impact::PresetDiameter_m(*preset, o.h0, o.L, o.n0, sc.width_factor);
-  if (scene_out->packing.radius_m.empty()) *scene_out = impactfit::scene::BuildScene(sc, {});
-  impactfit::impact::ImpactSettings st;
-  st.u0_m_per_s = u0;
-  st.engine.time_step_safety = preset->time_step_safety;
-  st.engine.output_interval_s = preset->output_interval_s;
-  st.engine.max_overlap_fraction = preset->max_overlap_fraction;
-  st.engine.skin_m = preset->skin_over_D * sc.D_m;
-  st.engine.threads = threads;
-  return impactfit::impact::MakeImpactSetup(*scene_out, st);
+  impactfit::pipeline::SimulationRequest q;
+  q.h0_m = o.h0;
+  q.alpha0_deg = o.alpha0;
+  q.L_m = o.L;
+  q.n0 = o.n0;
+  q.u0_m_per_s = u0;
+  q.preset = o.preset;
+  q.seed = o.seed;
+  q.threads = threads;
+  const impactfit::pipeline::SimulationPlan plan = impactfit::pipeline::PlanSimulation(q);
+  if (scene_out->packing.radius_m.empty()) *scene_out = impactfit::scene::BuildScene(plan.scene, {});
+  return impactfit::impact::MakeImpactSetup(*scene_out, plan.settings);
 }
 
 double CpuSeconds() {

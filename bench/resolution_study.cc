@@ -12,8 +12,8 @@
 #include <thread>
 #include <variant>
 
-#include "campaign_schedule.h"
-#include "feature_sources.h"
+#include "impactfit/pipeline/campaign_schedule.h"
+#include "impactfit/pipeline/feature_sources.h"
 #include "impactfit/core/error.h"
 #include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
@@ -24,7 +24,8 @@
 #include "impactfit/data/text_table.h"
 #include "impactfit/impact/presets.h"
 #include "resolution_table.h"
-#include "simulation.h"
+#include "impactfit/pipeline/run_record.h"
+#include "impactfit/pipeline/simulation.h"
 
 namespace impactfit::bench {
 namespace fs = std::filesystem;
@@ -88,8 +89,8 @@ struct StudyRun {
   std::uint64_t seed = 0;
   std::string name;  // file stem
   fs::path file;
-  apps::SimulationPlan plan;
-  apps::CostEstimate cost;
+  pipeline::SimulationPlan plan;
+  pipeline::CostEstimate cost;
   std::string status;  // "resumed", "done", "failed: ..."
 };
 
@@ -109,7 +110,7 @@ double NumberOf(const data::ConfigMap& m, const std::string& key) {
 bool Close(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
 
 // Why a complete dataset is not the run planned (empty: it is).
-std::string SettingsMismatch(const data::Dataset& ds, const apps::SimulationPlan& plan) {
+std::string SettingsMismatch(const data::Dataset& ds, const pipeline::SimulationPlan& plan) {
   std::string why;
   auto check = [&](const char* key, double want) {
     const double have = NumberOf(ds.config, key);
@@ -131,6 +132,7 @@ struct ReadBack {
   bool ok = false;
   std::string problem;
   std::string stop_reason;
+  bool blew_up = false;
   double particles = 0, steps = 0, dt_s = 0, wall_s = 0, ns_per_particle_step = 0;
   std::vector<double> t_s, f_kN_per_m;
   double f_max_raw = std::nan(""), t_max_raw = std::nan("");
@@ -140,11 +142,12 @@ struct ReadBack {
   double impulse_window_s = std::nan("");
 };
 
-ReadBack ReadRun(const StudyRun& r, const apps::ExtractionSettings& settings) {
+ReadBack ReadRun(const StudyRun& r, const pipeline::ExtractionSettings& settings) {
   ReadBack m;
   try {
     const data::Dataset ds = data::ReadDataset(r.file);
     m.stop_reason = ds.stop_reason;
+    m.blew_up = pipeline::ReadRunRecord(ds).BlewUp();
     for (const auto& p : ds.provenance) {
       if (p.step != "dem_run") continue;
       m.particles = NumberOf(p.parameters, "particles");
@@ -167,12 +170,12 @@ ReadBack ReadRun(const StudyRun& r, const apps::ExtractionSettings& settings) {
     m.problem = e.what();
     return m;
   }
-  if (m.stop_reason == "blow-up") {
+  if (m.blew_up) {
     m.features_problem = "the run blew up; no quantity is used";
     return m;
   }
   try {
-    m.features = apps::ExtractDatasetFeatures(r.file, settings);
+    m.features = pipeline::ExtractDatasetFeatures(r.file, settings);
     m.have_features = true;
   } catch (const std::exception& e) {
     m.features_problem = e.what();
@@ -260,9 +263,9 @@ std::vector<std::string> ResolutionStudyConfig::Validate() const {
     if (!(std::isfinite(x) && x > 0 && x < 1))
       v.push_back("--d-over-h0 = " + scene::FormatNumber(x) + "; must be in (0, 1)");
   for (double x : extra_safety)
-    if (!(std::isfinite(x) && x > 0 && x <= apps::kMaxTimeStepSafety))
+    if (!(std::isfinite(x) && x > 0 && x <= pipeline::kMaxTimeStepSafety))
       v.push_back("--safety = " + scene::FormatNumber(x) + "; must be in (0, " +
-                  scene::FormatNumber(apps::kMaxTimeStepSafety) + "]");
+                  scene::FormatNumber(pipeline::kMaxTimeStepSafety) + "]");
   if (!(std::isfinite(safety_d_over_h0) && safety_d_over_h0 > 0 && safety_d_over_h0 < 1))
     v.push_back("--safety-at = " + scene::FormatNumber(safety_d_over_h0) + "; must be in (0, 1)");
   if (seeds.empty()) v.push_back("--seeds: empty; must list at least one seed");
@@ -308,7 +311,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
   // Plans run r (case, preset, seed and name set; for paper also D/h0, D and
   // safety) with the study's common settings; a quick run takes its D and
   // safety from its plan. Planning errors are collected, not thrown.
-  auto add_run = [&](StudyRun r, apps::SimulationRequest q) {
+  auto add_run = [&](StudyRun r, pipeline::SimulationRequest q) {
     const StudyCase& c = cases[r.case_index];
     r.file = run_dir / (r.name + ".h5");
     q.id = r.name;
@@ -317,8 +320,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
     q.seed = r.seed;
     q.threads = 1;
     try {
-      r.plan = apps::PlanSimulation(q);
-      r.cost = apps::EstimateCost(r.plan);
+      r.plan = pipeline::PlanSimulation(q);
+      r.cost = pipeline::EstimateCost(r.plan);
       if (r.preset != "paper") {
         r.D_m = r.plan.scene.D_m;
         r.d_over_h0 = r.D_m / c.inputs.h0_m;
@@ -340,8 +343,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
         r.seed = seed;
         r.name = cases[ci].name + "_Dh" + SettingLabel(dh) + "_s" + SettingLabel(safety) + "_seed" +
                  std::to_string(seed);
-        apps::SimulationRequest q;
-        apps::SetCase(cases[ci].inputs, &q);
+        pipeline::SimulationRequest q;
+        pipeline::SetCase(cases[ci].inputs, &q);
         // Rounded to 1 nm so that 1/15 x 3 m is the paper preset's 0.2 m exactly.
         r.D_m = std::round(dh * cases[ci].inputs.h0_m * 1e9) / 1e9;
         q.D_m = r.D_m;
@@ -356,8 +359,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
       r.preset = "quick";
       r.seed = seed;
       r.name = cases[ci].name + "_quick_seed" + std::to_string(seed);
-      apps::SimulationRequest q;
-      apps::SetCase(cases[ci].inputs, &q);
+      pipeline::SimulationRequest q;
+      pipeline::SetCase(cases[ci].inputs, &q);
       add_run(std::move(r), q);
     }
   }
@@ -397,9 +400,9 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
         << " is complete, not re-run (" << finished << "/" << total << " runs)\n";
   }
 
-  std::vector<apps::TaskQueue::Task> tasks(total);
+  std::vector<pipeline::TaskQueue::Task> tasks(total);
   for (std::size_t i = 0; i < total; ++i) tasks[i].cost = runs[i].cost.particle_steps;
-  apps::TaskQueue queue(tasks, pending);
+  pipeline::TaskQueue queue(tasks, pending);
   std::mutex mutex;
   int failures = 0;
   auto worker = [&]() {
@@ -407,8 +410,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
       std::size_t i = 0;
       {
         std::lock_guard<std::mutex> lock(mutex);
-        const apps::TaskQueue::Next next = queue.Take();
-        if (next.kind != apps::TaskQueue::Kind::kRun) return;  // no prerequisites: never kWait
+        const pipeline::TaskQueue::Next next = queue.Take();
+        if (next.kind != pipeline::TaskQueue::Kind::kRun) return;  // no prerequisites: never kWait
         i = next.task;
         err << "start " << Describe(cases[runs[i].case_index], runs[i]) << ": about "
             << Printf("%.0f", runs[i].cost.particles) << " particles, time limit "
@@ -419,12 +422,12 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
       std::string line, status = "done";
       bool ok = true;
       try {
-        const apps::SimulationOutput o = apps::RunSimulation(r.plan, {});
+        const pipeline::SimulationOutput o = pipeline::RunSimulation(r.plan, {});
         data::WriteDataset(r.file, o.dataset);
-        const apps::SimulationSummary& s = o.summary;
+        const pipeline::SimulationSummary& s = o.summary;
         line = Printf("%zu particles, %lld steps, wall %.1f s, %.1f ns/particle-step, %s",
                       s.particles, static_cast<long long>(s.steps), s.wall_s,
-                      s.ns_per_particle_step, s.stop_reason.c_str());
+                      s.ns_per_particle_step, std::string(dem::ToString(s.stop_reason)).c_str());
       } catch (const std::exception& e) {
         ok = false;
         status = std::string("failed: ") + e.what();
@@ -446,7 +449,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
   for (auto& t : team) t.join();
 
   // Read every run back (resumed or new) and extract its quantities.
-  apps::ExtractionSettings extraction;
+  pipeline::ExtractionSettings extraction;
   extraction.default_u_m_m_per_s =
       data::ReadCoefficientFile(data::PublishedCoefficientsPath()).set.material.u_m_m_per_s;
   extraction.default_u_m_source = "published coefficients";
@@ -455,7 +458,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
   for (std::size_t i = 0; i < total; ++i) {
     if (runs[i].status.rfind("failed", 0) == 0) continue;
     measured[i] = ReadRun(runs[i], extraction);
-    if (measured[i].ok && measured[i].stop_reason != "blow-up" && !measured[i].t_s.empty())
+    if (measured[i].ok && !measured[i].blew_up && !measured[i].t_s.empty())
       t_common[runs[i].case_index] = std::min(t_common[runs[i].case_index], measured[i].t_s.back());
   }
   std::vector<RunRecord> records;

@@ -40,7 +40,7 @@
 #include <string>
 #include <vector>
 
-#include "campaign_plan.h"
+#include "impactfit/pipeline/campaign_plan.h"
 
 namespace impactfit::bench {
 
@@ -61,8 +61,8 @@ struct ResolutionStudyConfig {
   std::filesystem::path campaign_path;  // empty: the packaged paper80.csv
   // For --plan, as `campaign --plan` (apps/campaign_plan.h).
   // The study's runs are paper-sized: the paper preset's figures.
-  double ns_per_particle_step = apps::DefaultPlanOptions("paper").ns_per_particle_step;
-  double steps_ratio = apps::DefaultPlanOptions("paper").steps_ratio;
+  double ns_per_particle_step = pipeline::DefaultPlanOptions("paper").ns_per_particle_step;
+  double steps_ratio = pipeline::DefaultPlanOptions("paper").steps_ratio;
 
   // "field = value; must be ..." for each violated rule.
   std::vector<std::string> Validate() const;

@@ -72,7 +72,7 @@ int main(int argc, char** argv) noexcept {
                 d_over_h0 = "0.2,0.133,0.1,0.067,0.05", safety = "0.1,0.3", safety_at = "0.067",
                 seeds = "1,2", jobs = "2", t_end;
     bool plan = false, cfg_quick = false;
-    const impactfit::apps::CampaignPlanOptions plan_defaults = impactfit::apps::DefaultPlanOptions("paper");
+    const impactfit::pipeline::CampaignPlanOptions plan_defaults = impactfit::pipeline::DefaultPlanOptions("paper");
     app.add_option("-o,--output", output, "Output folder (default resolution-study/)");
     app.add_option("--cases", cases, "Cases: T01, high (alpha0 90, u0 12), low (u0 2)");
     app.add_option("--d-over-h0", d_over_h0,

@@ -8,12 +8,12 @@
 #include <string>
 #include <thread>
 
-#include "campaign.h"
-#include "campaign_run.h"
+#include "impactfit/pipeline/campaign.h"
+#include "impactfit/pipeline/campaign_run.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/dataset.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 namespace fs = std::filesystem;
 
@@ -128,4 +128,4 @@ TEST_F(CampaignJobs, AutoGivesTheSameDatasetsAsOneJobOnAllCores) {
 }
 
 }  // namespace
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

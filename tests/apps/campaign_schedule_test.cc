@@ -1,6 +1,6 @@
 // The campaign's task queue (apps/campaign_schedule.h): largest first,
 // prerequisites, waiting and cancellation.
-#include "campaign_schedule.h"
+#include "impactfit/pipeline/campaign_schedule.h"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <thread>
 #include <vector>
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 
 using Kind = TaskQueue::Kind;
@@ -150,4 +150,4 @@ TEST(SlotGate, WorkersNeverExceedTheCapacityAndAWideTaskRunsAlone) {
 }
 
 }  // namespace
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -1,13 +1,13 @@
 // The confined test's option parsing shared by `wave-speed` and `campaign`
 // (apps/confined_run.h): presets, and D shrunk at `quick` where the
 // contact-free packing cannot reach n0 at D = 0.3 m.
-#include "confined_run.h"
+#include "impactfit/pipeline/confined_run.h"
 
 #include <gtest/gtest.h>
 
 #include "impactfit/core/error.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 
 ConfinedTestOptions Options(const std::string& n0, const std::string& preset) {
@@ -43,4 +43,4 @@ TEST(ResolveConfinedTest, PresetsAndTheQuickShrink) {
 }
 
 }  // namespace
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -354,7 +354,7 @@ TEST_F(DataSafety, MessagesNameOnlyWhatTheUserGave) {
   ExpectRefused(r, "--loss-scale = 'nan'");
   EXPECT_FALSE(Has(r.err, "loss_scale")) << r.err;
   r = Run("fit " + P("s.csv") + " --bootstrap -1");
-  ExpectRefused(r, "--bootstrap = -1");
+  ExpectRefused(r, "--bootstrap = '-1'");
   EXPECT_EQ(Lines(r.err), 1) << r.err;
   MakeCampaign();
   r = Run("campaign " + P("c2.csv") + " --cases X99 --um 150 -o " + P("runs"));

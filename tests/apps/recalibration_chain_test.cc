@@ -2,7 +2,7 @@
 // Eq. 17 with the published coefficients over the 80-case design, with
 // seeded multiplicative noise (each sample times 1 + eps, eps ~ N(0, sigma)),
 // written as HDF5 datasets, read back and extracted exactly as
-// `impactfit fit` / `recalibrate` do (apps::LoadFeatures, apps::LoadCurves),
+// `impactfit fit` / `recalibrate` do (pipeline::LoadFeatures, pipeline::LoadCurves),
 // then the seven law fits, with the decay laws fitted to the curves (the
 // default, fit::FitLawsToRecords) and to the per-case features. Both
 // estimators must recover the model that made the data:
@@ -22,7 +22,7 @@
 #include <random>
 #include <string>
 
-#include "feature_sources.h"
+#include "impactfit/pipeline/feature_sources.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/dataset.h"
@@ -56,7 +56,7 @@ double RestTime_s(const fit::LoadingFunction& lf) {
 struct Chain {
   fit::FitChainResult staged;
   std::vector<fit::CaseFeatures> cases;
-  apps::CaseCurves curves;
+  pipeline::CaseCurves curves;
 };
 
 Chain RunChainWithCurves(double sigma, unsigned seed, const fs::path& dir, bool decay_from_curves) {
@@ -99,13 +99,13 @@ Chain RunChainWithCurves(double sigma, unsigned seed, const fs::path& dir, bool 
     files.push_back(dir / (c.id + ".h5"));
     data::WriteDataset(files.back(), ds);
   }
-  apps::ExtractionSettings settings;
+  pipeline::ExtractionSettings settings;
   settings.default_u_m_m_per_s = Published().material.u_m_m_per_s;
   settings.law_start = &Published();
-  const auto cases = apps::LoadFeatures(files, settings);
+  const auto cases = pipeline::LoadFeatures(files, settings);
   EXPECT_EQ(cases.size(), design.size());
-  const apps::CaseCurves curves =
-      apps::LoadCurves(files, cases, settings.default_u_m_m_per_s, "the chain test");
+  const pipeline::CaseCurves curves =
+      pipeline::LoadCurves(files, cases, settings.default_u_m_m_per_s, "the chain test");
   fs::remove_all(dir);
   fit::LawFitOptions options;
   options.decay_laws_from_curves = decay_from_curves;

@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <set>
 
-#include "feature_sources.h"
+#include "impactfit/pipeline/feature_sources.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/cross_validation.h"
@@ -32,12 +32,12 @@ TEST(RecalibrationRecords, BundledRecordsGiveCalibratedIntervalsAndABetterRefit)
   ASSERT_EQ(files.size(), 80u);
   const fit::CoefficientSet published =
       data::ReadCoefficientFile(data::PublishedCoefficientsPath()).set;
-  apps::ExtractionSettings settings;
+  pipeline::ExtractionSettings settings;
   settings.default_u_m_m_per_s = published.material.u_m_m_per_s;
   settings.law_start = &published;
-  const std::vector<fit::CaseFeatures> cases = apps::LoadFeatures(files, settings);
-  const apps::CaseCurves all_curves =
-      apps::LoadCurves(files, cases, settings.default_u_m_m_per_s, "test");
+  const std::vector<fit::CaseFeatures> cases = pipeline::LoadFeatures(files, settings);
+  const pipeline::CaseCurves all_curves =
+      pipeline::LoadCurves(files, cases, settings.default_u_m_m_per_s, "test");
   const fit::FitChainResult fit = fit::FitLawsToRecords(cases, all_curves.records, published, {});
   for (const auto& c : fit.coefficients)
     EXPECT_EQ(c.status, fit::EstimateStatus::kFitted) << c.name << ": " << c.reason;
@@ -61,8 +61,8 @@ TEST(RecalibrationRecords, BundledRecordsGiveCalibratedIntervalsAndABetterRefit)
   std::vector<fs::path> used_files;
   for (std::size_t i = 0; i < cases.size(); ++i)
     if (inside.count(cases[i].id)) used_files.push_back(files[i]);
-  const apps::CaseCurves curves =
-      apps::LoadCurves(used_files, part.inside, settings.default_u_m_m_per_s, "test");
+  const pipeline::CaseCurves curves =
+      pipeline::LoadCurves(used_files, part.inside, settings.default_u_m_m_per_s, "test");
   const fit::CrossValidationResult cv =
       fit::LeaveOneOut(part.inside, curves.records, published, {}, nullptr, &curves.curves);
   ASSERT_EQ(cv.compared, 39);

@@ -3,9 +3,9 @@
 // "check of the chain only".
 #include <gtest/gtest.h>
 
-#include "recalibration_report.h"
+#include "impactfit/pipeline/recalibration_report.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 
 RecalibrationReport GoodRefit() {
@@ -106,4 +106,4 @@ TEST(RecalibrationVerdict, EachFailingConditionMakesItACheckOfTheChainOnly) {
 }
 
 }  // namespace
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

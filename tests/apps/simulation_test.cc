@@ -1,6 +1,6 @@
 // The simulate glue (apps/simulation.h): plan validation, the dataset of a
 // simulated run and its HDF5 round trip.
-#include "simulation.h"
+#include "impactfit/pipeline/simulation.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -12,7 +12,7 @@
 #include "impactfit/core/error.h"
 #include "impactfit/data/dataset.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 namespace fs = std::filesystem;
 
@@ -219,4 +219,4 @@ TEST(RunSimulation, EffectiveLengthIsRecordedAndNoGrainLiesBehindIt) {
 }
 
 }  // namespace
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -7,41 +7,42 @@
 
 namespace impactfit::impact {
 
+// One row per preset, every field given (presets.h says what each means).
 const std::vector<Preset>& Presets() {
-  static const std::vector<Preset> table = [] {
-    Preset quick;
-    quick.name = "quick";
-    quick.description =
-        "coarse: D = h0/6 (smaller where n0 needs it), dt safety 0.3, 5 ms output";
-    quick.D_over_h0 = 1.0 / 6.0;
-    quick.D_cap_m = 1e9;
-    quick.shrink_D_for_n0 = true;
-    quick.time_step_safety = 0.3;
-    quick.output_interval_s = 5e-3;
-    quick.at_rest_fraction = 2e-3;
-    quick.at_rest_duration_s = 0.1;
-    quick.time_limit_factor = 1.5;
-    quick.time_limit_extra_s = 0.5;
-    quick.max_time_s = 10.0;
-    quick.plan_ns_per_particle_step = 60.0;
-    quick.plan_steps_ratio = 0.418;
-    Preset paper;
-    paper.name = "paper";
-    paper.description = "paper-grade: D = min(0.2 m, h0/15) (D/h0 <= 0.067), dt safety 0.2, 1 ms output";
-    paper.D_over_h0 = 1.0 / 15.0;
-    paper.D_cap_m = 0.2;
-    paper.shrink_D_for_n0 = false;
-    paper.time_step_safety = 0.2;
-    paper.output_interval_s = 1e-3;
-    paper.at_rest_fraction = 1e-3;
-    paper.at_rest_duration_s = 0.2;
-    paper.time_limit_factor = 1.5;
-    paper.time_limit_extra_s = 1.0;
-    paper.max_time_s = 20.0;
-    paper.plan_ns_per_particle_step = 76.0;
-    paper.plan_steps_ratio = 0.470;
-    return std::vector<Preset>{quick, paper};
-  }();
+  static const std::vector<Preset> table = {
+      {.name = "quick",
+       .description = "coarse: D = h0/6 (smaller where n0 needs it), dt safety 0.3, 5 ms output",
+       .D_over_h0 = 1.0 / 6.0,
+       .D_cap_m = 1e9,
+       .shrink_D_for_n0 = true,
+       .porosity_margin = 0.002,
+       .time_step_safety = 0.3,
+       .skin_over_D = 0.1,
+       .max_overlap_fraction = 0.4,
+       .output_interval_s = 5e-3,
+       .at_rest_fraction = 2e-3,
+       .at_rest_duration_s = 0.1,
+       .time_limit_factor = 1.5,
+       .time_limit_extra_s = 0.5,
+       .max_time_s = 10.0,
+       .effective_length_over_h0 = 30.0},
+      {.name = "paper",
+       .description = "paper-grade: D = min(0.2 m, h0/15) (D/h0 <= 0.067), dt safety 0.2, 1 ms output",
+       .D_over_h0 = 1.0 / 15.0,
+       .D_cap_m = 0.2,
+       .shrink_D_for_n0 = false,
+       .porosity_margin = 0.002,
+       .time_step_safety = 0.2,
+       .skin_over_D = 0.1,
+       .max_overlap_fraction = 0.4,
+       .output_interval_s = 1e-3,
+       .at_rest_fraction = 1e-3,
+       .at_rest_duration_s = 0.2,
+       .time_limit_factor = 1.5,
+       .time_limit_extra_s = 1.0,
+       .max_time_s = 20.0,
+       .effective_length_over_h0 = 30.0},
+  };
   return table;
 }
 

@@ -1,6 +1,8 @@
 // Small text helpers shared by the CLI and the benchmark programs.
 #pragma once
 
+#include <charconv>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <ostream>
@@ -20,6 +22,21 @@ __attribute__((format(printf, 1, 2))) inline std::string Printf(const char* form
   if (n > 0) std::vsnprintf(out.data(), out.size() + 1, format, args);
   va_end(args);
   return out;
+}
+
+// The one number formatter of messages, tables and reports.
+// digits == 0: the shortest text that reads back as the same double
+// (std::to_chars, e.g. 0.1, 1e-05, 1234.5); digits > 0: printf's "%.<digits>g"
+// (so 6 is "%g" and what a default std::ostream prints).
+inline std::string FormatNumber(double v, int digits = 0) {
+  if (digits <= 0) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+  }
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
 }
 
 // "error: <line>" for each line of a (possibly multi-line) message.

@@ -76,12 +76,6 @@ struct Preset {
   // Effective length: with --effective-length the mass is simulated over
   // min(L, effective_length_over_h0 x h0) (see the essay above).
   double effective_length_over_h0 = 30.0;
-  // CPU ns per particle-step of the preset's runs (quick: 2 jobs x 1 thread;
-  // paper: --jobs auto on 2 cores) and the fraction of the
-  // upper-bound particle-steps its campaign runs (runs stop at rest), for `campaign --plan`'s estimate (apps/campaign_plan.h says
-  // where each figure was measured). Not used by any run.
-  double plan_ns_per_particle_step = 111.0;
-  double plan_steps_ratio = 0.470;
 };
 
 // The table: "quick", then "paper".

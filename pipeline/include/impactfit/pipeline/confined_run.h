@@ -11,7 +11,7 @@
 #include "impactfit/data/wave_speed_file.h"
 #include "impactfit/impact/confined_test.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 
 // Options as text, parsed strictly so that every error names its option.
 // Empty: the preset's or the test's default.
@@ -39,4 +39,4 @@ data::WaveSpeedResult ToWaveSpeedResult(const impact::ConfinedTestConfig& config
                                         const impact::ConfinedTestResult& result,
                                         const std::string& preset, double wall_s);
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

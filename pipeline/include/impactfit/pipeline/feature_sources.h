@@ -14,7 +14,7 @@
 #include "impactfit/fit/global_fit.h"
 #include "impactfit/fit/law_fits.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 
 std::vector<std::filesystem::path> ExpandInputs(const std::vector<std::string>& inputs);
 
@@ -59,4 +59,4 @@ CaseCurves LoadCurves(const std::vector<std::filesystem::path>& files,
 // reason on stderr), else 0. A law the data cannot identify is a result.
 int FitExitCode(const fit::FitChainResult& result);
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -8,9 +8,9 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/campaign_file.h"
-#include "sim_options.h"
+#include "impactfit/pipeline/run_options.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 
 // `--jobs auto` (the default): a case of at least this many planned grains
 // runs alone on all cores, the smaller cases and the confined tests one per
@@ -55,4 +55,4 @@ int RunCampaign(const CampaignConfig& cfg);
 // --plan: validates and plans like RunCampaign, prints the plan, writes nothing.
 int PlanCampaign(const CampaignConfig& cfg);
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -1,4 +1,6 @@
-#include "feature_sources.h"
+#include "impactfit/pipeline/feature_sources.h"
+
+#include "impactfit/pipeline/run_record.h"
 
 #include <algorithm>
 #include <iostream>
@@ -10,7 +12,7 @@
 #include "impactfit/data/features_csv.h"
 #include "impactfit/fit/extract_case.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace fs = std::filesystem;
 
 std::vector<fs::path> ExpandInputs(const std::vector<std::string>& inputs) {
@@ -42,27 +44,9 @@ std::vector<fs::path> ExpandInputs(const std::vector<std::string>& inputs) {
 
 fit::CaseFeatures ExtractDatasetFeatures(const fs::path& h5, const ExtractionSettings& settings) {
   const data::Dataset ds = data::ReadDataset(h5);
-  if (settings.refuse_blow_up && ds.stop_reason == "blow-up")
+  if (settings.refuse_blow_up && ReadRunRecord(ds).BlewUp())
     throw InputError(h5.string() + ": the run blew up; its record is not used");
-  fit::ImpactRecord rec;
-  rec.id = ds.id.empty() ? h5.stem().string() : ds.id;
-  rec.source = data::ToString(ds.source);
-  rec.impact = ds.inputs.ToImpactCase();
-  rec.t_s = ds.series.t_s;
-  const data::Channel* force = ds.series.Find(data::kForceChannel);
-  if (force == nullptr || force->components != 1)
-    throw InputError(h5.string() + ": /time_series has no scalar channel " + data::kForceChannel);
-  rec.f_kN_per_m = force->values;
-  if (const data::Channel* h = ds.series.Find(data::kContactHeightChannel);
-      h != nullptr && h->components == 1)
-    rec.h_m = h->values;
-  if (ds.stop_reason == "at rest") rec.came_to_rest = true;
-  else if (ds.stop_reason == "time limit") rec.came_to_rest = false;
-  if (auto it = ds.config.find("t_rest_s"); it != ds.config.end())
-    if (const double* v = std::get_if<double>(&it->second)) rec.t_rest_s = *v;
-  rec.u_m_m_per_s = settings.default_u_m_m_per_s;
-  if (auto it = ds.config.find("u_m_m_per_s"); it != ds.config.end())
-    if (const double* v = std::get_if<double>(&it->second)) rec.u_m_m_per_s = *v;
+  const fit::ImpactRecord rec = ImpactRecordOf(ds, h5, settings.default_u_m_m_per_s);
   try {
     fit::FeatureExtractionOptions options;
     options.contact_height_shape = settings.contact_height_shape;
@@ -111,22 +95,17 @@ CaseCurves LoadCurves(const std::vector<fs::path>& files,
     if (f.extension() != ".h5")
       throw InputError(f.string() + ": " + needed_by +
                        " needs datasets (.h5) with their records, not feature tables");
-    const data::Dataset ds = data::ReadDataset(f);
-    const data::Channel* force = ds.series.Find(data::kForceChannel);
-    if (force == nullptr || force->components != 1)
-      throw InputError(f.string() + ": /time_series has no scalar channel " + data::kForceChannel);
-    out.records.push_back({ds.series.t_s, force->values});
+    fit::ImpactRecord rec = ImpactRecordOf(data::ReadDataset(f), f, default_u_m_m_per_s);
+    out.records.push_back({rec.t_s, rec.f_kN_per_m});
     fit::GlobalFitCase g;
     g.id = cases[i].id;
     g.impact = cases[i].impact;
     g.u_m_m_per_s = cases[i].u_m_m_per_s > 0 ? cases[i].u_m_m_per_s : default_u_m_m_per_s;
     g.weight = cases[i].weight;
-    g.t_s = ds.series.t_s;
-    g.f_kN_per_m = force->values;
+    g.t_s = std::move(rec.t_s);
+    g.f_kN_per_m = std::move(rec.f_kN_per_m);
     if (cases[i].f_res_kN_per_m.usable()) g.f_res_kN_per_m = cases[i].f_res_kN_per_m.value;
-    if (const data::Channel* h = ds.series.Find(data::kContactHeightChannel);
-        h != nullptr && h->components == 1)
-      g.h_m = h->values;
+    g.h_m = std::move(rec.h_m);
     out.curves.push_back(std::move(g));
   }
   return out;
@@ -149,4 +128,4 @@ int FitExitCode(const fit::FitChainResult& result) {
   return 0;
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

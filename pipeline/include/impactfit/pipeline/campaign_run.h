@@ -22,15 +22,15 @@
 #include <string>
 #include <vector>
 
-#include "campaign.h"
-#include "campaign_schedule.h"
+#include "impactfit/pipeline/campaign.h"
+#include "impactfit/pipeline/campaign_schedule.h"
 #include "impactfit/data/campaign_index.h"
 #include "impactfit/data/folder_lock.h"
 #include "impactfit/data/wave_speed_file.h"
 #include "impactfit/impact/confined_test.h"
-#include "simulation.h"
+#include "impactfit/pipeline/simulation.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 
 struct CampaignSetup {
   std::filesystem::path campaign_path, dir;
@@ -135,4 +135,4 @@ class CampaignLedger {
 // without MPI, throws InputError "--mpi: built without MPI ...".
 int RunCampaignMpi(const CampaignConfig& cfg);
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -1,9 +1,9 @@
-#include "campaign_schedule.h"
+#include "impactfit/pipeline/campaign_schedule.h"
 
 #include <algorithm>
 #include <stdexcept>
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 
 TaskQueue::TaskQueue(std::vector<Task> tasks, const std::vector<bool>& pending)
     : tasks_(std::move(tasks)), state_(tasks_.size(), State::kSucceeded) {
@@ -80,4 +80,4 @@ std::size_t TaskQueue::pending() const {
   return static_cast<std::size_t>(std::count(state_.begin(), state_.end(), State::kPending));
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -40,10 +40,10 @@
 #include <string>
 #include <thread>
 
-#include "campaign_run.h"
+#include "impactfit/pipeline/campaign_run.h"
 #include "impactfit/core/error.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 using json = nlohmann::json;
 
@@ -189,4 +189,4 @@ int RunCampaignMpi(const CampaignConfig& cfg) {
   return 0;
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -1,4 +1,6 @@
-#include "campaign_run.h"
+#include "impactfit/pipeline/campaign_run.h"
+
+#include "impactfit/pipeline/run_record.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,15 +10,15 @@
 #include <sstream>
 #include <thread>
 
-#include "confined_run.h"
+#include "impactfit/pipeline/confined_run.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/scene/scene_config.h"
-#include "sim_options.h"
+#include "impactfit/pipeline/run_options.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
@@ -180,16 +182,10 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
   if (auto_jobs) {
     jobs = 1;  // set below, once --threads is known
   } else {
-    try {
-      std::size_t used = 0;
-      jobs = std::stoll(cfg.jobs, &used);
-      if (used != cfg.jobs.size() || jobs < 1 || jobs > kMaxThreads)
-        throw std::invalid_argument("");
-    } catch (const std::exception&) {
-      v.Add("--jobs = '" + cfg.jobs + "': must be auto or an integer in [1, " +
-            std::to_string(kMaxThreads) + "]");
-      jobs = 1;
-    }
+    // Empty text is absent to the parser, but --jobs has no empty default.
+    const auto n = ParseIntegerOption("--jobs", cfg.jobs.empty() ? "''" : cfg.jobs, 1, kMaxThreads,
+                                      &v, "auto or ");
+    jobs = n ? *n : 1;
   }
   if (cfg.mpi && jobs != 1)
     v.Add("--jobs = '" + cfg.jobs + "': must be 1 with --mpi (each rank runs one case at a time; "
@@ -363,10 +359,10 @@ TaskOutcome RunTask(const CampaignSetup& setup, const TaskAssignment& a) {
     const SimulationOutput out = RunSimulation(plan, {});
     data::WriteDataset(setup.CaseFile(i), out.dataset);
     const SimulationSummary& s = out.summary;
-    o.status = s.stop_reason == "blow-up" ? "blow-up" : "done";
+    o.status = s.stop_reason == dem::StopReason::kBlowUp ? "blow-up" : "done";
     std::ostringstream line;
     line << c.id << (c.tag.empty() ? "" : " (" + c.tag + ")") << ": " << o.status << ", "
-         << s.stop_reason << " at " << static_cast<double>(s.steps) * s.dt_s << " s, " << s.particles
+         << dem::ToString(s.stop_reason) << " at " << static_cast<double>(s.steps) * s.dt_s << " s, " << s.particles
          << " particles, wall " << s.wall_s << " s; f_max = " << s.f_max_kN_per_m << " kN/m at "
          << s.t_max_s << " s, f_res = " << s.f_res_kN_per_m << " kN/m, h_res = " << s.h_res_m << " m";
     o.line = line.str();
@@ -466,7 +462,7 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
         row.wall_s = ProvenanceNumber(ds, "wall_s");
         row.f_max_kN_per_m = ProvenanceNumber(ds, "f_max_kN_per_m");
         row.f_res_kN_per_m = ProvenanceNumber(ds, "f_res_kN_per_m");
-        if (ds.stop_reason == "blow-up") row.status = "pending";  // run it again
+        if (ReadRunRecord(ds).BlewUp()) row.status = "pending";  // run it again
       }
     }
     if (row.status == "pending") {
@@ -596,4 +592,4 @@ int CampaignLedger::Finish() {
   return 1;
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

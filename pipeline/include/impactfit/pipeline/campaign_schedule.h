@@ -19,7 +19,7 @@
 #include <optional>
 #include <vector>
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 
 class TaskQueue {
  public:
@@ -79,4 +79,4 @@ class SlotGate {
   bool reserved_ = false;
 };
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

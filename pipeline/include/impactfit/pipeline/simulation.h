@@ -14,11 +14,12 @@
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/dem/config.h"
+#include "impactfit/dem/engine.h"
 #include "impactfit/impact/impact_run.h"
 #include "impactfit/impact/presets.h"
 #include "impactfit/scene/scene_config.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 
 struct SimulationRequest {
   std::string id = "explicit";  // campaign row id, or "explicit"
@@ -100,7 +101,8 @@ struct SimulationSummary {
   double dt_s = 0, wall_s = 0, ns_per_particle_step = 0;
   double pack_s = 0, step_s = 0, step_ns_per_particle_step = 0;
   int threads = 1;
-  std::string stop_reason, stop_message;
+  dem::StopReason stop_reason = dem::StopReason::kTimeLimit;
+  std::string stop_message;
   double f_max_kN_per_m = 0, t_max_s = 0, f_res_kN_per_m = 0, h_res_m = 0;
   double porosity = 0;
   double energy_audit_error = 0;  // largest |closure error| / (gravity work + initial KE)
@@ -119,4 +121,4 @@ nlohmann::json SummaryJson(const SimulationSummary& s);
 // A progress line "t = 1.23 / 4.60 s (27 %), ETA 12 s, 5,123 particles, 64 ns/particle-step".
 std::string ProgressLine(const impact::RunProgress& p);
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -1,16 +1,15 @@
-#include "confined_run.h"
+#include "impactfit/pipeline/confined_run.h"
 
 #include <cstdio>
 #include <optional>
 
-#include "case_options.h"
 #include "impactfit/core/error.h"
 #include "impactfit/dem/config.h"
 #include "impactfit/impact/presets.h"
 #include "impactfit/scene/scene_config.h"
-#include "sim_options.h"
+#include "impactfit/pipeline/run_options.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 
 // Resolution presets of the confined test. The prism must be long enough
@@ -27,23 +26,6 @@ constexpr WavePreset kPresets[] = {
     {"quick", 0.3, 3.0, 20.0, true},   // D/h0 = 0.1, ~4,800 grains at n0 = 0.45
     {"paper", 0.2, 3.0, 30.0, false},  // D/h0 = 0.067, ~16,000 grains at n0 = 0.45
 };
-
-std::optional<long long> Integer(Violations& v, const std::string& option, const std::string& text,
-                                 long long lo, long long hi) {
-  std::size_t used = 0;
-  long long x = 0;
-  try {
-    x = std::stoll(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty() || x < lo || x > hi) {
-    v.Add(option + " = '" + text + "'; must be an integer in [" + std::to_string(lo) + ", " +
-          std::to_string(hi) + "]");
-    return std::nullopt;
-  }
-  return x;
-}
 
 }  // namespace
 
@@ -105,8 +87,8 @@ impact::ConfinedTestConfig ResolveConfinedTest(const ConfinedTestOptions& c) {
     else
       t.engine.material.stiffness_rule = *rule;
   }
-  if (const auto th = Integer(v, "--threads", c.threads, 0, kMaxThreads)) t.engine.threads = static_cast<int>(*th);
-  if (const auto sd = Integer(v, "--seed", c.seed, 0, 1'000'000'000'000LL))
+  if (const auto th = ParseIntegerOption("--threads", c.threads, 0, kMaxThreads, &v)) t.engine.threads = static_cast<int>(*th);
+  if (const auto sd = ParseIntegerOption("--seed", c.seed, 0, 1'000'000'000'000LL, &v))
     t.scene.seed = static_cast<std::uint64_t>(*sd);
   v.ThrowIfAny();
   // The wave-front stations need room: say so in terms of --L (and --h0)
@@ -235,4 +217,4 @@ data::WaveSpeedResult ToWaveSpeedResult(const impact::ConfinedTestConfig& t,
   return w;
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -1,4 +1,4 @@
-#include "campaign_plan.h"
+#include "impactfit/pipeline/campaign_plan.h"
 
 #include <cstdio>
 #include <string>
@@ -7,7 +7,7 @@
 #include "impactfit/impact/presets.h"
 #include "impactfit/scene/scene_config.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 
 // " (12.3 min)" / " (2.05 h)" after a number of seconds, nothing below 2 minutes.
@@ -20,11 +20,10 @@ std::string Duration(double s) {
 }  // namespace
 
 CampaignPlanOptions DefaultPlanOptions(const std::string& preset) {
+  const PlanFigures& f = PlanFiguresOf(preset);
   CampaignPlanOptions o;
-  if (const impact::Preset* p = impact::FindPreset(preset)) {
-    o.ns_per_particle_step = p->plan_ns_per_particle_step;
-    o.steps_ratio = p->plan_steps_ratio;
-  }
+  o.ns_per_particle_step = f.ns_per_particle_step;
+  o.steps_ratio = f.steps_ratio;
   return o;
 }
 
@@ -75,4 +74,4 @@ void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& op
                 setup.cores, setup.cores, wall_s, Duration(wall_s).c_str());
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -1,4 +1,4 @@
-#include "recalibration_report.h"
+#include "impactfit/pipeline/recalibration_report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "impactfit/core/version.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 
 std::string Num(double v, int digits = 4) {
@@ -393,4 +393,4 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
   return s;
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

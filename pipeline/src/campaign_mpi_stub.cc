@@ -1,9 +1,9 @@
 // `campaign --mpi` in a build without MPI (configured with IMPACTFIT_MPI=OFF
 // or where find_package(MPI) found none): a clear usage error.
-#include "campaign_run.h"
+#include "impactfit/pipeline/campaign_run.h"
 #include "impactfit/core/error.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 
 int RunCampaignMpi(const CampaignConfig&) {
   throw InputError(
@@ -11,4 +11,4 @@ int RunCampaignMpi(const CampaignConfig&) {
       "reconfigure with -DIMPACTFIT_MPI=ON, or run without --mpi (--jobs N)");
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -1,4 +1,6 @@
-#include "simulation.h"
+#include "impactfit/pipeline/simulation.h"
+
+#include "impactfit/pipeline/run_record.h"
 
 #include <algorithm>
 #include <chrono>
@@ -12,7 +14,7 @@
 #include "impactfit/scene/packing.h"
 #include "impactfit/scene/scene.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 
 std::string Fmt(double v) { return scene::FormatNumber(v); }
@@ -163,7 +165,6 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   const SimulationRequest& q = plan.request;
   ds.id = q.id;
   ds.source = data::DatasetSource::kDem;
-  ds.stop_reason = std::string(dem::ToString(run.summary.reason));
   ds.inputs.h0_m = q.h0_m;
   ds.inputs.alpha0_deg = q.alpha0_deg;
   ds.inputs.u0_m_per_s = q.u0_m_per_s;
@@ -229,10 +230,13 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   c["at_rest_fraction"] = plan.rules.at_rest_fraction;
   c["at_rest_duration_s"] = plan.rules.at_rest_duration_s;
   c["stop_at_rest"] = static_cast<std::int64_t>(q.stop_at_rest ? 1 : 0);
+  RunRecord record;
+  record.stop_reason = run.summary.reason;
   // The time from which the mass was at rest (start of the at-rest window).
-  if (run.summary.reason == dem::StopReason::kAtRest) c["t_rest_s"] = run.residual_from_s;
-  if (q.u_m_m_per_s) c["u_m_m_per_s"] = *q.u_m_m_per_s;
-  if (q.u_m_m_per_s && !q.u_m_source.empty()) c["u_m_source"] = q.u_m_source;
+  if (run.summary.reason == dem::StopReason::kAtRest) record.t_rest_s = run.residual_from_s;
+  record.u_m_m_per_s = q.u_m_m_per_s;
+  record.u_m_source = q.u_m_source;
+  WriteRunRecord(record, &ds);
 
   ds.series = recorder.series();
   if (!run.deposit_x_m.empty()) ds.deposit = data::DepositProfile{run.deposit_x_m, run.deposit_z_m};
@@ -256,7 +260,7 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   s.step_s = run.wall_s;
   s.step_ns_per_particle_step = run.ns_per_particle_step;
   s.threads = run.threads;
-  s.stop_reason = ds.stop_reason;
+  s.stop_reason = run.summary.reason;
   s.stop_message = run.summary.message;
   s.f_res_kN_per_m = run.f_res_kN_per_m;
   s.h_res_m = run.h_res_m;
@@ -303,7 +307,7 @@ nlohmann::json SummaryJson(const SimulationSummary& s) {
   j["step_s"] = s.step_s;
   j["step_ns_per_particle_step"] = s.step_ns_per_particle_step;
   j["threads"] = s.threads;
-  j["stop_reason"] = s.stop_reason;
+  j["stop_reason"] = std::string(dem::ToString(s.stop_reason));
   j["f_max_kN_per_m"] = s.f_max_kN_per_m;
   j["t_max_s"] = s.t_max_s;
   j["f_res_kN_per_m"] = s.f_res_kN_per_m;
@@ -323,4 +327,4 @@ std::string ProgressLine(const impact::RunProgress& p) {
   return buf;
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

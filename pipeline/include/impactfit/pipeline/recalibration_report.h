@@ -13,7 +13,7 @@
 #include "impactfit/fit/global_fit.h"
 #include "impactfit/fit/law_fits.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 
 struct CaseUm {
   std::string id;
@@ -69,4 +69,4 @@ Verdict JudgeRecalibration(const RecalibrationReport& r);
 std::string FormatRecalibrationReport(const RecalibrationReport& r,
                                       const fit::CoefficientSet& published);
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline
