@@ -64,13 +64,11 @@ void Stage(int k, const char* what) {
   std::cout << "\n== " << k << "/4 " << what << " ==\n" << std::flush;
 }
 
-// A required whole-number option: `fallback` when it is not one (the
+// A required whole-number option: `min` when it is not one (the
 // problem is a line of *v).
 long long WholeNumber(const std::string& option, const std::string& text, long long min,
                       long long max, Violations* v, const std::string& alternatives = "") {
-  // Empty text is absent to the parser, but these options have defaults.
-  return ParseIntegerOption(option, text.empty() ? "''" : text, min, max, v, alternatives)
-      .value_or(min);
+  return RequireIntegerOption(option, text, min, max, v, alternatives).value_or(min);
 }
 
 int Analyse(const RecalibrateConfig& cfg, const RecalibrationContext& ctx, int campaign_status,

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "case_options.h"
+#include "impactfit/core/format.h"
 #include "impactfit/core/error.h"
 
 namespace impactfit::apps {
@@ -19,7 +20,7 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
                   "Recording interval [s]: each sample averages this interval (default: the preset's)");
   std::string safeties;
   for (const impact::Preset& p : impact::Presets())
-    safeties += (safeties.empty() ? "" : ", ") + p.name + " " + scene::FormatNumber(p.time_step_safety);
+    safeties += (safeties.empty() ? "" : ", ") + p.name + " " + FormatNumber(p.time_step_safety);
   cmd->add_option("--time-step-safety", o->time_step_safety,
                   "Time-step safety factor, dt = factor x sqrt(m_min/k_max), in (0, 0.5] "
                   "(default: the preset's, " + safeties + "); impact runs only, not the confined tests");
@@ -28,8 +29,8 @@ void AddRunOptions(CLI::App* cmd, RunOptions* o) {
   cmd->add_option("--um", o->um,
                   "Measured compression-wave velocity u_m [m/s], recorded in the dataset");
   cmd->add_option("--width-factor", o->width_factor,
-                  "Channel width b = factor x D, in [" + scene::FormatNumber(kMinWidthFactor) + ", " +
-                      scene::FormatNumber(kMaxWidthFactor) +
+                  "Channel width b = factor x D, in [" + FormatNumber(kMinWidthFactor) + ", " +
+                      FormatNumber(kMaxWidthFactor) +
                       "] (default 8, the paper's; narrower is an economy, docs/economy.md, "
                       "Scene economy)");
   cmd->add_flag("--no-stop-at-rest", o->no_stop_at_rest,

@@ -12,6 +12,7 @@
 
 #include "case_options.h"
 #include "commands.h"
+#include "impactfit/core/format.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
@@ -111,8 +112,8 @@ int RunSimulate(const SimulateConfig& cfg) {
   if (!cfg.quiet) {
     std::cerr << "simulate " << (q.tag.empty() ? q.id : q.tag + " (" + q.id + ")") << ": preset "
               << plan.preset.name << ", D = " << plan.scene.D_m << " m, "
-              << (plan.scene.L_m < q.L_m ? "effective length " + scene::FormatNumber(plan.scene.L_m) +
-                                               " of L = " + scene::FormatNumber(q.L_m) + " m, "
+              << (plan.scene.L_m < q.L_m ? "effective length " + FormatNumber(plan.scene.L_m) +
+                                               " of L = " + FormatNumber(q.L_m) + " m, "
                                          : std::string())
               << "about "
               << static_cast<long long>(plan.scene.ExpectedParticleCount())

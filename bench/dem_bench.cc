@@ -44,6 +44,7 @@
 #include <string>
 #include <vector>
 
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/particle_export.h"
 #include "impactfit/dem/engine.h"
@@ -51,6 +52,7 @@
 
 namespace {
 
+using impactfit::FormatNumber;
 using impactfit::dem::Engine;
 using impactfit::dem::EngineConfig;
 using impactfit::dem::ParticleInit;
@@ -81,12 +83,6 @@ std::string Ns(double seconds, double grains, long steps) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f", seconds * 1e9 / (grains * static_cast<double>(steps)));
   return buf;
-}
-
-std::string Num(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
 }
 
 Options Parse(int argc, char** argv) {
@@ -219,12 +215,12 @@ int main(int argc, char** argv) noexcept {
       box.hi_m = {0.5, width + 0.05, 2.0 * height};
       impactfit::data::WriteLammpsData(opt.write_lammps, rows, box, m.density_kg_per_m3,
                                        "dem_bench impact scene, " + std::to_string(grains.size()) +
-                                           " grains, length " + Num(opt.length_m) + " m");
+                                           " grains, length " + FormatNumber(opt.length_m) + " m");
       impactfit::data::AtomicTextFile params(opt.write_lammps + ".params");
       auto& out = params.stream();
       auto var = [&](const char* name, double v, const char* what) {
         char buf[96];
-        std::snprintf(buf, sizeof buf, "variable %-12s string %s", name, Num(v).c_str());
+        std::snprintf(buf, sizeof buf, "variable %-12s string %s", name, FormatNumber(v).c_str());
         out << buf << "  # " << what << '\n';
       };
       out << "# Written by dem_bench --write-lammps (constant stiffness rule); SI units.\n";

@@ -115,8 +115,8 @@ std::string SettingsMismatch(const data::Dataset& ds, const pipeline::Simulation
   auto check = [&](const char* key, double want) {
     const double have = NumberOf(ds.config, key);
     if (!Close(have, want))
-      why += std::string(why.empty() ? "" : ", ") + key + " " + scene::FormatNumber(have) +
-             " (wanted " + scene::FormatNumber(want) + ")";
+      why += std::string(why.empty() ? "" : ", ") + key + " " + FormatNumber(have) +
+             " (wanted " + FormatNumber(want) + ")";
   };
   check("D_m", plan.scene.D_m);
   check("time_step_safety", plan.settings.engine.time_step_safety);
@@ -208,9 +208,8 @@ const fit::Measured* FeatureOf(const fit::CaseFeatures& f, Quantity q) {
 }
 
 std::string Opt(const std::optional<double>& v) { return data::CsvNumber(v); }
-std::string Num(double v) {
-  return std::isfinite(v) ? data::CsvNumber(v) : std::string();
-}
+// A CSV cell: the number, or empty when there is none.
+std::string Cell(double v) { return std::isfinite(v) ? data::CsvNumber(v) : std::string(); }
 
 void PrintPlan(const std::vector<StudyCase>& cases, const std::vector<StudyRun>& runs,
                const ResolutionStudyConfig& cfg, std::ostream& out) {
@@ -261,24 +260,24 @@ std::vector<std::string> ResolutionStudyConfig::Validate() const {
   if (d_over_h0.empty()) v.push_back("--d-over-h0: empty; must list at least one value");
   for (double x : d_over_h0)
     if (!(std::isfinite(x) && x > 0 && x < 1))
-      v.push_back("--d-over-h0 = " + scene::FormatNumber(x) + "; must be in (0, 1)");
+      v.push_back("--d-over-h0 = " + FormatNumber(x) + "; must be in (0, 1)");
   for (double x : extra_safety)
     if (!(std::isfinite(x) && x > 0 && x <= pipeline::kMaxTimeStepSafety))
-      v.push_back("--safety = " + scene::FormatNumber(x) + "; must be in (0, " +
-                  scene::FormatNumber(pipeline::kMaxTimeStepSafety) + "]");
+      v.push_back("--safety = " + FormatNumber(x) + "; must be in (0, " +
+                  FormatNumber(pipeline::kMaxTimeStepSafety) + "]");
   if (!(std::isfinite(safety_d_over_h0) && safety_d_over_h0 > 0 && safety_d_over_h0 < 1))
-    v.push_back("--safety-at = " + scene::FormatNumber(safety_d_over_h0) + "; must be in (0, 1)");
+    v.push_back("--safety-at = " + FormatNumber(safety_d_over_h0) + "; must be in (0, 1)");
   if (seeds.empty()) v.push_back("--seeds: empty; must list at least one seed");
   for (std::size_t i = 0; i < seeds.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (seeds[i] == seeds[j]) v.push_back("--seeds: " + std::to_string(seeds[i]) + " named twice");
   if (jobs < 1) v.push_back("--jobs = " + std::to_string(jobs) + "; must be >= 1");
   if (t_end_s && !(std::isfinite(*t_end_s) && *t_end_s > 0))
-    v.push_back("--t-end = " + scene::FormatNumber(*t_end_s) + "; must be a finite number > 0 (s)");
+    v.push_back("--t-end = " + FormatNumber(*t_end_s) + "; must be a finite number > 0 (s)");
   if (!(std::isfinite(ns_per_particle_step) && ns_per_particle_step > 0))
-    v.push_back("ns_per_particle_step = " + scene::FormatNumber(ns_per_particle_step) + "; must be > 0");
+    v.push_back("ns_per_particle_step = " + FormatNumber(ns_per_particle_step) + "; must be > 0");
   if (!(std::isfinite(steps_ratio) && steps_ratio > 0 && steps_ratio <= 1))
-    v.push_back("steps_ratio = " + scene::FormatNumber(steps_ratio) + "; must be in (0, 1]");
+    v.push_back("steps_ratio = " + FormatNumber(steps_ratio) + "; must be in (0, 1]");
   return v;
 }
 
@@ -546,8 +545,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
       csv += data::CsvText(t.case_name) + "," + data::CsvText(cases[ci].row_label) + "," +
              data::CsvText(row.preset) + "," + data::CsvNumber(row.d_over_h0) + "," + data::CsvNumber(row.D_m) + "," +
              data::CsvNumber(row.time_step_safety) + "," + (row.is_reference ? "1" : "0") + "," +
-             std::to_string(row.seeds) + "," + Num(row.particles) + "," + Num(row.steps) + "," +
-             Num(row.wall_s) + "," + Num(row.ns_per_particle_step);
+             std::to_string(row.seeds) + "," + Cell(row.particles) + "," + Cell(row.steps) + "," +
+             Cell(row.wall_s) + "," + Cell(row.ns_per_particle_step);
       for (const QuantityStats& s : row.q) {
         auto pct = [](const std::optional<double>& x) {
           return x ? std::optional<double>(100.0 * *x) : std::nullopt;
@@ -587,22 +586,22 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
           "," + data::CsvText(r.preset) + "," + data::CsvNumber(r.d_over_h0) + "," + data::CsvNumber(r.D_m) + "," +
           data::CsvNumber(r.safety) + "," + std::to_string(r.seed) + "," +
           data::CsvText(r.file.lexically_relative(cfg.output_dir).string()) + "," + data::CsvText(status) +
-          "," + data::CsvText(m.stop_reason) + "," + Num(m.particles) + "," + Num(m.steps) + "," +
-          Num(m.dt_s) + "," + Num(m.wall_s) + "," + Num(m.ns_per_particle_step) + "," +
-          (m.t_s.empty() ? std::string() : data::CsvNumber(m.t_s.back())) + "," + Num(m.f_max_raw) +
-          "," + Num(m.t_max_raw);
+          "," + data::CsvText(m.stop_reason) + "," + Cell(m.particles) + "," + Cell(m.steps) + "," +
+          Cell(m.dt_s) + "," + Cell(m.wall_s) + "," + Cell(m.ns_per_particle_step) + "," +
+          (m.t_s.empty() ? std::string() : data::CsvNumber(m.t_s.back())) + "," + Cell(m.f_max_raw) +
+          "," + Cell(m.t_max_raw);
     for (std::size_t k = 0; k < kQuantityCount; ++k) {
       std::string note = rec ? rec->notes[k] : std::string();
       if (note.empty()) note = quality_notes[i][k];
       rc += "," + (rec ? Opt(rec->values[k]) : std::string()) + "," + data::CsvText(note);
     }
-    rc += "," + Num(m.impulse_window_s) + "," +
+    rc += "," + Cell(m.impulse_window_s) + "," +
           (m.have_features && m.features.impulse_kNs_per_m.usable()
-               ? Num(m.features.impulse_kNs_per_m.value)
+               ? Cell(m.features.impulse_kNs_per_m.value)
                : std::string());
     for (Quantity q : {Quantity::kFMax, Quantity::kTp, Quantity::kPeriod, Quantity::kFRes,
                        Quantity::kHRes})
-      rc += "," + (m.have_features ? Num(FeatureOf(m.features, q)->std_error) : std::string());
+      rc += "," + (m.have_features ? Cell(FeatureOf(m.features, q)->std_error) : std::string());
     rc += "\n";
   }
   data::WriteTextFileAtomic(cfg.output_dir / "runs.csv", rc);

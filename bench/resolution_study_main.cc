@@ -89,9 +89,9 @@ int main(int argc, char** argv) noexcept {
                  "output interval and at-rest rule): a row '(quick)' per case");
     app.add_flag("--plan", plan,
                  "Print every run's particles, particle-steps and estimated CPU time (" +
-                     impactfit::scene::FormatNumber(plan_defaults.ns_per_particle_step) +
+                     impactfit::FormatNumber(plan_defaults.ns_per_particle_step) +
                      " ns per particle-step x steps ratio " +
-                     impactfit::scene::FormatNumber(plan_defaults.steps_ratio) +
+                     impactfit::FormatNumber(plan_defaults.steps_ratio) +
                      ", as campaign --plan); run nothing");
     try {
       app.parse(argc, argv);

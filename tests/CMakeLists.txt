@@ -14,6 +14,7 @@ add_subdirectory(dem)
 add_subdirectory(fit)
 add_subdirectory(data)
 add_subdirectory(apps)
+add_subdirectory(pipeline)
 # libFuzzer targets need clang (tests/fuzz/run.sh builds them).
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   add_subdirectory(fuzz)

@@ -4,25 +4,20 @@
 #include <set>
 #include <sstream>
 
+#include "impactfit/core/format.h"
+
 namespace impactfit::dem {
 namespace {
 
-std::string Num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
-
 void RequirePositive(Violations& v, std::string_view field, double x) {
   if (!(std::isfinite(x) && x > 0.0)) {
-    v.Add(std::string(field) + " = " + Num(x) + "; must be finite and > 0");
+    v.Add(std::string(field) + " = " + FormatNumber(x, 17) + "; must be finite and > 0");
   }
 }
 
 void RequireRestitution(Violations& v, std::string_view field, double e) {
   if (!(e > 0.0 && e <= 1.0)) {
-    v.Add(std::string(field) + " = " + Num(e) + "; must be in (0, 1] (1 = no damping)");
+    v.Add(std::string(field) + " = " + FormatNumber(e, 17) + "; must be in (0, 1] (1 = no damping)");
   }
 }
 
@@ -53,7 +48,7 @@ void MaterialConfig::Validate(Violations& v, std::string_view prefix) const {
   RequirePositive(v, p + "normal_stiffness_per_diameter_Pa", normal_stiffness_per_diameter_Pa);
   RequirePositive(v, p + "shear_stiffness_per_diameter_Pa", shear_stiffness_per_diameter_Pa);
   if (!(std::isfinite(grain_friction) && grain_friction >= 0.0)) {
-    v.Add(p + "grain_friction = " + Num(grain_friction) + "; must be finite and >= 0");
+    v.Add(p + "grain_friction = " + FormatNumber(grain_friction, 17) + "; must be finite and >= 0");
   }
   const int rule = static_cast<int>(stiffness_rule);
   if (rule < 0 || rule > 2) {
@@ -67,8 +62,8 @@ Violations EngineConfig::Validate() const {
   Violations v;
   material.Validate(v);
   if (!IsFinite(gravity_m_per_s2)) {
-    v.Add("gravity_m_per_s2 = (" + Num(gravity_m_per_s2.x) + ", " + Num(gravity_m_per_s2.y) +
-          ", " + Num(gravity_m_per_s2.z) + "); must be finite");
+    v.Add("gravity_m_per_s2 = (" + FormatNumber(gravity_m_per_s2.x, 17) + ", " + FormatNumber(gravity_m_per_s2.y, 17) +
+          ", " + FormatNumber(gravity_m_per_s2.z, 17) + "); must be finite");
   }
   RequirePositive(v, "time_step_safety", time_step_safety);
   RequirePositive(v, "skin_m", skin_m);
@@ -77,7 +72,7 @@ Violations EngineConfig::Validate() const {
           "; must be >= 0 (0 = never)");
   }
   if (!(max_overlap_fraction > 0.0 && max_overlap_fraction < 1.0)) {
-    v.Add("max_overlap_fraction = " + Num(max_overlap_fraction) + "; must be in (0, 1)");
+    v.Add("max_overlap_fraction = " + FormatNumber(max_overlap_fraction, 17) + "; must be in (0, 1)");
   }
   RequirePositive(v, "output_interval_s", output_interval_s);
   if (threads < 0) v.Add("threads = " + std::to_string(threads) + "; must be >= 0 (0 = default)");
@@ -107,10 +102,10 @@ Violations StopRules::Validate() const {
   Violations v;
   RequirePositive(v, "end_time_s", end_time_s);
   if (!(at_rest_fraction >= 0.0 && at_rest_fraction < 1.0)) {
-    v.Add("at_rest_fraction = " + Num(at_rest_fraction) + "; must be in [0, 1) (0 = disabled)");
+    v.Add("at_rest_fraction = " + FormatNumber(at_rest_fraction, 17) + "; must be in [0, 1) (0 = disabled)");
   }
   if (!(std::isfinite(at_rest_duration_s) && at_rest_duration_s >= 0.0)) {
-    v.Add("at_rest_duration_s = " + Num(at_rest_duration_s) + "; must be finite and >= 0");
+    v.Add("at_rest_duration_s = " + FormatNumber(at_rest_duration_s, 17) + "; must be finite and >= 0");
   }
   return v;
 }

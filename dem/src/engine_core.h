@@ -78,6 +78,7 @@
 #include <utility>
 #include <vector>
 
+#include "impactfit/core/format.h"
 #include "impactfit/dem/config.h"
 #include "impactfit/dem/engine.h"
 #include "impactfit/dem/record_sink.h"
@@ -125,14 +126,6 @@ struct IntegrateScratch {
   void Prepare(const Vec3& g);  // sizes for 3·kBlockSize components
   std::size_t Bytes() const { return 6 * g3.capacity() * sizeof(double); }
 };
-
-// A number for a message.
-inline std::string Num(double x, int precision = 6) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << x;
-  return s.str();
-}
 
 // Heap bytes of a vector (its capacity).
 template <class T>

@@ -34,7 +34,7 @@ void ValidateInputs(const EngineConfig& config, const std::vector<ParticleInit>&
     const auto& p = particles[i];
     const std::string f = "particles[" + std::to_string(i) + "]";
     if (!(std::isfinite(p.radius_m) && p.radius_m > 0.0)) {
-      v.Add(f + ".radius_m = " + Num(p.radius_m) + "; must be finite and > 0");
+      v.Add(f + ".radius_m = " + FormatNumber(p.radius_m, 6) + "; must be finite and > 0");
     }
     if (!IsFinite(p.position_m)) v.Add(f + ".position_m = non-finite; must be finite");
     if (!IsFinite(p.velocity_m_per_s)) v.Add(f + ".velocity_m_per_s = non-finite; must be finite");
@@ -53,7 +53,7 @@ void ValidateInputs(const EngineConfig& config, const std::vector<ParticleInit>&
     if (!(std::isfinite(nn) && nn > 0.0)) v.Add(f + ".normal = zero or non-finite; must be a non-zero vector");
     if (!IsFinite(w.point_m)) v.Add(f + ".point_m = non-finite; must be finite");
     if (!(std::isfinite(w.friction) && w.friction >= 0.0)) {
-      v.Add(f + ".friction = " + Num(w.friction) + "; must be finite and >= 0");
+      v.Add(f + ".friction = " + FormatNumber(w.friction, 6) + "; must be finite and >= 0");
     }
     if (w.bounded) {
       const double nu = Norm(w.u_axis);
@@ -63,11 +63,11 @@ void ValidateInputs(const EngineConfig& config, const std::vector<ParticleInit>&
         v.Add(f + ".u_axis = not perpendicular to the normal; must lie in the wall's plane");
       }
       if (!(w.u_min_m < w.u_max_m)) {
-        v.Add(f + ".u_min_m = " + Num(w.u_min_m) + ", u_max_m = " + Num(w.u_max_m) +
+        v.Add(f + ".u_min_m = " + FormatNumber(w.u_min_m, 6) + ", u_max_m = " + FormatNumber(w.u_max_m, 6) +
               "; must satisfy u_min_m < u_max_m");
       }
       if (!(w.v_min_m < w.v_max_m)) {
-        v.Add(f + ".v_min_m = " + Num(w.v_min_m) + ", v_max_m = " + Num(w.v_max_m) +
+        v.Add(f + ".v_min_m = " + FormatNumber(w.v_min_m, 6) + ", v_max_m = " + FormatNumber(w.v_max_m, 6) +
               "; must satisfy v_min_m < v_max_m");
       }
     }

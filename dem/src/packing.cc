@@ -9,15 +9,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "impactfit/core/format.h"
+
 namespace impactfit::dem {
 namespace {
-
-std::string Num(double x) {
-  std::ostringstream s;
-  s.precision(10);
-  s << x;
-  return s.str();
-}
 
 double Uniform01(std::mt19937_64& rng) {
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;
@@ -31,21 +26,21 @@ Violations BoxPackingConfig::Validate() const {
     v.Add("min_corner_m/max_corner_m = non-finite; must be finite");
   }
   if (!(min_diameter_m > 0.0 && std::isfinite(min_diameter_m))) {
-    v.Add("min_diameter_m = " + Num(min_diameter_m) + "; must be finite and > 0");
+    v.Add("min_diameter_m = " + FormatNumber(min_diameter_m, 10) + "; must be finite and > 0");
   }
   if (!(max_diameter_m >= min_diameter_m && std::isfinite(max_diameter_m))) {
-    v.Add("max_diameter_m = " + Num(max_diameter_m) + "; must be finite and >= min_diameter_m");
+    v.Add("max_diameter_m = " + FormatNumber(max_diameter_m, 10) + "; must be finite and >= min_diameter_m");
   }
   const double e[3] = {max_corner_m.x - min_corner_m.x, max_corner_m.y - min_corner_m.y,
                        max_corner_m.z - min_corner_m.z};
   for (int a = 0; a < 3; ++a) {
     if (!(e[a] > max_diameter_m)) {
-      v.Add("max_corner_m - min_corner_m = " + Num(e[a]) + " along axis " + std::to_string(a) +
+      v.Add("max_corner_m - min_corner_m = " + FormatNumber(e[a], 10) + " along axis " + std::to_string(a) +
             "; must exceed max_diameter_m");
     }
   }
   if (!(porosity > 0.36 && porosity < 1.0)) {
-    v.Add("porosity = " + Num(porosity) + "; must be in (0.36, 1) (denser is not contact-free)");
+    v.Add("porosity = " + FormatNumber(porosity, 10) + "; must be in (0.36, 1) (denser is not contact-free)");
   }
   if (max_sweeps < 1) v.Add("max_sweeps = " + std::to_string(max_sweeps) + "; must be >= 1");
   return v;
@@ -152,7 +147,7 @@ Packing PackBox(const BoxPackingConfig& config) {
   }
   throw std::runtime_error("PackBox: overlaps remain after max_sweeps = " +
                            std::to_string(config.max_sweeps) + " sweeps at porosity " +
-                           Num(out.porosity) + "; raise the porosity or max_sweeps");
+                           FormatNumber(out.porosity, 10) + "; raise the porosity or max_sweeps");
 }
 
 }  // namespace impactfit::dem

@@ -96,14 +96,14 @@ bool EngineCore::CheckGuards(std::string* message) {
   if (trip == nullptr && finite) return true;
   // Only now (the run is over) are the messages composed.
   const std::string where = "DEM blow-up at step " + std::to_string(step_) + " (t = " +
-                            Num(time_s()) + " s): ";
-  const std::string cause = "; likely cause: the time step is too large (dt = " + Num(dt_) +
-                            " s, time_step_safety = " + Num(config_.time_step_safety) + ", " +
-                            Num(steps_per_contact(), 3) +
+                            FormatNumber(time_s(), 6) + " s): ";
+  const std::string cause = "; likely cause: the time step is too large (dt = " + FormatNumber(dt_, 6) +
+                            " s, time_step_safety = " + FormatNumber(config_.time_step_safety, 6) + ", " +
+                            FormatNumber(steps_per_contact(), 3) +
                             " steps per contact; use a smaller time_step_safety)";
   if (trip != nullptr) {
-    const std::string ratio = Num(trip->trip_ratio, 3);
-    const std::string limit = Num(config_.max_overlap_fraction, 3);
+    const std::string ratio = FormatNumber(trip->trip_ratio, 3);
+    const std::string limit = FormatNumber(config_.max_overlap_fraction, 3);
     if (trip->trip_wall) {
       *message = where + "particle " + std::to_string(id_[trip->trip_a]) + " overlaps wall \"" +
                  wall_names_[trip->trip_b] + "\" by " + ratio + " of its radius (limit " + limit +

@@ -284,9 +284,9 @@ RunSummary EngineCore::Run(const StopRules& rules, RecordSink* sink) {
         emit();
         summary.reason = StopReason::kAtRest;
         summary.at_rest = true;
-        summary.message = "at rest at t = " + Num(t) + " s: kinetic energy " + Num(ke) +
-                          " J below " + Num(rules.at_rest_fraction) + " x " + Num(reference) +
-                          " J for " + Num(t - rest_since) + " s";
+        summary.message = "at rest at t = " + FormatNumber(t, 6) + " s: kinetic energy " + FormatNumber(ke, 6) +
+                          " J below " + FormatNumber(rules.at_rest_fraction, 6) + " x " + FormatNumber(reference, 6) +
+                          " J for " + FormatNumber(t - rest_since, 6) + " s";
         return false;
       }
     } else {
@@ -295,7 +295,7 @@ RunSummary EngineCore::Run(const StopRules& rules, RecordSink* sink) {
     if (time_s() + 0.5 * dt_ >= rules.end_time_s) {
       emit();
       summary.reason = StopReason::kTimeLimit;
-      summary.message = "time limit reached at t = " + Num(t) + " s";
+      summary.message = "time limit reached at t = " + FormatNumber(t, 6) + " s";
       return false;
     }
     t = time_s();

@@ -1,4 +1,5 @@
 // The per-case Eq. 7 fit of c1 and c2 (decay_fit.h). Includes Ceres.
+#include "impactfit/core/format.h"
 #include "impactfit/fit/decay_fit.h"
 
 #include <ceres/ceres.h>
@@ -19,46 +20,39 @@
 namespace impactfit::fit {
 namespace {
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-
 bool FinitePositive(double v) { return std::isfinite(v) && v > 0; }
 
 }  // namespace
 
 std::vector<std::string> MeasuredCaseTerms::Validate() const {
   std::vector<std::string> v;
-  if (!FinitePositive(period_s)) v.push_back("period_s = " + Num(period_s) + "; must be finite and > 0");
-  if (!(std::isfinite(t_p_s) && t_p_s >= 0)) v.push_back("t_p_s = " + Num(t_p_s) + "; must be finite and >= 0");
+  if (!FinitePositive(period_s)) v.push_back("period_s = " + FormatNumber(period_s, 6) + "; must be finite and > 0");
+  if (!(std::isfinite(t_p_s) && t_p_s >= 0)) v.push_back("t_p_s = " + FormatNumber(t_p_s, 6) + "; must be finite and >= 0");
   if (!FinitePositive(h_res_star))
-    v.push_back("h_res_star = " + Num(h_res_star) + "; must be finite and > 0");
-  if (!(std::isfinite(b) && b >= 0)) v.push_back("b = " + Num(b) + "; must be finite and >= 0");
+    v.push_back("h_res_star = " + FormatNumber(h_res_star, 6) + "; must be finite and > 0");
+  if (!(std::isfinite(b) && b >= 0)) v.push_back("b = " + FormatNumber(b, 6) + "; must be finite and >= 0");
   if (!(std::isfinite(f_res_kN_per_m) && f_res_kN_per_m >= 0))
-    v.push_back("f_res_kN_per_m = " + Num(f_res_kN_per_m) + "; must be finite and >= 0");
+    v.push_back("f_res_kN_per_m = " + FormatNumber(f_res_kN_per_m, 6) + "; must be finite and >= 0");
   if (!FinitePositive(u_m_m_per_s))
-    v.push_back("u_m_m_per_s = " + Num(u_m_m_per_s) + "; must be finite and > 0");
+    v.push_back("u_m_m_per_s = " + FormatNumber(u_m_m_per_s, 6) + "; must be finite and > 0");
   return v;
 }
 
 std::vector<std::string> DecayFitOptions::Validate() const {
   std::vector<std::string> v;
-  if (!FinitePositive(min_c)) v.push_back("min_c = " + Num(min_c) + "; must be finite and > 0");
+  if (!FinitePositive(min_c)) v.push_back("min_c = " + FormatNumber(min_c, 6) + "; must be finite and > 0");
   if (!(std::isfinite(c1_start) && c1_start > min_c))
-    v.push_back("c1_start = " + Num(c1_start) + "; must be finite and > min_c = " + Num(min_c));
+    v.push_back("c1_start = " + FormatNumber(c1_start, 6) + "; must be finite and > min_c = " + FormatNumber(min_c, 6));
   if (!(std::isfinite(c2_start) && c2_start > min_c))
-    v.push_back("c2_start = " + Num(c2_start) + "; must be finite and > min_c = " + Num(min_c));
+    v.push_back("c2_start = " + FormatNumber(c2_start, 6) + "; must be finite and > min_c = " + FormatNumber(min_c, 6));
   if (max_num_iterations < 1)
     v.push_back("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
   if (!FinitePositive(function_tolerance))
-    v.push_back("function_tolerance = " + Num(function_tolerance) + "; must be finite and > 0");
+    v.push_back("function_tolerance = " + FormatNumber(function_tolerance, 6) + "; must be finite and > 0");
   if (!FinitePositive(gradient_tolerance))
-    v.push_back("gradient_tolerance = " + Num(gradient_tolerance) + "; must be finite and > 0");
+    v.push_back("gradient_tolerance = " + FormatNumber(gradient_tolerance, 6) + "; must be finite and > 0");
   if (!FinitePositive(parameter_tolerance))
-    v.push_back("parameter_tolerance = " + Num(parameter_tolerance) + "; must be finite and > 0");
+    v.push_back("parameter_tolerance = " + FormatNumber(parameter_tolerance, 6) + "; must be finite and > 0");
   return v;
 }
 
@@ -98,14 +92,14 @@ DecayFitResult FitDecayCoefficients(const std::vector<double>& t_s,
           std::to_string(f_kN_per_m.size()) + "; must be equal");
   if (t_s.size() < 3) v.Add("samples = " + std::to_string(t_s.size()) + "; must be >= 3");
   if (!(std::isfinite(terms.period_s) && terms.period_s > 0))
-    v.Add("terms.period_s = " + Num(terms.period_s) + "; must be finite and > 0");
+    v.Add("terms.period_s = " + FormatNumber(terms.period_s, 6) + "; must be finite and > 0");
   for (std::size_t i = 0; i < t_s.size() && i < f_kN_per_m.size(); ++i) {
     if (!std::isfinite(t_s[i]) || t_s[i] < 0 || (i > 0 && !(t_s[i] > t_s[i - 1]))) {
-      v.Add("t_s[" + std::to_string(i) + "] = " + Num(t_s[i]) + "; must be finite, >= 0, increasing");
+      v.Add("t_s[" + std::to_string(i) + "] = " + FormatNumber(t_s[i], 6) + "; must be finite, >= 0, increasing");
       break;
     }
     if (!std::isfinite(f_kN_per_m[i])) {
-      v.Add("f_kN_per_m[" + std::to_string(i) + "] = " + Num(f_kN_per_m[i]) + "; must be finite");
+      v.Add("f_kN_per_m[" + std::to_string(i) + "] = " + FormatNumber(f_kN_per_m[i], 6) + "; must be finite");
       break;
     }
   }
@@ -230,9 +224,9 @@ struct CaseModelCost {
 std::vector<std::string> CaseModelFitOptions::Validate() const {
   std::vector<std::string> v;
   if (!(FinitePositive(min_c1) && max_c1 > min_c1 && std::isfinite(max_c1)))
-    v.push_back("c1 bounds = [" + Num(min_c1) + ", " + Num(max_c1) + "]; must be finite, 0 < min < max");
+    v.push_back("c1 bounds = [" + FormatNumber(min_c1, 6) + ", " + FormatNumber(max_c1, 6) + "]; must be finite, 0 < min < max");
   if (!(FinitePositive(min_c2) && max_c2 > min_c2 && std::isfinite(max_c2)))
-    v.push_back("c2 bounds = [" + Num(min_c2) + ", " + Num(max_c2) + "]; must be finite, 0 < min < max");
+    v.push_back("c2 bounds = [" + FormatNumber(min_c2, 6) + ", " + FormatNumber(max_c2, 6) + "]; must be finite, 0 < min < max");
   if (phase_starts < 1 || phase_starts > 64)
     v.push_back("phase_starts = " + std::to_string(phase_starts) + "; must be in [1, 64]");
   if (max_num_iterations < 1)
@@ -247,13 +241,13 @@ CaseModelFitResult FitCaseModel(const std::vector<double>& t_s,
   Violations v;
   for (auto& s : options.Validate()) v.Add(s);
   for (auto& s : in.impact.Validate()) v.Add(s);
-  if (!FinitePositive(in.u_m_m_per_s)) v.Add("u_m = " + Num(in.u_m_m_per_s) + "; must be finite and > 0");
+  if (!FinitePositive(in.u_m_m_per_s)) v.Add("u_m = " + FormatNumber(in.u_m_m_per_s, 6) + "; must be finite and > 0");
   if (!(std::isfinite(in.f_res_kN_per_m) && in.f_res_kN_per_m >= 0))
-    v.Add("f_res = " + Num(in.f_res_kN_per_m) + " kN/m; must be finite and >= 0");
-  if (!FinitePositive(in.h_res_star)) v.Add("h_res* = " + Num(in.h_res_star) + "; must be finite and > 0");
+    v.Add("f_res = " + FormatNumber(in.f_res_kN_per_m, 6) + " kN/m; must be finite and >= 0");
+  if (!FinitePositive(in.h_res_star)) v.Add("h_res* = " + FormatNumber(in.h_res_star, 6) + "; must be finite and > 0");
   if (!(std::isfinite(in.beta_per_s) && in.beta_per_s >= 0))
-    v.Add("beta = " + Num(in.beta_per_s) + " 1/s; must be finite and >= 0");
-  if (!FinitePositive(start.period_s)) v.Add("start T = " + Num(start.period_s) + " s; must be finite and > 0");
+    v.Add("beta = " + FormatNumber(in.beta_per_s, 6) + " 1/s; must be finite and >= 0");
+  if (!FinitePositive(start.period_s)) v.Add("start T = " + FormatNumber(start.period_s, 6) + " s; must be finite and > 0");
   if (t_s.size() != f_kN_per_m.size() || t_s.size() < 8)
     v.Add("samples = " + std::to_string(t_s.size()) + " / " + std::to_string(f_kN_per_m.size()) +
           "; must be equal and >= 8");

@@ -5,15 +5,10 @@
 #include <sstream>
 #include <string>
 
+#include "impactfit/core/format.h"
+
 namespace impactfit::fit {
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 // Relative standard error of the model fit's T above which T is doubtful:
 // beyond it the value says little; below it the standard error weighs the
@@ -85,7 +80,7 @@ CaseFeatures ExtractCaseFeatures(const ImpactRecord& record,
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const auto se = [&r, nan](double x) { return r.covariance_ok ? x : nan; };
   std::string note = "model fit of Eq. 7 (" + std::to_string(r.samples) + " samples, tau_int " +
-                     Num(r.tau_int) + ", rms f* residual " + Num(r.rms_residual_star) + ")";
+                     FormatNumber(r.tau_int, 6) + ", rms f* residual " + FormatNumber(r.rms_residual_star, 6) + ")";
   std::string doubt;
   const auto add = [&doubt](const std::string& why) { doubt += (doubt.empty() ? "" : "; ") + why; };
   if (!r.covariance_ok) add("no covariance: " + r.covariance_error);
@@ -97,7 +92,7 @@ CaseFeatures ExtractCaseFeatures(const ImpactRecord& record,
   f.period_s = {r.period_s, se(r.period_se), q, full};
   if (r.covariance_ok && r.period_se > kPeriodMaxRelError * r.period_s) {
     f.period_s.quality = Quality::kDoubtful;
-    f.period_s.note += "; relative standard error above " + Num(100 * kPeriodMaxRelError) + " %";
+    f.period_s.note += "; relative standard error above " + FormatNumber(100 * kPeriodMaxRelError, 6) + " %";
   }
   const double ur = 2.0 * c.h0_m / r.period_s;
   f.u_r_m_per_s = {ur, ur * se(r.period_se) / r.period_s, f.period_s.quality, "2 h0/T (Eq. 6)"};
@@ -138,8 +133,8 @@ CaseFeatures ExtractCaseFeatures(const ImpactRecord& record,
         r.covariance_ok ? std::sqrt(std::pow(r.phase_se / tbar_star, 2) + std::pow(ratio * rel_t, 2))
                         : nan;
     f.tp_over_tbar = {ratio, se_ratio, q,
-                      "phase t_p* = " + Num(r.phase) + " (mod 1) of the model fit over t_bar* = " +
-                          Num(tbar_star) + " (Eq. 2): " + full};
+                      "phase t_p* = " + FormatNumber(r.phase, 6) + " (mod 1) of the model fit over t_bar* = " +
+                          FormatNumber(tbar_star, 6) + " (Eq. 2): " + full};
   }
   f.c1 = {r.c1, se(r.c1_se), q, full};
   f.c2 = {r.c2, se(r.c2_se), q, full};

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 
 namespace impactfit::fit {
 namespace {
@@ -28,13 +29,6 @@ constexpr double kPeakTopFraction = 0.05;    // the peak parabola spans the top 
 constexpr double kMinEffectiveSamples = 10.0;
 constexpr std::size_t kMaxLags =
     2000;  // cap of the tau_int lag sum  // n/tau_int an at-rest window needs
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 Measured Good(double value, double std_error, std::string note) {
   return {value, std_error, Quality::kGood, std::move(note)};
@@ -231,18 +225,18 @@ Window RestWindow(const ImpactRecord& r, const FeatureExtractionOptions& o) {
   if (r.t_rest_s) {
     t_from = *r.t_rest_s;
     w.certified = r.came_to_rest.value_or(false);
-    w.note = "at-rest window [t_rest, t_end] = [" + Num(t_from) + ", " + Num(t.back()) + "] s";
+    w.note = "at-rest window [t_rest, t_end] = [" + FormatNumber(t_from, 6) + ", " + FormatNumber(t.back(), 6) + "] s";
   } else {
     t_from = t.back() - o.rest_window_fraction * (t.back() - t.front());
-    w.note = "at-rest window: last " + Num(100.0 * o.rest_window_fraction) + " % of the record [" +
-             Num(t_from) + ", " + Num(t.back()) + "] s (t_rest unknown)";
+    w.note = "at-rest window: last " + FormatNumber(100.0 * o.rest_window_fraction, 6) + " % of the record [" +
+             FormatNumber(t_from, 6) + ", " + FormatNumber(t.back(), 6) + "] s (t_rest unknown)";
   }
   w.begin = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t_from) - t.begin());
   const std::size_t min_n = static_cast<std::size_t>(o.min_rest_window_samples);
   if (n - w.begin < min_n) {
     w.short_window = true;
     w.begin = n > min_n ? n - min_n : 0;
-    w.note += "; only " + Num(static_cast<double>(n - w.begin)) + " samples there, widened";
+    w.note += "; only " + FormatNumber(static_cast<double>(n - w.begin), 6) + " samples there, widened";
   }
   return w;
 }
@@ -289,19 +283,19 @@ Measured WindowMean(const std::vector<double>& t, const std::vector<double>& y, 
   *steady = !drifting && !too_few;
 
   Measured m = Good(mean, cm.std_error,
-                    w.note + "; time-weighted mean of " + Num(static_cast<double>(ys.size())) +
-                        " samples, error with tau_int = " + Num(cm.tau_int));
+                    w.note + "; time-weighted mean of " + FormatNumber(static_cast<double>(ys.size()), 6) +
+                        " samples, error with tau_int = " + FormatNumber(cm.tau_int, 6));
   if (w.short_window) MarkDoubtful(&m, "short at-rest window");
   if (cm.tau_capped && !w.certified)
     MarkDoubtful(&m, "autocorrelation sum capped: error is a lower bound");
   if (too_few)
-    MarkDoubtful(&m, "not steady: the window holds only " + Num(n_eff) +
-                         " independent samples (n/tau_int; at least " + Num(kMinEffectiveSamples) +
+    MarkDoubtful(&m, "not steady: the window holds only " + FormatNumber(n_eff, 6) +
+                         " independent samples (n/tau_int; at least " + FormatNumber(kMinEffectiveSamples, 6) +
                          " needed to show rest)");
   if (drifting)
-    MarkDoubtful(&m, "not steady: drift " + Num(drift) + " over the window (" +
-                         Num(std::abs(drift) / drift_se) + " standard errors, " +
-                         Num(100.0 * std::abs(drift) / std::abs(mean)) + " % of the mean)");
+    MarkDoubtful(&m, "not steady: drift " + FormatNumber(drift, 6) + " over the window (" +
+                         FormatNumber(std::abs(drift) / drift_se, 6) + " standard errors, " +
+                         FormatNumber(100.0 * std::abs(drift) / std::abs(mean), 6) + " % of the mean)");
   return m;
 }
 
@@ -373,11 +367,11 @@ Peak FirstPeak(const ImpactRecord& r, const std::vector<double>& fs, double w, d
   const std::optional<FitCovariance> cov = Covariance(x, res, tau_floor);
   const double u_first = (t[lo] - tc) / half_width;
   const double u_last = (t[hi - 1] - tc) / half_width;
-  const std::string how = "first maximum above " + Num(100.0 * o.peak_threshold_fraction) +
+  const std::string how = "first maximum above " + FormatNumber(100.0 * o.peak_threshold_fraction, 6) +
                           " % of the global maximum followed by a " +
-                          Num(100.0 * o.peak_drop_fraction) +
+                          FormatNumber(100.0 * o.peak_drop_fraction, 6) +
                           " % drop (smoothed), refined by a parabola through " +
-                          Num(static_cast<double>(m)) + " raw samples";
+                          FormatNumber(static_cast<double>(m), 6) + " raw samples";
   const double u_v = c[2] < 0.0 ? -c[1] / (2.0 * c[2]) : kNaN;
   if (std::isfinite(u_v) && u_v >= u_first && u_v <= u_last) {
     const double fp = c[0] - c[1] * c[1] / (4.0 * c[2]);
@@ -446,7 +440,7 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink, 
   const std::size_t hi =
       static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_stop) - t.begin());
   if ((t_stop - t_start) < t0 || hi - lo < 20)
-    return Missing("the record holds less than one period after the first peak (T0 = " + Num(t0) +
+    return Missing("the record holds less than one period after the first peak (T0 = " + FormatNumber(t0, 6) +
                    " s)");
 
   const Eigen::Index m = static_cast<Eigen::Index>(hi - lo);
@@ -542,9 +536,9 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink, 
   }
   const LmOutcome fit = LevenbergMarquardt(eval, x0, 500);
   const std::string how =
-      "least-squares fit of the modulated cos^2 term to " + Num(static_cast<double>(m)) +
-      " raw samples over [" + Num(t_start) + ", " + Num(t_stop) +
-      "] s, started from the spacing of the first maxima T0 = " + Num(t0) + " s";
+      "least-squares fit of the modulated cos^2 term to " + FormatNumber(static_cast<double>(m), 6) +
+      " raw samples over [" + FormatNumber(t_start, 6) + ", " + FormatNumber(t_stop, 6) +
+      "] s, started from the spacing of the first maxima T0 = " + FormatNumber(t0, 6) + " s";
   if (!fit.converged || !(fit.x[0] > 0.0)) {
     Measured out = Good(t0, kNaN, "spacing of the first maxima");
     MarkDoubtful(&out, "the cos^2 fit did not converge");
@@ -562,7 +556,7 @@ Measured FitPeriod(const ImpactRecord& r, double t_p, double t0, double t_kink, 
   if (std::abs(period / t0 - 1.0) > kPeriodMaxDeviation)
     MarkDoubtful(&out, "fitted T far from the start value");
   if (!(se / period <= kPeriodMaxRelError))
-    MarkDoubtful(&out, "relative standard error above " + Num(100.0 * kPeriodMaxRelError) + " %");
+    MarkDoubtful(&out, "relative standard error above " + FormatNumber(100.0 * kPeriodMaxRelError, 6) + " %");
   return out;
 }
 
@@ -628,7 +622,7 @@ Measured Period(const ImpactRecord& r, const std::vector<double>& fs, const Peak
   const double t0 = PeriodGuess_s(t, fg, start, delta, kMaxPeriodTransits * transit);
   if (!(t0 > 0.0))
     return Missing("no post-peak oscillation found (fewer than two maxima confirmed by a fall of " +
-                   Num(delta) + " kN/m)");
+                   FormatNumber(delta, 6) + " kN/m)");
   return FitPeriod(r, peak.t_p.value, t0, t_kink, tau_floor, o);
 }
 
@@ -642,7 +636,7 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
   const std::vector<double>& t = r.t_s;
   const double h0 = r.impact.h0_m;
   Arrival a;
-  const std::string how = "first time the smoothed h(t) reaches h0 = " + Num(h0) + " m";
+  const std::string how = "first time the smoothed h(t) reaches h0 = " + FormatNumber(h0, 6) + " m";
   if (hs.front() >= h0) {
     a.t_bar = Good(t.front(), kNaN, how + ": h starts at or above h0 (front arriving at once)");
     return a;
@@ -650,8 +644,8 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
   std::size_t i = 1;
   while (i < t.size() && hs[i] < h0) ++i;
   if (i == t.size()) {
-    a.t_bar = Missing("h(t) never reaches h0 = " + Num(h0) +
-                      " m (max of the smoothed h: " + Num(*std::max_element(hs.begin(), hs.end())) +
+    a.t_bar = Missing("h(t) never reaches h0 = " + FormatNumber(h0, 6) +
+                      " m (max of the smoothed h: " + FormatNumber(*std::max_element(hs.begin(), hs.end()), 6) +
                       " m): the mass stopped before its front flattened");
     return a;
   }
@@ -735,8 +729,8 @@ Arrival ArrivalTime(const ImpactRecord& r, const std::vector<double>& hs, double
       const std::optional<FitCovariance> cov = Covariance(fit.jacobian, fit.residual, tau_floor);
       a.t_bar =
           Good(tk, cov ? w * std::sqrt(cov->cov(0, 0)) : kNaN,
-               how + ": two-slope line through h0 fitted to " + Num(static_cast<double>(m)) +
-                   " raw h samples within 2w of the smoothed crossing at " + Num(t_cross) + " s");
+               how + ": two-slope line through h0 fitted to " + FormatNumber(static_cast<double>(m), 6) +
+                   " raw h samples within 2w of the smoothed crossing at " + FormatNumber(t_cross, 6) + " s");
       if (!cov) MarkDoubtful(&a.t_bar, "rank-deficient hinge fit, no standard error");
       return a;
     }
@@ -768,7 +762,7 @@ Measured GrowthRate(const ImpactRecord& r, const Measured& h_res, const std::vec
   const double H = h_res.value;
   const double sigma = NoiseSigma(h, lo, n);
   if (!(H - h0 > 3.0 * sigma))
-    return Missing("h_res - h0 = " + Num(H - h0) + " m is within the noise (" + Num(sigma) +
+    return Missing("h_res - h0 = " + FormatNumber(H - h0, 6) + " m is within the noise (" + FormatNumber(sigma, 6) +
                    " m): no growth past t_bar to fit");
   const double span = t.back() - t_bar;
   // beta start: the time to 63 % of the growth on the smoothed h.
@@ -824,14 +818,14 @@ Measured GrowthRate(const ImpactRecord& r, const Measured& h_res, const std::vec
   const double se = cov ? beta * std::sqrt(cov->cov(0, 0)) : kNaN;
   Measured out = Good(beta, se,
                       "fit of Eq. 17 (reconstructed) h = h_res - (h_res - h0) exp(-beta (t - t_bar)) "
-                      "to " + Num(static_cast<double>(m)) + " h samples from t_bar (Eq. 2) on" +
+                      "to " + FormatNumber(static_cast<double>(m), 6) + " h samples from t_bar (Eq. 2) on" +
                           (cov && cov->tau_capped
                                ? "; autocorrelation sum capped (the shape misfits slowly): the "
                                  "error is a lower bound"
                                : ""));
   if (!cov) MarkDoubtful(&out, "rank-deficient fit, no standard error");
   if (!(se / beta <= kGrowthMaxRelError))
-    MarkDoubtful(&out, "relative standard error above " + Num(100.0 * kGrowthMaxRelError) + " %");
+    MarkDoubtful(&out, "relative standard error above " + FormatNumber(100.0 * kGrowthMaxRelError, 6) + " %");
   if (h_res.quality == Quality::kDoubtful) MarkDoubtful(&out, "h_res is doubtful");
   return out;
 }
@@ -841,38 +835,38 @@ void ValidateRecord(const ImpactRecord& r, const FeatureExtractionOptions& o) {
   for (auto& s : o.Validate()) v.Add(std::move(s));
   for (auto& s : r.impact.Validate()) v.Add("impact." + s);
   if (!std::isfinite(r.u_m_m_per_s) || !(r.u_m_m_per_s > 0.0))
-    v.Add("u_m = " + Num(r.u_m_m_per_s) +
+    v.Add("u_m = " + FormatNumber(r.u_m_m_per_s, 6) +
           "; must be a finite number > 0 (compression-wave velocity for this n0, m/s)");
   const std::size_t n = r.t_s.size();
   if (n == 0) {
     v.Add("t_s: the record is empty; must hold at least " +
-          Num(static_cast<double>(kMinRecordSamples)) + " samples");
+          FormatNumber(static_cast<double>(kMinRecordSamples), 6) + " samples");
   } else if (n < kMinRecordSamples) {
-    v.Add("t_s holds " + Num(static_cast<double>(n)) + " samples; must hold at least " +
-          Num(static_cast<double>(kMinRecordSamples)));
+    v.Add("t_s holds " + FormatNumber(static_cast<double>(n), 6) + " samples; must hold at least " +
+          FormatNumber(static_cast<double>(kMinRecordSamples), 6));
   }
   if (r.f_kN_per_m.size() != n)
-    v.Add("f_kN_per_m holds " + Num(static_cast<double>(r.f_kN_per_m.size())) +
-          " samples; must hold as many as t_s (" + Num(static_cast<double>(n)) + ")");
+    v.Add("f_kN_per_m holds " + FormatNumber(static_cast<double>(r.f_kN_per_m.size()), 6) +
+          " samples; must hold as many as t_s (" + FormatNumber(static_cast<double>(n), 6) + ")");
   if (!r.h_m.empty() && r.h_m.size() != n)
-    v.Add("h_m holds " + Num(static_cast<double>(r.h_m.size())) +
+    v.Add("h_m holds " + FormatNumber(static_cast<double>(r.h_m.size()), 6) +
           " samples; must be empty (no h(t) channel) or hold as many as t_s (" +
-          Num(static_cast<double>(n)) + ")");
+          FormatNumber(static_cast<double>(n), 6) + ")");
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(r.t_s[i])) {
-      v.Add("t_s[" + std::to_string(i) + "] = " + Num(r.t_s[i]) + "; must be finite");
+      v.Add("t_s[" + std::to_string(i) + "] = " + FormatNumber(r.t_s[i], 6) + "; must be finite");
       break;
     }
     if (i > 0 && !(r.t_s[i] > r.t_s[i - 1])) {
-      v.Add("t_s[" + std::to_string(i) + "] = " + Num(r.t_s[i]) + "; must be > t_s[" +
-            std::to_string(i - 1) + "] = " + Num(r.t_s[i - 1]) + " (time strictly increasing)");
+      v.Add("t_s[" + std::to_string(i) + "] = " + FormatNumber(r.t_s[i], 6) + "; must be > t_s[" +
+            std::to_string(i - 1) + "] = " + FormatNumber(r.t_s[i - 1], 6) + " (time strictly increasing)");
       break;
     }
   }
   const auto finite = [&v](const std::vector<double>& x, const char* name) {
     for (std::size_t i = 0; i < x.size(); ++i) {
       if (!std::isfinite(x[i])) {
-        v.Add(std::string(name) + "[" + std::to_string(i) + "] = " + Num(x[i]) +
+        v.Add(std::string(name) + "[" + std::to_string(i) + "] = " + FormatNumber(x[i], 6) +
               "; must be finite");
         return;
       }
@@ -882,8 +876,8 @@ void ValidateRecord(const ImpactRecord& r, const FeatureExtractionOptions& o) {
   finite(r.h_m, "h_m");
   if (r.t_rest_s && n > 0 &&
       (!std::isfinite(*r.t_rest_s) || *r.t_rest_s < r.t_s.front() || *r.t_rest_s > r.t_s.back()))
-    v.Add("t_rest = " + Num(*r.t_rest_s) + " s; must lie within the record [" + Num(r.t_s.front()) +
-          ", " + Num(r.t_s.back()) + "] s");
+    v.Add("t_rest = " + FormatNumber(*r.t_rest_s, 6) + " s; must lie within the record [" + FormatNumber(r.t_s.front(), 6) +
+          ", " + FormatNumber(r.t_s.back(), 6) + "] s");
   v.ThrowIfAny();
 }
 
@@ -893,21 +887,21 @@ std::vector<std::string> FeatureExtractionOptions::Validate() const {
   std::vector<std::string> v;
   const auto open01 = [&v](const char* name, double x) {
     if (!(x > 0.0 && x < 1.0))
-      v.push_back(std::string(name) + " = " + Num(x) + "; must be in (0, 1)");
+      v.push_back(std::string(name) + " = " + FormatNumber(x, 6) + "; must be in (0, 1)");
   };
   if (!(smoothing_transit_fraction > 0.0 && smoothing_transit_fraction <= 10.0))
-    v.push_back("smoothing_transit_fraction = " + Num(smoothing_transit_fraction) +
+    v.push_back("smoothing_transit_fraction = " + FormatNumber(smoothing_transit_fraction, 6) +
                 "; must be in (0, 10] (box width in units of h0/u_m)");
   open01("peak_threshold_fraction", peak_threshold_fraction);
   open01("peak_drop_fraction", peak_drop_fraction);
   if (!(period_fit_cycles >= 1.0 && period_fit_cycles <= 20.0))
-    v.push_back("period_fit_cycles = " + Num(period_fit_cycles) + "; must be in [1, 20]");
+    v.push_back("period_fit_cycles = " + FormatNumber(period_fit_cycles, 6) + "; must be in [1, 20]");
   open01("rest_window_fraction", rest_window_fraction);
   if (min_rest_window_samples < 5)
     v.push_back("min_rest_window_samples = " + std::to_string(min_rest_window_samples) +
                 "; must be >= 5");
   if (!(rest_drift_tolerance >= 0.0) || !std::isfinite(rest_drift_tolerance))
-    v.push_back("rest_drift_tolerance = " + Num(rest_drift_tolerance) +
+    v.push_back("rest_drift_tolerance = " + FormatNumber(rest_drift_tolerance, 6) +
                 "; must be a finite number >= 0");
   return v;
 }
@@ -1064,7 +1058,7 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
     cf.tp_over_tbar = Missing("no first peak");
   } else if (cf.t_bar_s.value - t.front() < w) {
     cf.tp_over_tbar =
-        Missing("t_bar = " + Num(cf.t_bar_s.value) +
+        Missing("t_bar = " + FormatNumber(cf.t_bar_s.value, 6) +
                 " s is within one smoothing width of the record start: ratio undefined");
   } else {
     const double ratio = cf.t_p_s.value / cf.t_bar_s.value;
@@ -1105,8 +1099,8 @@ CaseFeatures ExtractFeatures(const ImpactRecord& r, const FeatureExtractionOptio
   double impulse = 0.0;
   for (std::size_t i = 1; i < t.size(); ++i) impulse += 0.5 * (f[i] + f[i - 1]) * (t[i] - t[i - 1]);
   cf.impulse_kNs_per_m = Good(impulse, kNaN,
-                              "trapezoid of f over the whole record [" + Num(t.front()) + ", " +
-                                  Num(t.back()) + "] s, residual part included");
+                              "trapezoid of f over the whole record [" + FormatNumber(t.front(), 6) + ", " +
+                                  FormatNumber(t.back(), 6) + "] s, residual part included");
   return cf;
 }
 

@@ -7,21 +7,15 @@
 #include <iomanip>
 #include <sstream>
 
+#include "impactfit/core/format.h"
 #include "impactfit/fit/law_fits.h"
 
 namespace impactfit::fit {
 namespace {
 
-std::string Num(double v, int precision = 5) {
-  std::ostringstream os;
-  os.precision(precision);
-  os << v;
-  return os.str();
-}
-
 std::string Interval(const std::optional<std::pair<double, double>>& ci) {
   if (!ci) return "-";
-  return "[" + Num(ci->first) + ", " + Num(ci->second) + "]";
+  return "[" + FormatNumber(ci->first, 5) + ", " + FormatNumber(ci->second, 5) + "]";
 }
 
 }  // namespace
@@ -39,7 +33,7 @@ ValidityPartition PartitionByValidity(const std::vector<CaseFeatures>& cases,
     for (const ValidityCondition& cond : report.conditions) {
       if (cond.status != ConditionStatus::kFail) continue;
       if (!why.empty()) why += "; ";
-      why += cond.name + " = " + Num(cond.value) + " (must be " + cond.limit + ")";
+      why += cond.name + " = " + FormatNumber(cond.value, 5) + " (must be " + cond.limit + ")";
     }
     out.outside.push_back({c.id, "outside the validity domain: " + why});
   }
@@ -54,11 +48,11 @@ std::string FormatFitTable(const FitChainResult& result) {
   rows.push_back({"name", "law", "published", "fitted", "std. error", "95 % CI", "bootstrap 95 % CI",
                   "cases"});
   for (const CoefficientEstimate& e : result.coefficients) {
-    Row r{e.name, e.law, Num(e.published), "", "-", "-", "-", "-"};
+    Row r{e.name, e.law, FormatNumber(e.published, 5), "", "-", "-", "-", "-"};
     switch (e.status) {
       case EstimateStatus::kFitted:
-        r.fitted = Num(*e.value);
-        r.se = Num(*e.std_error, 3);
+        r.fitted = FormatNumber(*e.value, 5);
+        r.se = FormatNumber(*e.std_error, 3);
         r.ci = Interval(e.ci95);
         r.bci = Interval(e.bootstrap_ci95);
         r.cases = std::to_string(e.cases);
@@ -105,7 +99,7 @@ std::string FormatFitTable(const FitChainResult& result) {
   for (const LawFitResult& law : result.laws) {
     os << "law " << law.law << ": " << law.termination;
     if (law.converged) {
-      os << ", " << law.iterations << " iterations, sigma = " << Num(law.sigma, 4) << " ("
+      os << ", " << law.iterations << " iterations, sigma = " << FormatNumber(law.sigma, 4) << " ("
          << (law.whitened ? "whitened by per-case standard errors" : "unit weights") << "), "
          << law.cases_used.size() << " cases, dof " << law.dof;
     } else if (!law.message.empty()) {

@@ -1,5 +1,6 @@
 // The staged law fits (law_fits.h): problem building, solving, covariance and
 // bootstrap. The only translation unit of the law fits that includes Ceres.
+#include "impactfit/core/format.h"
 #include "impactfit/fit/law_fits.h"
 
 #include <ceres/ceres.h>
@@ -27,13 +28,6 @@ namespace {
 constexpr int kMaxParameters = 4;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using Params = std::array<double, kMaxParameters>;
-
-std::string Num(double v, int precision = 6) {
-  std::ostringstream os;
-  os.precision(precision);
-  os << v;
-  return os.str();
-}
 
 // One case selected for a law, before weighting.
 struct SelectedCase {
@@ -160,7 +154,7 @@ SolveOutcome Solve(const std::vector<LawObservation>& obs, const Model& model, c
   const double ratio = sv.size() > 0 && sv(0) > 0 ? sv(sv.size() - 1) / sv(0) : 0.0;
   if (!(ratio >= std::sqrt(s.min_reciprocal_condition_number))) {
     out.covariance_error = "rank-deficient Jacobian (smallest/largest singular value = " +
-                           Num(ratio, 3) + ")";
+                           FormatNumber(ratio, 3) + ")";
     return out;
   }
   ceres::Covariance::Options co;
@@ -518,7 +512,7 @@ BreakProfile ProfileBreak(const std::vector<LawObservation>& obs, double k_p) {
   for (const auto& o : obs)
     if (o.fr0 <= 1.0) best_ssr += std::pow(o.factor * (o.y - k_p), 2);
   best.kres_break = edges[0];
-  best.interval = "(0, " + Num(edges[0], 4) + "]";
+  best.interval = "(0, " + FormatNumber(edges[0], 4) + "]";
   for (std::size_t k = 0; k < edges.size(); ++k) {
     const double lo = edges[k];
     const double hi = k + 1 < edges.size() ? edges[k + 1] : 1.0;
@@ -545,7 +539,7 @@ BreakProfile ProfileBreak(const std::vector<LawObservation>& obs, double k_p) {
       best_ssr = ssr;
       best.kres_break = 1.0 / u;
       best.flat = false;
-      best.interval = "(" + Num(lo, 4) + ", " + Num(hi, 4) + "]";
+      best.interval = "(" + FormatNumber(lo, 4) + ", " + FormatNumber(hi, 4) + "]";
     }
   }
   return best;
@@ -695,7 +689,7 @@ LawFitResult FitCn(const std::vector<CaseFeatures>& cases, const CoefficientSet&
       }
       if (best < start_cost) {
         s.start = best_p;
-        s.note = "start from a grid over c_n at Psi0 = " + Num(p_lo, 3) + " and " + Num(p_hi, 3);
+        s.note = "start from a grid over c_n at Psi0 = " + FormatNumber(p_lo, 3) + " and " + FormatNumber(p_hi, 3);
       }
     }
     s.note += std::string(s.note.empty() ? "" : "; ") +
@@ -735,7 +729,7 @@ LawFitResult FitGrowth(const std::vector<CaseFeatures>& cases, const Coefficient
       jac[3 * 4 + 2] = -c / sc;
       jac[3 * 4 + 3] = 1;
     };
-    s.note = "a2 fitted in x = (alpha0 - " + Num(c, 4) + ")/" + Num(sc, 4) + " and mapped back";
+    s.note = "a2 fitted in x = (alpha0 - " + FormatNumber(c, 4) + ")/" + FormatNumber(sc, 4) + " and mapped back";
     const std::size_t k_alpha = DistinctCount(obs, &LawObservation::alpha0_deg);
     const std::string b_rule = NeedDistinct(obs, &LawObservation::fr0, "Fr0", 2, "b_decay");
     if (!b_rule.empty()) {
@@ -837,15 +831,15 @@ void CheckInputs(const std::vector<CaseFeatures>& cases, const CoefficientSet& s
   for (const auto& m : options.Validate()) v.Add(m);
   for (const auto& c : cases)
     if (!(std::isfinite(c.weight) && c.weight >= 0))
-      v.Add("case " + c.id + ": weight = " + Num(c.weight) + "; must be finite and >= 0");
+      v.Add("case " + c.id + ": weight = " + FormatNumber(c.weight, 6) + "; must be finite and >= 0");
   for (const auto& law : laws)
     for (Coef id : LawCoefficients(law))
       if (!std::isfinite(start[id]))
-        v.Add("start " + std::string(CoefficientTable()[Index(id)].name) + " = " + Num(start[id]) +
+        v.Add("start " + std::string(CoefficientTable()[Index(id)].name) + " = " + FormatNumber(start[id], 6) +
               "; must be finite");
   auto needs = [&laws](const char* law) { return std::find(laws.begin(), laws.end(), law) != laws.end(); };
   if (needs("kres") && !(start.material.k_p > 1.0))
-    v.Add("k_p = " + Num(start.material.k_p) + "; must be > 1 (passive thrust coefficient)");
+    v.Add("k_p = " + FormatNumber(start.material.k_p, 6) + "; must be > 1 (passive thrust coefficient)");
   if (check_domain && !options.include_outside) {
     const ValidityDomain& d = start.domain;
     const std::pair<const char*, double> limits[] = {{"fr0_max", d.fr0_max},
@@ -854,11 +848,11 @@ void CheckInputs(const std::vector<CaseFeatures>& cases, const CoefficientSet& s
                                                      {"d_over_h0_max", d.d_over_h0_max}};
     for (const auto& [name, value] : limits)
       if (!std::isfinite(value))
-        v.Add("start.domain." + std::string(name) + " = " + Num(value) +
+        v.Add("start.domain." + std::string(name) + " = " + FormatNumber(value, 6) +
               "; must be finite to check the validity domain (or include_outside)");
   }
   if (needs("cn") && !std::isfinite(start.material.n_cr))
-    v.Add("n_cr = " + Num(start.material.n_cr) + "; must be finite");
+    v.Add("n_cr = " + FormatNumber(start.material.n_cr, 6) + "; must be finite");
   v.ThrowIfAny();
 }
 
@@ -901,9 +895,9 @@ std::vector<std::string> LawFitOptions::Validate() const {
     }
   }
   if (!(std::isfinite(loss_scale) && loss_scale > 0))
-    v.push_back("loss_scale = " + Num(loss_scale) + "; must be finite and > 0");
+    v.push_back("loss_scale = " + FormatNumber(loss_scale, 6) + "; must be finite and > 0");
   if (!(std::isfinite(decay_peak_weight) && decay_peak_weight >= 0))
-    v.push_back("decay_peak_weight = " + Num(decay_peak_weight) + "; must be finite and >= 0");
+    v.push_back("decay_peak_weight = " + FormatNumber(decay_peak_weight, 6) + "; must be finite and >= 0");
   if (bootstrap_resamples < 0 || bootstrap_resamples > 1'000'000)
     v.push_back("bootstrap_resamples = " + std::to_string(bootstrap_resamples) +
                 "; must be in [0, 1000000]");
@@ -914,12 +908,12 @@ std::vector<std::string> LawFitOptions::Validate() const {
                                                        {"parameter_tolerance", parameter_tolerance}};
   for (const auto& [name, value] : tolerances)
     if (!(std::isfinite(value) && value > 0))
-      v.push_back(std::string(name) + " = " + Num(value) + "; must be finite and > 0");
+      v.push_back(std::string(name) + " = " + FormatNumber(value, 6) + "; must be finite and > 0");
   if (!(min_reciprocal_condition_number > 0 && min_reciprocal_condition_number < 1))
-    v.push_back("min_reciprocal_condition_number = " + Num(min_reciprocal_condition_number) +
+    v.push_back("min_reciprocal_condition_number = " + FormatNumber(min_reciprocal_condition_number, 6) +
                 "; must be in (0, 1)");
   if (u_m_m_per_s && !(std::isfinite(*u_m_m_per_s) && *u_m_m_per_s > 0))
-    v.push_back("u_m_m_per_s = " + Num(*u_m_m_per_s) + "; must be finite and > 0");
+    v.push_back("u_m_m_per_s = " + FormatNumber(*u_m_m_per_s, 6) + "; must be finite and > 0");
   return v;
 }
 

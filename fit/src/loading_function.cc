@@ -7,23 +7,17 @@
 
 #include "decay_batch.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 
 namespace impactfit::fit {
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(10);
-  os << v;
-  return os.str();
-}
 
 constexpr double kSettleFraction = 1e-3;  // xi and the h* growth below this: settled
 
 }  // namespace
 
 std::string TBarZeroMessage(double alpha0_deg) {
-  return "alpha0 = " + Num(alpha0_deg) +
+  return "alpha0 = " + FormatNumber(alpha0_deg, 10) +
          ": must be in (0, 90) deg for the contact height tbar (--contact-height tbar or the "
          "coefficient file's contact_height_shape: b is a rate per unit t_bar, and t_bar = 0 at "
          "alpha0 = 90, Eq. 2)";
@@ -33,16 +27,16 @@ std::vector<std::string> ImpactCase::Validate() const {
   std::vector<std::string> v;
   auto positive = [&v](const char* name, double x, const char* what) {
     if (!std::isfinite(x) || !(x > 0.0))
-      v.push_back(std::string(name) + " = " + Num(x) + ": must be a finite number > 0 (" + what +
+      v.push_back(std::string(name) + " = " + FormatNumber(x, 10) + ": must be a finite number > 0 (" + what +
                   ")");
   };
   positive("h0", h0_m, "flow height, m");
   if (!std::isfinite(alpha0_deg) || !(alpha0_deg > 0.0) || !(alpha0_deg <= 90.0))
-    v.push_back("alpha0 = " + Num(alpha0_deg) +
+    v.push_back("alpha0 = " + FormatNumber(alpha0_deg, 10) +
                 ": must be in (0, 90] (front inclination from the horizontal, degrees)");
   positive("u0", u0_m_per_s, "impact velocity, m/s");
   if (!std::isfinite(n0) || !(n0 > 0.0) || !(n0 < 1.0))
-    v.push_back("n0 = " + Num(n0) + ": must be in (0, 1) (porosity)");
+    v.push_back("n0 = " + FormatNumber(n0, 10) + ": must be in (0, 1) (porosity)");
   if (L_m) positive("L", *L_m, "mass length, m");
   if (D_m) positive("D", *D_m, "mean grain diameter, m");
   positive("rho_s", rho_s_kg_per_m3, "grain density, kg/m^3");
@@ -59,13 +53,13 @@ LoadingFunction::LoadingFunction(const ImpactCase& c, const CoefficientSet& coef
   for (auto& message : ValidateMaterialConstants(m)) violations.Add(std::move(message));
   for (const auto& info : CoefficientTable()) {
     if (!std::isfinite(coefficients[info.id]))
-      violations.Add(std::string(info.name) + " = " + Num(coefficients[info.id]) +
+      violations.Add(std::string(info.name) + " = " + FormatNumber(coefficients[info.id], 10) +
                      ": coefficient must be a finite number");
   }
   violations.ThrowIfAny();
 
-  const std::string inputs = "h0 = " + Num(c.h0_m) + " m, alpha0 = " + Num(c.alpha0_deg) +
-                             " deg, u0 = " + Num(c.u0_m_per_s) + " m/s, n0 = " + Num(c.n0);
+  const std::string inputs = "h0 = " + FormatNumber(c.h0_m, 10) + " m, alpha0 = " + FormatNumber(c.alpha0_deg, 10) +
+                             " deg, u0 = " + FormatNumber(c.u0_m_per_s, 10) + " m/s, n0 = " + FormatNumber(c.n0, 10);
   switch (ComputeTerms(c, coefficients.data(), m, shape.value_or(coefficients.contact_height_shape),
                        &terms_)) {
     case TermsStatus::kOk:
@@ -74,15 +68,15 @@ LoadingFunction::LoadingFunction(const ImpactCase& c, const CoefficientSet& coef
       throw InputError(TBarZeroMessage(c.alpha0_deg));
     case TermsStatus::kHresUndefined:
       throw InputError("the residual height is undefined for " + inputs + ": Fr0^2 + a1 = " +
-                       Num(terms_.h_res_star_sq) +
-                       " <= 0 (Eqs. 13-14; Fr0 = " + Num(terms_.fr0) +
+                       FormatNumber(terms_.h_res_star_sq, 10) +
+                       " <= 0 (Eqs. 13-14; Fr0 = " + FormatNumber(terms_.fr0, 10) +
                        "); raise alpha0 or u0 (the formula holds for alpha0 >= 40 deg)");
     case TermsStatus::kNonPositivePeriod:
-      throw InputError("the rarefaction-wave velocity u_r = " + Num(terms_.u_r_m_per_s) +
+      throw InputError("the rarefaction-wave velocity u_r = " + FormatNumber(terms_.u_r_m_per_s, 10) +
                        " m/s is not positive for " + inputs + " (Eq. 20)");
     case TermsStatus::kNoDecay:
       throw InputError("the decay function does not decay for " + inputs + ": c1 = " +
-                       Num(terms_.c1) + ", c2 = " + Num(terms_.c2) +
+                       FormatNumber(terms_.c1, 10) + ", c2 = " + FormatNumber(terms_.c2, 10) +
                        "; both must be > 0 (Eqs. 21-24)");
   }
 }
@@ -113,13 +107,13 @@ double LoadingFunction::SettleTime_s() const {
 
 std::size_t CurveSampleCount(double t_end_s, double dt_s) {
   if (!std::isfinite(dt_s) || !(dt_s > 0.0))
-    throw InputError("dt = " + Num(dt_s) + ": must be a finite number > 0 (s)");
+    throw InputError("dt = " + FormatNumber(dt_s, 10) + ": must be a finite number > 0 (s)");
   if (!std::isfinite(t_end_s) || !(t_end_s >= 0.0))
-    throw InputError("t_end = " + Num(t_end_s) + ": must be a finite number >= 0 (s)");
+    throw InputError("t_end = " + FormatNumber(t_end_s, 10) + ": must be a finite number >= 0 (s)");
   const double n = std::floor(t_end_s / dt_s + 0.5) + 1.0;
   if (n > static_cast<double>(kMaxCurveSamples))
-    throw InputError("t_end/dt = " + Num(t_end_s) + " s / " + Num(dt_s) + " s gives " + Num(n) +
-                     " samples; must be at most " + Num(static_cast<double>(kMaxCurveSamples)) +
+    throw InputError("t_end/dt = " + FormatNumber(t_end_s, 10) + " s / " + FormatNumber(dt_s, 10) + " s gives " + FormatNumber(n, 10) +
+                     " samples; must be at most " + FormatNumber(static_cast<double>(kMaxCurveSamples), 10) +
                      " (give a shorter --t-end or a larger --dt)");
   return static_cast<std::size_t>(n);
 }

@@ -6,19 +6,9 @@
 #include <sstream>
 
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 
 namespace impactfit::fit {
-namespace {
-
-std::string Num(double x) {
-  std::ostringstream s;
-  s.precision(10);
-  s << x;
-  return s.str();
-}
-
-}  // namespace
-
 BaselineStats MeasureBaseline(const std::vector<double>& t_s, const std::vector<double>& x,
                               double window_end_s) {
   if (t_s.size() != x.size())
@@ -30,10 +20,10 @@ BaselineStats MeasureBaseline(const std::vector<double>& t_s, const std::vector<
     ++b.samples;
   }
   if (b.samples < 2)
-    throw InputError("baseline window t < " + Num(window_end_s) + " s holds " +
+    throw InputError("baseline window t < " + FormatNumber(window_end_s, 10) + " s holds " +
                      std::to_string(b.samples) +
                      " samples; must hold at least 2 pre-impact samples (record starts at t = " +
-                     (t_s.empty() ? std::string("?") : Num(t_s.front())) + " s)");
+                     (t_s.empty() ? std::string("?") : FormatNumber(t_s.front(), 10)) + " s)");
   b.mean = sum / static_cast<double>(b.samples);
   double ss = 0;
   for (std::size_t i = 0; i < b.samples; ++i) ss += (x[i] - b.mean) * (x[i] - b.mean);
@@ -59,11 +49,11 @@ std::vector<std::string> ValidateLowPass(int order, double cutoff_Hz, double sam
   if (order < 1 || order > 10)
     v.push_back("lowpass order = " + std::to_string(order) + "; must be in 1..10");
   if (!std::isfinite(sample_rate_Hz) || !(sample_rate_Hz > 0.0))
-    v.push_back("sample rate = " + Num(sample_rate_Hz) + " Hz; must be > 0");
+    v.push_back("sample rate = " + FormatNumber(sample_rate_Hz, 10) + " Hz; must be > 0");
   else if (!std::isfinite(cutoff_Hz) || !(cutoff_Hz > 0.0) || !(cutoff_Hz < 0.5 * sample_rate_Hz))
-    v.push_back("lowpass cutoff = " + Num(cutoff_Hz) + " Hz; must be in (0, " +
-                Num(0.5 * sample_rate_Hz) + ") (below the Nyquist frequency of the " +
-                Num(sample_rate_Hz) + " Hz sampling)");
+    v.push_back("lowpass cutoff = " + FormatNumber(cutoff_Hz, 10) + " Hz; must be in (0, " +
+                FormatNumber(0.5 * sample_rate_Hz, 10) + ") (below the Nyquist frequency of the " +
+                FormatNumber(sample_rate_Hz, 10) + " Hz sampling)");
   return v;
 }
 
@@ -155,11 +145,11 @@ std::optional<double> UniformStep(const std::vector<double>& t_s, double rel_tol
 
 std::vector<double> UniformTimes(double t0_s, double t1_s, double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s))
-    throw InputError("resampling step = " + Num(dt_s) + " s; must be > 0");
+    throw InputError("resampling step = " + FormatNumber(dt_s, 10) + " s; must be > 0");
   if (!(t1_s >= t0_s)) return {};
   const double span = (t1_s - t0_s) / dt_s;
   if (span > 1e8)
-    throw InputError("resampling step = " + Num(dt_s) + " s gives " + Num(span) +
+    throw InputError("resampling step = " + FormatNumber(dt_s, 10) + " s gives " + FormatNumber(span, 10) +
                      " samples; must give at most 1e8");
   const auto n = static_cast<std::size_t>(std::floor(span + 1e-9)) + 1;
   std::vector<double> t(n);

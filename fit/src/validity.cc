@@ -4,15 +4,10 @@
 #include <limits>
 #include <sstream>
 
+#include "impactfit/core/format.h"
+
 namespace impactfit::fit {
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 ConditionStatus Status(bool known, bool pass) {
   if (!known) return ConditionStatus::kUnknown;
@@ -50,10 +45,10 @@ bool ValidityReport::AnyUnknown() const {
 ValidityReport CheckValidity(const ImpactCase& c, const ValidityDomain& d) {
   ValidityReport r;
   const double fr0 = c.Froude();
-  r.conditions.push_back({"Fr0", "Fr0 < " + Num(d.fr0_max), fr0, "< " + Num(d.fr0_max),
+  r.conditions.push_back({"Fr0", "Fr0 < " + FormatNumber(d.fr0_max, 6), fr0, "< " + FormatNumber(d.fr0_max, 6),
                           Status(true, fr0 < d.fr0_max), "Froude number u0/sqrt(g h0)"});
-  r.conditions.push_back({"alpha0", "alpha0 >= " + Num(d.alpha0_min_deg) + " deg", c.alpha0_deg,
-                          ">= " + Num(d.alpha0_min_deg) + " deg",
+  r.conditions.push_back({"alpha0", "alpha0 >= " + FormatNumber(d.alpha0_min_deg, 6) + " deg", c.alpha0_deg,
+                          ">= " + FormatNumber(d.alpha0_min_deg, 6) + " deg",
                           Status(true, c.alpha0_deg >= d.alpha0_min_deg), "front inclination"});
   {
     const bool known = c.L_m.has_value();
@@ -61,23 +56,23 @@ ValidityReport CheckValidity(const ImpactCase& c, const ValidityDomain& d) {
     // The paper writes L/h0 > 20, but its own reference Test 1 (L = 60 m,
     // h0 = 3 m) sits at exactly 20 and defines the plateau of Fig. 15b, so
     // the bound is taken as inclusive.
-    r.conditions.push_back({"L/h0", "L/h0 >= " + Num(d.l_over_h0_min), v,
-                            ">= " + Num(d.l_over_h0_min), Status(known, v >= d.l_over_h0_min),
+    r.conditions.push_back({"L/h0", "L/h0 >= " + FormatNumber(d.l_over_h0_min, 6), v,
+                            ">= " + FormatNumber(d.l_over_h0_min, 6), Status(known, v >= d.l_over_h0_min),
                             known ? "mass length over flow height" : "not checked: give L"});
   }
   {
     const bool known = c.D_m.has_value();
     const double v = known ? *c.D_m / c.h0_m : kNaN;
-    r.conditions.push_back({"D/h0", "D/h0 <= " + Num(d.d_over_h0_max), v,
-                            "<= " + Num(d.d_over_h0_max), Status(known, v <= d.d_over_h0_max),
+    r.conditions.push_back({"D/h0", "D/h0 <= " + FormatNumber(d.d_over_h0_max, 6), v,
+                            "<= " + FormatNumber(d.d_over_h0_max, 6), Status(known, v <= d.d_over_h0_max),
                             known ? "mean grain diameter over flow height"
                                   : "not checked: give D (mean grain diameter)"});
   }
   auto envelope = [&r](const char* name, double v, bool known, const Range& range,
                        const char* unit) {
     r.conditions.push_back({std::string("envelope ") + name,
-                            Num(range.lo) + " <= " + name + " <= " + Num(range.hi), known ? v : kNaN,
-                            "[" + Num(range.lo) + ", " + Num(range.hi) + "]" + unit,
+                            FormatNumber(range.lo, 6) + " <= " + name + " <= " + FormatNumber(range.hi, 6), known ? v : kNaN,
+                            "[" + FormatNumber(range.lo, 6) + ", " + FormatNumber(range.hi, 6) + "]" + unit,
                             Status(known, range.Contains(v)),
                             known ? "range of the data behind the fit"
                                   : std::string("not checked: give ") + name});

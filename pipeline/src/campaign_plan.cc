@@ -60,7 +60,7 @@ void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& op
     out << "confined tests: none (--um)\n";
   } else {
     std::string n0s;
-    for (const auto& c : setup.confined) n0s += (n0s.empty() ? "" : ", ") + scene::FormatNumber(c.scene.n0);
+    for (const auto& c : setup.confined) n0s += (n0s.empty() ? "" : ", ") + FormatNumber(c.scene.n0);
     out << "confined tests: " << setup.confined.size() << " (n0 = " << n0s
         << "), not in the totals (a few per cent of a campaign)\n";
   }

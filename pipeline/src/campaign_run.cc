@@ -1,7 +1,5 @@
 #include "impactfit/pipeline/campaign_run.h"
 
-#include "impactfit/pipeline/run_record.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,13 +8,15 @@
 #include <sstream>
 #include <thread>
 
-#include "impactfit/pipeline/confined_run.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/dataset.h"
-#include "impactfit/scene/scene_config.h"
+#include "impactfit/pipeline/confined_run.h"
 #include "impactfit/pipeline/run_options.h"
+#include "impactfit/pipeline/run_record.h"
+#include "impactfit/scene/scene_config.h"
 
 namespace impactfit::pipeline {
 namespace {
@@ -41,8 +41,6 @@ std::optional<double> ProvenanceNumber(const data::Dataset& ds, const char* key)
   return std::nullopt;
 }
 
-std::string Fmt(double v) { return scene::FormatNumber(v); }
-
 // Removes the temporaries of dead processes only (a live one's is its own).
 void RemoveStaleTemps(const fs::path& dir, const std::string& file) {
   data::RemoveStaleTemps(dir / file);
@@ -59,7 +57,7 @@ std::string ResumeMismatch(const data::Dataset& ds, const SimulationPlan& plan,
     if (it == c.end()) return "(none)";
     if (const auto* s = std::get_if<std::string>(&it->second)) return *s;
     if (const auto* i = std::get_if<std::int64_t>(&it->second)) return std::to_string(*i);
-    return Fmt(std::get<double>(it->second));
+    return FormatNumber(std::get<double>(it->second));
   };
   auto number = [&c](const char* key) -> std::optional<double> {
     const auto it = c.find(key);
@@ -83,29 +81,29 @@ std::string ResumeMismatch(const data::Dataset& ds, const SimulationPlan& plan,
                                                    {"n0", q.n0},
                                                    {"L_m", q.L_m}};
   for (const auto& [key, now] : inputs)
-    if (differs(key, now)) return say(std::string("the campaign row's ") + key, key, Fmt(now));
+    if (differs(key, now)) return say(std::string("the campaign row's ") + key, key, FormatNumber(now));
   if (differs("seed", static_cast<double>(plan.scene.seed)))
     return say("--seed", "seed", std::to_string(plan.scene.seed));
-  if (differs("D_m", plan.scene.D_m)) return say("--D", "D_m", Fmt(plan.scene.D_m));
+  if (differs("D_m", plan.scene.D_m)) return say("--D", "D_m", FormatNumber(plan.scene.D_m));
   const std::string rule(dem::ToString(plan.settings.engine.material.stiffness_rule));
   if (text("material.stiffness_rule") != rule)
     return say("--stiffness-rule", "material.stiffness_rule", rule);
   if (differs("time_step_safety", plan.settings.engine.time_step_safety))
-    return say("--time-step-safety", "time_step_safety", Fmt(plan.settings.engine.time_step_safety));
+    return say("--time-step-safety", "time_step_safety", FormatNumber(plan.settings.engine.time_step_safety));
   if (differs("output_interval_s", plan.settings.engine.output_interval_s))
-    return say("--output-interval", "output_interval_s", Fmt(plan.settings.engine.output_interval_s));
+    return say("--output-interval", "output_interval_s", FormatNumber(plan.settings.engine.output_interval_s));
   if (differs("width_factor", plan.scene.width_factor))
-    return say("--width-factor", "width_factor", Fmt(plan.scene.width_factor));
+    return say("--width-factor", "width_factor", FormatNumber(plan.scene.width_factor));
   if (differs("end_time_s", plan.rules.end_time_s))
-    return say("--t-end", "end_time_s", Fmt(plan.rules.end_time_s));
+    return say("--t-end", "end_time_s", FormatNumber(plan.rules.end_time_s));
   if (differs("stop_at_rest", q.stop_at_rest ? 1.0 : 0.0))
     return say("--no-stop-at-rest (stop_at_rest)", "stop_at_rest", q.stop_at_rest ? "1" : "0");
   if (differs("effective_length_m", plan.scene.L_m))
-    return say("--effective-length (effective_length_m)", "effective_length_m", Fmt(plan.scene.L_m));
+    return say("--effective-length (effective_length_m)", "effective_length_m", FormatNumber(plan.scene.L_m));
   const bool stored_um = text("u_m_source") == "--um";
   if (q.u_m_m_per_s) {
     if (!stored_um || differs("u_m_m_per_s", *q.u_m_m_per_s))
-      return say("--um", "u_m_m_per_s", Fmt(*q.u_m_m_per_s));
+      return say("--um", "u_m_m_per_s", FormatNumber(*q.u_m_m_per_s));
   } else if (stored_um) {
     return say("--um", "u_m_m_per_s", "none (a confined test)");
   }
@@ -131,7 +129,7 @@ data::ConfigMap ComparableConfig(const impact::ConfinedTestConfig& t, const std:
 }
 
 std::string UmSource(const CampaignSetup& s, std::size_t k) {
-  return "confined test n0=" + Fmt(s.confined[k].scene.n0) + " (impulse), preset " + s.preset +
+  return "confined test n0=" + FormatNumber(s.confined[k].scene.n0) + " (impulse), preset " + s.preset +
          ", wave_speed/" + data::WaveSpeedFileName(s.confined[k].scene.n0);
 }
 
@@ -182,9 +180,7 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
   if (auto_jobs) {
     jobs = 1;  // set below, once --threads is known
   } else {
-    // Empty text is absent to the parser, but --jobs has no empty default.
-    const auto n = ParseIntegerOption("--jobs", cfg.jobs.empty() ? "''" : cfg.jobs, 1, kMaxThreads,
-                                      &v, "auto or ");
+    const auto n = RequireIntegerOption("--jobs", cfg.jobs, 1, kMaxThreads, &v, "auto or ");
     jobs = n ? *n : 1;
   }
   if (cfg.mpi && jobs != 1)
@@ -240,7 +236,7 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
     } else {
       for (double n0 : porosities) {
         ConfinedTestOptions o;
-        o.n0 = Fmt(n0);
+        o.n0 = FormatNumber(n0);
         o.preset = setup.preset;
         o.stiffness_rule = cfg.run.stiffness_rule;
         o.threads = std::to_string(base.threads);
@@ -251,7 +247,7 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
           std::stringstream lines(e.what());
           std::string line;
           while (std::getline(lines, line))
-            v.Add("confined test n0 = " + Fmt(n0) + ": " + line + " (or give --um M/S)");
+            v.Add("confined test n0 = " + FormatNumber(n0) + ": " + line + " (or give --um M/S)");
         }
       }
     }
@@ -323,13 +319,13 @@ TaskOutcome RunTask(const CampaignSetup& setup, const TaskAssignment& a) {
   o.task = a.task;
   if (setup.IsConfined(a.task)) {
     const impact::ConfinedTestConfig& t = setup.confined[a.task];
-    const std::string label = "confined test n0 = " + Fmt(t.scene.n0);
+    const std::string label = "confined test n0 = " + FormatNumber(t.scene.n0);
     try {
       const auto start = std::chrono::steady_clock::now();
       const impact::ConfinedTestResult r = impact::RunConfinedTest(t);
       const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       if (!(std::isfinite(r.um_impulse_m_per_s) && r.um_impulse_m_per_s > 0))
-        throw std::runtime_error("u_m (impulse) = " + Fmt(r.um_impulse_m_per_s) + "; must be > 0");
+        throw std::runtime_error("u_m (impulse) = " + FormatNumber(r.um_impulse_m_per_s) + "; must be > 0");
       data::WriteWaveSpeedResult(setup.ConfinedFile(a.task), ToWaveSpeedResult(t, r, setup.preset, wall_s));
       o.status = "done";
       o.wall_s = wall_s;
@@ -423,11 +419,11 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
           pending[k] = false;
           ++confined_complete;
         } else {
-          std::cout << "confined test n0 = " << Fmt(w.n0)
+          std::cout << "confined test n0 = " << FormatNumber(w.n0)
                     << ": the stored result has other settings; run again\n";
         }
       } catch (const InputError& e) {
-        std::cout << "confined test n0 = " << Fmt(w.n0) << ": " << e.what() << "; run again\n";
+        std::cout << "confined test n0 = " << FormatNumber(w.n0) << ": " << e.what() << "; run again\n";
       }
     }
     if (pending[k]) RemoveStaleTemps(setup.WaveDir(), w.file);
@@ -476,7 +472,7 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
   to_run_ = queue_->pending();
 
   if (setup.user_um_m_per_s) {
-    std::cout << "u_m = " << Fmt(*setup.user_um_m_per_s)
+    std::cout << "u_m = " << FormatNumber(*setup.user_um_m_per_s)
               << " m/s from --um for every case; no confined test\n";
   } else {
     std::cout << "confined tests (preset " << setup.preset << "): " << setup.confined.size()
@@ -545,7 +541,7 @@ void CampaignLedger::Record(const TaskOutcome& o) {
     w.um_front_std_error_m_per_s = o.um_front_std_error_m_per_s;
     w.wall_s = o.wall_s;
     if (ok) um_[o.task] = o.um_impulse_m_per_s;
-    if (!ok) failures_.push_back("confined test n0 = " + Fmt(w.n0));
+    if (!ok) failures_.push_back("confined test n0 = " + FormatNumber(w.n0));
   } else {
     data::CampaignIndexRow& row = rows_[setup_.CaseOf(o.task)];
     row.status = o.status;
@@ -558,7 +554,7 @@ void CampaignLedger::Record(const TaskOutcome& o) {
   for (std::size_t t : queue_->Finish(o.task, ok)) {
     data::CampaignIndexRow& row = rows_[setup_.CaseOf(t)];
     row.status = "failed";
-    const std::string n0 = Fmt(row.inputs.n0);
+    const std::string n0 = FormatNumber(row.inputs.n0);
     failures_.push_back(row.inputs.id + " (not run: confined test n0 = " + n0 + " failed)");
     Print(row.inputs.id + ": failed: not run, the confined test for n0 = " + n0 +
               " failed (give --um M/S to run without it)",

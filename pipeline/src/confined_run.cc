@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/dem/config.h"
 #include "impactfit/impact/presets.h"
 #include "impactfit/scene/scene_config.h"
@@ -87,8 +88,8 @@ impact::ConfinedTestConfig ResolveConfinedTest(const ConfinedTestOptions& c) {
     else
       t.engine.material.stiffness_rule = *rule;
   }
-  if (const auto th = ParseIntegerOption("--threads", c.threads, 0, kMaxThreads, &v)) t.engine.threads = static_cast<int>(*th);
-  if (const auto sd = ParseIntegerOption("--seed", c.seed, 0, 1'000'000'000'000LL, &v))
+  if (const auto th = RequireIntegerOption("--threads", c.threads, 0, kMaxThreads, &v)) t.engine.threads = static_cast<int>(*th);
+  if (const auto sd = RequireIntegerOption("--seed", c.seed, 0, 1'000'000'000'000LL, &v))
     t.scene.seed = static_cast<std::uint64_t>(*sd);
   v.ThrowIfAny();
   // The wave-front stations need room: say so in terms of --L (and --h0)
@@ -98,7 +99,7 @@ impact::ConfinedTestConfig ResolveConfinedTest(const ConfinedTestOptions& c) {
   if (!(t.scene.L_m > L_min)) {
     char b[64];
     std::snprintf(b, sizeof b, "%.4g", L_min);
-    v.Add("--L = " + (c.L.empty() ? scene::FormatNumber(t.scene.L_m) : c.L) + "; must be > " + b +
+    v.Add("--L = " + (c.L.empty() ? FormatNumber(t.scene.L_m) : c.L) + "; must be > " + b +
           " m (room for the wave-front stations)");
   }
   v.ThrowIfAny();

@@ -1,7 +1,5 @@
 #include "impactfit/pipeline/feature_sources.h"
 
-#include "impactfit/pipeline/run_record.h"
-
 #include <algorithm>
 #include <iostream>
 #include <map>
@@ -11,6 +9,7 @@
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/features_csv.h"
 #include "impactfit/fit/extract_case.h"
+#include "impactfit/pipeline/run_record.h"
 
 namespace impactfit::pipeline {
 namespace fs = std::filesystem;

@@ -27,6 +27,12 @@ std::optional<long long> ParseIntegerOption(const std::string& option, const std
                                             long long lo, long long hi, Violations* errors,
                                             const std::string& alternatives) {
   if (text.empty()) return std::nullopt;
+  return RequireIntegerOption(option, text, lo, hi, errors, alternatives);
+}
+
+std::optional<long long> RequireIntegerOption(const std::string& option, const std::string& text,
+                                              long long lo, long long hi, Violations* errors,
+                                              const std::string& alternatives) {
   long long x = 0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), x);
   if (r.ec != std::errc() || r.ptr != text.data() + text.size() || x < lo || x > hi) {

@@ -6,17 +6,14 @@
 #include <map>
 #include <set>
 
+#include "impactfit/core/format.h"
 #include "impactfit/core/version.h"
 
 namespace impactfit::pipeline {
 namespace {
 
-std::string Num(double v, int digits = 4) {
-  if (!std::isfinite(v)) return "-";
-  char b[48];
-  std::snprintf(b, sizeof b, "%.*g", digits, v);
-  return b;
-}
+// A table cell: the number, or "-" when there is none.
+std::string Cell(double v, int digits = 4) { return std::isfinite(v) ? FormatNumber(v, digits) : "-"; }
 
 std::string Signed(double v) {
   char b[48];
@@ -26,7 +23,7 @@ std::string Signed(double v) {
 
 std::string Interval(const std::optional<std::pair<double, double>>& ci) {
   if (!ci) return "-";
-  return "[" + Num(ci->first) + ", " + Num(ci->second) + "]";
+  return "[" + Cell(ci->first) + ", " + Cell(ci->second) + "]";
 }
 
 // Markdown table cells must not hold '|'.
@@ -39,7 +36,7 @@ std::string Median(std::vector<double> v) {
   if (v.empty()) return "-";
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
-  return Num(n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), 3);
+  return Cell(n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), 3);
 }
 
 void CoefficientTable(const fit::FitChainResult& fit, std::string* s) {
@@ -50,8 +47,8 @@ void CoefficientTable(const fit::FitChainResult& fit, std::string* s) {
     std::string fitted, se, inside;
     switch (c.status) {
       case fit::EstimateStatus::kFitted:
-        fitted = Num(*c.value);
-        se = c.std_error ? Num(*c.std_error, 2) : "-";
+        fitted = Cell(*c.value);
+        se = c.std_error ? Cell(*c.std_error, 2) : "-";
         inside = !c.ci95 ? "-"
                  : (c.published >= c.ci95->first && c.published <= c.ci95->second) ? "yes"
                                                                                      : "**no**";
@@ -66,7 +63,7 @@ void CoefficientTable(const fit::FitChainResult& fit, std::string* s) {
         fitted = "not fitted";
         break;
     }
-    *s += "| `" + c.name + "` | " + c.law + " (" + c.equation + ") | " + Num(c.published) + " | " +
+    *s += "| `" + c.name + "` | " + c.law + " (" + c.equation + ") | " + Cell(c.published) + " | " +
           Cell(fitted) + " | " + (se.empty() ? "-" : se) + " | " + Interval(c.ci95) + " | " +
           Interval(c.bootstrap_ci95) + " | " + (inside.empty() ? "-" : inside) + " | " +
           std::to_string(c.cases) + " |\n";
@@ -94,7 +91,7 @@ void LawTable(const fit::FitChainResult& fit, std::string* s) {
     }
     *s += "| " + law.law + " | " + std::to_string(law.cases_used.size()) + " | " +
           law.termination + (law.converged ? "" : " (**not converged**: " + Cell(law.message) + ")") +
-          " | " + Num(law.sigma, 3) + " | " +
+          " | " + Cell(law.sigma, 3) + " | " +
           (law.whitened ? "per-case std. errors" : "unit (noise from scatter)") + " | " +
           std::to_string(law.bootstrap_failures) + "/" + std::to_string(law.bootstrap_resamples) +
           " | " + Cell(excluded.empty() ? "-" : excluded) + " | " + Cell(law.note) + " |\n";
@@ -140,8 +137,8 @@ void CrossValidationSection(const fit::CrossValidationResult& cv, std::string* s
         "RMS error over the record divided by the DEM peak force.\n\n"
         "| over " + std::to_string(cv.compared) + " cases | published | refitted (leave-one-out) |\n"
         "|---|---|---|\n"
-        "| mean NRMSE of f(t) | " + Num(cv.mean_nrmse_published, 3) + " | " +
-        Num(cv.mean_nrmse_refitted, 3) + " |\n"
+        "| mean NRMSE of f(t) | " + Cell(cv.mean_nrmse_published, 3) + " | " +
+        Cell(cv.mean_nrmse_refitted, 3) + " |\n"
         "| median NRMSE of f(t) | " + Median(np) + " | " + Median(nc) + " |\n"
         "| mean abs. error on f_max | " + Signed(cv.mean_abs_peak_error_published) + " | " +
         Signed(cv.mean_abs_peak_error_refitted) + " |\n"
@@ -156,7 +153,7 @@ void CrossValidationSection(const fit::CrossValidationResult& cv, std::string* s
   auto m = [](const std::optional<fit::CurveComparison>& c, int which) -> std::string {
     if (!c) return "-";
     switch (which) {
-      case 0: return Num(c->nrmse, 3);
+      case 0: return Cell(c->nrmse, 3);
       case 1: return Signed(c->peak_error);
       case 2: return Signed(c->impulse_error);
       default: return c->residual_error ? Signed(*c->residual_error) : "-";
@@ -215,7 +212,7 @@ Verdict JudgeRecalibration(const RecalibrationReport& r) {
     for (const auto& m : metrics) {
       const bool ok = m.refit <= m.pub;
       no_worse += ok;
-      line += std::string(" ") + m.name + " " + Num(m.refit, 3) + " vs " + Num(m.pub, 3) +
+      line += std::string(" ") + m.name + " " + Cell(m.refit, 3) + " vs " + Cell(m.pub, 3) +
               (ok ? " (no worse);" : " (**worse**);");
     }
     loo_ok = no_worse == 4;
@@ -280,15 +277,15 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
   s += "\n## Run time (wall)\n\n| stage | s |\n|---|---|\n";
   s += std::string("| ") + (r.records_dir.empty() ? "campaign (DEM runs; reused runs take no time here)"
                                                   : "re-simulation of the verified records") +
-       " | " + Num(r.campaign_wall_s, 4) + " |\n";
+       " | " + Cell(r.campaign_wall_s, 4) + " |\n";
   s += "| the runs' own cost, as each dataset records it (" + std::to_string(r.runs_with_recorded_wall) +
-       " of " + std::to_string(r.runs_total) + " runs) | " + Num(r.runs_recorded_wall_s, 5) + " |\n";
-  s += "| feature extraction | " + Num(r.extraction_wall_s, 3) + " |\n";
+       " of " + std::to_string(r.runs_total) + " runs) | " + Cell(r.runs_recorded_wall_s, 5) + " |\n";
+  s += "| feature extraction | " + Cell(r.extraction_wall_s, 3) + " |\n";
   s += "| law fits (" + std::to_string(r.bootstrap_resamples) + " bootstrap resamples) | " +
-       Num(r.fit_wall_s, 3) + " |\n";
+       Cell(r.fit_wall_s, 3) + " |\n";
   s += "| validation (leave-one-out" + std::string(r.global ? ", global fit" : "") + ") | " +
-       Num(r.validation_wall_s, 3) + " |\n";
-  s += "| total | " + Num(r.total_wall_s, 4) + " |\n\n";
+       Cell(r.validation_wall_s, 3) + " |\n";
+  s += "| total | " + Cell(r.total_wall_s, 4) + " |\n\n";
 
   s += "## Cases\n\n" + std::to_string(r.cases_selected) + " cases selected, " +
        std::to_string(r.fit.cases_in) + " with usable features";
@@ -303,11 +300,11 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
   for (const auto& c : r.u_m_by_case) um[c.n0].insert(c.u_m_m_per_s);
   s += "Compression-wave velocity u_m used by the u_r law, per porosity:";
   for (const auto& [n0, values] : um) {
-    s += " n0 = " + Num(n0, 3) + ":";
-    for (double v : values) s += " " + Num(v, 4);
+    s += " n0 = " + Cell(n0, 3) + ":";
+    for (double v : values) s += " " + Cell(v, 4);
     s += " m/s;";
   }
-  s += " (published: " + Num(published.material.u_m_m_per_s, 4) + " m/s).\n\n";
+  s += " (published: " + Cell(published.material.u_m_m_per_s, 4) + " m/s).\n\n";
   if (!r.fit.outside_domain.empty()) {
     s += std::to_string(r.fit.outside_domain.size()) + " cases lie outside the validity domain " +
          (r.include_outside ? "and were **kept** (--include-outside)" : "and were **left out** of "
@@ -337,9 +334,9 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
          "Each held-out case against the interval built from the scatter of the other cases "
          "about their refits (the coefficients' part, which only widens `predict --band`, left "
          "out):\n\n| quantity | covered | cases |\n|---|---|---|\n";
-    s += "| f_p | " + Num(100 * c.f_p, 3) + " % | " + std::to_string(c.folds) + " |\n";
-    s += "| impulse | " + Num(100 * c.impulse, 3) + " % | " + std::to_string(c.folds) + " |\n";
-    s += "| f_res | " + Num(100 * c.f_res, 3) + " % | " + std::to_string(c.folds_f_res) + " |\n";
+    s += "| f_p | " + Cell(100 * c.f_p, 3) + " % | " + std::to_string(c.folds) + " |\n";
+    s += "| impulse | " + Cell(100 * c.impulse, 3) + " % | " + std::to_string(c.folds) + " |\n";
+    s += "| f_res | " + Cell(100 * c.f_res, 3) + " % | " + std::to_string(c.folds_f_res) + " |\n";
   }
 
   if (r.global) {
@@ -352,7 +349,7 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
                       : "Not the result: " + Cell(r.global_note) + ". ";
     s += "Termination " + g.termination + " after " + std::to_string(g.iterations) +
          " iterations over " + std::to_string(g.cases) + " cases; RMS of the per-case NRMSE " +
-         Num(g.rms_nrmse_start, 3) + " (staged) -> " + Num(g.rms_nrmse_final, 3) + " (global)";
+         Cell(g.rms_nrmse_start, 3) + " (staged) -> " + Cell(g.rms_nrmse_final, 3) + " (global)";
     if (g.rms_nrmse_start > 0)
       s += ", " + Signed(g.rms_nrmse_final / g.rms_nrmse_start - 1) + ".\n\n";
     else
@@ -365,9 +362,9 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
       const auto id = static_cast<fit::Coef>(i);
       const bool held = std::find(g.held.begin(), g.held.end(), id) != g.held.end();
       const auto& st = r.staged_fit ? r.staged_fit->coefficients[i] : r.fit.coefficients[i];
-      s += "| `" + std::string(table[i].name) + "` | " + Num(published.values[i]) + " | " +
-           (st.value ? Num(*st.value) : "-") + " | " + (held ? "held" : Num(g.values[i])) + " | " +
-           (held ? "-" : g.std_errors ? Num((*g.std_errors)[i], 2) : "-") + " |\n";
+      s += "| `" + std::string(table[i].name) + "` | " + Cell(published.values[i]) + " | " +
+           (st.value ? Cell(*st.value) : "-") + " | " + (held ? "held" : Cell(g.values[i])) + " | " +
+           (held ? "-" : g.std_errors ? Cell((*g.std_errors)[i], 2) : "-") + " |\n";
     }
     if (r.staged_cross_validation && r.cross_validation) {
       const auto& gv = *r.cross_validation;
@@ -378,8 +375,8 @@ std::string FormatRecalibrationReport(const RecalibrationReport& r,
            "| mean over the held-out cases | published | staged | global (the result) |\n"
            "|---|---|---|---|\n";
       const auto row = [&](const char* name, double pub, double staged, double glob) {
-        s += std::string("| ") + name + " | " + Num(pub, 3) + " | " + Num(staged, 3) + " | " +
-             Num(glob, 3) + " |\n";
+        s += std::string("| ") + name + " | " + Cell(pub, 3) + " | " + Cell(staged, 3) + " | " +
+             Cell(glob, 3) + " |\n";
       };
       row("NRMSE of f(t)", gv.mean_nrmse_published, st.mean_nrmse_refitted, gv.mean_nrmse_refitted);
       row("abs. error on f_max", gv.mean_abs_peak_error_published, st.mean_abs_peak_error_refitted,

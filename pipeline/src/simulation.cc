@@ -1,7 +1,5 @@
 #include "impactfit/pipeline/simulation.h"
 
-#include "impactfit/pipeline/run_record.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,17 +7,14 @@
 #include <numbers>
 
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/dem_recorder.h"
 #include "impactfit/dem/contact_law.h"
+#include "impactfit/pipeline/run_record.h"
 #include "impactfit/scene/packing.h"
 #include "impactfit/scene/scene.h"
 
 namespace impactfit::pipeline {
-namespace {
-
-std::string Fmt(double v) { return scene::FormatNumber(v); }
-
-}  // namespace
 
 void SetCase(const data::CampaignCase& c, SimulationRequest* q) {
   q->id = c.id;
@@ -52,8 +47,8 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   if (request.width_factor) {
     if (!(std::isfinite(*request.width_factor) && *request.width_factor >= kMinWidthFactor &&
           *request.width_factor <= kMaxWidthFactor))
-      v.Add("--width-factor = " + Fmt(*request.width_factor) + "; must be in [" +
-            Fmt(kMinWidthFactor) + ", " + Fmt(kMaxWidthFactor) + "] (channel width / D)");
+      v.Add("--width-factor = " + FormatNumber(*request.width_factor) + "; must be in [" +
+            FormatNumber(kMinWidthFactor) + ", " + FormatNumber(kMaxWidthFactor) + "] (channel width / D)");
     else
       s.width_factor = *request.width_factor;
   }
@@ -74,15 +69,15 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   if (request.time_step_safety) {
     if (!(std::isfinite(*request.time_step_safety) && *request.time_step_safety > 0 &&
           *request.time_step_safety <= kMaxTimeStepSafety))
-      v.Add("--time-step-safety = " + Fmt(*request.time_step_safety) + "; must be in (0, " +
-            Fmt(kMaxTimeStepSafety) + "]");
+      v.Add("--time-step-safety = " + FormatNumber(*request.time_step_safety) + "; must be in (0, " +
+            FormatNumber(kMaxTimeStepSafety) + "]");
     else
       st.engine.time_step_safety = *request.time_step_safety;
   }
   st.engine.output_interval_s = preset->output_interval_s;
   if (request.output_interval_s) {
     if (!(std::isfinite(*request.output_interval_s) && *request.output_interval_s > 0))
-      v.Add("--output-interval = " + Fmt(*request.output_interval_s) +
+      v.Add("--output-interval = " + FormatNumber(*request.output_interval_s) +
             "; must be a finite number > 0 (s)");
     else
       st.engine.output_interval_s = *request.output_interval_s;
@@ -102,13 +97,13 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   r.at_rest_duration_s = preset->at_rest_duration_s;
   if (request.t_end_s) {
     if (!(std::isfinite(*request.t_end_s) && *request.t_end_s > 0))
-      v.Add("--t-end = " + Fmt(*request.t_end_s) + "; must be a finite number > 0 (s)");
+      v.Add("--t-end = " + FormatNumber(*request.t_end_s) + "; must be a finite number > 0 (s)");
     r.end_time_s = *request.t_end_s;
   } else {
     r.end_time_s = impact::PresetTimeLimit_s(*preset, request.u0_m_per_s, st.friction.base);
   }
   if (request.u_m_m_per_s && !(std::isfinite(*request.u_m_m_per_s) && *request.u_m_m_per_s > 0))
-    v.Add("--um = " + Fmt(*request.u_m_m_per_s) + "; must be a finite number > 0 (m/s)");
+    v.Add("--um = " + FormatNumber(*request.u_m_m_per_s) + "; must be a finite number > 0 (m/s)");
   v.ThrowIfAny();
   // A grain must not cross a wall (or a neighbour) in one step: the engine
   // would miss the contact altogether (no force, the mass passes through the
@@ -123,7 +118,7 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
                   "u0 = %s; must be in (0, %.4g] m/s at this resolution (dt = %.4g s: a grain "
                   "would move more than %g of the smallest radius, %.4g m, per time step and "
                   "pass through the wall)",
-                  Fmt(request.u0_m_per_s).c_str(), u0_max, cost.dt_s, kMaxStepTravelFraction,
+                  FormatNumber(request.u0_m_per_s).c_str(), u0_max, cost.dt_s, kMaxStepTravelFraction,
                   r_min);
     throw InputError(b);
   }

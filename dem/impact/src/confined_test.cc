@@ -8,13 +8,13 @@
 #include <string>
 
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/dem/engine.h"
 #include "impactfit/scene/scene.h"
 
 namespace impactfit::impact {
 namespace {
 
-using scene::FormatNumber;
 
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "impactfit/core/format.h"
 #include "impactfit/scene/scene_config.h"
 
 namespace impactfit::impact {
@@ -87,7 +88,7 @@ double PresetEffectiveLength_m(const Preset& preset, double h0_m, double L_m) {
 }
 
 std::string PresetEffectiveLengthRule(const Preset& preset) {
-  return "min(L, " + scene::FormatNumber(preset.effective_length_over_h0) + " h0)";
+  return "min(L, " + FormatNumber(preset.effective_length_over_h0) + " h0)";
 }
 
 double PresetTimeLimit_s(const Preset& preset, double u0_m_per_s, double base_friction,

@@ -9,6 +9,7 @@
 
 #include "cell_grid.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/core/simd.h"
 
 namespace impactfit::scene {

@@ -6,13 +6,9 @@
 #include <cstdio>
 #include <numbers>
 
-namespace impactfit::scene {
+#include "impactfit/core/format.h"
 
-std::string FormatNumber(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, r.ptr);
-}
+namespace impactfit::scene {
 
 PrismGeometry SceneConfig::Geometry() const {
   PrismGeometry g;

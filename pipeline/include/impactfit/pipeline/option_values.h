@@ -31,4 +31,9 @@ std::optional<long long> ParseIntegerOption(const std::string& option, const std
                                             long long lo, long long hi, Violations* errors,
                                             const std::string& alternatives = "");
 
+// The same for an option that has no "absent": empty text is refused too.
+std::optional<long long> RequireIntegerOption(const std::string& option, const std::string& text,
+                                              long long lo, long long hi, Violations* errors,
+                                              const std::string& alternatives = "");
+
 }  // namespace impactfit::pipeline

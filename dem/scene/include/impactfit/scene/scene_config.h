@@ -73,7 +73,4 @@ struct SceneConfig {
   std::vector<std::string> Validate() const;
 };
 
-// Formats a number for messages (shortest round-trip form).
-std::string FormatNumber(double v);
-
 }  // namespace impactfit::scene

@@ -1,0 +1,1 @@
+impactfit_add_test(pipeline_contract_test SOURCES pipeline_contract_test.cc LIBS impactfit_pipeline)
