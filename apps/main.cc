@@ -2,10 +2,12 @@
 // Exit codes: 0 success, 1 runtime failure, 2 bad input or usage,
 // 3 `check`: outside the validity domain.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "impactfit/core/error.h"
@@ -16,6 +18,41 @@ namespace {
 
 constexpr int kExitRuntime = 1;
 constexpr int kExitUsage = 2;
+
+// Levenshtein distance (for "did you mean").
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// A first word that names no command: one error line naming it, the
+// closest command when it is a near miss (at most 2 edits), and the list.
+int UnknownCommand(const CLI::App& app, const std::string& word) {
+  std::string names, closest;
+  std::size_t best = 3;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    const std::string& name = sub->get_name();
+    names += (names.empty() ? "" : ", ") + name;
+    if (const std::size_t d = EditDistance(word, name); d < best) {
+      best = d;
+      closest = name;
+    }
+  }
+  std::cerr << "error: unknown command '" << word << "'"
+            << (closest.empty() ? "" : "; did you mean '" + closest + "'?") << " (commands: " << names
+            << ")\n";
+  return kExitUsage;
+}
 
 }  // namespace
 
@@ -40,6 +77,17 @@ int main(int argc, char** argv) noexcept {
     impactfit::apps::AddWaveSpeedCommand(app, &runner);
     impactfit::apps::AddRecalibrateCommand(app, &runner);
     impactfit::apps::AddBundleCommand(app, &runner);
+    // A bare `impactfit`: the usage, on stderr, exit 2 (a usage error).
+    if (argc < 2) {
+      std::cerr << app.help();
+      return kExitUsage;
+    }
+    if (const std::string first = argv[1]; !first.empty() && first[0] != '-') {
+      bool known = false;
+      for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+        known = known || sub->check_name(first);
+      if (!known) return UnknownCommand(app, first);
+    }
     try {
       app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,6 +1,8 @@
 // `impactfit wave-speed --n0 X`: the confined test (impact/confined_test.h),
 // u_m from the linear impulse and from the front's arrival at stations. The
 // presets, option parsing and JSON are shared with `campaign` (confined_run.h).
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -29,22 +31,25 @@ int RunWaveSpeed(const WaveSpeedConfig& c) {
   const auto start = std::chrono::steady_clock::now();
   auto last = start;
   impact::ConfinedProgress progress;
+  // A progress line rewritten in place (\r) only on a terminal; elsewhere
+  // (a log file, a pipe) one line per update.
+  const bool tty = ::isatty(2) != 0;
   if (!c.quiet) {
     std::cerr << "wave-speed: packing ~" << static_cast<long long>(t.scene.ExpectedParticleCount())
               << " grains (n0 = " << t.scene.n0 << ", D = " << t.scene.D_m << " m, L = "
               << t.scene.L_m << " m, h0 = " << t.scene.h0_m << " m)\n";
-    progress = [&last](double t_s, double limit_s, std::size_t arrived, std::size_t stations,
+    progress = [&last, tty](double t_s, double limit_s, std::size_t arrived, std::size_t stations,
                        std::size_t particles) {
       const auto now = std::chrono::steady_clock::now();
       if (std::chrono::duration<double>(now - last).count() < 1.0) return;
       last = now;
-      std::fprintf(stderr, "\rwave-speed: t = %.4f s (limit %.2f s), front at %zu/%zu stations, %zu particles",
-                   t_s, limit_s, arrived, stations, particles);
+      std::fprintf(stderr, "%swave-speed: t = %.4f s (limit %.2f s), front at %zu/%zu stations, %zu particles%s",
+                   tty ? "\r" : "", t_s, limit_s, arrived, stations, particles, tty ? "" : "\n");
     };
   }
   const impact::ConfinedTestResult r = impact::RunConfinedTest(t, progress);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!c.quiet) std::cerr << "\n";
+  if (!c.quiet && tty) std::cerr << "\n";
   const std::string rule(dem::ToString(t.engine.material.stiffness_rule));
   if (c.json) {
     const nlohmann::json j = ConfinedResultJson(t, r, c.test.preset, wall_s, c.series);

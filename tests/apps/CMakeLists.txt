@@ -60,3 +60,6 @@ impactfit_add_test(predict_batch_cli_test SOURCES predict_batch_cli_test.cc
   LIBS impactfit_data nlohmann_json::nlohmann_json)
 target_compile_definitions(predict_batch_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(predict_batch_cli_test impactfit)
+impactfit_add_test(cli_conventions_test SOURCES cli_conventions_test.cc)
+target_compile_definitions(cli_conventions_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
+add_dependencies(cli_conventions_test impactfit)

@@ -1,0 +1,43 @@
+// Command-line conventions of the `impactfit` binary: a bare call prints the
+// usage and exits 2; an unknown command is named, with the near miss.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "cli_fixture.h"
+
+namespace impactfit::testing_cli {
+namespace {
+
+class CliConventions : public CliFixture {};
+
+TEST_F(CliConventions, BareCallPrintsUsageAndExits2) {
+  const Result r = Run("");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.err.find("Usage"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("predict"), std::string::npos) << r.err;
+}
+
+TEST_F(CliConventions, UnknownCommandIsNamedWithTheNearMiss) {
+  Result r = Run("predcit --case T01");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: unknown command 'predcit'; did you mean 'predict'?"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  r = Run("recalibrat");
+  EXPECT_NE(r.err.find("did you mean 'recalibrate'?"), std::string::npos) << r.err;
+  r = Run("frobnicate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: unknown command 'frobnicate' (commands: predict, check"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("did you mean"), std::string::npos) << r.err;
+  // Known commands and options are untouched.
+  EXPECT_EQ(Run("--version").code, 0);
+  EXPECT_EQ(Run("check --case T01 --D 0.2").code, 0);
+}
+
+}  // namespace
+}  // namespace impactfit::testing_cli
