@@ -7,7 +7,6 @@
 #include <iostream>
 #include <sstream>
 
-#include "campaign_plan.h"
 #include "case_options.h"
 #include "commands.h"
 #include "impactfit/core/duration.h"
@@ -19,12 +18,16 @@
 #include "impactfit/data/features_csv.h"
 #include "impactfit/fit/design.h"
 #include "impactfit/impact/presets.h"
-#include "simulation.h"
+#include "impactfit/pipeline/campaign_plan.h"
+#include "impactfit/pipeline/simulation.h"
 
 namespace impactfit::apps {
 namespace {
 
 namespace fs = std::filesystem;
+using pipeline::CampaignPlanOptions;
+using pipeline::CostEstimate;
+using pipeline::SimulationRequest;
 
 struct DesignConfig {
   std::string from, coeffs, features, candidates, targets, output;
@@ -93,7 +96,7 @@ std::optional<double> CaseCpuSeconds(const fit::ImpactCase& c, const std::string
   r.preset = preset;
   r.time_step_safety = time_step_safety;
   try {
-    const CostEstimate e = EstimateCost(PlanSimulation(r));
+    const CostEstimate e = pipeline::EstimateCost(pipeline::PlanSimulation(r));
     return e.particle_steps * plan.ns_per_particle_step * 1e-9 * plan.steps_ratio;
   } catch (const InputError& e) {
     *why = e.what();
@@ -191,7 +194,7 @@ int RunDesign(const DesignConfig& cfg) {
       opt.targets.push_back(c);
     }
 
-  const CampaignPlanOptions plan = DefaultPlanOptions(cfg.preset);
+  const CampaignPlanOptions plan = pipeline::DefaultPlanOptions(cfg.preset);
   std::vector<fit::DesignCandidate> candidates;
   int unplanned = 0;
   std::string first_why;

@@ -12,8 +12,8 @@
 #include <thread>
 #include <variant>
 
-#include "campaign_schedule.h"
-#include "feature_sources.h"
+#include "impactfit/pipeline/campaign_schedule.h"
+#include "impactfit/pipeline/feature_sources.h"
 #include "impactfit/core/error.h"
 #include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
@@ -24,7 +24,8 @@
 #include "impactfit/data/text_table.h"
 #include "impactfit/impact/presets.h"
 #include "resolution_table.h"
-#include "simulation.h"
+#include "impactfit/pipeline/run_record.h"
+#include "impactfit/pipeline/simulation.h"
 
 namespace impactfit::bench {
 namespace fs = std::filesystem;
@@ -88,8 +89,8 @@ struct StudyRun {
   std::uint64_t seed = 0;
   std::string name;  // file stem
   fs::path file;
-  apps::SimulationPlan plan;
-  apps::CostEstimate cost;
+  pipeline::SimulationPlan plan;
+  pipeline::CostEstimate cost;
   std::string status;  // "resumed", "done", "failed: ..."
 };
 
@@ -109,13 +110,13 @@ double NumberOf(const data::ConfigMap& m, const std::string& key) {
 bool Close(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)); }
 
 // Why a complete dataset is not the run planned (empty: it is).
-std::string SettingsMismatch(const data::Dataset& ds, const apps::SimulationPlan& plan) {
+std::string SettingsMismatch(const data::Dataset& ds, const pipeline::SimulationPlan& plan) {
   std::string why;
   auto check = [&](const char* key, double want) {
     const double have = NumberOf(ds.config, key);
     if (!Close(have, want))
-      why += std::string(why.empty() ? "" : ", ") + key + " " + scene::FormatNumber(have) +
-             " (wanted " + scene::FormatNumber(want) + ")";
+      why += std::string(why.empty() ? "" : ", ") + key + " " + FormatNumber(have) +
+             " (wanted " + FormatNumber(want) + ")";
   };
   check("D_m", plan.scene.D_m);
   check("time_step_safety", plan.settings.engine.time_step_safety);
@@ -131,6 +132,7 @@ struct ReadBack {
   bool ok = false;
   std::string problem;
   std::string stop_reason;
+  bool blew_up = false;
   double particles = 0, steps = 0, dt_s = 0, wall_s = 0, ns_per_particle_step = 0;
   std::vector<double> t_s, f_kN_per_m;
   double f_max_raw = std::nan(""), t_max_raw = std::nan("");
@@ -140,11 +142,12 @@ struct ReadBack {
   double impulse_window_s = std::nan("");
 };
 
-ReadBack ReadRun(const StudyRun& r, const apps::ExtractionSettings& settings) {
+ReadBack ReadRun(const StudyRun& r, const pipeline::ExtractionSettings& settings) {
   ReadBack m;
   try {
     const data::Dataset ds = data::ReadDataset(r.file);
     m.stop_reason = ds.stop_reason;
+    m.blew_up = pipeline::ReadRunRecord(ds).BlewUp();
     for (const auto& p : ds.provenance) {
       if (p.step != "dem_run") continue;
       m.particles = NumberOf(p.parameters, "particles");
@@ -167,12 +170,12 @@ ReadBack ReadRun(const StudyRun& r, const apps::ExtractionSettings& settings) {
     m.problem = e.what();
     return m;
   }
-  if (m.stop_reason == "blow-up") {
+  if (m.blew_up) {
     m.features_problem = "the run blew up; no quantity is used";
     return m;
   }
   try {
-    m.features = apps::ExtractDatasetFeatures(r.file, settings);
+    m.features = pipeline::ExtractDatasetFeatures(r.file, settings);
     m.have_features = true;
   } catch (const std::exception& e) {
     m.features_problem = e.what();
@@ -205,9 +208,8 @@ const fit::Measured* FeatureOf(const fit::CaseFeatures& f, Quantity q) {
 }
 
 std::string Opt(const std::optional<double>& v) { return data::CsvNumber(v); }
-std::string Num(double v) {
-  return std::isfinite(v) ? data::CsvNumber(v) : std::string();
-}
+// A CSV cell: the number, or empty when there is none.
+std::string Cell(double v) { return std::isfinite(v) ? data::CsvNumber(v) : std::string(); }
 
 void PrintPlan(const std::vector<StudyCase>& cases, const std::vector<StudyRun>& runs,
                const ResolutionStudyConfig& cfg, std::ostream& out) {
@@ -258,24 +260,24 @@ std::vector<std::string> ResolutionStudyConfig::Validate() const {
   if (d_over_h0.empty()) v.push_back("--d-over-h0: empty; must list at least one value");
   for (double x : d_over_h0)
     if (!(std::isfinite(x) && x > 0 && x < 1))
-      v.push_back("--d-over-h0 = " + scene::FormatNumber(x) + "; must be in (0, 1)");
+      v.push_back("--d-over-h0 = " + FormatNumber(x) + "; must be in (0, 1)");
   for (double x : extra_safety)
-    if (!(std::isfinite(x) && x > 0 && x <= apps::kMaxTimeStepSafety))
-      v.push_back("--safety = " + scene::FormatNumber(x) + "; must be in (0, " +
-                  scene::FormatNumber(apps::kMaxTimeStepSafety) + "]");
+    if (!(std::isfinite(x) && x > 0 && x <= pipeline::kMaxTimeStepSafety))
+      v.push_back("--safety = " + FormatNumber(x) + "; must be in (0, " +
+                  FormatNumber(pipeline::kMaxTimeStepSafety) + "]");
   if (!(std::isfinite(safety_d_over_h0) && safety_d_over_h0 > 0 && safety_d_over_h0 < 1))
-    v.push_back("--safety-at = " + scene::FormatNumber(safety_d_over_h0) + "; must be in (0, 1)");
+    v.push_back("--safety-at = " + FormatNumber(safety_d_over_h0) + "; must be in (0, 1)");
   if (seeds.empty()) v.push_back("--seeds: empty; must list at least one seed");
   for (std::size_t i = 0; i < seeds.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (seeds[i] == seeds[j]) v.push_back("--seeds: " + std::to_string(seeds[i]) + " named twice");
   if (jobs < 1) v.push_back("--jobs = " + std::to_string(jobs) + "; must be >= 1");
   if (t_end_s && !(std::isfinite(*t_end_s) && *t_end_s > 0))
-    v.push_back("--t-end = " + scene::FormatNumber(*t_end_s) + "; must be a finite number > 0 (s)");
+    v.push_back("--t-end = " + FormatNumber(*t_end_s) + "; must be a finite number > 0 (s)");
   if (!(std::isfinite(ns_per_particle_step) && ns_per_particle_step > 0))
-    v.push_back("ns_per_particle_step = " + scene::FormatNumber(ns_per_particle_step) + "; must be > 0");
+    v.push_back("ns_per_particle_step = " + FormatNumber(ns_per_particle_step) + "; must be > 0");
   if (!(std::isfinite(steps_ratio) && steps_ratio > 0 && steps_ratio <= 1))
-    v.push_back("steps_ratio = " + scene::FormatNumber(steps_ratio) + "; must be in (0, 1]");
+    v.push_back("steps_ratio = " + FormatNumber(steps_ratio) + "; must be in (0, 1]");
   return v;
 }
 
@@ -308,7 +310,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
   // Plans run r (case, preset, seed and name set; for paper also D/h0, D and
   // safety) with the study's common settings; a quick run takes its D and
   // safety from its plan. Planning errors are collected, not thrown.
-  auto add_run = [&](StudyRun r, apps::SimulationRequest q) {
+  auto add_run = [&](StudyRun r, pipeline::SimulationRequest q) {
     const StudyCase& c = cases[r.case_index];
     r.file = run_dir / (r.name + ".h5");
     q.id = r.name;
@@ -317,8 +319,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
     q.seed = r.seed;
     q.threads = 1;
     try {
-      r.plan = apps::PlanSimulation(q);
-      r.cost = apps::EstimateCost(r.plan);
+      r.plan = pipeline::PlanSimulation(q);
+      r.cost = pipeline::EstimateCost(r.plan);
       if (r.preset != "paper") {
         r.D_m = r.plan.scene.D_m;
         r.d_over_h0 = r.D_m / c.inputs.h0_m;
@@ -340,8 +342,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
         r.seed = seed;
         r.name = cases[ci].name + "_Dh" + SettingLabel(dh) + "_s" + SettingLabel(safety) + "_seed" +
                  std::to_string(seed);
-        apps::SimulationRequest q;
-        apps::SetCase(cases[ci].inputs, &q);
+        pipeline::SimulationRequest q;
+        pipeline::SetCase(cases[ci].inputs, &q);
         // Rounded to 1 nm so that 1/15 x 3 m is the paper preset's 0.2 m exactly.
         r.D_m = std::round(dh * cases[ci].inputs.h0_m * 1e9) / 1e9;
         q.D_m = r.D_m;
@@ -356,8 +358,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
       r.preset = "quick";
       r.seed = seed;
       r.name = cases[ci].name + "_quick_seed" + std::to_string(seed);
-      apps::SimulationRequest q;
-      apps::SetCase(cases[ci].inputs, &q);
+      pipeline::SimulationRequest q;
+      pipeline::SetCase(cases[ci].inputs, &q);
       add_run(std::move(r), q);
     }
   }
@@ -397,9 +399,9 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
         << " is complete, not re-run (" << finished << "/" << total << " runs)\n";
   }
 
-  std::vector<apps::TaskQueue::Task> tasks(total);
+  std::vector<pipeline::TaskQueue::Task> tasks(total);
   for (std::size_t i = 0; i < total; ++i) tasks[i].cost = runs[i].cost.particle_steps;
-  apps::TaskQueue queue(tasks, pending);
+  pipeline::TaskQueue queue(tasks, pending);
   std::mutex mutex;
   int failures = 0;
   auto worker = [&]() {
@@ -407,8 +409,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
       std::size_t i = 0;
       {
         std::lock_guard<std::mutex> lock(mutex);
-        const apps::TaskQueue::Next next = queue.Take();
-        if (next.kind != apps::TaskQueue::Kind::kRun) return;  // no prerequisites: never kWait
+        const pipeline::TaskQueue::Next next = queue.Take();
+        if (next.kind != pipeline::TaskQueue::Kind::kRun) return;  // no prerequisites: never kWait
         i = next.task;
         err << "start " << Describe(cases[runs[i].case_index], runs[i]) << ": about "
             << Printf("%.0f", runs[i].cost.particles) << " particles, time limit "
@@ -419,12 +421,12 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
       std::string line, status = "done";
       bool ok = true;
       try {
-        const apps::SimulationOutput o = apps::RunSimulation(r.plan, {});
+        const pipeline::SimulationOutput o = pipeline::RunSimulation(r.plan, {});
         data::WriteDataset(r.file, o.dataset);
-        const apps::SimulationSummary& s = o.summary;
+        const pipeline::SimulationSummary& s = o.summary;
         line = Printf("%zu particles, %lld steps, wall %.1f s, %.1f ns/particle-step, %s",
                       s.particles, static_cast<long long>(s.steps), s.wall_s,
-                      s.ns_per_particle_step, s.stop_reason.c_str());
+                      s.ns_per_particle_step, std::string(dem::ToString(s.stop_reason)).c_str());
       } catch (const std::exception& e) {
         ok = false;
         status = std::string("failed: ") + e.what();
@@ -446,7 +448,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
   for (auto& t : team) t.join();
 
   // Read every run back (resumed or new) and extract its quantities.
-  apps::ExtractionSettings extraction;
+  pipeline::ExtractionSettings extraction;
   extraction.default_u_m_m_per_s =
       data::ReadCoefficientFile(data::PublishedCoefficientsPath()).set.material.u_m_m_per_s;
   extraction.default_u_m_source = "published coefficients";
@@ -455,7 +457,7 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
   for (std::size_t i = 0; i < total; ++i) {
     if (runs[i].status.rfind("failed", 0) == 0) continue;
     measured[i] = ReadRun(runs[i], extraction);
-    if (measured[i].ok && measured[i].stop_reason != "blow-up" && !measured[i].t_s.empty())
+    if (measured[i].ok && !measured[i].blew_up && !measured[i].t_s.empty())
       t_common[runs[i].case_index] = std::min(t_common[runs[i].case_index], measured[i].t_s.back());
   }
   std::vector<RunRecord> records;
@@ -543,8 +545,8 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
       csv += data::CsvText(t.case_name) + "," + data::CsvText(cases[ci].row_label) + "," +
              data::CsvText(row.preset) + "," + data::CsvNumber(row.d_over_h0) + "," + data::CsvNumber(row.D_m) + "," +
              data::CsvNumber(row.time_step_safety) + "," + (row.is_reference ? "1" : "0") + "," +
-             std::to_string(row.seeds) + "," + Num(row.particles) + "," + Num(row.steps) + "," +
-             Num(row.wall_s) + "," + Num(row.ns_per_particle_step);
+             std::to_string(row.seeds) + "," + Cell(row.particles) + "," + Cell(row.steps) + "," +
+             Cell(row.wall_s) + "," + Cell(row.ns_per_particle_step);
       for (const QuantityStats& s : row.q) {
         auto pct = [](const std::optional<double>& x) {
           return x ? std::optional<double>(100.0 * *x) : std::nullopt;
@@ -584,22 +586,22 @@ int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std:
           "," + data::CsvText(r.preset) + "," + data::CsvNumber(r.d_over_h0) + "," + data::CsvNumber(r.D_m) + "," +
           data::CsvNumber(r.safety) + "," + std::to_string(r.seed) + "," +
           data::CsvText(r.file.lexically_relative(cfg.output_dir).string()) + "," + data::CsvText(status) +
-          "," + data::CsvText(m.stop_reason) + "," + Num(m.particles) + "," + Num(m.steps) + "," +
-          Num(m.dt_s) + "," + Num(m.wall_s) + "," + Num(m.ns_per_particle_step) + "," +
-          (m.t_s.empty() ? std::string() : data::CsvNumber(m.t_s.back())) + "," + Num(m.f_max_raw) +
-          "," + Num(m.t_max_raw);
+          "," + data::CsvText(m.stop_reason) + "," + Cell(m.particles) + "," + Cell(m.steps) + "," +
+          Cell(m.dt_s) + "," + Cell(m.wall_s) + "," + Cell(m.ns_per_particle_step) + "," +
+          (m.t_s.empty() ? std::string() : data::CsvNumber(m.t_s.back())) + "," + Cell(m.f_max_raw) +
+          "," + Cell(m.t_max_raw);
     for (std::size_t k = 0; k < kQuantityCount; ++k) {
       std::string note = rec ? rec->notes[k] : std::string();
       if (note.empty()) note = quality_notes[i][k];
       rc += "," + (rec ? Opt(rec->values[k]) : std::string()) + "," + data::CsvText(note);
     }
-    rc += "," + Num(m.impulse_window_s) + "," +
+    rc += "," + Cell(m.impulse_window_s) + "," +
           (m.have_features && m.features.impulse_kNs_per_m.usable()
-               ? Num(m.features.impulse_kNs_per_m.value)
+               ? Cell(m.features.impulse_kNs_per_m.value)
                : std::string());
     for (Quantity q : {Quantity::kFMax, Quantity::kTp, Quantity::kPeriod, Quantity::kFRes,
                        Quantity::kHRes})
-      rc += "," + (m.have_features ? Num(FeatureOf(m.features, q)->std_error) : std::string());
+      rc += "," + (m.have_features ? Cell(FeatureOf(m.features, q)->std_error) : std::string());
     rc += "\n";
   }
   data::WriteTextFileAtomic(cfg.output_dir / "runs.csv", rc);
