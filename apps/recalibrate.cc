@@ -31,6 +31,8 @@
 #include "impactfit/data/folder_lock.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/law_fits.h"
+#include "impactfit/core/duration.h"
+#include "impactfit/pipeline/adaptive.h"
 #include "impactfit/pipeline/campaign.h"
 #include "impactfit/pipeline/campaign_run.h"
 #include "impactfit/pipeline/recalibration.h"
@@ -54,6 +56,11 @@ struct RecalibrateConfig {
   // instead of running a campaign; `verify` of them are re-simulated first.
   std::string records, verify = "2";
   bool preset_given = false;
+  // --adaptive: the cases are chosen round by round (pipeline/adaptive.h).
+  bool adaptive = false;
+  std::string budget, seed_cases = "8", batch = "0", pool = "1024", pool_seed = "1", reference;
+  std::string h0, alpha0, u0, n0 = "", L, n0_step = "0.05";
+  bool no_reference = false;
 };
 
 double Seconds(std::chrono::steady_clock::time_point since) {
@@ -73,6 +80,111 @@ long long WholeNumber(const std::string& option, const std::string& text, long l
 
 int Analyse(const RecalibrateConfig& cfg, const RecalibrationContext& ctx, int campaign_status,
             std::chrono::steady_clock::time_point t_start, RecalibrationReport* report_out);
+
+// "LO:HI" into a range (the default when empty); a problem is a line of *v.
+fit::Range RangeOption(const std::string& option, const std::string& text, const fit::Range& dflt,
+                       Violations* v) {
+  if (text.empty()) return dflt;
+  const auto colon = text.find(':');
+  const auto lo = colon == std::string::npos ? std::nullopt
+                                             : ParseOptionalNumber(option, text.substr(0, colon), v);
+  const auto hi = colon == std::string::npos ? std::nullopt
+                                             : ParseOptionalNumber(option, text.substr(colon + 1), v);
+  if (!lo || !hi || !(*lo <= *hi)) {
+    v->Add(option + " = " + text + ": must be LO:HI with LO <= HI, e.g. 2:3");
+    return dflt;
+  }
+  return {*lo, *hi};
+}
+
+// --adaptive: a campaign designed round by round within --budget of wall time.
+int RunAdaptive(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt, int jobs,
+                bool auto_jobs, unsigned cores) {
+  Violations v;
+  AdaptiveConfig a;
+  if (cfg.budget.empty()) {
+    v.Add("--adaptive: needs --budget DURATION (wall time, e.g. 30m)");
+  } else if (const auto s = ParseDurationSeconds(cfg.budget); !s || !(*s > 0)) {
+    v.Add("--budget = " + cfg.budget + ": must be a wall-time duration > 0, e.g. 1800, 30m, 1h30m");
+  } else {
+    a.budget_wall_s = *s;
+  }
+  if (!cfg.records.empty() || !cfg.campaign.empty() || !cfg.cases.empty())
+    v.Add("--adaptive chooses its own cases: --records, --campaign and --cases do not apply");
+  a.seed_cases = static_cast<int>(WholeNumber("--seed-cases", cfg.seed_cases, 3, 1000, &v));
+  a.batch = static_cast<int>(WholeNumber("--batch", cfg.batch, 0, 1000, &v));
+  a.pool = static_cast<int>(WholeNumber("--pool", cfg.pool, 3, 100000, &v));
+  a.pool_seed = static_cast<std::uint64_t>(WholeNumber("--pool-seed", cfg.pool_seed, 0, 1'000'000'000'000LL, &v));
+  const fs::path start_path =
+      cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : fs::path(cfg.coeffs);
+  fit::CoefficientSet published = data::ReadCoefficientFile(start_path).set;
+  published.contact_height_shape = ResolveContactHeight(cfg.shape, published, start_path.string());
+  a.domain.h0_m = RangeOption("--h0", cfg.h0, published.domain.h0_m, &v);
+  a.domain.alpha0_deg = RangeOption("--alpha0", cfg.alpha0, published.domain.alpha0_deg, &v);
+  a.domain.u0_m_per_s = RangeOption("--u0", cfg.u0, published.domain.u0_m_per_s, &v);
+  a.domain.n0 = RangeOption("--n0", cfg.n0, published.domain.n0, &v);
+  a.domain.L_m = RangeOption("--L", cfg.L, published.domain.L_m, &v);
+  if (const auto step = ParseOptionalNumber("--n0-step", cfg.n0_step, &v)) a.domain.n0_step = *step;
+  a.cores = cores;
+  a.global = cfg.estimator == "global";
+  a.cross_validate = !cfg.no_cross_validation;
+  const unsigned threads_left = 0;
+  (void)threads_left;
+  // The reference: the bundled paper-resolution records, for the paper
+  // preset (the same resolution), unless --reference DIR or --no-reference.
+  if (!cfg.no_reference) {
+    if (!cfg.reference.empty()) a.reference_records = cfg.reference;
+    else if (cfg.run.preset == "paper")
+      a.reference_records = data::PackagedDataDir() / "records" / "paper80";
+    if (!a.reference_records.empty() && !fs::is_directory(a.reference_records))
+      v.Add("--reference = " + a.reference_records.string() + ": not a folder of datasets");
+  }
+  for (auto& m : a.Validate()) v.Add(std::move(m));
+  v.ThrowIfAny();
+  const std::string waived = WaiveResolutionBound(cfg.run.preset, &published);
+  const fs::path dir = cfg.output.empty() ? fs::path("recalibration-adaptive-" + cfg.run.preset)
+                                          : fs::path(cfg.output);
+  a.campaign.run = cfg.run;
+  a.campaign.jobs = auto_jobs ? "auto" : std::to_string(jobs);
+  a.campaign.resume = cfg.resume || cfg.force_resume;
+  a.campaign.force_resume = cfg.force_resume;
+  data::CheckOutputFolder("-o", dir);
+  if (data::SameFile(dir / "coefficients.json", start_path))
+    throw InputError("-o = '" + dir.string() + "': its coefficients.json is the input " +
+                     start_path.string() + "; choose another folder");
+  if (fs::exists(dir / "campaign.csv") && !a.campaign.resume)
+    throw InputError("-o = '" + dir.string() +
+                     "': holds an adaptive design already (campaign.csv); give --resume to go on "
+                     "with it, or another folder");
+  const data::FolderLock lock(dir, "-o");
+  RecalibrationContext ctx;
+  ctx.options = opt;
+  ctx.published = published;
+  ctx.waived = waived;
+  ctx.preset = cfg.run.preset;
+  ctx.dir = dir;
+  ctx.runs = dir / "runs";
+  ctx.campaign_path = dir / "campaign.csv";
+  ctx.jobs = jobs;
+  RecalibrationReport report;
+  report.settings = {{"preset", cfg.run.preset},
+                     {"design", "adaptive, budget " + cfg.budget + " of wall time"},
+                     {"estimator", a.global ? "global fit (from the staged fit)" : "staged law fits"}};
+  report.preset = cfg.run.preset;
+  report.paper_resolution = waived.empty();
+  report.unwaived_d_over_h0_max = data::ReadCoefficientFile(start_path).set.domain.d_over_h0_max;
+  report.campaign_file = (dir / "campaign.csv").string();
+  report.published_file = start_path.string();
+  report.output_dir = dir.string();
+  report.created_utc = data::NowUtcIso8601();
+  if (!waived.empty()) report.settings.emplace_back("validity domain", waived);
+  try {
+    return RunAdaptiveRecalibration(a, ctx, &report, std::cout);
+  } catch (const InputError& e) {
+    if (!fs::exists(dir / "campaign.csv")) throw;
+    throw std::runtime_error(e.what());
+  }
+}
 
 int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -100,6 +212,9 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   v.ThrowIfAny();
   for (auto& m : opt.Validate()) v.Add(std::move(m));
   v.ThrowIfAny();
+  if (cfg.adaptive) return RunAdaptive(cfg, opt, jobs, auto_jobs, cores);
+  if (!cfg.budget.empty())
+    throw InputError("--budget = " + cfg.budget + ": only with --adaptive");
   const bool from_records = !cfg.records.empty() || (!cfg.preset_given && cfg.campaign.empty());
   fs::path records_dir;
   int verify_count = 0;
@@ -351,6 +466,33 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
                          /*with_hyperbolic=*/false);
   cmd->add_option("--coeffs", cfg->coeffs,
                   "Published/start coefficient file (default data/coefficients/published.json)");
+  cmd->add_flag("--adaptive", cfg->adaptive,
+                "Choose the DEM cases round by round: a cheap space-filling seed, then the cases "
+                "of most D-optimal gain per CPU second, until --budget (docs/design.md)");
+  cmd->add_option("--budget", cfg->budget, "With --adaptive: wall time for the whole job, e.g. 30m")
+      ->type_name("DURATION");
+  cmd->add_option("--seed-cases", cfg->seed_cases, "With --adaptive: cases of the seed (default 8)")
+      ->type_name("N");
+  cmd->add_option("--batch", cfg->batch, "With --adaptive: cases per round (default 2 per core)")
+      ->type_name("N");
+  cmd->add_option("--pool", cfg->pool, "With --adaptive: candidate cases (default 1024)")->type_name("N");
+  cmd->add_option("--pool-seed", cfg->pool_seed, "With --adaptive: seed of the candidate pool (default 1)")
+      ->type_name("N");
+  cmd->add_option("--h0", cfg->h0, "With --adaptive: range of h0 [m] (default: the envelope)")
+      ->type_name("LO:HI");
+  cmd->add_option("--alpha0", cfg->alpha0, "With --adaptive: range of alpha0 [deg]")->type_name("LO:HI");
+  cmd->add_option("--u0", cfg->u0, "With --adaptive: range of u0 [m/s]")->type_name("LO:HI");
+  cmd->add_option("--n0", cfg->n0, "With --adaptive: range of n0 [-]")->type_name("LO:HI");
+  cmd->add_option("--L", cfg->L, "With --adaptive: range of L [m]")->type_name("LO:HI");
+  cmd->add_option("--n0-step", cfg->n0_step,
+                  "With --adaptive: porosity resolution of the candidates (default 0.05: each "
+                  "porosity costs a confined test)")
+      ->type_name("X");
+  cmd->add_option("--reference", cfg->reference,
+                  "With --adaptive: records whose fit the widths are compared with and whose "
+                  "cases are scored held out (default at the paper preset: the bundled records)")
+      ->type_name("DIR");
+  cmd->add_flag("--no-reference", cfg->no_reference, "With --adaptive: no reference records");
   AddRunOptions(cmd, &cfg->run);
   CLI::Option* preset = cmd->get_option("--preset");
   cmd->callback([cfg, runner, preset] {

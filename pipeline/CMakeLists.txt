@@ -5,6 +5,7 @@
 # report). Links dem (impact/, scene/), fit and data; `apps/` parses options
 # and prints, `bench/` links it directly.
 add_library(impactfit_pipeline STATIC
+  src/adaptive.cc
   src/campaign.cc
   src/campaign_plan.cc
   src/campaign_run.cc

@@ -360,6 +360,7 @@ std::vector<std::string> DesignDomain::Validate() const {
   check("u0", u0_m_per_s, 1e-3, 1e3);
   check("n0", n0, 0.01, 0.99);
   check("L", L_m, 1e-3, 1e5);
+  if (!(n0_step > 0 && n0_step <= 0.5)) v.push_back("n0 step = " + std::to_string(n0_step) + "; must be in (0, 0.5]");
   return v;
 }
 
@@ -480,7 +481,7 @@ std::vector<ImpactCase> SpaceFillingCases(const DesignDomain& domain, int count,
     c.h0_m = place(domain.h0_m, u[0], 0.05);
     c.alpha0_deg = place(domain.alpha0_deg, u[1], 1.0);
     c.u0_m_per_s = place(domain.u0_m_per_s, u[2], 0.1);
-    c.n0 = place(domain.n0, u[3], 0.005);
+    c.n0 = place(domain.n0, u[3], domain.n0_step);
     c.L_m = place(domain.L_m, u[4], 1.0);
     if (!InsideValidity(c, validity)) continue;
     const auto key = std::make_tuple(std::llround(c.h0_m * 1e4), std::llround(c.alpha0_deg * 1e4),

@@ -116,12 +116,15 @@ std::array<CoefficientWidth, kNumCoefficients> PredictedWidths(
 // Ranges of the five inputs for a candidate pool.
 struct DesignDomain {
   Range h0_m, alpha0_deg, u0_m_per_s, n0, L_m;
+  // The porosity resolution: each distinct n0 of a campaign costs a confined
+  // test (its u_m), so a campaign may want few of them.
+  double n0_step = 0.005;
   std::vector<std::string> Validate() const;
 };
 
 // A space-filling pool: the first points of a scrambled Halton sequence in
 // the five ranges, each input rounded to a resolution a campaign file shows
-// (h0 0.05 m, alpha0 1 deg, u0 0.1 m/s, n0 0.005, L 1 m), duplicates removed,
+// (h0 0.05 m, alpha0 1 deg, u0 0.1 m/s, n0 DesignDomain::n0_step, L 1 m), duplicates removed,
 // and only cases inside `validity` (Fr0 < Fr0_max, alpha0 >= its minimum,
 // L/h0 >= its minimum) kept, until `count` cases or 50 x count draws.
 std::vector<ImpactCase> SpaceFillingCases(const DesignDomain& domain, int count,
