@@ -11,12 +11,12 @@
 // safety factor (0.2), plus the extra safety factors at one D/h0 (0.067 by
 // default: the paper preset's own D = h0/15), each for every seed (the same
 // seeds at every resolution), 1 OpenMP thread per run and --jobs runs at
-// once, the largest estimated cost first (apps/campaign_schedule.h). Each
+// once, the largest estimated cost first (pipeline/campaign_schedule.h). Each
 // run is DIR/runs/<case>_Dh<D/h0>_s<safety>_seed<k>.h5 (written atomically);
 // a complete file with the same D, safety, seed and time limit is not run
 // again (resumable), a file with other settings is.
 //
-// Quantities per run (apps/feature_sources.h, fit/features_extract.h):
+// Quantities per run (pipeline/feature_sources.h, fit/features_extract.h):
 // f_max = the first peak f_p of the force (the parabola vertex through the
 // raw samples of the peak's top; the peak the loading function's f_p is,
 // not the raw sample maximum, which carries the grain noise; runs.csv keeps
@@ -59,7 +59,7 @@ struct ResolutionStudyConfig {
   std::optional<double> t_end_s;
   bool plan_only = false;
   std::filesystem::path campaign_path;  // empty: the packaged paper80.csv
-  // For --plan, as `campaign --plan` (apps/campaign_plan.h).
+  // For --plan, as `campaign --plan` (pipeline/campaign_plan.h).
   // The study's runs are paper-sized: the paper preset's figures.
   double ns_per_particle_step = pipeline::DefaultPlanOptions("paper").ns_per_particle_step;
   double steps_ratio = pipeline::DefaultPlanOptions("paper").steps_ratio;

@@ -1,4 +1,4 @@
-// `campaign --jobs auto` (apps/campaign.h, kWideCaseParticles): which cases
+// `campaign --jobs auto` (pipeline/campaign.h, kWideCaseParticles): which cases
 // run alone on all cores, on how many threads, and that the schedule changes
 // no result (the engine is bitwise the same for any thread count).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The campaign's task queue (apps/campaign_schedule.h): largest first,
+// The campaign's task queue (pipeline/campaign_schedule.h): largest first,
 // prerequisites, waiting and cancellation.
 #include "impactfit/pipeline/campaign_schedule.h"
 

@@ -1,5 +1,5 @@
 // The confined test's option parsing shared by `wave-speed` and `campaign`
-// (apps/confined_run.h): presets, and D shrunk at `quick` where the
+// (pipeline/confined_run.h): presets, and D shrunk at `quick` where the
 // contact-free packing cannot reach n0 at D = 0.3 m.
 #include "impactfit/pipeline/confined_run.h"
 

@@ -1,4 +1,4 @@
-// The simulate glue (apps/simulation.h): plan validation, the dataset of a
+// The simulate glue (pipeline/simulation.h): plan validation, the dataset of a
 // simulated run and its HDF5 round trip.
 #include "impactfit/pipeline/simulation.h"
 
