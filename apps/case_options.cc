@@ -12,20 +12,31 @@
 namespace impactfit::apps {
 
 void AddCaseOptions(CLI::App* cmd, CaseOptions* o) {
-  cmd->add_option("--h0", o->h0, "Flow height h0 [m], > 0");
-  cmd->add_option("--alpha0", o->alpha0, "Front inclination alpha0 [deg], in (0, 90]");
-  cmd->add_option("--u0", o->u0, "Impact velocity u0 [m/s], > 0");
-  cmd->add_option("--n0", o->n0, "Porosity n0 [-], in (0, 1)");
-  cmd->add_option("--L", o->L, "Mass length L [m] (validity domain only)");
-  cmd->add_option("--D", o->D, "Mean grain diameter D [m] (validity domain only)");
-  cmd->add_option("--rho-s", o->rho_s, "Grain density rho_s [kg/m^3] (default 2600)");
+  cmd->add_option("--h0", o->h0, "Flow height h0 [m], > 0")
+      ->type_name("M");
+  cmd->add_option("--alpha0", o->alpha0, "Front inclination alpha0 [deg], in (0, 90]")
+      ->type_name("DEG");
+  cmd->add_option("--u0", o->u0, "Impact velocity u0 [m/s], > 0")
+      ->type_name("M/S");
+  cmd->add_option("--n0", o->n0, "Porosity n0 [-], in (0, 1)")
+      ->type_name("X");
+  cmd->add_option("--L", o->L, "Mass length L [m] (validity domain only)")
+      ->type_name("M");
+  cmd->add_option("--D", o->D, "Mean grain diameter D [m] (validity domain only)")
+      ->type_name("M");
+  cmd->add_option("--rho-s", o->rho_s, "Grain density rho_s [kg/m^3] (default 2600)")
+      ->type_name("KG/M3");
   cmd->add_option("--um", o->um,
-                  "Compression-wave velocity u_m [m/s] (default: the coefficient file's, 160)");
+                  "Compression-wave velocity u_m [m/s] (default: the coefficient file's, 160)")
+      ->type_name("M/S");
   cmd->add_option("--case", o->case_id,
-                  "Take the inputs from a campaign row: a row id (C22) or a Table 3 tag (T01)");
-  cmd->add_option("--campaign", o->campaign, "Campaign file for --case (default: paper80.csv)");
+                  "Take the inputs from a campaign row: a row id (C22) or a Table 3 tag (T01)")
+      ->type_name("ID");
+  cmd->add_option("--campaign", o->campaign, "Campaign file for --case (default: paper80.csv)")
+      ->type_name("FILE");
   cmd->add_option("--coeffs", o->coeffs,
-                  "Coefficient file (JSON, as written by `impactfit fit`; default: published)");
+                  "Coefficient file (JSON, as written by `impactfit fit`; default: published)")
+      ->type_name("FILE");
 }
 
 ResolvedCase ResolveCase(const CaseOptions& o) {

@@ -39,5 +39,19 @@ TEST_F(CliConventions, UnknownCommandIsNamedWithTheNearMiss) {
   EXPECT_EQ(Run("check --case T01 --D 0.2").code, 0);
 }
 
+TEST_F(CliConventions, HelpShowsUnitsOfNumericOptions) {
+  // The case inputs (predict, check) and the run options (simulate, campaign,
+  // recalibrate) name their unit instead of TEXT.
+  Result r = Run("predict --help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* shown : {"--h0 M ", "--alpha0 DEG ", "--u0 M/S ", "--n0 X ", "--rho-s KG/M3 "})
+    EXPECT_NE(r.out.find(shown), std::string::npos) << shown << "\n" << r.out;
+  r = Run("simulate --help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* shown : {"--t-end S ", "--threads N ", "--um M/S ", "--D M "})
+    EXPECT_NE(r.out.find(shown), std::string::npos) << shown << "\n" << r.out;
+  EXPECT_EQ(r.out.find("--t-end TEXT"), std::string::npos) << r.out;
+}
+
 }  // namespace
 }  // namespace impactfit::testing_cli
