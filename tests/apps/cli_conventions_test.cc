@@ -1,5 +1,6 @@
 // Command-line conventions of the `impactfit` binary: a bare call prints the
-// usage and exits 2; an unknown command is named, with the near miss.
+// usage and exits 2; an unknown command is named, with the near miss; --help
+// names units; progress is rewritten in place only on a terminal.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -51,6 +52,17 @@ TEST_F(CliConventions, HelpShowsUnitsOfNumericOptions) {
   for (const char* shown : {"--t-end S ", "--threads N ", "--um M/S ", "--D M "})
     EXPECT_NE(r.out.find(shown), std::string::npos) << shown << "\n" << r.out;
   EXPECT_EQ(r.out.find("--t-end TEXT"), std::string::npos) << r.out;
+}
+
+TEST_F(CliConventions, ProgressIsLinesWhenStderrIsNotATerminal) {
+  // About 2 s: the progress (once a second) is written at least once on a
+  // machine like the CI's. Not a terminal here (a file): no carriage return.
+  const Result r = Run("wave-speed --n0 0.45 --D 0.1 --h0 1 --L 12 --threads 1 --json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  if (const std::size_t at = r.err.find("wave-speed: t = "); at != std::string::npos) {
+    EXPECT_NE(r.err.find('\n', at), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace
