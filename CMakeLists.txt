@@ -47,6 +47,7 @@ add_subdirectory(core)
 add_subdirectory(dem)
 add_subdirectory(fit)
 add_subdirectory(data)
+add_subdirectory(pipeline)
 add_subdirectory(apps)
 # The Python module (docs/python.md): build/python/impactfit*.so.
 add_subdirectory(python)

@@ -12,15 +12,17 @@
 
 #include "case_options.h"
 #include "commands.h"
+#include "impactfit/core/format.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/data/particle_export.h"
 #include "sim_options.h"
-#include "simulation.h"
+#include "impactfit/pipeline/simulation.h"
 
 namespace impactfit::apps {
+using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 
 struct SimulateConfig {
@@ -110,8 +112,8 @@ int RunSimulate(const SimulateConfig& cfg) {
   if (!cfg.quiet) {
     std::cerr << "simulate " << (q.tag.empty() ? q.id : q.tag + " (" + q.id + ")") << ": preset "
               << plan.preset.name << ", D = " << plan.scene.D_m << " m, "
-              << (plan.scene.L_m < q.L_m ? "effective length " + scene::FormatNumber(plan.scene.L_m) +
-                                               " of L = " + scene::FormatNumber(q.L_m) + " m, "
+              << (plan.scene.L_m < q.L_m ? "effective length " + FormatNumber(plan.scene.L_m) +
+                                               " of L = " + FormatNumber(q.L_m) + " m, "
                                          : std::string())
               << "about "
               << static_cast<long long>(plan.scene.ExpectedParticleCount())
@@ -144,12 +146,12 @@ int RunSimulate(const SimulateConfig& cfg) {
     std::cout << SummaryJson(s).dump(2) << '\n';
   } else {
     std::cout << output.string() << ": " << s.particles << " particles, " << s.steps
-              << " steps of " << s.dt_s << " s, " << s.stop_reason << "; f_max = "
+              << " steps of " << s.dt_s << " s, " << dem::ToString(s.stop_reason) << "; f_max = "
               << s.f_max_kN_per_m << " kN/m at " << s.t_max_s << " s, f_res = " << s.f_res_kN_per_m
               << " kN/m, h_res = " << s.h_res_m << " m; wall " << s.wall_s << " s ("
               << s.ns_per_particle_step << " ns/particle-step, " << s.threads << " threads)\n";
   }
-  if (s.stop_reason == "blow-up") {
+  if (s.stop_reason == dem::StopReason::kBlowUp) {
     std::cerr << "error: the run blew up (" << s.stop_message
               << "); the dataset was written with stop_reason \"blow-up\"\n";
     return 1;

@@ -29,7 +29,6 @@
 #include <string>
 #include <vector>
 
-#include "feature_sources.h"
 #include "impactfit/core/error.h"
 #include "impactfit/core/format.h"
 #include "impactfit/data/coefficient_file.h"
@@ -41,6 +40,7 @@
 #include "impactfit/fit/design.h"
 #include "impactfit/fit/law_fits.h"
 #include "impactfit/fit/validation.h"
+#include "impactfit/pipeline/feature_sources.h"
 
 namespace {
 
@@ -184,7 +184,7 @@ int Run(const std::string& features_csv, const std::string& records_dir, std::si
   std::vector<fs::path> files;
   for (const auto& c : part.inside) files.push_back(dir / (c.id + ".h5"));
   s.cases = part.inside;
-  s.records = apps::LoadCurves(files, s.cases, s.published.material.u_m_m_per_s, "the study").records;
+  s.records = pipeline::LoadCurves(files, s.cases, s.published.material.u_m_m_per_s, "the study").records;
   for (const fs::path& f : files) {
     double w = kNaN;
     for (const auto& p : data::ReadDataset(f).provenance)

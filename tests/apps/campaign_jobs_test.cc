@@ -1,4 +1,4 @@
-// `campaign --jobs auto` (apps/campaign.h, kWideCaseParticles): which cases
+// `campaign --jobs auto` (pipeline/campaign.h, kWideCaseParticles): which cases
 // run alone on all cores, on how many threads, and that the schedule changes
 // no result (the engine is bitwise the same for any thread count).
 #include <gtest/gtest.h>
@@ -8,13 +8,13 @@
 #include <string>
 #include <thread>
 
-#include "campaign.h"
-#include "campaign_run.h"
+#include "impactfit/pipeline/campaign.h"
+#include "impactfit/pipeline/campaign_run.h"
 #include "impactfit/core/error.h"
 #include "impactfit/data/dataset.h"
 #include "support/temp_dir.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 namespace fs = std::filesystem;
 
@@ -122,4 +122,4 @@ TEST_F(CampaignJobs, AutoGivesTheSameDatasetsAsOneJobOnAllCores) {
 }
 
 }  // namespace
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

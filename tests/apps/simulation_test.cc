@@ -1,6 +1,6 @@
-// The simulate glue (apps/simulation.h): plan validation, the dataset of a
+// The simulate glue (pipeline/simulation.h): plan validation, the dataset of a
 // simulated run and its HDF5 round trip.
-#include "simulation.h"
+#include "impactfit/pipeline/simulation.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include "impactfit/data/dataset.h"
 #include "support/temp_dir.h"
 
-namespace impactfit::apps {
+namespace impactfit::pipeline {
 namespace {
 namespace fs = std::filesystem;
 
@@ -220,4 +220,4 @@ TEST(RunSimulation, EffectiveLengthIsRecordedAndNoGrainLiesBehindIt) {
 }
 
 }  // namespace
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

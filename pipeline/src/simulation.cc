@@ -1,4 +1,4 @@
-#include "simulation.h"
+#include "impactfit/pipeline/simulation.h"
 
 #include <algorithm>
 #include <chrono>
@@ -7,17 +7,14 @@
 #include <numbers>
 
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/dem_recorder.h"
 #include "impactfit/dem/contact_law.h"
+#include "impactfit/pipeline/run_record.h"
 #include "impactfit/scene/packing.h"
 #include "impactfit/scene/scene.h"
 
-namespace impactfit::apps {
-namespace {
-
-std::string Fmt(double v) { return scene::FormatNumber(v); }
-
-}  // namespace
+namespace impactfit::pipeline {
 
 void SetCase(const data::CampaignCase& c, SimulationRequest* q) {
   q->id = c.id;
@@ -50,8 +47,8 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   if (request.width_factor) {
     if (!(std::isfinite(*request.width_factor) && *request.width_factor >= kMinWidthFactor &&
           *request.width_factor <= kMaxWidthFactor))
-      v.Add("--width-factor = " + Fmt(*request.width_factor) + "; must be in [" +
-            Fmt(kMinWidthFactor) + ", " + Fmt(kMaxWidthFactor) + "] (channel width / D)");
+      v.Add("--width-factor = " + FormatNumber(*request.width_factor) + "; must be in [" +
+            FormatNumber(kMinWidthFactor) + ", " + FormatNumber(kMaxWidthFactor) + "] (channel width / D)");
     else
       s.width_factor = *request.width_factor;
   }
@@ -72,15 +69,15 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   if (request.time_step_safety) {
     if (!(std::isfinite(*request.time_step_safety) && *request.time_step_safety > 0 &&
           *request.time_step_safety <= kMaxTimeStepSafety))
-      v.Add("--time-step-safety = " + Fmt(*request.time_step_safety) + "; must be in (0, " +
-            Fmt(kMaxTimeStepSafety) + "]");
+      v.Add("--time-step-safety = " + FormatNumber(*request.time_step_safety) + "; must be in (0, " +
+            FormatNumber(kMaxTimeStepSafety) + "]");
     else
       st.engine.time_step_safety = *request.time_step_safety;
   }
   st.engine.output_interval_s = preset->output_interval_s;
   if (request.output_interval_s) {
     if (!(std::isfinite(*request.output_interval_s) && *request.output_interval_s > 0))
-      v.Add("--output-interval = " + Fmt(*request.output_interval_s) +
+      v.Add("--output-interval = " + FormatNumber(*request.output_interval_s) +
             "; must be a finite number > 0 (s)");
     else
       st.engine.output_interval_s = *request.output_interval_s;
@@ -100,13 +97,13 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   r.at_rest_duration_s = preset->at_rest_duration_s;
   if (request.t_end_s) {
     if (!(std::isfinite(*request.t_end_s) && *request.t_end_s > 0))
-      v.Add("--t-end = " + Fmt(*request.t_end_s) + "; must be a finite number > 0 (s)");
+      v.Add("--t-end = " + FormatNumber(*request.t_end_s) + "; must be a finite number > 0 (s)");
     r.end_time_s = *request.t_end_s;
   } else {
     r.end_time_s = impact::PresetTimeLimit_s(*preset, request.u0_m_per_s, st.friction.base);
   }
   if (request.u_m_m_per_s && !(std::isfinite(*request.u_m_m_per_s) && *request.u_m_m_per_s > 0))
-    v.Add("--um = " + Fmt(*request.u_m_m_per_s) + "; must be a finite number > 0 (m/s)");
+    v.Add("--um = " + FormatNumber(*request.u_m_m_per_s) + "; must be a finite number > 0 (m/s)");
   v.ThrowIfAny();
   // A grain must not cross a wall (or a neighbour) in one step: the engine
   // would miss the contact altogether (no force, the mass passes through the
@@ -121,7 +118,7 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
                   "u0 = %s; must be in (0, %.4g] m/s at this resolution (dt = %.4g s: a grain "
                   "would move more than %g of the smallest radius, %.4g m, per time step and "
                   "pass through the wall)",
-                  Fmt(request.u0_m_per_s).c_str(), u0_max, cost.dt_s, kMaxStepTravelFraction,
+                  FormatNumber(request.u0_m_per_s).c_str(), u0_max, cost.dt_s, kMaxStepTravelFraction,
                   r_min);
     throw InputError(b);
   }
@@ -163,7 +160,6 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   const SimulationRequest& q = plan.request;
   ds.id = q.id;
   ds.source = data::DatasetSource::kDem;
-  ds.stop_reason = std::string(dem::ToString(run.summary.reason));
   ds.inputs.h0_m = q.h0_m;
   ds.inputs.alpha0_deg = q.alpha0_deg;
   ds.inputs.u0_m_per_s = q.u0_m_per_s;
@@ -229,10 +225,13 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   c["at_rest_fraction"] = plan.rules.at_rest_fraction;
   c["at_rest_duration_s"] = plan.rules.at_rest_duration_s;
   c["stop_at_rest"] = static_cast<std::int64_t>(q.stop_at_rest ? 1 : 0);
+  RunRecord record;
+  record.stop_reason = run.summary.reason;
   // The time from which the mass was at rest (start of the at-rest window).
-  if (run.summary.reason == dem::StopReason::kAtRest) c["t_rest_s"] = run.residual_from_s;
-  if (q.u_m_m_per_s) c["u_m_m_per_s"] = *q.u_m_m_per_s;
-  if (q.u_m_m_per_s && !q.u_m_source.empty()) c["u_m_source"] = q.u_m_source;
+  if (run.summary.reason == dem::StopReason::kAtRest) record.t_rest_s = run.residual_from_s;
+  record.u_m_m_per_s = q.u_m_m_per_s;
+  record.u_m_source = q.u_m_source;
+  WriteRunRecord(record, &ds);
 
   ds.series = recorder.series();
   if (!run.deposit_x_m.empty()) ds.deposit = data::DepositProfile{run.deposit_x_m, run.deposit_z_m};
@@ -256,7 +255,7 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
   s.step_s = run.wall_s;
   s.step_ns_per_particle_step = run.ns_per_particle_step;
   s.threads = run.threads;
-  s.stop_reason = ds.stop_reason;
+  s.stop_reason = run.summary.reason;
   s.stop_message = run.summary.message;
   s.f_res_kN_per_m = run.f_res_kN_per_m;
   s.h_res_m = run.h_res_m;
@@ -303,7 +302,7 @@ nlohmann::json SummaryJson(const SimulationSummary& s) {
   j["step_s"] = s.step_s;
   j["step_ns_per_particle_step"] = s.step_ns_per_particle_step;
   j["threads"] = s.threads;
-  j["stop_reason"] = s.stop_reason;
+  j["stop_reason"] = std::string(dem::ToString(s.stop_reason));
   j["f_max_kN_per_m"] = s.f_max_kN_per_m;
   j["t_max_s"] = s.t_max_s;
   j["f_res_kN_per_m"] = s.f_res_kN_per_m;
@@ -323,4 +322,4 @@ std::string ProgressLine(const impact::RunProgress& p) {
   return buf;
 }
 
-}  // namespace impactfit::apps
+}  // namespace impactfit::pipeline

@@ -1,0 +1,69 @@
+// Command-line conventions of the `impactfit` binary: a bare call prints the
+// usage and exits 2; an unknown command is named, with the near miss; --help
+// names units; progress is rewritten in place only on a terminal.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "cli_fixture.h"
+
+namespace impactfit::testing_cli {
+namespace {
+
+class CliConventions : public CliFixture {};
+
+TEST_F(CliConventions, BareCallPrintsUsageAndExits2) {
+  const Result r = Run("");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.err.find("Usage"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("predict"), std::string::npos) << r.err;
+}
+
+TEST_F(CliConventions, UnknownCommandIsNamedWithTheNearMiss) {
+  Result r = Run("predcit --case T01");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: unknown command 'predcit'; did you mean 'predict'?"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
+  r = Run("recalibrat");
+  EXPECT_NE(r.err.find("did you mean 'recalibrate'?"), std::string::npos) << r.err;
+  r = Run("frobnicate");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("error: unknown command 'frobnicate' (commands: predict, check"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("did you mean"), std::string::npos) << r.err;
+  // Known commands and options are untouched.
+  EXPECT_EQ(Run("--version").code, 0);
+  EXPECT_EQ(Run("check --case T01 --D 0.2").code, 0);
+}
+
+TEST_F(CliConventions, HelpShowsUnitsOfNumericOptions) {
+  // The case inputs (predict, check) and the run options (simulate, campaign,
+  // recalibrate) name their unit instead of TEXT.
+  Result r = Run("predict --help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* shown : {"--h0 M ", "--alpha0 DEG ", "--u0 M/S ", "--n0 X ", "--rho-s KG/M3 "})
+    EXPECT_NE(r.out.find(shown), std::string::npos) << shown << "\n" << r.out;
+  r = Run("simulate --help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* shown : {"--t-end S ", "--threads N ", "--um M/S ", "--D M "})
+    EXPECT_NE(r.out.find(shown), std::string::npos) << shown << "\n" << r.out;
+  EXPECT_EQ(r.out.find("--t-end TEXT"), std::string::npos) << r.out;
+}
+
+TEST_F(CliConventions, ProgressIsLinesWhenStderrIsNotATerminal) {
+  // About 2 s: the progress (once a second) is written at least once on a
+  // machine like the CI's. Not a terminal here (a file): no carriage return.
+  const Result r = Run("wave-speed --n0 0.45 --D 0.1 --h0 1 --L 12 --threads 1 --json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  if (const std::size_t at = r.err.find("wave-speed: t = "); at != std::string::npos) {
+    EXPECT_NE(r.err.find('\n', at), std::string::npos) << r.err;
+  }
+}
+
+}  // namespace
+}  // namespace impactfit::testing_cli
