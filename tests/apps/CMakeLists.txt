@@ -65,3 +65,6 @@ target_compile_definitions(design_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:
 impactfit_add_test(cli_conventions_test SOURCES cli_conventions_test.cc)
 target_compile_definitions(cli_conventions_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(cli_conventions_test impactfit)
+impactfit_add_test(adaptive_cli_test SOURCES adaptive_cli_test.cc LIBS impactfit_data LABELS slow)
+target_compile_definitions(adaptive_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
+add_dependencies(adaptive_cli_test impactfit)

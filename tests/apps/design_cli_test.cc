@@ -1,7 +1,8 @@
 // `impactfit design` end to end: synthetic features over the 80-case design
 // are fitted (`impactfit fit`, a coefficient file with its covariance), and
 // the proposed cases are a campaign file that `impactfit campaign --plan`
-// reads back; bad input exits 2 with one error line per problem and no file.
+// reads back; bad input exits 2 with one error line per problem and no file,
+// also for `recalibrate --adaptive`.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -91,6 +92,26 @@ TEST_F(DesignCli, BadInputExitsTwoWithoutAFile) {
   const Result r = Run(Base() + " --count 0 --criterion best -o " + out);
   EXPECT_NE(r.err.find("--count = 0"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--criterion = best"), std::string::npos) << r.err;
+}
+
+class AdaptiveCli : public CliFixture {};
+
+// `recalibrate --adaptive`'s bad input (the run itself: adaptive_cli_test.cc).
+TEST_F(AdaptiveCli, BadInputStopsBeforeAnyRun) {
+  const fs::path out = dir_ / "bad";
+  for (const std::string& args :
+       {std::string("recalibrate --adaptive --preset quick -o ") + out.string(),
+        "recalibrate --adaptive --budget soon --preset quick -o " + out.string(),
+        "recalibrate --budget 10m --preset quick -o " + out.string(),
+        "recalibrate --adaptive --budget 10m --cases C01 --preset quick -o " + out.string(),
+        "recalibrate --adaptive --budget 10m --seed-cases 2 --preset quick -o " + out.string(),
+        "recalibrate --adaptive --budget 10m --alpha0 40:95 --preset quick -o " + out.string(),
+        "recalibrate --adaptive --budget 10m --h0 3:2 --preset quick -o " + out.string()}) {
+    const Result r = Run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out << r.err;
+    EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << args << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
 }
 
 }  // namespace
