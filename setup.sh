@@ -14,6 +14,7 @@ build_dir="${BUILD_DIR:-build}"
 packages=(
   cmake make g++ git pkg-config
   libceres-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libboost-math-dev
+  libtomlplusplus-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-matplotlib  # the recalibration report's figures
   openmpi-bin libopenmpi-dev  # optional for the build: `campaign --mpi` and its test

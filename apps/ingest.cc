@@ -139,7 +139,7 @@ void AddIngestCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--depth-col", cfg->depth_col, "Flow depth [m]");
   cmd->add_option("--velocity-col", cfg->velocity_col, "Flow velocity [m/s]");
   cmd->add_option("--force-unit", cfg->force_unit, "N, kN, N/m or kN/m (default: from the header)");
-  cmd->add_option("--time-unit", cfg->time_unit, "s or ms (default: from the header)");
+  cmd->add_option("--time-unit", cfg->time_unit, "s, ms or us (default: from the header)");
   cmd->add_option("--baseline-end", cfg->baseline_end,
                   "Tare: subtract the mean force of the samples before this time [s]");
   cmd->add_flag("--onset", cfg->onset,

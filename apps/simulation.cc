@@ -245,6 +245,7 @@ SimulationOutput RunSimulation(const SimulationPlan& plan, const impact::RunCall
     p.radii_m.push_back(g.radius_m);
   }
   ds.packing = std::move(p);
+  ds.final_state = data::ToParticleState(run.final_state, run.summary.time_s);
 
   SimulationSummary& s = out.summary;
   s.particles = run.particles;

@@ -25,8 +25,9 @@ add_library(impactfit_data
 target_include_directories(impactfit_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_data
   PUBLIC impactfit_core impactfit_fit impactfit_dem
-  PRIVATE impactfit_warnings nlohmann_json::nlohmann_json)
-# HDF5 stays private: public headers leak no HDF5 type.
+  PRIVATE impactfit_warnings nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+# HDF5 stays private: public headers leak no HDF5 type. The high-level
+# library (hdf5_hl) gives the dimension scales (H5DS).
 if(TARGET HDF5::HDF5)
   target_link_libraries(impactfit_data PRIVATE HDF5::HDF5)
 else()
@@ -34,3 +35,4 @@ else()
   target_link_libraries(impactfit_data PRIVATE ${HDF5_C_LIBRARIES})
   target_compile_definitions(impactfit_data PRIVATE ${HDF5_DEFINITIONS})
 endif()
+target_link_libraries(impactfit_data PRIVATE ${HDF5_C_HL_LIBRARIES} ${HDF5_HL_LIBRARIES})

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <ctime>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -88,6 +89,21 @@ void ValidateSeries(const TimeSeries& s, const std::string& group, bool require_
   }
 }
 
+void ValidateParticles(const std::optional<ParticleState>& p, const std::string& group,
+                       std::vector<std::string>* v) {
+  if (!p) return;
+  const std::size_t n = p->radii_m.size();
+  if (n == 0) v->push_back(group + "/radii_m: empty; omit the group instead");
+  if (p->positions_m.size() != n)
+    v->push_back(group + "/positions_m has " + std::to_string(p->positions_m.size()) +
+                 " rows; must have one per radius (" + std::to_string(n) + ")");
+  if (p->velocities_m_per_s.size() != n)
+    v->push_back(group + "/velocities_m_per_s has " + std::to_string(p->velocities_m_per_s.size()) +
+                 " rows; must have one per radius (" + std::to_string(n) + ")");
+  if (!std::isfinite(p->time_s))
+    v->push_back(group + " time_s = " + Num(p->time_s) + "; must be finite");
+}
+
 void ValidateConfig(const ConfigMap& m, const std::string& where, std::vector<std::string>* v) {
   for (const auto& [key, value] : m) {
     if (!ValidName(key))
@@ -170,17 +186,8 @@ std::vector<std::string> Dataset::Validate() const {
   }
   if (h_res_m && !std::isfinite(*h_res_m))
     v.push_back("h_res_m = " + Num(*h_res_m) + "; must be finite");
-  if (packing) {
-    const std::size_t n = packing->radii_m.size();
-    if (n == 0) v.push_back("initial_packing/radii_m: empty; omit the packing instead");
-    if (packing->positions_m.size() != n)
-      v.push_back("initial_packing/positions_m has " + std::to_string(packing->positions_m.size()) +
-                  " rows; must have one per radius (" + std::to_string(n) + ")");
-    if (packing->velocities_m_per_s.size() != n)
-      v.push_back("initial_packing/velocities_m_per_s has " +
-                  std::to_string(packing->velocities_m_per_s.size()) +
-                  " rows; must have one per radius (" + std::to_string(n) + ")");
-  }
+  ValidateParticles(packing, "initial_packing", &v);
+  ValidateParticles(final_state, "final_state", &v);
   for (std::size_t i = 0; i < provenance.size(); ++i) {
     const std::string where = "provenance[" + std::to_string(i) + "]";
     if (!ValidName(provenance[i].step))
@@ -211,12 +218,71 @@ std::vector<double> Flatten(const std::vector<std::array<double, 3>>& rows) {
   return out;
 }
 
+// `long_name` of an array: what it is, with its unit (a plot's axis label).
+std::string LongName(const std::string& name, const std::string& unit) {
+  static const std::map<std::string, std::string, std::less<>> kKnown = {
+      {"t_s", "time t"},
+      {kForceChannel, "force on the obstacle per unit width f (normal, +x)"},
+      {kContactHeightChannel, "contact height on the obstacle h"},
+      {kCoordinationChannel, "coordination number Z near the obstacle"},
+      {kKineticEnergyChannel, "kinetic energy of the grains"},
+      {kEnergyAuditChannel, "energy audit closure error (relative)"},
+      {"obstacle_force_N", "force of the grains on the obstacle (x, y, z)"},
+      {"base_force_N", "force of the grains on the base (x, y, z)"},
+      {"flow_depth_m", "flow depth"},
+      {"velocity_m_per_s", "flow velocity"},
+      {"x_m", "distance along the flow from the obstacle x"},
+      {"z_m", "deposit free-surface height z"},
+      {"positions_m", "grain centres (x, y, z)"},
+      {"radii_m", "grain radii"},
+      {"velocities_m_per_s", "grain velocities (x, y, z)"},
+  };
+  std::string what;
+  if (const auto it = kKnown.find(name); it != kKnown.end()) what = it->second;
+  else if (name.starts_with("load_cell_"))
+    what = "load cell " + name.substr(10) + " per unit width";
+  else
+    what = name;
+  return what + " (" + unit + ")";
+}
+
+void WriteArray(hid_t loc, const std::string& name, const std::vector<double>& values,
+                std::size_t rows, std::size_t cols, const std::string& unit,
+                const std::string& source_unit, const h5::Where& w) {
+  h5::WriteArray(loc, name, values, rows, cols, unit, source_unit, LongName(name, unit), w);
+}
+
+// A time series is a NeXus NXdata group: the force is the signal, t_s its
+// axis and the dimension scale of dimension 0 of every channel.
 void WriteSeries(hid_t file, const std::string& name, const TimeSeries& s, const h5::Where& root) {
   h5::Handle g = h5::CreateGroup(file, name, root);
   const h5::Where w{root.file, "/" + name};
-  h5::WriteArray(g.get(), "t_s", s.t_s, s.t_s.size(), 1, "s", "", w);
-  for (const Channel& c : s.channels)
-    h5::WriteArray(g.get(), c.name, c.values, s.t_s.size(), c.components, c.unit, c.source_unit, w);
+  WriteArray(g.get(), "t_s", s.t_s, s.t_s.size(), 1, "s", "", w);
+  std::vector<std::string> channels;
+  std::string signal;
+  for (const Channel& c : s.channels) {
+    WriteArray(g.get(), c.name, c.values, s.t_s.size(), c.components, c.unit, c.source_unit, w);
+    channels.push_back(c.name);
+    if (signal.empty() && c.components == 1) signal = c.name;
+  }
+  if (s.Find(kForceChannel) != nullptr) signal = kForceChannel;
+  h5::AttachDimensionScale(g.get(), "t_s", channels, w);
+  h5::WriteAttr(g.get(), "NX_class", std::string("NXdata"), w);
+  if (!signal.empty()) h5::WriteAttr(g.get(), "signal", signal, w);
+  h5::WriteAttr(g.get(), "axes", std::string("t_s"), w);
+  h5::WriteAttr(g.get(), "t_s_indices", std::int64_t{0}, w);
+}
+
+void WriteParticles(hid_t file, const std::string& name, const ParticleState& p,
+                    const h5::Where& root) {
+  h5::Handle g = h5::CreateGroup(file, name, root);
+  const h5::Where w{root.file, "/" + name};
+  const std::size_t n = p.radii_m.size();
+  WriteArray(g.get(), "positions_m", Flatten(p.positions_m), n, 3, "m", "", w);
+  WriteArray(g.get(), "radii_m", p.radii_m, n, 1, "m", "", w);
+  WriteArray(g.get(), "velocities_m_per_s", Flatten(p.velocities_m_per_s), n, 3, "m/s", "", w);
+  h5::WriteAttr(g.get(), "NX_class", std::string("NXcollection"), w);
+  h5::WriteAttr(g.get(), "time_s", p.time_s, w);
 }
 
 void WriteAttrs(hid_t loc, const ConfigMap& m, const h5::Where& w) {
@@ -300,6 +366,9 @@ void DatasetWriter::Write(const Dataset& ds) {
   h5::WriteAttr(f, "source", std::string(ToString(ds.source)), root);
   h5::WriteAttr(f, "stop_reason", ds.stop_reason, root);
   if (ds.h_res_m) h5::WriteAttr(f, "h_res_m", *ds.h_res_m, root);
+  // NeXus: the file is one entry; its default plot is the time series.
+  h5::WriteAttr(f, "NX_class", std::string("NXentry"), root);
+  h5::WriteAttr(f, "default", std::string("time_series"), root);
 
   {
     h5::Handle g = h5::CreateGroup(f, "config", root);
@@ -323,18 +392,16 @@ void DatasetWriter::Write(const Dataset& ds) {
   if (ds.deposit) {
     h5::Handle g = h5::CreateGroup(f, "deposit", root);
     const h5::Where w{root.file, "/deposit"};
-    h5::WriteArray(g.get(), "x_m", ds.deposit->x_m, ds.deposit->x_m.size(), 1, "m", "", w);
-    h5::WriteArray(g.get(), "z_m", ds.deposit->z_m, ds.deposit->z_m.size(), 1, "m", "", w);
+    WriteArray(g.get(), "x_m", ds.deposit->x_m, ds.deposit->x_m.size(), 1, "m", "", w);
+    WriteArray(g.get(), "z_m", ds.deposit->z_m, ds.deposit->z_m.size(), 1, "m", "", w);
+    h5::AttachDimensionScale(g.get(), "x_m", {"z_m"}, w);
+    h5::WriteAttr(g.get(), "NX_class", std::string("NXdata"), w);
+    h5::WriteAttr(g.get(), "signal", std::string("z_m"), w);
+    h5::WriteAttr(g.get(), "axes", std::string("x_m"), w);
+    h5::WriteAttr(g.get(), "x_m_indices", std::int64_t{0}, w);
   }
-  if (ds.packing) {
-    h5::Handle g = h5::CreateGroup(f, "initial_packing", root);
-    const h5::Where w{root.file, "/initial_packing"};
-    const std::size_t n = ds.packing->radii_m.size();
-    h5::WriteArray(g.get(), "positions_m", Flatten(ds.packing->positions_m), n, 3, "m", "", w);
-    h5::WriteArray(g.get(), "radii_m", ds.packing->radii_m, n, 1, "m", "", w);
-    h5::WriteArray(g.get(), "velocities_m_per_s", Flatten(ds.packing->velocities_m_per_s), n, 3,
-                   "m/s", "", w);
-  }
+  if (ds.packing) WriteParticles(f, "initial_packing", *ds.packing, root);
+  if (ds.final_state) WriteParticles(f, "final_state", *ds.final_state, root);
   {
     h5::Handle g = h5::CreateGroup(f, "provenance", root);
     for (std::size_t i = 0; i < ds.provenance.size(); ++i) {
@@ -409,6 +476,19 @@ std::vector<std::array<double, 3>> Rows3(const h5::Array& a, const std::string& 
   for (std::size_t i = 0; i < a.rows; ++i)
     out[i] = {a.values[3 * i], a.values[3 * i + 1], a.values[3 * i + 2]};
   return out;
+}
+
+ParticleState ReadParticles(hid_t file, const std::string& name, const std::string& path) {
+  h5::Handle g = h5::OpenGroup(file, name, {path, "/"});
+  const h5::Where w{path, "/" + name};
+  ParticleState p;
+  p.positions_m = Rows3(h5::ReadArray(g.get(), "positions_m", w), path, w.path + "/positions_m");
+  p.radii_m = h5::ReadArray(g.get(), "radii_m", w).values;
+  p.velocities_m_per_s = Rows3(h5::ReadArray(g.get(), "velocities_m_per_s", w), path,
+                               w.path + "/velocities_m_per_s");
+  // Files written before the attribute existed hold the packing at t = 0.
+  if (const auto t = h5::ReadOptionalNumberAttr(g.get(), "time_s", w)) p.time_s = *t;
+  return p;
 }
 
 ConfigMap ReadAttrs(hid_t loc, const h5::Where& w) {
@@ -514,17 +594,8 @@ Dataset ReadDataset(const fs::path& p) {
     ds.deposit = DepositProfile{h5::ReadArray(g.get(), "x_m", w).values,
                                 h5::ReadArray(g.get(), "z_m", w).values};
   }
-  if (h5::Exists(fid, "initial_packing")) {
-    h5::Handle g = h5::OpenGroup(fid, "initial_packing", root);
-    const h5::Where w{path, "/initial_packing"};
-    InitialPacking pk;
-    pk.positions_m =
-        Rows3(h5::ReadArray(g.get(), "positions_m", w), path, "/initial_packing/positions_m");
-    pk.radii_m = h5::ReadArray(g.get(), "radii_m", w).values;
-    pk.velocities_m_per_s = Rows3(h5::ReadArray(g.get(), "velocities_m_per_s", w), path,
-                                  "/initial_packing/velocities_m_per_s");
-    ds.packing = std::move(pk);
-  }
+  if (h5::Exists(fid, "initial_packing")) ds.packing = ReadParticles(fid, "initial_packing", path);
+  if (h5::Exists(fid, "final_state")) ds.final_state = ReadParticles(fid, "final_state", path);
   {
     h5::Handle g = h5::OpenGroup(fid, "provenance", root);
     const h5::Where w{path, "/provenance"};

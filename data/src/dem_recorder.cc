@@ -17,6 +17,18 @@ enum : std::size_t { kForce, kHeight, kCoordination, kKinetic, kAudit, kObstacle
 
 }  // namespace
 
+ParticleState ToParticleState(const std::vector<dem::ParticleInit>& grains, double time_s) {
+  ParticleState p;
+  p.time_s = time_s;
+  for (const auto& g : grains) {
+    p.positions_m.push_back({g.position_m.x, g.position_m.y, g.position_m.z});
+    p.velocities_m_per_s.push_back(
+        {g.velocity_m_per_s.x, g.velocity_m_per_s.y, g.velocity_m_per_s.z});
+    p.radii_m.push_back(g.radius_m);
+  }
+  return p;
+}
+
 DemRecorder::DemRecorder(double channel_width_m, double initial_kinetic_J,
                          std::string obstacle_wall, std::string base_wall,
                          std::string height_probe, std::string coordination_probe)

@@ -1,5 +1,7 @@
 #include "hdf5_util.h"
 
+#include <hdf5_hl.h>
+
 #include <stdexcept>
 
 #include "impactfit/core/error.h"
@@ -110,7 +112,7 @@ void WriteAttr(hid_t loc, const std::string& name, const ConfigValue& value, con
 
 void WriteArray(hid_t loc, const std::string& name, const std::vector<double>& values,
                 std::size_t rows, std::size_t cols, const std::string& unit,
-                const std::string& source_unit, const Where& w) {
+                const std::string& source_unit, const std::string& long_name, const Where& w) {
   const Where here{w.file, Child(w, name)};
   if (rows * cols != values.size()) FailWrite(here, "array size does not match its shape");
   const hsize_t dims[2] = {rows, cols};
@@ -125,6 +127,23 @@ void WriteArray(hid_t loc, const std::string& name, const std::vector<double>& v
     FailWrite(here, "cannot write the dataset");
   WriteAttr(ds.get(), "unit", unit, here);
   if (!source_unit.empty()) WriteAttr(ds.get(), "source_unit", source_unit, here);
+  WriteAttr(ds.get(), "units", unit, here);
+  WriteAttr(ds.get(), "long_name", long_name, here);
+}
+
+void AttachDimensionScale(hid_t loc, const std::string& scale,
+                          const std::vector<std::string>& datasets, const Where& w) {
+  const Where here{w.file, Child(w, scale)};
+  Handle s(H5Dopen2(loc, scale.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!s.valid()) FailWrite(here, "cannot open the dimension scale");
+  if (H5DSset_scale(s.get(), scale.c_str()) < 0) FailWrite(here, "cannot make a dimension scale");
+  for (const std::string& name : datasets) {
+    const Where there{w.file, Child(w, name)};
+    Handle d(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!d.valid()) FailWrite(there, "cannot open the dataset");
+    if (H5DSattach_scale(d.get(), s.get(), 0) < 0)
+      FailWrite(there, "cannot attach the dimension scale " + scale);
+  }
 }
 
 bool Exists(hid_t loc, const std::string& name) {

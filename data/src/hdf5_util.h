@@ -74,10 +74,15 @@ struct Where {
 Handle CreateGroup(hid_t loc, const std::string& name, const Where& w);
 void WriteAttr(hid_t loc, const std::string& name, const ConfigValue& value, const Where& w);
 // A dataset of doubles with `rows` x `cols` (cols = 1: one-dimensional) and
-// a `unit` attribute (and `source_unit` when non-empty).
+// the attributes `unit` (and `source_unit` when non-empty) and, for other
+// programs (NeXus, netCDF conventions), `units` (the same) and `long_name`.
 void WriteArray(hid_t loc, const std::string& name, const std::vector<double>& values,
                 std::size_t rows, std::size_t cols, const std::string& unit,
-                const std::string& source_unit, const Where& w);
+                const std::string& source_unit, const std::string& long_name, const Where& w);
+// Makes the dataset `scale` in `loc` a dimension scale (H5DS) named after
+// itself and attaches it to dimension 0 of each of `datasets` (in `loc`).
+void AttachDimensionScale(hid_t loc, const std::string& scale,
+                          const std::vector<std::string>& datasets, const Where& w);
 
 // Reading (failures throw InputError).
 bool Exists(hid_t loc, const std::string& name);

@@ -42,6 +42,7 @@ std::optional<UnitInfo> LookupUnit(Quantity q, std::string_view unit) {
     case Quantity::kTime:
       if (u == "s") return UnitInfo{"s", 1.0};
       if (u == "ms") return UnitInfo{"ms", 1e-3};
+      if (u == "us" || u == "\xC2\xB5s" || u == "\xCE\xBCs") return UnitInfo{"us", 1e-6};
       break;
     case Quantity::kForce:
       if (u == "n") return UnitInfo{"N", 1e-3, true};
@@ -64,7 +65,7 @@ std::optional<UnitInfo> LookupUnit(Quantity q, std::string_view unit) {
 const char* Accepted(Quantity q) {
   switch (q) {
     case Quantity::kTime:
-      return "s, ms";
+      return "s, ms, us (\xC2\xB5s)";
     case Quantity::kForce:
       return "N, kN, N/m, kN/m";
     case Quantity::kLength:
@@ -96,9 +97,34 @@ struct Header {
   std::string unit;
 };
 
+// Unit suffixes, longest first, so "_kn_per_m" wins over "_m" and "_m_per_s"
+// over "_s" (lower case; "\xC2\xB5s" is the micro sign, "\xCE\xBCs" the Greek mu).
+constexpr std::array<std::string_view, 16> kSuffixes = {
+    "_kn_per_m", "_m_per_s", "_n_per_m", "_kn/m", "_n/m", "_m/s", "_\xC2\xB5s", "_\xCE\xBCs",
+    "_kn",       "_ms",      "_us",      "_mm",   "_cm",  "_n",   "_s",         "_m"};
+
+// Splits a unit suffix off `raw` ("force_kN" -> "force", "kN").
+bool SplitSuffix(std::string_view raw, std::string_view* base, std::string* unit) {
+  const std::string lower = Lower(raw);
+  for (const std::string_view s : kSuffixes) {
+    if (lower.size() > s.size() && std::string_view(lower).ends_with(s)) {
+      *unit = std::string(raw.substr(raw.size() - s.size() + 1));
+      *base = raw.substr(0, raw.size() - s.size());
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string NormalizedUnit(std::string_view unit) {
+  std::string u = Lower(unit);
+  for (std::size_t pos; (pos = u.find("_per_")) != std::string::npos;) u.replace(pos, 5, "/");
+  return u;
+}
+
 Header ParseHeader(std::string_view field) {
   Header h;
-  h.raw = std::string(Unquote(field));
+  h.raw = std::string(Trim(field));
   std::string_view raw = h.raw;
   std::string_view base = raw;
   if (!raw.empty() && (raw.back() == ']' || raw.back() == ')')) {
@@ -108,20 +134,17 @@ Header ParseHeader(std::string_view field) {
       h.unit = std::string(Trim(raw.substr(pos + 1, raw.size() - pos - 2)));
       base = raw.substr(0, pos);
       while (!base.empty() && (base.back() == ' ' || base.back() == '_')) base.remove_suffix(1);
+      // "t_s [s]", "force_kN_per_m [kN/m]": a suffix that repeats the
+      // bracketed unit is part of the unit, not of the name.
+      std::string_view stem;
+      std::string suffix_unit;
+      if (SplitSuffix(base, &stem, &suffix_unit) &&
+          NormalizedUnit(suffix_unit) == NormalizedUnit(h.unit))
+        base = stem;
     }
   } else {
-    // Longest suffix first, so "_kn_per_m" wins over "_m" and "_m_per_s" over "_s".
-    static constexpr std::array<std::string_view, 13> kSuffixes = {
-        "_kn_per_m", "_m_per_s", "_n_per_m", "_kn/m", "_n/m", "_m/s", "_kn",
-        "_ms",       "_mm",      "_cm",      "_n",    "_s",   "_m"};
-    const std::string lower = Lower(raw);
-    for (const std::string_view s : kSuffixes) {
-      if (lower.size() > s.size() && std::string_view(lower).ends_with(s)) {
-        h.unit = std::string(raw.substr(raw.size() - s.size() + 1));
-        base = raw.substr(0, raw.size() - s.size());
-        break;
-      }
-    }
+    std::string_view stem;
+    if (SplitSuffix(raw, &stem, &h.unit)) base = stem;
   }
   h.base = Lower(Trim(base));
   return h;
@@ -180,7 +203,8 @@ std::size_t Reader::FindColumn(const std::string& requested, const char* option)
   if (hits.empty())
     for (std::size_t i = 0; i < headers_.size(); ++i)
       if (headers_[i].base == want || (!want_h.unit.empty() && headers_[i].base == want_h.base &&
-                                       Lower(headers_[i].unit) == Lower(want_h.unit)))
+                                       NormalizedUnit(headers_[i].unit) ==
+                                           NormalizedUnit(want_h.unit)))
         hits.push_back(i);
   if (hits.empty())
     Fail(header_line_, std::string("no column \"") + requested + "\" (" + option +
@@ -238,7 +262,7 @@ UnitInfo Reader::ResolveUnit(std::size_t column, Quantity q, const std::string& 
     default:
       Fail(header_line_, Describe(headers_, column) + ": no " + QuantityName(q) +
                              " unit; put it in the header (" +
-                             (q == Quantity::kTime ? "t_s, t_ms, \"time [ms]\""
+                             (q == Quantity::kTime ? "t_s, t_ms, t_us, \"time [ms]\""
                                                    : "force_kN, force_N_per_m, \"force [kN]\"") +
                              ") or pass " + option + " (" + Accepted(q) + ")");
   }
@@ -262,26 +286,12 @@ MeasurementTable Reader::Run() {
       throw InputError(all);
     }
   }
-  // Split into lines, keeping line numbers; skip blank and comment lines.
-  std::vector<std::pair<std::size_t, std::string_view>> rows;
-  {
-    std::size_t start = 0, line_no = 0;
-    while (start <= text_.size()) {
-      const std::size_t end = text_.find('\n', start);
-      const std::string_view raw =
-          text_.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
-      ++line_no;
-      const std::string_view line = TrimLine(raw, line_no == 1);
-      if (!line.empty() && line.front() != '#') rows.emplace_back(line_no, line);
-      if (end == std::string_view::npos) break;
-      start = end + 1;
-    }
-  }
+  // Records (RFC 4180), with their line numbers; blank and comment lines skipped.
+  char delimiter = ',';
+  const std::vector<CsvRecord> rows = TokenizeCsv(text_, file_, 0, &delimiter);
   if (rows.empty()) throw InputError(file_ + ": empty file (no header row)");
-  header_line_ = rows.front().first;
-  const char delimiter = DetectDelimiter(rows.front().second);
-  for (const std::string_view f : SplitFields(rows.front().second, delimiter))
-    headers_.push_back(ParseHeader(f));
+  header_line_ = rows.front().line;
+  for (const std::string& f : rows.front().fields) headers_.push_back(ParseHeader(f));
   if (rows.size() == 1)
     throw InputError(file_ + ": no data rows after the header (line " +
                      std::to_string(header_line_) + ")");
@@ -372,14 +382,14 @@ MeasurementTable Reader::Run() {
   const bool decimal_comma = delimiter != ',';
   std::string scratch;
   for (std::size_t r = 1; r < rows.size(); ++r) {
-    const auto& [line_no, line] = rows[r];
-    std::vector<std::string_view> fields = SplitFields(line, delimiter);
+    const std::size_t line_no = rows[r].line;
+    std::vector<std::string_view> fields(rows[r].fields.begin(), rows[r].fields.end());
     while (fields.size() > headers_.size() && fields.back().empty()) fields.pop_back();
     if (fields.size() != headers_.size())
       Fail(line_no, std::to_string(fields.size()) + " fields; the header (line " +
                         std::to_string(header_line_) + ") has " + std::to_string(headers_.size()));
     for (Selected& c : cols) {
-      std::string_view token = Unquote(fields[c.index]);
+      std::string_view token = fields[c.index];
       if (decimal_comma && token.find(',') != std::string_view::npos &&
           token.find('.') == std::string_view::npos) {
         scratch.assign(token);
@@ -415,7 +425,7 @@ MeasurementTable Reader::Run() {
   for (double& t : s.t_s) t *= cols[0].unit.factor;
   for (std::size_t i = 1; i < s.t_s.size(); ++i)
     if (!(s.t_s[i] > s.t_s[i - 1]))  // only possible through underflow of tiny steps
-      Fail(rows[i + 1].first, Describe(headers_, cols[0].index) +
+      Fail(rows[i + 1].line, Describe(headers_, cols[0].index) +
                                   ": time step below the resolution of a double after conversion");
   Channel total{kForceChannel, "kN/m", 1, std::vector<double>(s.t_s.size(), 0.0), ""};
   std::vector<Channel> cells, others;
@@ -427,14 +437,14 @@ MeasurementTable Reader::Run() {
       const double source = c.values[i];
       c.values[i] *= factor;
       if (!std::isfinite(c.values[i]))  // e.g. 1e308 N over a 1 mm width
-        Fail(rows[i + 1].first, Describe(headers_, c.index) + ": " + Num(source) + " " +
+        Fail(rows[i + 1].line, Describe(headers_, c.index) + ": " + Num(source) + " " +
                                     c.unit.canonical + " overflows after conversion");
     }
     if (c.quantity == Quantity::kForce) {
       for (std::size_t i = 0; i < c.values.size(); ++i) {
         total.values[i] += c.values[i];
         if (!std::isfinite(total.values[i]))
-          Fail(rows[i + 1].first, "the sum of the force columns overflows");
+          Fail(rows[i + 1].line, "the sum of the force columns overflows");
       }
       total.source_unit += (total.source_unit.empty() ? "" : ",") + std::string(c.unit.canonical);
       force_names += (force_names.empty() ? "" : ",") + headers_[c.index].raw;

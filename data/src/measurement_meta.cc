@@ -5,10 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <toml++/toml.h>
 #include <variant>
 
 #include "impactfit/core/error.h"
-#include "impactfit/data/text_table.h"
 
 namespace impactfit::data {
 namespace {
@@ -208,66 +208,53 @@ MeasurementMetadata ParseMetadataJson(std::string_view text, const std::string& 
   return m;
 }
 
+namespace {
+
+// Applies every key of a TOML table; tables inside it only group keys.
+void AssignToml(Meta* m, const toml::table& table, const std::string& name,
+                std::set<std::string>* seen) {
+  for (const auto& [toml_key, node] : table) {
+    const std::string key(toml_key.str());
+    const std::string where = name + ":" + std::to_string(node.source().begin.line);
+    if (const toml::table* sub = node.as_table()) {
+      AssignToml(m, *sub, name, seen);
+      continue;
+    }
+    Value v;
+    if (const auto* i = node.as_integer()) {
+      v = static_cast<double>(i->get());
+    } else if (const auto* d = node.as_floating_point()) {
+      v = d->get();
+    } else if (const auto* s = node.as_string()) {
+      v = s->get();
+    } else {
+      const char* type = node.is_array()     ? "an array"
+                         : node.is_boolean() ? "a boolean"
+                                             : "a date or time";
+      throw InputError(where + ": " + key + " is " + type +
+                       "; must be a number or text (SI unit in the key name)");
+    }
+    Assign(m, key, v, where, seen);
+  }
+}
+
+}  // namespace
+
 MeasurementMetadata ParseMetadataToml(std::string_view text, const std::string& name) {
+  toml::table table;
+  try {
+    table = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    std::string what(e.description());
+    for (char& c : what)
+      if (c == '\n' || c == '\r') c = ' ';
+    throw InputError(name + ":" + std::to_string(e.source().begin.line) + ": not valid TOML (" +
+                     what + ")");
+  }
   Meta m;
   m.origin = name;
   std::set<std::string> seen;
-  std::size_t start = 0, line_no = 0;
-  while (start <= text.size()) {
-    const std::size_t end = text.find('\n', start);
-    const std::string_view raw =
-        text.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start);
-    start = end == std::string_view::npos ? text.size() + 1 : end + 1;
-    ++line_no;
-    std::string_view line = TrimLine(raw, line_no == 1);
-    if (line.empty() || line.front() == '#') continue;
-    const std::string where = name + ":" + std::to_string(line_no);
-    if (line.front() == '[')
-      throw InputError(where + ": TOML tables are not supported; put every key at the top level");
-    const std::size_t eq = line.find('=');
-    if (eq == std::string_view::npos) throw InputError(where + ": expected key = value");
-    std::string_view key = Trim(line.substr(0, eq));
-    if (key.size() >= 2 && (key.front() == '"' || key.front() == '\'') && key.back() == key.front())
-      key = key.substr(1, key.size() - 2);
-    if (key.empty()) throw InputError(where + ": empty key");
-    std::string_view rest = Trim(line.substr(eq + 1));
-    Value value;
-    if (!rest.empty() && (rest.front() == '"' || rest.front() == '\'')) {
-      const char quote = rest.front();
-      std::string s;
-      std::size_t i = 1;
-      bool closed = false;
-      for (; i < rest.size(); ++i) {
-        const char c = rest[i];
-        if (c == quote) {
-          closed = true;
-          ++i;
-          break;
-        }
-        if (quote == '"' && c == '\\' && i + 1 < rest.size()) {
-          const char e = rest[++i];
-          s += e == 'n' ? '\n' : e == 't' ? '\t' : e;
-          continue;
-        }
-        s += c;
-      }
-      const std::string_view tail = Trim(rest.substr(std::min(i, rest.size())));
-      if (!closed || (!tail.empty() && tail.front() != '#'))
-        throw InputError(where + ": unterminated or malformed string for " + std::string(key));
-      value = s;
-    } else {
-      const std::size_t hash = rest.find('#');
-      std::string token(Trim(rest.substr(0, hash)));
-      std::erase(token, '_');  // TOML allows 1_000
-      double d = 0;
-      if (ParseNumber(token, &d) != NumberStatus::kOk)
-        throw InputError(where + ": " + std::string(key) + " = " +
-                         std::string(Trim(rest.substr(0, hash))) +
-                         ": must be a finite number or a quoted string");
-      value = d;
-    }
-    Assign(&m, std::string(key), value, where, &seen);
-  }
+  AssignToml(&m, table, name, &seen);
   return m;
 }
 

@@ -47,7 +47,7 @@ TEST(MetadataTest, JsonWithEveryField) {
   EXPECT_FALSE(cfg.contains("meta.rho_s_note"));
 }
 
-TEST(MetadataTest, TomlSubsetReadsTheSameKeys) {
+TEST(MetadataTest, TomlReadsTheSameKeys) {
   const auto m = ParseMetadataToml(
       "# flume 3\nh0_m = 0.08\nu0_m_per_s = 2.1 # PIV\n"
       "alpha0_deg = 90\nn0 = 0.42\nmaterial = \"sand \\\"A\\\"\"\n"
@@ -55,16 +55,56 @@ TEST(MetadataTest, TomlSubsetReadsTheSameKeys) {
       "meta.toml");
   EXPECT_EQ(m.h0_m, 0.08);
   EXPECT_EQ(m.n0, 0.42);
+  EXPECT_EQ(m.alpha0_deg, 90.0);  // a TOML integer is a number
   EXPECT_EQ(m.material, "sand \"A\"");
   EXPECT_EQ(m.source, DatasetSource::kField);
   EXPECT_EQ(m.sampling_rate_Hz, 10000.0);
+}
+
+TEST(MetadataTest, TomlTablesGroupKeysAndMultiLineStringsAreText) {
+  const auto m = ParseMetadataToml(
+      "id = \"run 7\"\n"
+      "[flow]\nh0_m = 0.08\nu0 = 2.1\nalpha0_deg = 60.0\n"
+      "[material]\nn0 = 0.4\nrho_s_kg_per_m3 = 2650\n"
+      "notes = \"\"\"\nfirst line\nsecond, \"quoted\" line\"\"\"\n"
+      "[channel.geometry]\nwidth_m = 0.2\n",
+      "meta.toml");
+  const CaseInputs c = m.ToCaseInputs();
+  EXPECT_EQ(c.h0_m, 0.08);
+  EXPECT_EQ(c.u0_m_per_s, 2.1);
+  EXPECT_EQ(c.n0, 0.4);
+  EXPECT_EQ(c.rho_s_kg_per_m3, 2650.0);
+  EXPECT_EQ(c.width_m, 0.2);
+  EXPECT_EQ(m.id, "run 7");
+  EXPECT_EQ(m.notes, "first line\nsecond, \"quoted\" line");
+}
+
+std::string TomlError(const std::string& text) {
   try {
-    ParseMetadataToml("h0_m = 1\n[case]\nu0 = 2\n", "meta.toml");
-    FAIL();
+    ParseMetadataToml(text, "meta.toml").ToCaseInputs();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(),
-                 "meta.toml:2: TOML tables are not supported; put every key at the top level");
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    return msg;
   }
+  return "no error";
+}
+
+TEST(MetadataTest, TomlErrorsNameTheKeyAndTheLine) {
+  EXPECT_THAT(TomlError("h0_m = 1\n[case]\nh0 = 2\n"), HasSubstr(": h0_m is given twice"));
+  EXPECT_EQ(TomlError("h0_m = \"0.1 m\"\n"),
+            "meta.toml:1: h0_m = \"0.1 m\": must be a number (SI unit: h0_m)");
+  EXPECT_EQ(TomlError("h0_m = 0.1\nu0 = [1, 2]\n"),
+            "meta.toml:2: u0 is an array; must be a number or text (SI unit in the key name)");
+  EXPECT_EQ(TomlError("h0_m = true\n"),
+            "meta.toml:1: h0_m is a boolean; must be a number or text (SI unit in the key name)");
+  EXPECT_EQ(TomlError("h0_m = inf\n"), "meta.toml:1: h0_m: must be finite");
+  EXPECT_THAT(TomlError("[flow]\nhO_m = 0.1\n"),
+              HasSubstr("meta.toml:2: unknown key \"hO_m\"; known keys: h0_m, u0_m_per_s"));
+  EXPECT_EQ(TomlError("h0 = 0.1\nu0 = 2\nalpha0 = 120\nn0 = 0.4\n"),
+            "meta.toml: alpha0 = 120: must be in (0, 90] (front inclination from the horizontal, "
+            "degrees)");
+  EXPECT_THAT(TomlError("h0_m = 0.1\nu0 = \n"), HasSubstr("meta.toml:2: not valid TOML ("));
 }
 
 TEST(MetadataTest, MissingRequiredFieldsAreEachNamed) {

@@ -91,6 +91,79 @@ TEST(MeasurementCsvTest, DelimiterBomCrlfCommentsAndBlankLines) {
   EXPECT_EQ(std::get<std::string>(Parse(variants[1]).reading.parameters.at("delimiter")), "tab");
 }
 
+TEST(MeasurementCsvTest, QuotedFieldsFollowRfc4180) {
+  // A comma inside quotes is no delimiter; "" is a quote; CRLF ends records;
+  // a quoted field may span lines; quoted numbers are numbers.
+  MeasurementCsvOptions o;
+  o.force_columns = {"load, cell A"};
+  o.force_unit = "kN/m";
+  const std::string text =
+      "t_s,\"load, cell A\",\"note \"\"raw\"\"\"\r\n"
+      "0,\"1.5\",\"start, logger on\"\r\n"
+      "0.001,2.5,\"two\r\nlines\"\r\n"
+      "0.002, \"3\" ,plain\r\n";
+  const auto m = Parse(text, o);
+  EXPECT_THAT(m.series.t_s, ElementsAre(0.0, 0.001, 0.002));
+  EXPECT_THAT(Force(m), ElementsAre(1.5, 2.5, 3.0));
+  EXPECT_EQ(std::get<std::string>(m.reading.parameters.at("force_columns")), "load, cell A");
+  EXPECT_EQ(std::get<std::string>(m.reading.parameters.at("delimiter")), "comma");
+  // Without quotes the comma splits the name.
+  EXPECT_THAT(ErrorOf("t_s,load, cell A\n0,1,2\n", o),
+              HasSubstr("lab.csv:1: no column \"load, cell A\" (--force-col)"));
+  // A record spanning lines is reported at the line it starts on; the next
+  // record's line number counts the embedded line break.
+  EXPECT_EQ(ErrorOf("t_s,force_kN_per_m,note\n0,1,\"a\nb\"\n0.001,x,c\n"),
+            "lab.csv:4: column 2 (force_kN_per_m): \"x\" is not a number");
+  EXPECT_EQ(ErrorOf("t_s,force_kN_per_m\n0,\"1\n"),
+            "lab.csv:2: column 2: unterminated quoted field (a \" opens it and none closes it)");
+  EXPECT_THAT(ErrorOf("t_s,force_kN_per_m\n0,\"1\"2\n"),
+              HasSubstr("lab.csv:2: column 2: text after the closing quote"));
+  // A quoted delimiter does not count when the delimiter is detected.
+  const auto semi = Parse("\"t, s\";force_kN_per_m\n0;1\n1;2\n",
+                          [] {
+                            MeasurementCsvOptions t;
+                            t.time_column = "t, s";
+                            t.time_unit = "s";
+                            return t;
+                          }());
+  EXPECT_EQ(std::get<std::string>(semi.reading.parameters.at("delimiter")), "semicolon");
+}
+
+TEST(MeasurementCsvTest, MicrosecondsInEveryHeaderStyle) {
+  const std::vector<double> t = {0.0, 250e-6, 1e-3};
+  for (const std::string header : {"time_us", "t_us", "t [us]", "t [\xC2\xB5s]", "time (\xCE\xBCs)",
+                                   "t_\xC2\xB5s"}) {
+    const auto m = Parse(header + ",force_kN_per_m\n0,1\n250,2\n1000,3\n");
+    ASSERT_EQ(m.series.t_s.size(), t.size()) << header;
+    for (std::size_t i = 0; i < t.size(); ++i) EXPECT_DOUBLE_EQ(m.series.t_s[i], t[i]) << header;
+    EXPECT_EQ(std::get<std::string>(m.reading.parameters.at("time_unit")), "us") << header;
+  }
+  MeasurementCsvOptions o;
+  o.time_unit = "us";
+  const auto plain = Parse("t,force_kN_per_m\n0,1\n500,2\n", o);
+  EXPECT_DOUBLE_EQ(plain.series.t_s[1], 500e-6);
+  o.time_unit = "\xC2\xB5s";
+  EXPECT_DOUBLE_EQ(Parse("t,force_kN_per_m\n0,1\n500,2\n", o).series.t_s[1], 500e-6);
+}
+
+TEST(MeasurementCsvTest, HeadersWithTheUnitTwiceAreGuessed) {
+  // The header style of `impactfit export` up to 0.1: the name's unit suffix
+  // repeated in brackets.
+  const auto m = Parse(
+      "t_s [s],force_kN_per_m [kN/m],contact_height_m [m],coordination [1]\n"
+      "0,1,0.1,2\n0.5,2,0.2,3\n");
+  EXPECT_THAT(m.series.t_s, ElementsAre(0.0, 0.5));
+  EXPECT_THAT(Force(m), ElementsAre(1.0, 2.0));
+  EXPECT_THAT(m.series.Find(kContactHeightChannel)->values, ElementsAre(0.1, 0.2));
+  // A suffix that disagrees with the brackets stays part of the name.
+  EXPECT_THAT(ErrorOf("t_ms [s],force_kN_per_m\n0,1\n"), HasSubstr("no time column"));
+  MeasurementCsvOptions o;
+  o.time_column = "t_s";
+  o.force_columns = {"force_kN_per_m"};
+  EXPECT_THAT(Parse("t_s [s],force_kN_per_m [kN/m]\n0,1\n1,2\n", o).series.t_s,
+              ElementsAre(0.0, 1.0));
+}
+
 TEST(MeasurementCsvTest, LoadCellsAreSummedOrKept) {
   MeasurementCsvOptions o;
   o.force_columns = {"cell_a_kN", "cell_b_kN"};
@@ -189,7 +262,8 @@ TEST(MeasurementCsvErrors, UnknownUnits) {
             "lab.csv:1: column 2 (force [lbf]): unknown force unit \"lbf\"; must be one of N, "
             "kN, N/m, kN/m");
   EXPECT_EQ(ErrorOf("time (min),force_kN_per_m\n0,1\n"),
-            "lab.csv:1: column 1 (time (min)): unknown time unit \"min\"; must be one of s, ms");
+            "lab.csv:1: column 1 (time (min)): unknown time unit \"min\"; must be one of s, ms, "
+            "us (\xC2\xB5s)");
   MeasurementCsvOptions o;
   o.force_unit = "lbf";
   EXPECT_EQ(ErrorOf("t_s,F\n0,1\n", o),

@@ -145,8 +145,8 @@ ImpactRunResult RunImpact(const scene::Scene& scene, const ImpactSettings& setti
   const double ps = static_cast<double>(r.particles) * static_cast<double>(r.summary.steps);
   r.ns_per_particle_step = ps > 0 ? 1e9 * r.wall_s / ps : 0.0;
 
-  const std::vector<dem::ParticleInit> final_state = State(engine, setup.particles);
-  DepositProfile(final_state, scene.config.D_m, scene.config.obstacle_height_m, &r.deposit_x_m,
+  r.final_state = State(engine, setup.particles);
+  DepositProfile(r.final_state, scene.config.D_m, scene.config.obstacle_height_m, &r.deposit_x_m,
                  &r.deposit_z_m);
 
   // Residual window.

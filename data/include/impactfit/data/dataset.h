@@ -93,13 +93,16 @@ struct DepositProfile {
   bool operator==(const DepositProfile&) const = default;
 };
 
-// The packing at t = 0, enough to replay the run elsewhere.
-struct InitialPacking {
+// The grains at one instant: the packing at t = 0 (enough to replay the run
+// elsewhere) or the state at the end of a run.
+struct ParticleState {
   std::vector<std::array<double, 3>> positions_m;
   std::vector<double> radii_m;
   std::vector<std::array<double, 3>> velocities_m_per_s;
-  bool operator==(const InitialPacking&) const = default;
+  double time_s = 0;  // when the state was taken
+  bool operator==(const ParticleState&) const = default;
 };
+using InitialPacking = ParticleState;
 
 // One processing step applied to the data, in order.
 struct ProvenanceStep {
@@ -124,7 +127,8 @@ struct Dataset {
   std::optional<TimeSeries> raw_series;  // as ingested, before pre-processing
   std::optional<DepositProfile> deposit;
   std::optional<double> h_res_m;
-  std::optional<InitialPacking> packing;
+  std::optional<ParticleState> packing;      // /initial_packing, t = 0
+  std::optional<ParticleState> final_state;  // /final_state, the end of a DEM run
   std::vector<ProvenanceStep> provenance;
 
   // "field = value; must be ..." for every schema rule the content breaks.

@@ -8,11 +8,16 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "impactfit/data/dataset.h"
+#include "impactfit/dem/engine.h"
 #include "impactfit/dem/record_sink.h"
 
 namespace impactfit::data {
+
+// The grains of a DEM run at time `time_s` as a dataset's particle state.
+ParticleState ToParticleState(const std::vector<dem::ParticleInit>& grains, double time_s);
 
 class DemRecorder : public dem::RecordSink {
  public:

@@ -4,20 +4,22 @@
 // Accepted layout: one header row, then one sample per row. The delimiter is
 // detected from the header (',', ';' or tab, whichever occurs most); a UTF-8
 // BOM, CRLF line ends, blank lines and lines starting with '#' are ignored;
-// fields may be wrapped in double quotes; in ';'- or tab-separated files a
-// decimal comma (1,25) is read as a decimal point.
+// fields may be quoted as in RFC 4180 (delimiters, line breaks and doubled
+// quotes inside the quotes); in ';'- or tab-separated files a decimal comma
+// (1,25) is read as a decimal point.
 //
 // Columns are chosen by name, case-insensitively, either the whole header
 // ("force_kN") or its name without the unit ("force"). A header carries its
 // unit as a suffix (t_ms, force_kN, force_N_per_m) or in brackets
-// ("Force [kN]", "time (ms)"). When no column is named, the time column is
-// guessed among t / time and the force column among f / force / load / fx;
-// the optional channels only from unambiguous names (contact_height,
-// flow_depth, velocity ...). Units given in the options override nothing:
+// ("Force [kN]", "time (ms)", "t [us]"; "t_s [s]" names it twice, which is
+// the same). When no column is named, the time column is guessed among
+// t / time and the force column among f / force / load / fx; the optional
+// channels only from unambiguous names (contact_height, flow_depth,
+// velocity ...). Units given in the options override nothing:
 // an option that contradicts the header's unit is an error.
 //
-// Units are converted once, here: time to s; force to kN/m, a total force
-// (N, kN) being divided by the channel width. Several force columns (load
+// Units are converted once, here: time (s, ms, us) to s; force to kN/m, a
+// total force (N, kN) being divided by the channel width. Several force columns (load
 // cells) are converted one by one and summed into force_kN_per_m; with
 // keep_load_cells each is also stored as load_cell_<name> (kN/m). Every
 // channel remembers its unit in the file (Channel::source_unit).
@@ -43,7 +45,7 @@ struct MeasurementCsvOptions {
   std::string height_column;               // contact height on the wall, m (default unit)
   std::string depth_column;                // flow depth, m (default unit)
   std::string velocity_column;             // flow velocity, m/s
-  std::string time_unit;                   // "s" | "ms"; empty: from the header
+  std::string time_unit;                   // "s" | "ms" | "us"; empty: from the header
   std::string force_unit;                  // "N" | "kN" | "N/m" | "kN/m"; empty: from the header
   std::optional<double> width_m;           // channel width; required for total forces
 

@@ -1,6 +1,6 @@
 // Metadata of a measured record: the sidecar file of `impactfit ingest
-// --meta FILE` (JSON, or the flat key = value subset of TOML), merged with
-// command-line flags.
+// --meta FILE` (a flat JSON object, or TOML read with toml++: tables only
+// group keys, multi-line strings are text), merged with command-line flags.
 //
 // Keys (SI; the short name in parentheses is accepted too):
 //   h0_m (h0), u0_m_per_s (u0), alpha0_deg (alpha0)       required

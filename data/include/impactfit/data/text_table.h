@@ -1,5 +1,6 @@
-// Small text-table helpers shared by every CSV reader in data/: line
-// splitting, trimming, and strict number parsing with std::from_chars.
+// Small text-table helpers shared by every CSV reader in data/: the one
+// RFC 4180 tokenizer, trimming, and strict number parsing with
+// std::from_chars.
 #pragma once
 
 #include <optional>
@@ -12,7 +13,6 @@ namespace impactfit::data {
 // Strips a UTF-8 BOM, a trailing CR and surrounding blanks.
 std::string_view TrimLine(std::string_view line, bool first_line);
 std::string_view Trim(std::string_view s);
-std::vector<std::string_view> SplitFields(std::string_view line, char delimiter);
 // The whole token must be a finite number.
 std::optional<double> ParseFiniteDouble(std::string_view token);
 
@@ -20,11 +20,27 @@ std::optional<double> ParseFiniteDouble(std::string_view token);
 enum class NumberStatus { kOk, kEmpty, kNotANumber, kNotFinite };
 NumberStatus ParseNumber(std::string_view token, double* value);
 
-// The most frequent of ',', ';' and '\t' in a header line (',' when none
-// occurs; ties go to the earlier in that list).
+// The most frequent of ',', ';' and '\t' in a header line, outside double
+// quotes (',' when none occurs; ties go to the earlier in that list).
 char DetectDelimiter(std::string_view header);
-// Removes one pair of surrounding double quotes ("Force [kN]" -> Force [kN]).
-std::string_view Unquote(std::string_view field);
+
+// One record of a CSV text: its fields (unquoted) and the line it starts on.
+struct CsvRecord {
+  std::size_t line = 0;
+  std::vector<std::string> fields;
+};
+
+// Splits CSV text into records (RFC 4180). Fields are separated by
+// `delimiter` (0: detected from the first record with DetectDelimiter); a
+// field wrapped in double quotes may hold the delimiter, line breaks (LF or
+// CRLF, kept as written) and doubled quotes ("" reads as "). Records end at
+// LF or CRLF. Blanks around a field (and around its quotes) are dropped;
+// text inside quotes is kept as it is. A UTF-8 BOM is skipped; blank lines
+// and lines whose first character is '#' are skipped. An unterminated
+// quote, or text between a closing quote and the next delimiter, is an
+// InputError "name:line: column N: ...". `*used` receives the delimiter.
+std::vector<CsvRecord> TokenizeCsv(std::string_view text, const std::string& name,
+                                   char delimiter = 0, char* used = nullptr);
 
 // Writing CSV fields: the shortest text that reads back as the same double;
 // empty for an absent optional; text quoted when it holds a comma, a quote
@@ -46,7 +62,7 @@ namespace impactfit::data {
 class CsvRow {
  public:
   CsvRow(const std::map<std::string, std::size_t, std::less<>>* columns,
-         std::vector<std::string_view> fields, std::string where)
+         std::vector<std::string> fields, std::string where)
       : columns_(columns), fields_(std::move(fields)), where_(std::move(where)) {}
   // The field of `column`, empty when the column is absent or the row short.
   std::string_view Field(std::string_view column) const;
@@ -57,12 +73,12 @@ class CsvRow {
 
  private:
   const std::map<std::string, std::size_t, std::less<>>* columns_;
-  std::vector<std::string_view> fields_;
+  std::vector<std::string> fields_;
   std::string where_;
 };
 
-// Reads a comma-separated table with a header row: a UTF-8 BOM, CRLF, blank
-// lines and '#' comment lines are skipped. Every `required` column must be in
+// Reads a comma-separated table with a header row (TokenizeCsv: quoted
+// fields, CRLF, a UTF-8 BOM; blank lines and '#' comment lines skipped). Every `required` column must be in
 // the header (else InputError naming the file, line, column and `expected`);
 // a header naming a column twice, and a row with fewer or more cells than the
 // header, are refused (InputError naming the file and line).

@@ -53,7 +53,8 @@ struct ImpactRunResult {
   int threads = 1;               // OpenMP threads the engine used
   double channel_width_m = 0;    // b
   double initial_kinetic_J = 0;  // sum 1/2 m u0^2
-  std::vector<dem::ParticleInit> initial;  // t = 0, packing order
+  std::vector<dem::ParticleInit> initial;      // t = 0, packing order
+  std::vector<dem::ParticleInit> final_state;  // at summary.time_s, packing order
   std::vector<double> deposit_x_m, deposit_z_m;  // bin centres, free surface
   double residual_window_s = 0;  // length of the window behind h_res and f_res
   // Start of that window [s]: when stopped at rest, the time from which the
