@@ -6,6 +6,7 @@
 
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
+#include "impactfit/data/text_table.h"
 
 namespace impactfit::data {
 namespace {
@@ -35,18 +36,31 @@ std::string OneLine(std::string s) {
 
 }  // namespace
 
+std::vector<std::string> TimeSeriesCsvColumns(const TimeSeries& series) {
+  std::vector<std::string> names = {"t_s"};
+  for (const Channel& c : series.channels) {
+    if (c.components == 1) {
+      names.push_back(c.name);
+      continue;
+    }
+    for (std::size_t k = 0; k < c.components; ++k)
+      names.push_back(c.name + "_" +
+                      (c.components == 3 ? std::string(1, "xyz"[k]) : std::to_string(k)));
+  }
+  return names;
+}
+
 void WriteTimeSeriesCsv(const std::filesystem::path& path, const TimeSeries& series) {
-  std::vector<const Channel*> scalars;
-  for (const Channel& c : series.channels)
-    if (c.components == 1) scalars.push_back(&c);
   AtomicTextFile file(path);
   std::ostream& out = file.stream();
-  out << "t_s [s]";
-  for (const Channel* c : scalars) out << ',' << c->name << " [" << c->unit << ']';
+  const std::vector<std::string> names = TimeSeriesCsvColumns(series);
+  for (std::size_t i = 0; i < names.size(); ++i) out << (i ? "," : "") << CsvText(names[i]);
   out << '\n';
   for (std::size_t i = 0; i < series.t_s.size(); ++i) {
     out << Num(series.t_s[i]);
-    for (const Channel* c : scalars) out << ',' << Num(c->values.at(i));
+    for (const Channel& c : series.channels)
+      for (std::size_t k = 0; k < c.components; ++k)
+        out << ',' << Num(c.values.at(i * c.components + k));
     out << '\n';
   }
   file.Commit();

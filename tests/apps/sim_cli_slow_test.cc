@@ -95,8 +95,9 @@ TEST_F(SimRun, ExportFormatsAndSnapshots) {
   const auto csv = Lines(Slurp(dir_ / "run.csv"));
   ASSERT_EQ(csv.size(), ds.series.t_s.size() + 1);
   EXPECT_EQ(csv[0],
-            "t_s [s],force_kN_per_m [kN/m],contact_height_m [m],coordination [1],"
-            "kinetic_energy_J [J],energy_audit_error [1]");
+            "t_s,force_kN_per_m,contact_height_m,coordination,kinetic_energy_J,"
+            "energy_audit_error,obstacle_force_N_x,obstacle_force_N_y,obstacle_force_N_z,"
+            "base_force_N_x,base_force_N_y,base_force_N_z");
 
   ASSERT_EQ(Run("export " + run + " --format lammps-data").code, 0);
   const auto lmp = Lines(Slurp(dir_ / "run.data"));
@@ -117,6 +118,27 @@ TEST_F(SimRun, ExportFormatsAndSnapshots) {
   EXPECT_EQ(vtk.size(), 5 + n + 1 + n + 3 + n + 1 + n);
   // The first snapshot is the initial packing itself.
   EXPECT_EQ(Lines(Slurp(dir_ / "run_snap_0000.vtk")).size(), vtk.size());
+
+  // The final state: as many grains, other positions, stamped with the run's end.
+  ASSERT_TRUE(ds.final_state.has_value());
+  EXPECT_EQ(ds.final_state->radii_m, ds.packing->radii_m);
+  EXPECT_NE(ds.final_state->positions_m, ds.packing->positions_m);
+  EXPECT_GT(ds.final_state->time_s, 0.0);
+  ASSERT_EQ(Run("export " + run + " --format vtk --state final -o " + (dir_ / "f.vtk").string())
+                .code,
+            0);
+  const auto fvtk = Lines(Slurp(dir_ / "f.vtk"));
+  EXPECT_EQ(fvtk.size(), vtk.size());
+  EXPECT_NE(fvtk[1].find("final state (t = "), std::string::npos) << fvtk[1];
+  EXPECT_NE(fvtk[5], vtk[5]);  // the first grain has moved
+  ASSERT_EQ(Run("export " + run + " --format lammps-data --state final -o " +
+                (dir_ / "f.data").string())
+                .code,
+            0);
+  EXPECT_EQ(Lines(Slurp(dir_ / "f.data"))[2], std::to_string(n) + " atoms");
+  const Result bad_state = Run("export " + run + " --format vtk --state last");
+  EXPECT_EQ(bad_state.code, 2);
+  EXPECT_NE(bad_state.err.find("--state = 'last'; must be initial or final"), std::string::npos);
 
   const Result bad = Run("export " + run + " --format xyz");
   EXPECT_EQ(bad.code, 2);

@@ -19,3 +19,13 @@ endif()
 impactfit_add_test(fit_result_file_test SOURCES fit_result_file_test.cc LIBS impactfit_data impactfit_fit)
 impactfit_add_test(particle_export_test SOURCES particle_export_test.cc LIBS impactfit_data)
 impactfit_add_test(design_curve_test SOURCES design_curve_test.cc LIBS impactfit_data)
+# A dataset written by `impactfit simulate` (and one ingested from its CSV
+# export), read with h5py against the layout of docs/dataset-format.md.
+find_program(IMPACTFIT_SCHEMA_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(IMPACTFIT_SCHEMA_PYTHON3)
+  add_test(NAME DatasetSchema.H5pyReadsTheDocumentedLayout
+           COMMAND "${IMPACTFIT_SCHEMA_PYTHON3}" "${CMAKE_CURRENT_SOURCE_DIR}/dataset_schema_test.py"
+                   "$<TARGET_FILE:impactfit>" "${PROJECT_SOURCE_DIR}/docs/dataset-format.md"
+                   "${CMAKE_CURRENT_BINARY_DIR}/dataset_schema_test")
+  set_tests_properties(DatasetSchema.H5pyReadsTheDocumentedLayout PROPERTIES LABELS fast)
+endif()

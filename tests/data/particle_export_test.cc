@@ -39,18 +39,21 @@ class ExportTest : public ::testing::Test {
   ParticleRows rows_;
 };
 
-TEST_F(ExportTest, CsvHasEveryScalarChannelWithItsUnit) {
+TEST_F(ExportTest, CsvHasEveryChannelAndEveryComponent) {
   TimeSeries s;
   s.t_s = {0.0005, 0.0015};
   s.channels = {{"force_kN_per_m", "kN/m", 1, {1.5, 2.25}, ""},
                 {"obstacle_force_N", "N", 3, {1, 2, 3, 4, 5, 6}, ""},
-                {"coordination", "1", 1, {0.0, 3.5}, ""}};
+                {"coordination", "1", 1, {0.0, 3.5}, ""},
+                {"pair", "m", 2, {7, 8, 9, 10}, ""}};
   WriteTimeSeriesCsv(dir_ / "s.csv", s);
   const auto l = Lines(dir_ / "s.csv");
   ASSERT_EQ(l.size(), 3u);
-  EXPECT_EQ(l[0], "t_s [s],force_kN_per_m [kN/m],coordination [1]");
-  EXPECT_EQ(l[1], "0.0005,1.5,0");
-  EXPECT_EQ(l[2], "0.0015,2.25,3.5");
+  EXPECT_EQ(l[0],
+            "t_s,force_kN_per_m,obstacle_force_N_x,obstacle_force_N_y,obstacle_force_N_z,"
+            "coordination,pair_0,pair_1");
+  EXPECT_EQ(l[1], "0.0005,1.5,1,2,3,0,7,8");
+  EXPECT_EQ(l[2], "0.0015,2.25,4,5,6,3.5,9,10");
 }
 
 TEST_F(ExportTest, LammpsDataSphereAtomsAndVelocities) {

@@ -1,6 +1,8 @@
 // Export formats for other tools (all written atomically, atomic_file.h):
-// - time-series CSV: t_s and every scalar channel; the header names each
-//   column with its unit in brackets ("force_kN_per_m [kN/m]"); full double
+// - time-series CSV: t_s and every channel, one column per component of a
+//   vector channel (obstacle_force_N_x, _y, _z; _0, _1, ... when not 3);
+//   the header names each column as the dataset does, the unit in the name
+//   (t_s, force_kN_per_m: the header convention of `predict`); full double
 //   precision (shortest round-trip form);
 // - LAMMPS data file for `atom_style sphere` (LAMMPS and LIGGGHTS read it with
 //   read_data): box bounds, one atom type, "Atoms # sphere" rows
@@ -28,6 +30,8 @@ struct ParticleRows {
 };
 
 void WriteTimeSeriesCsv(const std::filesystem::path& path, const TimeSeries& series);
+// The header of that CSV.
+std::vector<std::string> TimeSeriesCsvColumns(const TimeSeries& series);
 
 struct LammpsBox {
   std::array<double, 3> lo_m{0, 0, 0};
