@@ -236,6 +236,7 @@ std::string LongName(const std::string& name, const std::string& unit) {
       {"positions_m", "grain centres (x, y, z)"},
       {"radii_m", "grain radii"},
       {"velocities_m_per_s", "grain velocities (x, y, z)"},
+      {"component", "vector component: 0 = x, 1 = y, 2 = z"},
   };
   std::string what;
   if (const auto it = kKnown.find(name); it != kKnown.end()) what = it->second;
@@ -252,21 +253,34 @@ void WriteArray(hid_t loc, const std::string& name, const std::vector<double>& v
   h5::WriteArray(loc, name, values, rows, cols, unit, source_unit, LongName(name, unit), w);
 }
 
+// The dimension scale of the x y z columns of the vector channels, at the
+// root (a child of /time_series would read as a channel).
+constexpr const char* kComponentScale = "component";
+
+bool HasVectors(const TimeSeries& s) {
+  for (const Channel& c : s.channels)
+    if (c.components == 3) return true;
+  return false;
+}
+
 // A time series is a NeXus NXdata group: the force is the signal, t_s its
 // axis and the dimension scale of dimension 0 of every channel.
 void WriteSeries(hid_t file, const std::string& name, const TimeSeries& s, const h5::Where& root) {
   h5::Handle g = h5::CreateGroup(file, name, root);
   const h5::Where w{root.file, "/" + name};
   WriteArray(g.get(), "t_s", s.t_s, s.t_s.size(), 1, "s", "", w);
-  std::vector<std::string> channels;
+  std::vector<std::string> channels, vectors;
   std::string signal;
   for (const Channel& c : s.channels) {
     WriteArray(g.get(), c.name, c.values, s.t_s.size(), c.components, c.unit, c.source_unit, w);
     channels.push_back(c.name);
+    if (c.components == 3) vectors.push_back(c.name);
     if (signal.empty() && c.components == 1) signal = c.name;
   }
   if (s.Find(kForceChannel) != nullptr) signal = kForceChannel;
-  h5::AttachDimensionScale(g.get(), "t_s", channels, w);
+  h5::MakeDimensionScale(g.get(), "t_s", w);
+  h5::AttachDimensionScale(g.get(), "t_s", channels, 0, w);
+  h5::AttachDimensionScale(g.get(), std::string("/") + kComponentScale, vectors, 1, w);
   h5::WriteAttr(g.get(), "NX_class", std::string("NXdata"), w);
   if (!signal.empty()) h5::WriteAttr(g.get(), "signal", signal, w);
   h5::WriteAttr(g.get(), "axes", std::string("t_s"), w);
@@ -387,6 +401,10 @@ void DatasetWriter::Write(const Dataset& ds) {
     if (in.width_m) h5::WriteAttr(g.get(), "width_m", *in.width_m, w);
     if (in.D_m) h5::WriteAttr(g.get(), "D_m", *in.D_m, w);
   }
+  if (HasVectors(ds.series) || (ds.raw_series && HasVectors(*ds.raw_series))) {
+    WriteArray(f, kComponentScale, {0.0, 1.0, 2.0}, 3, 1, "1", "", root);
+    h5::MakeDimensionScale(f, kComponentScale, root);
+  }
   WriteSeries(f, "time_series", ds.series, root);
   if (ds.raw_series) WriteSeries(f, "raw_time_series", *ds.raw_series, root);
   if (ds.deposit) {
@@ -394,7 +412,8 @@ void DatasetWriter::Write(const Dataset& ds) {
     const h5::Where w{root.file, "/deposit"};
     WriteArray(g.get(), "x_m", ds.deposit->x_m, ds.deposit->x_m.size(), 1, "m", "", w);
     WriteArray(g.get(), "z_m", ds.deposit->z_m, ds.deposit->z_m.size(), 1, "m", "", w);
-    h5::AttachDimensionScale(g.get(), "x_m", {"z_m"}, w);
+    h5::MakeDimensionScale(g.get(), "x_m", w);
+    h5::AttachDimensionScale(g.get(), "x_m", {"z_m"}, 0, w);
     h5::WriteAttr(g.get(), "NX_class", std::string("NXdata"), w);
     h5::WriteAttr(g.get(), "signal", std::string("z_m"), w);
     h5::WriteAttr(g.get(), "axes", std::string("x_m"), w);

@@ -131,17 +131,23 @@ void WriteArray(hid_t loc, const std::string& name, const std::vector<double>& v
   WriteAttr(ds.get(), "long_name", long_name, here);
 }
 
-void AttachDimensionScale(hid_t loc, const std::string& scale,
-                          const std::vector<std::string>& datasets, const Where& w) {
-  const Where here{w.file, Child(w, scale)};
-  Handle s(H5Dopen2(loc, scale.c_str(), H5P_DEFAULT), H5Dclose);
+void MakeDimensionScale(hid_t loc, const std::string& name, const Where& w) {
+  const Where here{w.file, Child(w, name)};
+  Handle s(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), H5Dclose);
   if (!s.valid()) FailWrite(here, "cannot open the dimension scale");
-  if (H5DSset_scale(s.get(), scale.c_str()) < 0) FailWrite(here, "cannot make a dimension scale");
+  if (H5DSset_scale(s.get(), name.c_str()) < 0) FailWrite(here, "cannot make a dimension scale");
+}
+
+void AttachDimensionScale(hid_t loc, const std::string& scale,
+                          const std::vector<std::string>& datasets, unsigned dim, const Where& w) {
+  if (datasets.empty()) return;
+  Handle s(H5Dopen2(loc, scale.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!s.valid()) FailWrite({w.file, Child(w, scale)}, "cannot open the dimension scale");
   for (const std::string& name : datasets) {
     const Where there{w.file, Child(w, name)};
     Handle d(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), H5Dclose);
     if (!d.valid()) FailWrite(there, "cannot open the dataset");
-    if (H5DSattach_scale(d.get(), s.get(), 0) < 0)
+    if (H5DSattach_scale(d.get(), s.get(), dim) < 0)
       FailWrite(there, "cannot attach the dimension scale " + scale);
   }
 }

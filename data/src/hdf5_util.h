@@ -79,10 +79,12 @@ void WriteAttr(hid_t loc, const std::string& name, const ConfigValue& value, con
 void WriteArray(hid_t loc, const std::string& name, const std::vector<double>& values,
                 std::size_t rows, std::size_t cols, const std::string& unit,
                 const std::string& source_unit, const std::string& long_name, const Where& w);
-// Makes the dataset `scale` in `loc` a dimension scale (H5DS) named after
-// itself and attaches it to dimension 0 of each of `datasets` (in `loc`).
+// Makes the dataset `name` in `loc` a dimension scale (H5DS) named after itself.
+void MakeDimensionScale(hid_t loc, const std::string& name, const Where& w);
+// Attaches the dimension scale `scale` (a name in `loc` or an absolute path)
+// to dimension `dim` of each of `datasets` (in `loc`).
 void AttachDimensionScale(hid_t loc, const std::string& scale,
-                          const std::vector<std::string>& datasets, const Where& w);
+                          const std::vector<std::string>& datasets, unsigned dim, const Where& w);
 
 // Reading (failures throw InputError).
 bool Exists(hid_t loc, const std::string& name);

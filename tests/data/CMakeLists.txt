@@ -4,6 +4,7 @@ impactfit_add_test(campaign_file_test SOURCES campaign_file_test.cc LIBS impactf
 impactfit_add_test(wave_speed_file_test SOURCES wave_speed_file_test.cc LIBS impactfit_data)
 impactfit_add_test(features_csv_test SOURCES features_csv_test.cc LIBS impactfit_data)
 impactfit_add_test(dataset_test SOURCES dataset_test.cc LIBS impactfit_data)
+target_compile_definitions(dataset_test PRIVATE IMPACTFIT_SOURCE_DATA_DIR="${IMPACTFIT_SOURCE_DATA_DIR}")
 impactfit_add_test(measurement_csv_test SOURCES measurement_csv_test.cc LIBS impactfit_data)
 impactfit_add_test(ingest_test SOURCES ingest_test.cc LIBS impactfit_data)
 impactfit_add_test(measurement_csv_replay_test SOURCES measurement_csv_replay_test.cc LIBS impactfit_data)

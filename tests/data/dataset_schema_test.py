@@ -75,7 +75,7 @@ def check_nxdata(f, group, signal, axis):
         if name == axis:
             continue
         check(ds.shape[0] == scale.shape[0], f"{group}/{name}: one row per {axis} sample")
-        scales = [s.name for s in ds.dims[0]]
+        scales = [s.name for s in ds.dims[0].values()]
         check(scales == [f"/{group}/{axis}"], f"{group}/{name}: dimension 0 scale {scales}")
 
 
@@ -130,6 +130,21 @@ def main():
         check(np.allclose(ts["force_kN_per_m"][:], fx / width / 1000.0, rtol=1e-12, atol=0),
               "force_kN_per_m = obstacle_force_N x / width / 1000")
         force = ts["force_kN_per_m"][:]
+        check([s.name for s in ts["obstacle_force_N"].dims[1].values()] == ["/component"],
+              "obstacle_force_N: dimension 1 scale /component")
+
+    # netCDF readers see the dimension scales (when xarray and h5netcdf are installed).
+    try:
+        import xarray
+        import h5netcdf  # noqa: F401
+    except ImportError:
+        xarray = None
+    if xarray is not None:
+        with xarray.open_dataset(run_h5, group="time_series", engine="h5netcdf") as xd:
+            check(list(xd["force_kN_per_m"].dims) == ["t_s"], "xarray: force against t_s")
+            check(list(xd["obstacle_force_N"].dims) == ["t_s", "component"],
+                  "xarray: vectors against t_s, component")
+            check(np.array_equal(xd["force_kN_per_m"].values, force), "xarray: the same values")
 
     # Export to CSV, ingest it back with nothing but a TOML sidecar.
     csv = work / "run.csv"
@@ -143,11 +158,11 @@ def main():
                     '[material]\nn0 = 0.45\nnotes = """\nexported and\ningested"""\n'
                     '[channel]\nwidth_m = 1.2\n')
     ingested = work / "ingested.h5"
-    run(binary, "ingest", csv, "--meta", meta, "--baseline-end", 0.002, "-o", ingested)
+    run(binary, "ingest", csv, "--meta", meta, "--resample-dt", 0.0025, "-o", ingested)
     with h5py.File(ingested, "r") as f:
         check(as_str(f.attrs.get("default")) == "time_series", "ingested: root default")
         check_nxdata(f, "time_series", "force_kN_per_m", "t_s")
-        check("raw_time_series" in f, "ingested: raw_time_series after a baseline removal")
+        check("raw_time_series" in f, "ingested: raw_time_series after a resampling")
         if "raw_time_series" in f:
             check_nxdata(f, "raw_time_series", "force_kN_per_m", "t_s")
             check(np.array_equal(f["raw_time_series/force_kN_per_m"][:], force),

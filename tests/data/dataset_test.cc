@@ -71,6 +71,10 @@ Dataset FullDataset() {
   ds.h_res_m = 4.95;
   ds.packing = InitialPacking{
       {{-1.0, 0.1, 0.2}, {-2.0, 0.3, 0.4}}, {0.1, 0.12}, {{8.0, 0.0, 0.0}, {8.0, 0.0, 0.0}}};
+  ds.final_state = ParticleState{{{-0.1, 0.1, 0.1}, {-0.3, 0.3, 0.12}},
+                                 {0.1, 0.12},
+                                 {{0.0, 0.0, -1e-3}, {0.0, 0.0, 0.0}},
+                                 1.875};
   ds.provenance = {{"generate_packing", {{"seed", std::int64_t{42}}, {"porosity", 0.4501}}},
                    {"lowpass", {{"cutoff_Hz", 100.0}, {"order", std::int64_t{4}}}}};
   return ds;
@@ -103,6 +107,9 @@ TEST_F(DatasetTest, RoundTripKeepsEveryAttributeAndArray) {
   EXPECT_EQ(back.deposit, ds.deposit);
   EXPECT_EQ(back.h_res_m, ds.h_res_m);
   EXPECT_EQ(back.packing, ds.packing);
+  EXPECT_EQ(back.packing->time_s, 0.0);
+  EXPECT_EQ(back.final_state, ds.final_state);
+  EXPECT_EQ(back.final_state->time_s, 1.875);
   EXPECT_EQ(back.provenance, ds.provenance);
 
   // Everything else equal once the stamped fields are copied over.
@@ -126,7 +133,8 @@ TEST_F(DatasetTest, MinimalDatasetRoundTripsWithoutOptionalParts) {
   const Dataset back = ReadDataset(path);
   EXPECT_EQ(back.source, DatasetSource::kFlume);
   EXPECT_FALSE(back.inputs.L_m.has_value());
-  EXPECT_FALSE(back.raw_series || back.deposit || back.packing || back.h_res_m);
+  EXPECT_FALSE(back.raw_series || back.deposit || back.packing || back.final_state ||
+               back.h_res_m);
   EXPECT_EQ(back.series, ds.series);
   EXPECT_TRUE(back.provenance.empty());
 }
@@ -258,6 +266,22 @@ TEST_F(DatasetTest, InvalidContentIsRefusedOnWriteWithEveryViolation) {
     EXPECT_THAT(msg, HasSubstr("case n0 = 1.2: must be in (0, 1)"));
   }
   EXPECT_TRUE(Listing().empty());
+}
+
+// The bundled records were written before the NeXus attributes, the
+// dimension scales and the final state: they read as they did.
+TEST(DatasetCompatibilityTest, BundledRecordsStillRead) {
+  const fs::path dir = fs::path(IMPACTFIT_SOURCE_DATA_DIR) / "records" / "paper80";
+  std::size_t read = 0;
+  for (const char* id : {"C01", "C40", "C80"}) {
+    const Dataset ds = ReadDataset(dir / (std::string(id) + ".h5"));
+    EXPECT_EQ(ds.id, id);
+    EXPECT_GT(ds.series.t_s.size(), 100u);
+    ASSERT_NE(ds.series.Find(kForceChannel), nullptr);
+    EXPECT_FALSE(ds.final_state.has_value());
+    ++read;
+  }
+  EXPECT_EQ(read, 3u);
 }
 
 TEST(DatasetSourceTest, ParsesEveryName) {
