@@ -239,11 +239,13 @@ std::string LongName(const std::string& name, const std::string& unit) {
       {"component", "vector component: 0 = x, 1 = y, 2 = z"},
   };
   std::string what;
-  if (const auto it = kKnown.find(name); it != kKnown.end()) what = it->second;
-  else if (name.starts_with("load_cell_"))
+  if (const auto it = kKnown.find(name); it != kKnown.end()) {
+    what = it->second;
+  } else if (name.starts_with("load_cell_")) {
     what = "load cell " + name.substr(10) + " per unit width";
-  else
+  } else {
     what = name;
+  }
   return what + " (" + unit + ")";
 }
 

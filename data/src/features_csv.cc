@@ -66,12 +66,14 @@ void WriteFeaturesCsv(const std::filesystem::path& path,
     out << ',' << name << ',' << name << "_se," << name << "_quality";
   out << '\n';
   for (const auto& f : features) {
-    if (f.id.find_first_of(",\n\r") != std::string::npos || f.source.find(',') != std::string::npos)
-      throw InputError("features: id \"" + f.id + "\" contains a comma or line break");
+    // Text is quoted (RFC 4180) when it holds a comma or a quote; a line
+    // break would not read back as the same id.
+    if (f.id.find_first_of("\n\r") != std::string::npos)
+      throw InputError("features: id \"" + f.id + "\" contains a line break");
     const auto& c = f.impact;
-    out << f.id << ',' << f.source << ',' << Cell(c.h0_m) << ',' << Cell(c.alpha0_deg) << ','
-        << Cell(c.u0_m_per_s) << ',' << Cell(c.n0) << ',' << (c.L_m ? Cell(*c.L_m) : "") << ','
-        << (c.D_m ? Cell(*c.D_m) : "") << ',' << Cell(c.rho_s_kg_per_m3) << ','
+    out << CsvText(f.id) << ',' << CsvText(f.source) << ',' << Cell(c.h0_m) << ','
+        << Cell(c.alpha0_deg) << ',' << Cell(c.u0_m_per_s) << ',' << Cell(c.n0) << ','
+        << (c.L_m ? Cell(*c.L_m) : "") << ',' << (c.D_m ? Cell(*c.D_m) : "") << ',' << Cell(c.rho_s_kg_per_m3) << ','
         << Cell(f.u_m_m_per_s) << ',' << (f.at_rest ? 1 : 0) << ',' << Cell(f.weight);
     for (const auto& [name, member] : FeatureColumns()) {
       const Measured& m = f.*member;

@@ -202,9 +202,9 @@ std::size_t Reader::FindColumn(const std::string& requested, const char* option)
     if (Lower(headers_[i].raw) == want) hits.push_back(i);
   if (hits.empty())
     for (std::size_t i = 0; i < headers_.size(); ++i)
-      if (headers_[i].base == want || (!want_h.unit.empty() && headers_[i].base == want_h.base &&
-                                       NormalizedUnit(headers_[i].unit) ==
-                                           NormalizedUnit(want_h.unit)))
+      if (headers_[i].base == want ||
+          (!want_h.unit.empty() && headers_[i].base == want_h.base &&
+           NormalizedUnit(headers_[i].unit) == NormalizedUnit(want_h.unit)))
         hits.push_back(i);
   if (hits.empty())
     Fail(header_line_, std::string("no column \"") + requested + "\" (" + option +

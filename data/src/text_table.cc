@@ -77,8 +77,11 @@ std::string_view FirstRecord(std::string_view text) {
       bool quoted = false;
       std::size_t i = start;
       for (; i < text.size(); ++i) {
-        if (text[i] == '"') quoted = !quoted;
-        else if (text[i] == '\n' && !quoted) break;
+        if (text[i] == '"') {
+          quoted = !quoted;
+        } else if (text[i] == '\n' && !quoted) {
+          break;
+        }
       }
       return text.substr(start, i - start);
     }

@@ -28,7 +28,7 @@ TEST(FeaturesCsv, RoundTripKeepsValuesErrorsAndQuality) {
   a.f_res_kN_per_m = {425.25, 3.5, fit::Quality::kGood, ""};
   a.b = {1.0123456789012345, 0.01, fit::Quality::kDoubtful, ""};
   fit::CaseFeatures b = a;
-  b.id = "flume-1";
+  b.id = "flume, run \"1\"";  // written quoted (RFC 4180), read back as it was
   b.source = "flume";
   b.impact.L_m.reset();
   b.at_rest = false;
@@ -49,6 +49,7 @@ TEST(FeaturesCsv, RoundTripKeepsValuesErrorsAndQuality) {
   EXPECT_EQ(r[0].b.quality, fit::Quality::kDoubtful);
   EXPECT_EQ(r[0].c1.quality, fit::Quality::kMissing);
   EXPECT_TRUE(std::isnan(r[0].c1.value));
+  EXPECT_EQ(r[1].id, "flume, run \"1\"");
   EXPECT_FALSE(r[1].impact.L_m.has_value());
   EXPECT_FALSE(r[1].at_rest);
   fs::remove(p);
