@@ -17,6 +17,7 @@ packages=(
   libtomlplusplus-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-matplotlib  # the recalibration report's figures
+  python3-h5py  # the dataset schema test (tests/data/dataset_schema_test.py)
   openmpi-bin libopenmpi-dev  # optional for the build: `campaign --mpi` and its test
 )
 
