@@ -14,9 +14,11 @@ build_dir="${BUILD_DIR:-build}"
 packages=(
   cmake make g++ git pkg-config
   libceres-dev libeigen3-dev libhdf5-dev libcli11-dev nlohmann-json3-dev libboost-math-dev
+  libtomlplusplus-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-numpy python3-matplotlib  # the recalibration report's figures
   pybind11-dev python3-pybind11 python3-dev  # the Python module (optional for the build)
+  python3-h5py  # the dataset schema test (tests/data/dataset_schema_test.py)
   openmpi-bin libopenmpi-dev  # optional for the build: `campaign --mpi` and its test
 )
 

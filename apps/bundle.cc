@@ -61,6 +61,7 @@ int RunBundle(const BundleConfig& cfg) {
     ds.series = std::move(series);
     ds.raw_series.reset();
     ds.packing.reset();
+    ds.final_state.reset();
     data::ProvenanceStep step;
     step.step = "bundle";
     step.parameters["channels"] = kept;

@@ -25,8 +25,9 @@ add_library(impactfit_data
 target_include_directories(impactfit_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(impactfit_data
   PUBLIC impactfit_core impactfit_fit impactfit_dem
-  PRIVATE impactfit_warnings nlohmann_json::nlohmann_json)
-# HDF5 stays private: public headers leak no HDF5 type. The installed package
+  PRIVATE impactfit_warnings nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+# HDF5 stays private: public headers leak no HDF5 type. The high-level
+# library (hdf5_hl) gives the dimension scales (H5DS). The installed package
 # names HDF5's C libraries by path, so that a consumer needs neither FindHDF5
 # nor the C language enabled.
 if(TARGET HDF5::HDF5)
@@ -36,5 +37,7 @@ else()
   target_link_libraries(impactfit_data PRIVATE "$<BUILD_INTERFACE:${HDF5_C_LIBRARIES}>")
   target_compile_definitions(impactfit_data PRIVATE ${HDF5_DEFINITIONS})
 endif()
-target_link_libraries(impactfit_data INTERFACE "$<INSTALL_INTERFACE:${HDF5_C_LIBRARIES}>")
+target_link_libraries(impactfit_data PRIVATE "$<BUILD_INTERFACE:${HDF5_C_HL_LIBRARIES};${HDF5_HL_LIBRARIES}>")
+target_link_libraries(impactfit_data INTERFACE
+  "$<INSTALL_INTERFACE:${HDF5_C_HL_LIBRARIES};${HDF5_HL_LIBRARIES};${HDF5_C_LIBRARIES}>")
 impactfit_install_library(impactfit_data)
