@@ -36,6 +36,7 @@ int RunCheck(const CheckConfig& cfg) {
     nlohmann::json j = ValidityJson(r);
     j["case"] = rc.label;
     j["coefficients"] = rc.coefficients_path;
+    AddSchema(&j, "check");
     std::cout << j.dump(2) << '\n';
   } else {
     std::cout << rc.label << ": h0 = " << rc.impact.h0_m << " m, alpha0 = " << rc.impact.alpha0_deg

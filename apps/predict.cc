@@ -247,6 +247,7 @@ int RunPredict(const PredictConfig& cfg) {
       j["f_res_kN_per_m_lo"] = band->f_res_lo;
       j["f_res_kN_per_m_hi"] = band->f_res_hi;
     }
+    AddSchema(&j, "predict");
     std::cout << j.dump(2) << '\n';
     return 0;
   }

@@ -1,5 +1,7 @@
 #include "report.h"
 
+#include "impactfit/core/version.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -15,11 +17,21 @@ nlohmann::json ValidityJson(const fit::ValidityReport& r) {
                           {"status", fit::ToString(c.status)},
                           {"note", c.note}});
   }
-  return {{"inside", !r.AnyFail() && !r.AnyUnknown()},
+  // "inside" as the exit code of `check` says it (0: no condition fails);
+  // "verdict" tells a full pass from one where some conditions could not
+  // be checked, as the text does.
+  return {{"inside", !r.AnyFail()},
+          {"verdict", r.AnyFail() ? "outside" : (r.AnyUnknown() ? "inside_where_checked" : "inside")},
           {"any_fail", r.AnyFail()},
           {"any_unknown", r.AnyUnknown()},
           {"conditions", conditions},
           {"assumptions", r.assumptions}};
+}
+
+void AddSchema(nlohmann::json* j, const std::string& command) {
+  (*j)["schema"] = "impactfit." + command;
+  (*j)["schema_version"] = 1;
+  (*j)["tool_version"] = std::string(kVersion);
 }
 
 void PrintValidity(std::ostream& out, const fit::ValidityReport& r) {

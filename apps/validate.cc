@@ -111,8 +111,9 @@ int RunValidate(const ValidateConfig& cfg) {
               "f_meas)/max f_meas\n");
   if (cfg.output_given) {
     data::AtomicTextFile file(cfg.output);
-    file.stream() << nlohmann::json{{"coefficients", coeffs_path.string()}, {"datasets", out}}.dump(2)
-                  << '\n';
+    nlohmann::json j{{"coefficients", coeffs_path.string()}, {"datasets", out}};
+    AddSchema(&j, "validate");
+    file.stream() << j.dump(2) << '\n';
     file.Commit();
     std::printf("wrote %s\n", cfg.output.c_str());
   }

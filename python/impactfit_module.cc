@@ -207,7 +207,8 @@ py::dict ValidityDict(const fit::ValidityReport& r) {
     conditions.append(d);
   }
   py::dict out;
-  out["inside"] = !r.AnyFail() && !r.AnyUnknown();
+  out["inside"] = !r.AnyFail();
+  out["verdict"] = r.AnyFail() ? "outside" : (r.AnyUnknown() ? "inside_where_checked" : "inside");
   out["any_fail"] = r.AnyFail();
   out["any_unknown"] = r.AnyUnknown();
   out["conditions"] = conditions;
@@ -314,6 +315,9 @@ py::dict Check(const CaseArgs& args, std::optional<std::string> contact_height) 
   py::dict j = ValidityDict(r);
   j["case"] = rc.label;
   j["coefficients"] = rc.coefficients_path;
+  j["schema"] = "impactfit.check";
+  j["schema_version"] = 1;
+  j["tool_version"] = kVersion;
   return j;
 }
 

@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_fixture.h"
 
 namespace impactfit::testing_cli {
@@ -63,6 +65,44 @@ TEST_F(CliConventions, ProgressIsLinesWhenStderrIsNotATerminal) {
   if (const std::size_t at = r.err.find("wave-speed: t = "); at != std::string::npos) {
     EXPECT_NE(r.err.find('\n', at), std::string::npos) << r.err;
   }
+}
+
+TEST_F(CliConventions, JsonOutputsCarrySchemaAndToolVersion) {
+  for (const auto& [args, schema] :
+       {std::pair<std::string, std::string>{"predict --case T01 --json", "impactfit.predict"},
+        {"check --case T01 --json", "impactfit.check"}}) {
+    const Result r = Run(args);
+    ASSERT_EQ(r.code, 0) << args << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("schema"), schema) << args;
+    EXPECT_EQ(j.at("schema_version"), 1) << args;
+    EXPECT_FALSE(j.at("tool_version").get<std::string>().empty()) << args;
+  }
+}
+
+TEST_F(CliConventions, CheckJsonSaysWhatTheTextAndExitCodeSay) {
+  // Explicit inputs without L and D: those conditions cannot be checked;
+  // every other one passes. Exit 0, the text "inside for every condition
+  // checked", the JSON inside = true with the verdict saying so.
+  const std::string partial = "check --h0 2.5 --alpha0 60 --u0 6 --n0 0.45";
+  const Result text = Run(partial);
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_NE(text.out.find("inside for every condition checked"), std::string::npos) << text.out;
+  const Result json = Run(partial + " --json");
+  ASSERT_EQ(json.code, 0) << json.err;
+  const auto j = nlohmann::json::parse(json.out);
+  EXPECT_TRUE(j.at("inside").get<bool>());
+  EXPECT_EQ(j.at("verdict"), "inside_where_checked");
+  EXPECT_TRUE(j.at("any_unknown").get<bool>());
+  // Outside: exit 3, inside = false, verdict outside.
+  const Result out = Run("check --h0 2.5 --alpha0 30 --u0 6 --n0 0.45 --json");
+  EXPECT_EQ(out.code, 3);
+  const auto o = nlohmann::json::parse(out.out);
+  EXPECT_FALSE(o.at("inside").get<bool>());
+  EXPECT_EQ(o.at("verdict"), "outside");
+  // Fully inside: verdict inside.
+  const Result full = Run("check --case T01 --json");
+  EXPECT_EQ(nlohmann::json::parse(full.out).at("verdict"), "inside");
 }
 
 }  // namespace
