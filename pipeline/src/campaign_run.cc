@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "impactfit/core/duration.h"
 #include "impactfit/core/error.h"
 #include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
@@ -468,8 +469,11 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
       ++cases_complete;
     }
   }
+  for (std::size_t i = 0; i < setup.cases.size(); ++i)
+    if (pending[setup.confined.size() + i]) work_to_run_ += setup.costs[i].particle_steps;
   queue_.emplace(std::move(tasks), pending);
   to_run_ = queue_->pending();
+  start_ = std::chrono::steady_clock::now();
 
   if (setup.user_um_m_per_s) {
     std::cout << "u_m = " << FormatNumber(*setup.user_um_m_per_s)
@@ -525,8 +529,14 @@ TaskQueue::Kind CampaignLedger::Next(TaskAssignment* a) {
 
 void CampaignLedger::Print(const std::string& line, const std::string& worker) {
   ++finished_;
+  std::string eta;
+  if (finished_ < to_run_ && work_done_ > 0 && work_to_run_ > work_done_) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    eta = "; ETA " + FormatDuration(elapsed * (work_to_run_ - work_done_) / work_done_);
+  }
   std::cout << "[" << finished_ << "/" << to_run_ << "] " << line
-            << (worker.empty() ? "" : " [" + worker + "]") << '\n'
+            << (worker.empty() ? "" : " [" + worker + "]") << eta << '\n'
             << std::flush;
 }
 
@@ -544,6 +554,7 @@ void CampaignLedger::Record(const TaskOutcome& o) {
     if (!ok) failures_.push_back("confined test n0 = " + FormatNumber(w.n0));
   } else {
     data::CampaignIndexRow& row = rows_[setup_.CaseOf(o.task)];
+    work_done_ += setup_.costs[setup_.CaseOf(o.task)].particle_steps;
     row.status = o.status;
     row.wall_s = o.wall_s;
     row.f_max_kN_per_m = o.f_max_kN_per_m;

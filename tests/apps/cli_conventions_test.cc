@@ -105,5 +105,20 @@ TEST_F(CliConventions, CheckJsonSaysWhatTheTextAndExitCodeSay) {
   EXPECT_EQ(nlohmann::json::parse(full.out).at("verdict"), "inside");
 }
 
+TEST_F(CliConventions, CampaignProgressLinesGiveAnOverallEta) {
+  const Result r = Run("campaign --cases C65,C72,C75 --preset quick --t-end 0.2 --um 150 --jobs 1 "
+                       "--threads 1 -o " + (dir_ / "runs").string());
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  for (const char* first : {"[1/3] ", "[2/3] "}) {
+    const auto at = r.out.find(first);
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_NE(line.find("; ETA "), std::string::npos) << line;
+  }
+  const auto last = r.out.find("[3/3] ");
+  ASSERT_NE(last, std::string::npos);
+  EXPECT_EQ(r.out.substr(last, r.out.find('\n', last) - last).find("ETA"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace impactfit::testing_cli

@@ -14,6 +14,8 @@
 // Assignments and outcomes convert to JSON so that MPI can carry them.
 #pragma once
 
+#include <chrono>
+
 #include <cstddef>
 #include <filesystem>
 #include <memory>
@@ -127,6 +129,11 @@ class CampaignLedger {
   std::vector<std::optional<double>> um_;  // per confined test, once known
   std::optional<TaskQueue> queue_;
   std::size_t to_run_ = 0, finished_ = 0;
+  // The overall ETA of the progress lines: the wall time so far times the
+  // planned particle-steps still to run over those run (confined tests,
+  // a few per cent of a campaign, are not counted).
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double work_to_run_ = 0, work_done_ = 0;
   std::vector<std::string> failures_;
   int index_errors_ = 0;
 };
