@@ -40,6 +40,11 @@ struct FitConfig {
   bool include_outside = false;
   bool include_doubtful = false;
   bool cross_validate = false;
+  // Deprecated spellings, kept as aliases that warn: --seed (the bootstrap
+  // seed; recalibrate's --seed is the packing seed) and --cross-validate.
+  std::string seed_deprecated;
+  bool cross_validate_deprecated = false;
+  bool bootstrap_seed_given = false;
   bool global = false;
   bool output_given = false;
 };
@@ -75,8 +80,17 @@ int RunFit(const FitConfig& cfg) {
   }
   opt.bootstrap_resamples = static_cast<int>(
       ParseIntegerOption("--bootstrap", cfg.bootstrap, 0, 1'000'000, &v).value_or(0));
+  std::string seed_option = "--bootstrap-seed", seed_text = cfg.seed;
+  if (!cfg.seed_deprecated.empty()) {
+    std::cerr << "warning: fit --seed is deprecated: use --bootstrap-seed (the same bootstrap "
+                 "seed; in recalibrate --seed is the packing seed)\n";
+    if (cfg.bootstrap_seed_given)
+      v.Add("--seed and --bootstrap-seed: give one (--seed is the deprecated spelling)");
+    seed_option = "--seed";
+    seed_text = cfg.seed_deprecated;
+  }
   opt.seed = static_cast<std::uint64_t>(
-      ParseIntegerOption("--seed", cfg.seed, 0, 1'000'000'000'000LL, &v).value_or(0));
+      ParseIntegerOption(seed_option, seed_text, 0, 1'000'000'000'000LL, &v).value_or(0));
   opt.include_outside = cfg.include_outside;
   opt.include_doubtful = cfg.include_doubtful;
   opt.decay_laws_from_curves = cfg.decay_laws == "curves";
@@ -118,7 +132,7 @@ int RunFit(const FitConfig& cfg) {
     for (const auto& f : files)
       if (f.extension() != ".h5")
         throw InputError(f.string() + ": " +
-                         (cfg.cross_validate ? std::string("--cross-validate") : std::string("--global")) +
+                         (cfg.cross_validate ? std::string("--cross-validation") : std::string("--global")) +
                          " needs datasets (.h5) with their records, not feature tables");
   // The decay laws come from the curves when every input has them; from
   // feature tables only when asked for or when they are all there is.
@@ -148,7 +162,7 @@ int RunFit(const FitConfig& cfg) {
   std::optional<CaseCurves> curves;
   if (opt.decay_laws_from_curves || cfg.cross_validate || cfg.global)
     curves = LoadCurves(files, cases, settings.default_u_m_m_per_s,
-                        cfg.cross_validate || cfg.global ? "--cross-validate and --global"
+                        cfg.cross_validate || cfg.global ? "--cross-validation and --global"
                                                          : "--decay-laws curves");
   const fit::FitChainResult result =
       curves ? fit::FitLawsToRecords(cases, curves->records, start, opt) : fit::FitLaws(cases, start, opt);
@@ -199,7 +213,9 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--laws", cfg->laws, "Laws to fit (default all): a1,kres,cn,b,ur,c1,c2")
       ->delimiter(',');
   cmd->add_option("--bootstrap", cfg->bootstrap, "Case-bootstrap resamples (default 0)");
-  cmd->add_option("--seed", cfg->seed, "Bootstrap seed (default 1)");
+  CLI::Option* bootstrap_seed =
+      cmd->add_option("--bootstrap-seed", cfg->seed, "Bootstrap seed (default 1)")->type_name("N");
+  cmd->add_option("--seed", cfg->seed_deprecated, "Deprecated: --bootstrap-seed")->type_name("N");
   cmd->add_option("--loss", cfg->loss, "Robust loss: none (default), huber, cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   cmd->add_option("--loss-scale", cfg->loss_scale, "Robust loss scale (whitened units, default 1)");
@@ -217,9 +233,10 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--global", cfg->global,
                 "Then fit all 18 coefficients jointly to the whole curves (Eq. 7, and h(t) with "
                 "Eq. 17 where recorded), from the staged values; needs datasets");
-  cmd->add_flag("--cross-validate", cfg->cross_validate,
+  cmd->add_flag("--cross-validation", cfg->cross_validate,
                 "Leave-one-case-out: refit without each case and predict its record (published "
                 "vs refitted: NRMSE, peak, impulse, residual errors); needs datasets");
+  cmd->add_flag("--cross-validate", cfg->cross_validate_deprecated, "Deprecated: --cross-validation");
   cmd->add_option("--weight", cfg->weights, "Per-source weight, e.g. --weight flume=2")
       ->delimiter(',');
   cmd->add_option("--coeffs", cfg->coeffs, "Start/published coefficient file (default published)");
@@ -229,8 +246,13 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
                          "2; cases at alpha0 = 90 have no b). Default: the --coeffs file's "
                          "(exponential for the published file)",
                          /*with_hyperbolic=*/false);
-  cmd->callback([cfg, runner, output] {
+  cmd->callback([cfg, runner, output, bootstrap_seed] {
     cfg->output_given = output->count() > 0;
+    cfg->bootstrap_seed_given = bootstrap_seed->count() > 0;
+    if (cfg->cross_validate_deprecated) {
+      std::cerr << "warning: fit --cross-validate is deprecated: use --cross-validation\n";
+      cfg->cross_validate = true;
+    }
     *runner = [cfg] { return RunFit(*cfg); };
   });
 }

@@ -456,8 +456,9 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
                   "compared in the report), or the staged law fits alone (staged)")
       ->check(CLI::IsMember({"global", "staged"}));
   cmd->add_flag("--global", cfg->global, "Deprecated: the default (--estimator global)");
-  cmd->add_flag("--no-cross-validation", cfg->no_cross_validation,
-                "Skip the leave-one-case-out validation");
+  cmd->add_flag("--no-cross-validation,!--cross-validation", cfg->no_cross_validation,
+                "Skip the leave-one-case-out validation (--cross-validation, the default, runs "
+                "it; `fit` has the same option)");
   AddContactHeightOption(cmd, &cfg->shape,
                          "Form of Eq. 17 the b law is fitted for, written into the refit's "
                          "contact_height_shape: exponential, b = beta T; tbar, b = beta t_bar (Eq. "

@@ -120,5 +120,31 @@ TEST_F(CliConventions, CampaignProgressLinesGiveAnOverallEta) {
   EXPECT_EQ(r.out.substr(last, r.out.find('\n', last) - last).find("ETA"), std::string::npos);
 }
 
+TEST_F(CliConventions, RenamedOptionsKeepTheirOldSpellingWithAWarning) {
+  const std::string f = (dir_ / "f.csv").string();
+  ASSERT_EQ(Run("synthesize -o " + f).code, 0);
+  // fit --seed is the bootstrap seed: now --bootstrap-seed, as in recalibrate.
+  const std::string a = (dir_ / "a.json").string(), b = (dir_ / "b.json").string();
+  const Result now = Run("fit " + f + " --laws a1 --bootstrap 20 --bootstrap-seed 7 -o " + a);
+  ASSERT_EQ(now.code, 0) << now.err;
+  EXPECT_EQ(now.err.find("deprecated"), std::string::npos) << now.err;
+  const Result old = Run("fit " + f + " --laws a1 --bootstrap 20 --seed 7 -o " + b);
+  ASSERT_EQ(old.code, 0) << old.err;
+  EXPECT_NE(old.err.find("warning: fit --seed is deprecated: use --bootstrap-seed"), std::string::npos)
+      << old.err;
+  EXPECT_EQ(Slurp(a), Slurp(b));  // the same seed, the same bootstrap
+  const Result both = Run("fit " + f + " --seed 7 --bootstrap-seed 7 -o " + (dir_ / "c.json").string());
+  EXPECT_EQ(both.code, 2);
+  EXPECT_NE(both.err.find("give one"), std::string::npos) << both.err;
+  // fit --cross-validate: now --cross-validation, as in recalibrate.
+  const Result cv = Run("fit " + f + " --cross-validate -o " + (dir_ / "d.json").string());
+  EXPECT_NE(cv.err.find("warning: fit --cross-validate is deprecated: use --cross-validation"),
+            std::string::npos)
+      << cv.err;
+  EXPECT_NE(cv.err.find("--cross-validation"), std::string::npos) << cv.err;
+  // recalibrate takes both spellings of its flag.
+  EXPECT_NE(Run("recalibrate --help").out.find("--cross-validation"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace impactfit::testing_cli

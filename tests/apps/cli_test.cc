@@ -324,7 +324,7 @@ TEST_F(Cli, ValidateOnTheFunctionsOwnCurve) {
 
 namespace {
 
-// fit --cross-validate on ingested records of the loading function itself
+// fit --cross-validation on ingested records of the loading function itself
 // (no h(t) channel: only the laws the records inform are fitted, here ur).
 TEST_F(Cli, FitCrossValidateOnIngestedRecords) {
   std::string inputs;
@@ -343,7 +343,7 @@ TEST_F(Cli, FitCrossValidateOnIngestedRecords) {
               0);
     inputs += " " + h5;
   }
-  const Result r = Run("fit" + inputs + " --laws ur --cross-validate");
+  const Result r = Run("fit" + inputs + " --laws ur --cross-validation");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("leave-one-case-out"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("mean over 5 cases"), std::string::npos) << r.out;
@@ -353,7 +353,7 @@ TEST_F(Cli, FitCrossValidateOnIngestedRecords) {
   EXPECT_EQ(g.code, 0) << g.err;
   EXPECT_NE(g.out.find("global fit of all coefficients"), std::string::npos) << g.out;
   EXPECT_NE(g.out.find("RMS case NRMSE"), std::string::npos) << g.out;
-  const Result bad = Run("fit " + (dir_ / "c0.csv").string() + " --cross-validate");
+  const Result bad = Run("fit " + (dir_ / "c0.csv").string() + " --cross-validation");
   EXPECT_EQ(bad.code, 2);
 }
 

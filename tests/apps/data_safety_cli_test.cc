@@ -245,7 +245,7 @@ TEST_F(DataSafety, GrainsThatWouldCrossTheWallInOneStepAreRefused) {
 // 7. Exit 2 leaves no output: -o is written after everything that can refuse.
 TEST_F(DataSafety, ExitTwoLeavesNoOutputFile) {
   MakeFeatures();
-  ExpectRefused(Run("fit " + P("s.csv") + " --cross-validate -o " + P("c.json")), "needs datasets");
+  ExpectRefused(Run("fit " + P("s.csv") + " --cross-validation -o " + P("c.json")), "needs datasets");
   ExpectRefused(Run("fit " + P("s.csv") + " --global -o " + P("c.json")), "needs datasets");
   EXPECT_FALSE(fs::exists(dir_ / "c.json"));
 }
