@@ -19,15 +19,11 @@
 #include "impactfit/fit/design.h"
 #include "impactfit/impact/presets.h"
 #include "impactfit/pipeline/campaign_plan.h"
-#include "impactfit/pipeline/simulation.h"
 
 namespace impactfit::apps {
 namespace {
 
 namespace fs = std::filesystem;
-using pipeline::CampaignPlanOptions;
-using pipeline::CostEstimate;
-using pipeline::SimulationRequest;
 
 struct DesignConfig {
   std::string from, coeffs, features, candidates, targets, output;
@@ -81,29 +77,6 @@ fit::ImpactCase ToImpact(const data::CaseTableRow& r) {
   return c;
 }
 
-// Expected CPU seconds of a case's DEM run at the preset: the planner's
-// particle-steps x its ns per particle-step x its steps ratio
-// (campaign --plan); nullopt when the run could not be planned.
-std::optional<double> CaseCpuSeconds(const fit::ImpactCase& c, const std::string& preset,
-                                     const std::optional<double>& time_step_safety,
-                                     const CampaignPlanOptions& plan, std::string* why) {
-  SimulationRequest r;
-  r.h0_m = c.h0_m;
-  r.alpha0_deg = c.alpha0_deg;
-  r.u0_m_per_s = c.u0_m_per_s;
-  r.n0 = c.n0;
-  r.L_m = c.L_m.value_or(0.0);
-  r.preset = preset;
-  r.time_step_safety = time_step_safety;
-  try {
-    const CostEstimate e = pipeline::EstimateCost(pipeline::PlanSimulation(r));
-    return e.particle_steps * plan.ns_per_particle_step * 1e-9 * plan.steps_ratio;
-  } catch (const InputError& e) {
-    *why = e.what();
-    return std::nullopt;
-  }
-}
-
 int RunDesign(const DesignConfig& cfg) {
   Violations v;
   // Where the current state comes from: a recalibration folder, or files.
@@ -141,14 +114,9 @@ int RunDesign(const DesignConfig& cfg) {
   } catch (const InputError& e) {
     v.Add(e.what());
   }
-  std::optional<double> tss;
-  if (!cfg.time_step_safety.empty()) {
-    try {
-      tss = ParseNumberOption("--time-step-safety", cfg.time_step_safety);
-    } catch (const InputError& e) {
-      v.Add(e.what());
-    }
-  }
+  pipeline::RunOptions run;
+  run.preset = cfg.preset;
+  run.time_step_safety = cfg.time_step_safety;
   if (const std::string why = data::CaseIdProblem(cfg.id_prefix + "1"); !why.empty())
     v.Add("--id-prefix = " + cfg.id_prefix + ": " + why);
   opt.per_cpu_second = !cfg.no_cost;
@@ -194,13 +162,12 @@ int RunDesign(const DesignConfig& cfg) {
       opt.targets.push_back(c);
     }
 
-  const CampaignPlanOptions plan = pipeline::DefaultPlanOptions(cfg.preset);
   std::vector<fit::DesignCandidate> candidates;
   int unplanned = 0;
   std::string first_why;
   for (std::size_t i = 0; i < cand.size(); ++i) {
     std::string why;
-    const auto cpu = CaseCpuSeconds(cand[i], cfg.preset, tss, plan, &why);
+    const auto cpu = pipeline::ExpectedCpuSeconds(cand[i], run, &why);
     if (!cpu) {
       if (!cfg.candidates.empty()) throw InputError("candidate " + std::to_string(i + 1) + ": " + why);
       if (first_why.empty()) first_why = why;

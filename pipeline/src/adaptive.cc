@@ -17,7 +17,6 @@
 #include "impactfit/fit/validation.h"
 #include "impactfit/fit/validity.h"
 #include "impactfit/pipeline/campaign_plan.h"
-#include "impactfit/pipeline/simulation.h"
 
 namespace impactfit::pipeline {
 namespace {
@@ -34,24 +33,10 @@ double Seconds(Clock::time_point since) {
 // The candidates with their planned CPU seconds at the campaign's settings.
 std::vector<fit::DesignCandidate> CostedCandidates(const std::vector<fit::ImpactCase>& cases,
                                                    const RunOptions& run, int* unplanned) {
-  const CampaignPlanOptions plan = DefaultPlanOptions(run.preset);
   std::vector<fit::DesignCandidate> out;
   for (const fit::ImpactCase& c : cases) {
-    SimulationRequest r;
-    r.h0_m = c.h0_m;
-    r.alpha0_deg = c.alpha0_deg;
-    r.u0_m_per_s = c.u0_m_per_s;
-    r.n0 = c.n0;
-    r.L_m = c.L_m.value_or(0.0);
-    Violations v;
-    ApplyRunOptions(run, &r, &v);
-    if (!v.empty()) v.ThrowIfAny();  // the options themselves: checked before any run
-    try {
-      const CostEstimate e = EstimateCost(PlanSimulation(r));
-      out.push_back({"", c, e.particle_steps * plan.ns_per_particle_step * 1e-9 * plan.steps_ratio});
-    } catch (const InputError&) {
-      ++*unplanned;
-    }
+    if (const auto cpu = ExpectedCpuSeconds(c, run)) out.push_back({"", c, *cpu});
+    else ++*unplanned;
   }
   return out;
 }

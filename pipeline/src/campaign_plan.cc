@@ -74,4 +74,25 @@ void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& op
                 setup.cores, setup.cores, wall_s, Duration(wall_s).c_str());
 }
 
+std::optional<double> ExpectedCpuSeconds(const fit::ImpactCase& c, const RunOptions& run,
+                                         std::string* why) {
+  SimulationRequest r;
+  r.h0_m = c.h0_m;
+  r.alpha0_deg = c.alpha0_deg;
+  r.u0_m_per_s = c.u0_m_per_s;
+  r.n0 = c.n0;
+  r.L_m = c.L_m.value_or(0.0);
+  Violations v;
+  ApplyRunOptions(run, &r, &v);
+  v.ThrowIfAny();
+  const CampaignPlanOptions plan = DefaultPlanOptions(run.preset);
+  try {
+    const CostEstimate e = EstimateCost(PlanSimulation(r));
+    return e.particle_steps * plan.ns_per_particle_step * 1e-9 * plan.steps_ratio;
+  } catch (const InputError& e) {
+    if (why) *why = e.what();
+    return std::nullopt;
+  }
+}
+
 }  // namespace impactfit::pipeline

@@ -62,7 +62,7 @@ target_compile_definitions(predict_batch_cli_test PRIVATE IMPACTFIT_BIN="$<TARGE
 add_dependencies(predict_batch_cli_test impactfit)
 impactfit_add_test(design_cli_test SOURCES design_cli_test.cc LIBS impactfit_data)
 target_compile_definitions(design_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
-impactfit_add_test(cli_conventions_test SOURCES cli_conventions_test.cc LIBS nlohmann_json::nlohmann_json)
+impactfit_add_test(cli_conventions_test SOURCES cli_conventions_test.cc LIBS impactfit_data nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_conventions_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(cli_conventions_test impactfit)
 impactfit_add_test(adaptive_cli_test SOURCES adaptive_cli_test.cc LIBS impactfit_data LABELS slow)

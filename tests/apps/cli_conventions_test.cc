@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.h"
+#include "impactfit/data/paths.h"
 
 namespace impactfit::testing_cli {
 namespace {
@@ -100,13 +101,14 @@ TEST_F(CliConventions, CheckJsonSaysWhatTheTextAndExitCodeSay) {
   const auto o = nlohmann::json::parse(out.out);
   EXPECT_FALSE(o.at("inside").get<bool>());
   EXPECT_EQ(o.at("verdict"), "outside");
-  // Fully inside: verdict inside.
-  const Result full = Run("check --case T01 --json");
+  // Fully inside (D given, so D/h0 is checked too): verdict inside.
+  const Result full = Run("check --case T01 --D 0.1 --json");
   EXPECT_EQ(nlohmann::json::parse(full.out).at("verdict"), "inside");
 }
 
 TEST_F(CliConventions, CampaignProgressLinesGiveAnOverallEta) {
-  const Result r = Run("campaign --cases C65,C72,C75 --preset quick --t-end 0.2 --um 150 --jobs 1 "
+  const Result r = Run("campaign " + data::DefaultCampaignPath().string() +
+                       " --cases C65,C72,C75 --preset quick --t-end 0.2 --um 150 --jobs 1 "
                        "--threads 1 -o " + (dir_ / "runs").string());
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   for (const char* first : {"[1/3] ", "[2/3] "}) {

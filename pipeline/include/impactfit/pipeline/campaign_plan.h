@@ -23,11 +23,15 @@
 // cent of a campaign (docs/campaign.md).
 #pragma once
 
+#include <optional>
+
 #include <ostream>
 #include <string>
 
 #include "impactfit/pipeline/campaign_run.h"
+#include "impactfit/fit/loading_function.h"
 #include "impactfit/pipeline/plan_figures.h"
+#include "impactfit/pipeline/run_options.h"
 
 namespace impactfit::pipeline {
 
@@ -47,6 +51,15 @@ struct CampaignPlanTotals {
 };
 
 CampaignPlanTotals PlanTotals(const CampaignSetup& setup, const CampaignPlanOptions& options);
+
+// The expected CPU seconds of one case's run with `run`'s options (preset,
+// time-step safety, D, ...): the planner's particle-steps (EstimateCost) x
+// the preset's ns per particle-step x its steps ratio, the figure whose sum
+// is `--plan`'s expected CPU time. nullopt (the reason in *why) when the
+// run cannot be planned (e.g. u0 above the step-travel limit). Throws
+// InputError for options that are invalid whatever the case.
+std::optional<double> ExpectedCpuSeconds(const fit::ImpactCase& c, const RunOptions& run,
+                                         std::string* why = nullptr);
 
 // Prints the table and the totals; writes no file.
 void PrintCampaignPlan(const CampaignSetup& setup, const CampaignPlanOptions& options,
