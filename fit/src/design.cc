@@ -74,8 +74,26 @@ double LawValue(std::size_t l, const ImpactCase& c, const MaterialConstants& m,
   }
 }
 
-// Whether a case informs law l at all.
-bool Observes(std::size_t l, const ImpactCase& c) { return l != 2 || c.alpha0_deg < 90.0; }
+// The contact height grows past h0 (Eq. 17, the b law) only where the
+// deposit ends higher than the flow, h_res* > 1, and its growth rate is
+// measurable only a margin above that: on the 80 paper-resolution records
+// b is missing for every case with h_res* < 1, doubtful for 12 of the 13
+// with h_res* in [1, 1.25), and good for most above.
+constexpr double kMinHresStarForB = 1.25;
+
+// Whether a new case informs law l (its feature can be measured): c_n not
+// at alpha0 = 90 deg (t_bar = 0), b only where h_res* (by the current a1
+// law) exceeds kMinHresStarForB.
+bool Observes(std::size_t l, const ImpactCase& c, const std::array<double, kNumCoefficients>& v) {
+  if (l == 2) return c.alpha0_deg < 90.0;
+  if (l == 3) {
+    const double fr0 = c.Froude();
+    const double sq = HresStarSquared(fr0, c.alpha0_deg, v[Index(Coef::kA1Slope)],
+                                      v[Index(Coef::kA1Intercept)]);
+    return sq > kMinHresStarForB * kMinHresStarForB;
+  }
+  return true;
+}
 
 // Whether a training case's feature entered law l's fit (good quality, as
 // the fits' default excludes doubtful features).
@@ -90,7 +108,7 @@ bool TrainingObserves(std::size_t l, const CaseFeatures& f) {
     case 5: m = &f.c1; break;
     default: m = &f.c2; break;
   }
-  return m->quality == Quality::kGood && Observes(l, f.impact);
+  return m->quality == Quality::kGood && (l != 2 || f.impact.alpha0_deg < 90.0);
 }
 
 bool InsideValidity(const ImpactCase& c, const ValidityDomain& d) {
@@ -205,7 +223,7 @@ class Model {
     std::vector<Vec> rows;
     if (!InsideValidity(c, set_.domain)) return Mat(N, 0);  // the fits would leave it out
     for (std::size_t l = 0; l < kLaws; ++l) {
-      if (!Observes(l, c)) continue;
+      if (!Observes(l, c, set_.values)) continue;
       Vec g = LawRow(l, c);
       if (g.size() == 0) continue;
       rows.push_back(g / noise_[l]);

@@ -121,6 +121,13 @@ struct RoundRow {
   HeldOut held;
 };
 
+// What the final analysis is given: reserve_fraction of the budget, and at
+// least min_reserve_s, or 30 % of a budget too short for that.
+double Reserve(const AdaptiveConfig& cfg) {
+  return std::max(cfg.reserve_fraction * cfg.budget_wall_s,
+                  std::min(cfg.min_reserve_s, 0.3 * cfg.budget_wall_s));
+}
+
 std::string Cell(double x) { return std::isfinite(x) ? Printf("%.6g", x) : ""; }
 
 std::string RoundsCsv(const std::vector<RoundRow>& rows, const Reference& ref) {
@@ -170,7 +177,7 @@ std::string AdaptiveMarkdown(const AdaptiveConfig& cfg, const std::vector<RoundR
   s << Printf("Budget %s of wall time on %u cores (%s held back for the final analysis); "
               "took %s.\n\n",
               FormatDuration(cfg.budget_wall_s).c_str(), cfg.cores,
-              FormatDuration(std::max(cfg.min_reserve_s, cfg.reserve_fraction * cfg.budget_wall_s)).c_str(),
+              FormatDuration(Reserve(cfg)).c_str(),
               FormatDuration(total_wall_s).c_str());
   for (const std::string& n : notes) s << "- " << n << "\n";
   s << "\n| round | cases | CPU of the runs | wall | widest 95 % interval";
@@ -237,7 +244,7 @@ int RunAdaptiveRecalibration(const AdaptiveConfig& cfg, RecalibrationContext ctx
   const fs::path dir = ctx.dir;
   const fs::path campaign_path = dir / "campaign.csv";
   const fs::path runs = dir / "runs";
-  const double reserve = std::max(cfg.min_reserve_s, cfg.reserve_fraction * cfg.budget_wall_s);
+  const double reserve = Reserve(cfg);
   const int batch = cfg.batch > 0 ? cfg.batch : 2 * static_cast<int>(std::max(1u, cfg.cores));
   std::vector<std::string> notes;
 

@@ -297,6 +297,37 @@ TEST(Design, SeedIsSpreadOverWhatTheLawsSeeAndCheap) {
   EXPECT_EQ(CheapSpaceFillingSeed(c, 1000).size(), c.size());
 }
 
+TEST(Design, TheGrowthLawLearnsOnlyFromCasesWhoseDepositRisesAboveTheFlow) {
+  // Only the b law left without a variance: the first pick must be a case
+  // whose h_res* (a1 law) is above 1.25, where b can be measured; a pool of
+  // low-h_res* cases alone gives that law nothing.
+  Seeded sd = MakeSeed(5, 12, 300);
+  ASSERT_FALSE(sd.current.covariance.empty());
+  for (Coef id : {Coef::kBDecay, Coef::kA2Quad, Coef::kA2Lin, Coef::kA2Const})
+    for (std::size_t j = 0; j < kNumCoefficients; ++j) {
+      sd.current.covariance[Index(id) * kNumCoefficients + j] = 0;
+      sd.current.covariance[j * kNumCoefficients + Index(id)] = 0;
+    }
+  const auto h_res_star = [&sd](const ImpactCase& c) {
+    return std::sqrt(c.Froude() * c.Froude() + sd.current[Coef::kA1Slope] * c.alpha0_deg +
+                     sd.current[Coef::kA1Intercept]);
+  };
+  DesignOptions o;
+  o.count = 1;
+  o.per_cpu_second = false;
+  const DesignResult d = ProposeDesign(sd.current, sd.seed_features, sd.pool, o);
+  ASSERT_EQ(d.picks.size(), 1u);
+  EXPECT_GT(h_res_star(sd.pool[d.picks[0].candidate].impact), 1.25);
+  std::vector<DesignCandidate> low;
+  for (const DesignCandidate& c : sd.pool)
+    if (h_res_star(c.impact) < 1.0) low.push_back(c);
+  ASSERT_FALSE(low.empty());
+  o.count = 3;
+  const DesignResult l = ProposeDesign(sd.current, sd.seed_features, low, o);
+  const std::size_t b = Index(Coef::kBDecay);
+  EXPECT_DOUBLE_EQ(l.widths[b].after, l.widths[b].before);
+}
+
 TEST(Design, BadOptionsAreRefused) {
   Seeded sd = MakeSeed(1, 10, 20);
   DesignOptions o;

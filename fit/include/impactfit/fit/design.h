@@ -5,7 +5,9 @@
 // Information model (linearised, Fisher information of the staged law fits):
 // a case x observes, through each of the seven laws l it informs, one
 // feature y_l = m_l(x; theta_l) + e_l (h_res*, k_res*, c_n, b, u_r, c1, c2;
-// c_n only for alpha0 < 90 deg). Its information about the 18 coefficients is
+// c_n only for alpha0 < 90 deg; b only where the deposit rises a quarter
+// above h0, h_res* > 1.25 by the current a1 law: below, the contact height
+// does not grow past h0 and b cannot be measured). Its information about the 18 coefficients is
 //   I(x) = sum_l g_l(x) g_l(x)^T / s_l^2,   g_l = d m_l / d theta (central
 // differences of the laws of laws.h, the functions the law fits' Ceres
 // Jacobians differentiate), with e_l relative (h_res*, k_res*, b, u_r: the

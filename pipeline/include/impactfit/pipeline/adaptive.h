@@ -48,7 +48,8 @@ struct AdaptiveConfig {
   std::uint64_t pool_seed = 1;
   fit::DesignDomain domain;     // ranges of the candidates
   // Held back from the budget for the final analysis (global fit and
-  // leave-one-out): this fraction of the budget, at least `min_reserve_s`.
+  // leave-one-out): this fraction of the budget, at least `min_reserve_s`
+  // (or 30 % of a budget too short for that).
   double reserve_fraction = 0.12;
   double min_reserve_s = 60;
   unsigned cores = 1;
