@@ -11,7 +11,7 @@
 // its grains, so this grid in its place re-orders every packing (measured:
 // packing_bench's T01 at D = 0.2 m, n0 = 0.45, positions hash 1ae3c07ac36dbee3
 // becomes b640527d05e4234b, same 477 FIRE iterations) and with it every
-// downstream run's bits. docs/performance.md, "Packers and cell grids".
+// downstream run's bits. docs/engine.md, "Packers and cell grids".
 #pragma once
 
 #include <algorithm>

@@ -9,7 +9,7 @@
 // Its cells are binned in parallel into 32-bit slots and scanned as runs of
 // z-contiguous cells from a packed float copy; the scene packer's grid
 // (dem/scene/src/cell_grid.h, stretched cells) cannot take its place
-// without re-ordering every packing (docs/performance.md, "Packers and
+// without re-ordering every packing (docs/engine.md, "Packers and
 // cell grids").
 #include <omp.h>
 

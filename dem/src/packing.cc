@@ -5,7 +5,7 @@
 // another algorithm with other results; either in the other's place changes
 // pinned bits (the engine golden hash 0x6edbc3ffb784425b, dem_bench's
 // 0a90e78e0b07339e, or every scene packing), so both stay. The cell grid is
-// the engine's (cell_grid.h); docs/performance.md, "Packers and cell grids".
+// the engine's (cell_grid.h); docs/engine.md, "Packers and cell grids".
 #include "impactfit/dem/packing.h"
 
 #include <algorithm>

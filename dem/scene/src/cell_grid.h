@@ -9,7 +9,7 @@
 // cell, and the binning fixes the order of the returned grains. With the
 // engine's cells, packing_bench's T01 (D 0.2 m, n0 0.45) packs in the same
 // 477 FIRE iterations but its positions hash goes from 1ae3c07ac36dbee3 to
-// b640527d05e4234b: every downstream run would change. docs/performance.md,
+// b640527d05e4234b: every downstream run would change. docs/engine.md,
 // "Packers and cell grids".
 #pragma once
 

@@ -1,7 +1,7 @@
 // The scene's packer (packing.h has the method). The box packer
 // dem::PackBox (dem/src/packing.cc) is a different algorithm kept for the
 // engine's pinned tests and dem_bench; neither can replace the other
-// without changing pinned results (docs/performance.md, "Packers and cell
+// without changing pinned results (docs/engine.md, "Packers and cell
 // grids").
 #include "impactfit/scene/packing.h"
 
