@@ -77,7 +77,7 @@ double LawValue(std::size_t l, const ImpactCase& c, const MaterialConstants& m,
 // The contact height grows past h0 (Eq. 17, the b law) only where the
 // deposit ends higher than the flow, h_res* > 1, and its growth rate is
 // measurable only a margin above that: on the 80 paper-resolution records
-// b is missing for every case with h_res* < 1, doubtful for 12 of the 13
+// b is missing for every case with h_res* < 1, doubtful for 13 of the 14
 // with h_res* in [1, 1.25), and good for most above.
 constexpr double kMinHresStarForB = 1.25;
 
