@@ -1,5 +1,5 @@
 // `impactfit design`: the next DEM cases that most shrink the uncertainty of
-// the coefficients per CPU second (fit/design.h, docs/design.md), written as
+// the coefficients per CPU second (fit/design.h, docs/next-cases.md), written as
 // a campaign file that `impactfit campaign` runs unchanged.
 #include <algorithm>
 #include <cmath>

@@ -128,8 +128,6 @@ int RunAdaptive(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt, int
   a.cores = cores;
   a.global = cfg.estimator == "global";
   a.cross_validate = !cfg.no_cross_validation;
-  const unsigned threads_left = 0;
-  (void)threads_left;
   // The reference: the bundled paper-resolution records, for the paper
   // preset (the same resolution), unless --reference DIR or --no-reference.
   if (!cfg.no_reference) {
@@ -141,6 +139,7 @@ int RunAdaptive(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt, int
   }
   for (auto& m : a.Validate()) v.Add(std::move(m));
   v.ThrowIfAny();
+  const double unwaived_d_over_h0_max = published.domain.d_over_h0_max;
   const std::string waived = WaiveResolutionBound(cfg.run.preset, &published);
   const fs::path dir = cfg.output.empty() ? fs::path("recalibration-adaptive-" + cfg.run.preset)
                                           : fs::path(cfg.output);
@@ -172,7 +171,7 @@ int RunAdaptive(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt, int
                      {"estimator", a.global ? "global fit (from the staged fit)" : "staged law fits"}};
   report.preset = cfg.run.preset;
   report.paper_resolution = waived.empty();
-  report.unwaived_d_over_h0_max = data::ReadCoefficientFile(start_path).set.domain.d_over_h0_max;
+  report.unwaived_d_over_h0_max = unwaived_d_over_h0_max;
   report.campaign_file = (dir / "campaign.csv").string();
   report.published_file = start_path.string();
   report.output_dir = dir.string();
@@ -469,7 +468,7 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
                   "Published/start coefficient file (default data/coefficients/published.json)");
   cmd->add_flag("--adaptive", cfg->adaptive,
                 "Choose the DEM cases round by round: a cheap space-filling seed, then the cases "
-                "of most D-optimal gain per CPU second, until --budget (docs/design.md)");
+                "of most D-optimal gain per CPU second, until --budget (docs/next-cases.md)");
   cmd->add_option("--budget", cfg->budget, "With --adaptive: wall time for the whole job, e.g. 30m")
       ->type_name("DURATION");
   cmd->add_option("--seed-cases", cfg->seed_cases, "With --adaptive: cases of the seed (default 8)")

@@ -34,5 +34,5 @@ impactfit_add_bench(resolution_study SOURCES resolution_study_main.cc
 # dem_bench's speed-up against.
 impactfit_add_bench(scaling_probe SOURCES scaling_probe.cc LIBS OpenMP::OpenMP_CXX)
 
-# The sequential design measured on DEM records (docs/design.md).
+# The sequential design measured on DEM records (docs/next-cases.md).
 impactfit_add_bench(design_study SOURCES design_study.cc LIBS impactfit_pipeline CLI11::CLI11)

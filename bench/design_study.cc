@@ -125,14 +125,6 @@ fit::CoefficientSet SetOf(const Study& s, const fit::FitChainResult& r,
   return set;
 }
 
-std::array<double, fit::kNumCoefficients> Widths(const fit::FitChainResult& r) {
-  std::array<double, fit::kNumCoefficients> w{};
-  for (std::size_t j = 0; j < fit::kNumCoefficients; ++j) {
-    const auto& e = r.coefficients[j];
-    w[j] = e.status == fit::EstimateStatus::kFitted && e.ci95 ? e.ci95->second - e.ci95->first : kNaN;
-  }
-  return w;
-}
 
 // The largest width ratio over the coefficients the full fit identifies
 // (infinite where the subset does not identify one), and which.
@@ -197,7 +189,7 @@ int Run(const std::string& features_csv, const std::string& records_dir, std::si
   std::iota(everything.begin(), everything.end(), 0);
   const double total_cpu = Cpu(s, everything);
   const fit::FitChainResult full = Fit(s, everything);
-  const auto full_w = Widths(full);
+  const auto full_w = fit::IntervalWidths(full);
   const Scores full_loo = LooScores(s, everything);
   std::printf("records: %zu in-domain cases of %s, %.0f CPU s of DEM runs in all\n", s.cases.size(),
               dir.string().c_str(), total_cpu);
@@ -210,7 +202,7 @@ int Run(const std::string& features_csv, const std::string& records_dir, std::si
   for (int round = 0;; ++round) {
     const fit::FitChainResult r = Fit(s, chosen);
     const fit::CoefficientSet set = SetOf(s, r, chosen);
-    const auto [worst, name] = WorstRatio(Widths(r), full_w);
+    const auto [worst, name] = WorstRatio(fit::IntervalWidths(r), full_w);
     PrintRow(round == 0 ? "seed" : Printf("round %d", round).c_str(), chosen.size(), Cpu(s, chosen),
              total_cpu, worst, name, LooScores(s, chosen), HeldOutScores(s, set, chosen));
     std::fflush(stdout);
@@ -247,7 +239,7 @@ int Run(const std::string& features_csv, const std::string& records_dir, std::si
       if (std::find(pick.begin(), pick.end(), i) == pick.end()) pick.push_back(i);
     }
     const fit::FitChainResult r = Fit(s, pick);
-    const auto [worst, name] = WorstRatio(Widths(r), full_w);
+    const auto [worst, name] = WorstRatio(fit::IntervalWidths(r), full_w);
     PrintRow(Printf("random%d", k + 1).c_str(), pick.size(), Cpu(s, pick), total_cpu, worst, name,
              LooScores(s, pick), HeldOutScores(s, SetOf(s, r, pick), pick));
     if (std::isfinite(worst)) {
@@ -258,7 +250,7 @@ int Run(const std::string& features_csv, const std::string& records_dir, std::si
   std::printf("\nchosen: ");
   for (std::size_t i : chosen) std::printf("%s ", s.cases[i].id.c_str());
   std::printf("\nwidth ratio per coefficient (design / all):\n");
-  const auto w = Widths(Fit(s, chosen));
+  const auto w = fit::IntervalWidths(Fit(s, chosen));
   for (std::size_t j = 0; j < w.size(); ++j)
     std::printf("  %-14s %6.2f\n", std::string(fit::CoefficientTable()[j].name).c_str(),
                 std::isfinite(full_w[j]) ? w[j] / full_w[j] : kNaN);

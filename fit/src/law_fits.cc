@@ -961,4 +961,14 @@ FitChainResult FitLaws(const std::vector<CaseFeatures>& cases, const Coefficient
   return out;
 }
 
+std::array<double, kNumCoefficients> IntervalWidths(const FitChainResult& result) {
+  std::array<double, kNumCoefficients> w;
+  w.fill(std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t j = 0; j < kNumCoefficients && j < result.coefficients.size(); ++j) {
+    const CoefficientEstimate& e = result.coefficients[j];
+    if (e.status == EstimateStatus::kFitted && e.ci95) w[j] = e.ci95->second - e.ci95->first;
+  }
+  return w;
+}
+
 }  // namespace impactfit::fit

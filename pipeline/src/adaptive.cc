@@ -59,14 +59,6 @@ data::CampaignCase Row(const std::string& id, const std::string& group, const fi
   return r;
 }
 
-std::array<double, N> Widths(const fit::FitChainResult& r) {
-  std::array<double, N> w{};
-  for (std::size_t j = 0; j < N; ++j) {
-    const auto& e = r.coefficients[j];
-    w[j] = e.status == fit::EstimateStatus::kFitted && e.ci95 ? e.ci95->second - e.ci95->first : kNaN;
-  }
-  return w;
-}
 
 struct HeldOut {
   double nrmse = kNaN, f_max = kNaN, impulse = kNaN, f_res = kNaN;
@@ -194,9 +186,6 @@ std::string AdaptiveMarkdown(const AdaptiveConfig& cfg, const std::vector<RoundR
       s << Printf(" | %.3f | %.1f %% | %.1f %% | %.1f %%", r.held.nrmse, 100 * r.held.f_max,
                   100 * r.held.impulse, 100 * r.held.f_res);
     } else {
-      double worst = 0;
-      for (double w : r.widths)
-        if (std::isfinite(w)) worst = std::max(worst, w);
       int identified = 0;
       for (double w : r.widths) identified += std::isfinite(w);
       s << identified << " of 18 coefficients identified";
@@ -303,7 +292,7 @@ int RunAdaptiveRecalibration(const AdaptiveConfig& cfg, RecalibrationContext ctx
     std::ostringstream quiet;
     const std::vector<fit::CaseFeatures> cases = ExtractFeatures(rc, &files, &rr, quiet);
     const FitOutcome fo = FitRecalibration(rc, cases, files, &rr, quiet);
-    ref.widths = Widths(rr.fit);
+    ref.widths = fit::IntervalWidths(rr.fit);
     for (std::size_t i = 0; i < cases.size(); ++i) {
       if (fit::CheckValidity(cases[i].impact, ctx.published.domain).AnyFail()) continue;
       ref.cases.push_back(cases[i]);
@@ -349,7 +338,7 @@ int RunAdaptiveRecalibration(const AdaptiveConfig& cfg, RecalibrationContext ctx
     row.round = round;
     row.cases = static_cast<int>(cases.size());
     row.cpu_s = rr.runs_recorded_wall_s;
-    row.widths = Widths(rr.fit);
+    row.widths = fit::IntervalWidths(rr.fit);
     fit::CoefficientSet set = fo.refit;
     if (ref.present) row.held = ScoreHeldOut(ref, set);
     last_analysis_s = Seconds(t_analysis);

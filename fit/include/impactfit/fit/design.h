@@ -1,6 +1,6 @@
 // Sequential experimental design for the law fits: which DEM cases, added to
 // those already run, shrink the coefficients' uncertainty the most per CPU
-// second (docs/design.md).
+// second (docs/next-cases.md).
 //
 // Information model (linearised, Fisher information of the staged law fits):
 // a case x observes, through each of the seven laws l it informs, one

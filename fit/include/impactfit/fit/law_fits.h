@@ -68,6 +68,7 @@
 // not converge is a result too (status kNotConverged, with Ceres' message).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -195,6 +196,10 @@ FitChainResult FitLaws(const std::vector<CaseFeatures>& cases, const Coefficient
 // validity domain is not used).
 LawFitResult FitLaw(const std::string& law, const std::vector<CaseFeatures>& cases,
                     const CoefficientSet& start, const LawFitOptions& options = {});
+
+// The width of each coefficient's 95 % Student t interval, in Coef order;
+// NaN where the coefficient was not fitted.
+std::array<double, kNumCoefficients> IntervalWidths(const FitChainResult& result);
 
 // The table the CLI prints: name / law / published / fitted / std. error /
 // 95 % CI / bootstrap 95 % CI / cases, one row per coefficient, then one line

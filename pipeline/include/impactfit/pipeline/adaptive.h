@@ -1,5 +1,5 @@
 // `impactfit recalibrate --adaptive --budget DURATION`: a recalibration that
-// chooses its own DEM cases (docs/design.md). In one output folder DIR:
+// chooses its own DEM cases (docs/next-cases.md). In one output folder DIR:
 //
 //   1. seed:   a space-filling pool of candidate cases in the envelope
 //              (fit::SpaceFillingCases), each costed by the campaign
