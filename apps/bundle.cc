@@ -15,14 +15,17 @@
 
 #include "commands.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/dataset.h"
+#include "report.h"
 
 namespace impactfit::apps {
 namespace {
 namespace fs = std::filesystem;
 
 struct BundleConfig {
+  bool quiet = false;  // --quiet (report.h)
   std::string runs, output;
 };
 
@@ -45,7 +48,7 @@ int RunBundle(const BundleConfig& cfg) {
   for (const fs::path& f : files) {
     std::string why;
     if (!data::IsCompleteDataset(f, &why)) {
-      std::printf("skipped %s: %s\n", f.filename().string().c_str(), why.c_str());
+      std::cerr << "warning: skipped " << f.filename().string() << ": " << why << "\n";
       ++skipped;
       continue;
     }
@@ -71,7 +74,8 @@ int RunBundle(const BundleConfig& cfg) {
     data::WriteDataset(out / f.filename(), ds);
     ++written;
   }
-  std::printf("bundled %d dataset(s) into %s (%d skipped)\n", written, out.string().c_str(), skipped);
+  TextOut(cfg.quiet) << Printf("bundled %d dataset(s) into %s (%d skipped)\n", written,
+                               out.string().c_str(), skipped);
   return skipped > 0 ? 1 : 0;
 }
 
@@ -85,6 +89,7 @@ void AddBundleCommand(CLI::App& app, Runner* runner) {
       "configuration; no packing) for keeping its records");
   cmd->add_option("runs", cfg->runs, "Campaign output folder (its .h5 datasets)")->required();
   cmd->add_option("-o,--output", cfg->output, "Folder to write the compact datasets into")->required();
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunBundle(*cfg); }; });
 }
 

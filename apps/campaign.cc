@@ -1,12 +1,14 @@
 // `impactfit campaign FILE.csv [--preset P] [--cases ID,...] -o DIR [--jobs N]
 // [--resume] [--um M/S] [--mpi] [--plan]`: the options; the runners are the
 // pipeline's (pipeline/campaign.h, where the command's behaviour is described).
+#include "impactfit/pipeline/campaign.h"
+
 #include <memory>
 
 #include "commands.h"
 #include "impactfit/core/format.h"
-#include "impactfit/pipeline/campaign.h"
 #include "impactfit/pipeline/plan_figures.h"
+#include "report.h"
 #include "sim_options.h"
 
 namespace impactfit::apps {
@@ -48,8 +50,11 @@ void AddCampaignCommand(CLI::App& app, Runner* runner) {
   cmd->get_option("--um")->description(
       "Compression-wave velocity u_m [m/s] recorded in every case; skips the confined tests "
       "(default: one confined test per porosity)");
-  cmd->callback([cfg, runner] {
+  auto quiet = std::make_shared<bool>(false);
+  AddQuietFlag(cmd, quiet.get());
+  cmd->callback([cfg, runner, quiet] {
     if (cfg->force_resume) cfg->resume = true;
+    cfg->log = &TextOut(*quiet);
     *runner = [cfg] { return RunCampaign(*cfg); };
   });
 }

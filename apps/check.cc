@@ -15,6 +15,7 @@ namespace {
 constexpr int kExitOutside = 3;
 
 struct CheckConfig {
+  bool quiet = false;  // --quiet (report.h)
   CaseOptions inputs;
   std::string shape;  // --contact-height; empty: the coefficient file's
   bool json = false;
@@ -39,9 +40,11 @@ int RunCheck(const CheckConfig& cfg) {
     AddSchema(&j, "check");
     std::cout << j.dump(2) << '\n';
   } else {
-    std::cout << rc.label << ": h0 = " << rc.impact.h0_m << " m, alpha0 = " << rc.impact.alpha0_deg
-              << " deg, u0 = " << rc.impact.u0_m_per_s << " m/s, n0 = " << rc.impact.n0 << '\n';
-    PrintValidity(std::cout, r);
+    TextOut(cfg.quiet) << rc.label << ": h0 = " << rc.impact.h0_m
+                       << " m, alpha0 = " << rc.impact.alpha0_deg
+                       << " deg, u0 = " << rc.impact.u0_m_per_s << " m/s, n0 = " << rc.impact.n0
+                       << '\n';
+    PrintValidity(TextOut(cfg.quiet), r);
   }
   return r.AnyFail() ? kExitOutside : 0;
 }
@@ -59,6 +62,7 @@ void AddCheckCommand(CLI::App& app, Runner* runner) {
                          "alpha0 < 90 deg",
                          /*with_hyperbolic=*/true);
   cmd->add_flag("--json", cfg->json, "Print the conditions as JSON");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunCheck(*cfg); }; });
 }
 

@@ -1,6 +1,8 @@
 // `impactfit design`: the next DEM cases that most shrink the uncertainty of
 // the coefficients per CPU second (fit/design.h, docs/next-cases.md), written as
 // a campaign file that `impactfit campaign` runs unchanged.
+#include "impactfit/fit/design.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -16,9 +18,9 @@
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/case_table.h"
 #include "impactfit/data/features_csv.h"
-#include "impactfit/fit/design.h"
 #include "impactfit/impact/presets.h"
 #include "impactfit/pipeline/campaign_plan.h"
+#include "report.h"
 
 namespace impactfit::apps {
 namespace {
@@ -26,10 +28,11 @@ namespace {
 namespace fs = std::filesystem;
 
 struct DesignConfig {
+  bool quiet = false;  // --quiet (report.h)
   std::string from, coeffs, features, candidates, targets, output;
   std::string h0, alpha0, u0, n0, L;  // LO:HI
   std::string count = "8", budget, pool = "1024", seed = "1", criterion = "d-optimal",
-              preset = "paper", time_step_safety, id_prefix = "D", unknown_prior = "1";
+              preset = "quick", time_step_safety, id_prefix = "D", unknown_prior = "1";
   bool no_cost = false;
 };
 
@@ -248,9 +251,9 @@ int RunDesign(const DesignConfig& cfg) {
                   w.after, w.after / w.before, w.from_prior ? "  (no variance: vague prior)" : "");
   out << "\nNoise model:\n";
   for (const std::string& n : d.notes) out << "  " << n << "\n";
-  out << "\nWrote " << cfg.output << " (run it with: impactfit campaign " << cfg.output
-      << " --preset " << cfg.preset << " -o RUNS)\n";
-  std::cout << out.str();
+  TextOut(cfg.quiet) << out.str();
+  TextOut(cfg.quiet) << "\nWrote " << cfg.output << " (run it with: impactfit campaign "
+                     << cfg.output << " --preset " << cfg.preset << " -o RUNS)\n";
   return 0;
 }
 
@@ -293,7 +296,8 @@ void AddDesignCommand(CLI::App& app, Runner* runner) {
       ->type_name("NAME");
   cmd->add_option("--targets", cfg->targets, "Case table of the cases whose bands should shrink")
       ->type_name("FILE");
-  cmd->add_option("--preset", cfg->preset, "Preset the cases will run at, for their cost (default paper)")
+  cmd->add_option("--preset", cfg->preset, "Preset the cases will run at, for their cost (default quick, as for every "
+                  "command; paper for the paper's resolution)")
       ->type_name("NAME");
   cmd->add_option("--time-step-safety", cfg->time_step_safety,
                   "Time-step safety factor the cases will run at, for their cost (default: the preset's)")
@@ -305,6 +309,7 @@ void AddDesignCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--id-prefix", cfg->id_prefix, "Prefix of the proposed case ids (default D)")
       ->type_name("TEXT");
   cmd->add_option("-o,--output", cfg->output, "Campaign file to write")->required()->type_name("FILE");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunDesign(*cfg); }; });
 }
 

@@ -16,11 +16,13 @@
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/particle_export.h"
 #include "impactfit/data/text_table.h"
+#include "report.h"
 
 namespace impactfit::apps {
 namespace {
 
 struct ExportConfig {
+  bool quiet = false;  // --quiet (report.h)
   std::string input, output, format = "csv", state = "initial";
   bool output_given = false;
 };
@@ -47,7 +49,7 @@ int RunExport(const ExportConfig& cfg) {
   const data::Dataset ds = data::ReadDataset(cfg.input);
   if (cfg.format == "csv") {
     data::WriteTimeSeriesCsv(out, ds.series);
-    std::cout << out.string() << ": " << ds.series.t_s.size() << " samples\n";
+    TextOut(cfg.quiet) << out.string() << ": " << ds.series.t_s.size() << " samples\n";
     return 0;
   }
   const bool want_final = cfg.state == "final";
@@ -84,7 +86,7 @@ int RunExport(const ExportConfig& cfg) {
     if (const auto h = ConfigNumber(ds, "obstacle_height_m")) box.hi_m[2] = std::max(box.hi_m[2], *h);
     data::WriteLammpsData(out, rows, box, ds.inputs.rho_s_kg_per_m3, title);
   }
-  std::cout << out.string() << ": " << rows.radii_m.size() << " particles\n";
+  TextOut(cfg.quiet) << out.string() << ": " << rows.radii_m.size() << " particles\n";
   return 0;
 }
 
@@ -101,6 +103,7 @@ void AddExportCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--state", cfg->state,
                   "lammps-data, vtk: initial (the packing at t = 0, default) or final (the "
                   "grains at the end of the run)");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner, output] {
     cfg->output_given = output->count() > 0;
     *runner = [cfg] { return RunExport(*cfg); };

@@ -7,18 +7,21 @@
 
 #include "case_options.h"
 #include "commands.h"
-#include "impactfit/pipeline/feature_sources.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/features_csv.h"
 #include "impactfit/data/paths.h"
+#include "impactfit/pipeline/feature_sources.h"
+#include "report.h"
 
 namespace impactfit::apps {
 using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 
 struct ExtractConfig {
+  bool quiet = false;  // --quiet (report.h)
   std::vector<std::string> inputs;
   std::string output, um, coeffs;
   std::string shape;  // --contact-height; empty: the coefficient file's
@@ -71,26 +74,29 @@ int RunExtract(const ExtractConfig& cfg) {
     if (f.extension() == ".csv")
       throw InputError(f.string() + ": extract reads datasets (.h5), not feature tables");
   std::vector<fit::CaseFeatures> features;
-  std::printf("%-12s %-7s %7s %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", "id", "source", "Fr0",
-              "f_p", "t_p", "T", "f_res", "h_res", "k_res*", "t_bar", "b", "c1", "c2");
-  std::printf("%-12s %-7s %7s %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", "", "", "-", "kN/m", "s",
-              "s", "kN/m", "m", "-", "s", "-", "-", "-");
+  TextOut(cfg.quiet) << Printf("%-12s %-7s %7s %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", "id",
+                               "source", "Fr0", "f_p", "t_p", "T", "f_res", "h_res", "k_res*",
+                               "t_bar", "b", "c1", "c2");
+  TextOut(cfg.quiet) << Printf("%-12s %-7s %7s %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", "", "",
+                               "-", "kN/m", "s", "s", "kN/m", "m", "-", "s", "-", "-", "-");
   for (const auto& f : files) {
     if (f.extension() == ".csv")
       throw InputError(f.string() + ": extract reads datasets (.h5), not feature tables");
     features.push_back(ExtractDatasetFeatures(f, settings));
     const auto& c = features.back();
-    std::printf("%-12s %-7s %7.3f %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", c.id.c_str(),
-                c.source.c_str(), c.impact.Froude(), Show(c.f_p_kN_per_m).c_str(),
-                Show(c.t_p_s).c_str(), Show(c.period_s).c_str(), Show(c.f_res_kN_per_m).c_str(),
-                Show(c.h_res_m).c_str(), Show(c.k_res_star).c_str(), Show(c.t_bar_s).c_str(),
-                Show(c.b).c_str(), Show(c.c1).c_str(), Show(c.c2).c_str());
-    if (cfg.notes) PrintNotes(c);
+    TextOut(cfg.quiet) << Printf(
+        "%-12s %-7s %7.3f %9s %7s %7s %9s %7s %7s %7s %7s %7s %7s\n", c.id.c_str(),
+        c.source.c_str(), c.impact.Froude(), Show(c.f_p_kN_per_m).c_str(), Show(c.t_p_s).c_str(),
+        Show(c.period_s).c_str(), Show(c.f_res_kN_per_m).c_str(), Show(c.h_res_m).c_str(),
+        Show(c.k_res_star).c_str(), Show(c.t_bar_s).c_str(), Show(c.b).c_str(), Show(c.c1).c_str(),
+        Show(c.c2).c_str());
+    if (cfg.notes && !cfg.quiet) PrintNotes(c);
   }
-  std::printf("(- missing, ? doubtful%s)\n",
-              cfg.notes ? "" : "; --notes says why for each feature that is not good");
+  TextOut(cfg.quiet) << Printf(
+      "(- missing, ? doubtful%s)\n",
+      cfg.notes ? "" : "; --notes says why for each feature that is not good");
   data::WriteFeaturesCsv(cfg.output, features);
-  std::printf("wrote %zu cases to %s\n", features.size(), cfg.output.c_str());
+  TextOut(cfg.quiet) << Printf("wrote %zu cases to %s\n", features.size(), cfg.output.c_str());
   return 0;
 }
 
@@ -114,6 +120,7 @@ void AddExtractCommand(CLI::App& app, Runner* runner) {
                          "file)",
                          /*with_hyperbolic=*/false);
   cmd->add_flag("--notes", cfg->notes, "Print why each feature that is not good is doubtful or missing");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunExtract(*cfg); }; });
 }
 

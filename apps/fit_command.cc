@@ -7,29 +7,32 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "case_options.h"
 #include "commands.h"
-#include "impactfit/pipeline/feature_sources.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/dataset.h"
+#include "impactfit/data/fit_result_file.h"
+#include "impactfit/data/paths.h"
 #include "impactfit/fit/cross_validation.h"
 #include "impactfit/fit/decay_law_fit.h"
 #include "impactfit/fit/global_fit.h"
-#include "impactfit/data/fit_result_file.h"
-#include "impactfit/data/paths.h"
 #include "impactfit/fit/law_fits.h"
+#include "impactfit/pipeline/feature_sources.h"
+#include "report.h"
 
 namespace impactfit::apps {
 using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 
 struct FitConfig {
+  bool quiet = false;  // --quiet (report.h)
   std::vector<std::string> inputs;
   std::vector<std::string> laws;
   std::vector<std::string> weights;  // source=weight
@@ -145,7 +148,8 @@ int RunFit(const FitConfig& cfg) {
           throw InputError(f.string() + ": --decay-laws curves needs datasets (.h5) with their "
                            "records, not feature tables");
     opt.decay_laws_from_curves = false;
-    std::printf("c1 and c2 laws fitted to the per-case features (feature tables carry no curves)\n");
+    TextOut(cfg.quiet) << Printf(
+        "c1 and c2 laws fitted to the per-case features (feature tables carry no curves)\n");
   }
   const fit::CoefficientSet start = [&] {
     fit::CoefficientSet s = data::ReadCoefficientFile(start_path).set;
@@ -167,23 +171,29 @@ int RunFit(const FitConfig& cfg) {
   const fit::FitChainResult result =
       curves ? fit::FitLawsToRecords(cases, curves->records, start, opt) : fit::FitLaws(cases, start, opt);
 
-  std::printf("fit of %d cases from %zu file(s); start and published values: %s\n",
-              result.cases_in, files.size(), start_path.string().c_str());
+  TextOut(cfg.quiet) << Printf("fit of %d cases from %zu file(s); start and published values: %s\n",
+                               result.cases_in, files.size(), start_path.string().c_str());
   if (!result.outside_domain.empty())
-    std::printf("left out: %zu cases outside the validity domain (listed below; "
-                "--include-outside keeps them)\n",
-                result.outside_domain.size());
-  std::cout << fit::FormatFitTable(result);
+    TextOut(cfg.quiet) << Printf(
+        "left out: %zu cases outside the validity domain (listed below; "
+        "--include-outside keeps them)\n",
+        result.outside_domain.size());
+  TextOut(cfg.quiet) << fit::FormatFitTable(result);
   std::ostringstream source;
   source << "impactfit fit (" << result.cases_in << " cases";
   for (const auto& f : files) source << ", " << f.filename().string();
   source << ")";
   if (cfg.cross_validate || cfg.global) {
     if (cfg.cross_validate)
-      std::cout << '\n' << fit::FormatCrossValidation(fit::LeaveOneOut(cases, curves->records, start, opt));
+      TextOut(cfg.quiet) << '\n'
+                         << fit::FormatCrossValidation(
+                                fit::LeaveOneOut(cases, curves->records, start, opt));
     if (cfg.global) {
       const fit::CoefficientSet staged = fit::FittedCoefficientSet(result, start, cases, "staged");
-      std::cout << '\n' << fit::FormatGlobalFit(fit::FitGlobal(curves->curves, staged, fit::GlobalOptionsFor(result)), staged);
+      TextOut(cfg.quiet) << '\n'
+                         << fit::FormatGlobalFit(fit::FitGlobal(curves->curves, staged,
+                                                                fit::GlobalOptionsFor(result)),
+                                                 staged);
     }
   }
   // Written last: a later failure (bad input found by --cross-validate or
@@ -192,7 +202,7 @@ int RunFit(const FitConfig& cfg) {
     const fit::CoefficientSet fitted =
         fit::FittedCoefficientSet(result, start, cases, source.str().substr(0, 2000));
     data::WriteFitResultFile(cfg.output, result, fitted);
-    std::printf("wrote %s\n", cfg.output.c_str());
+    TextOut(cfg.quiet) << Printf("wrote %s\n", cfg.output.c_str());
   }
   // Exit 1 when a fit failed to converge or when the data identified no
   // coefficient at all; a law the data cannot inform is a result (exit 0).
@@ -246,6 +256,7 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
                          "2; cases at alpha0 = 90 have no b). Default: the --coeffs file's "
                          "(exponential for the published file)",
                          /*with_hyperbolic=*/false);
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner, output, bootstrap_seed] {
     cfg->output_given = output->count() > 0;
     cfg->bootstrap_seed_given = bootstrap_seed->count() > 0;

@@ -1,5 +1,7 @@
 // `impactfit ingest`: a measured flume or field record (CSV + metadata) into
 // an ImpactFit dataset (HDF5), with optional pre-processing.
+#include "impactfit/data/ingest.h"
+
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -9,13 +11,14 @@
 #include "impactfit/core/error.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/dataset.h"
-#include "impactfit/data/ingest.h"
 #include "impactfit/data/measurement_meta.h"
+#include "report.h"
 
 namespace impactfit::apps {
 namespace {
 
 struct IngestConfig {
+  bool quiet = false;  // --quiet (report.h)
   std::string csv, meta, output, id, source;
   std::string h0, u0, alpha0, n0, L, D, width, rho_s, bulk_density, slope, sampling_rate;
   std::string material, citation;
@@ -94,13 +97,15 @@ int RunIngest(const IngestConfig& cfg) {
   v.ThrowIfAny();
 
   const data::Dataset ds = data::IngestMeasurement(cfg.csv, csv, meta, pre, cfg.output);
-  std::cout << "ingested " << cfg.csv << " -> " << cfg.output << " (" << data::ToString(ds.source)
-            << ", id " << ds.id << "): " << ds.series.t_s.size() << " samples, t = "
-            << ds.series.t_s.front() << " .. " << ds.series.t_s.back() << " s; channels:";
-  for (const auto& c : ds.series.channels) std::cout << ' ' << c.name << " [" << c.unit << ']';
-  std::cout << "\n  steps:";
-  for (const auto& p : ds.provenance) std::cout << ' ' << p.step;
-  std::cout << '\n';
+  std::ostream& out = TextOut(cfg.quiet);
+  out << "ingested " << cfg.csv << " -> " << cfg.output << " (" << data::ToString(ds.source)
+      << ", id " << ds.id << "): " << ds.series.t_s.size()
+      << " samples, t = " << ds.series.t_s.front() << " .. " << ds.series.t_s.back()
+      << " s; channels:";
+  for (const auto& c : ds.series.channels) out << ' ' << c.name << " [" << c.unit << ']';
+  out << "\n  steps:";
+  for (const auto& p : ds.provenance) out << ' ' << p.step;
+  out << '\n';
   return 0;
 }
 
@@ -148,6 +153,7 @@ void AddIngestCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--lowpass-hz", cfg->lowpass_hz, "Zero-phase Butterworth low-pass cut-off [Hz]");
   cmd->add_option("--lowpass-order", cfg->lowpass_order, "Butterworth order (default 4)");
   cmd->add_option("--resample-dt", cfg->resample_dt, "Resample to a uniform step [s]");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunIngest(*cfg); }; });
 }
 

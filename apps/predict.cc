@@ -26,6 +26,7 @@ namespace impactfit::apps {
 namespace {
 
 struct PredictConfig {
+  bool quiet = false;  // --quiet (report.h)
   CaseOptions inputs;
   std::string t_end, dt = "1e-3", output, band, format = "csv", batch;
   // --contact-height as given; empty: the coefficient file's contact_height_shape.
@@ -139,7 +140,7 @@ int RunBatch(const PredictConfig& cfg) {
                " not shown");
   listed.ThrowIfAny();
   data::WritePredictionTable(cfg.output, rows, predictions, settings.band_level.has_value());
-  if (!to_stdout) {
+  if (!to_stdout && !cfg.quiet) {
     std::size_t undefined = 0, outside = 0;
     for (const auto& p : predictions) {
       undefined += p.defined() ? 0u : 1u;
@@ -251,6 +252,7 @@ int RunPredict(const PredictConfig& cfg) {
     std::cout << j.dump(2) << '\n';
     return 0;
   }
+  if (cfg.quiet) return 0;
   std::printf("impact loading function, %s: h0 = %g m, alpha0 = %g deg, u0 = %g m/s, n0 = %g\n",
               rc.label.c_str(), rc.impact.h0_m, rc.impact.alpha0_deg, rc.impact.u0_m_per_s,
               rc.impact.n0);
@@ -326,6 +328,7 @@ void AddPredictCommand(CLI::App& app, Runner* runner) {
       "undefined for the case. A bad row: exit 2 naming the row, nothing written. Takes --coeffs, "
       "--um, --rho-s, --dt, --t-end, --band, --contact-height");
   CLI::Option* format = cmd->get_option("--format");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner, output, batch, format] {
     cfg->output_given = output->count() > 0;
     cfg->batch_given = batch->count() > 0;

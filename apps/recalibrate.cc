@@ -23,7 +23,9 @@
 
 #include "case_options.h"
 #include "commands.h"
+#include "impactfit/core/duration.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/coefficient_file.h"
@@ -31,12 +33,12 @@
 #include "impactfit/data/folder_lock.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/law_fits.h"
-#include "impactfit/core/duration.h"
 #include "impactfit/pipeline/adaptive.h"
 #include "impactfit/pipeline/campaign.h"
 #include "impactfit/pipeline/campaign_run.h"
 #include "impactfit/pipeline/recalibration.h"
 #include "impactfit/pipeline/recalibration_report.h"
+#include "report.h"
 #include "sim_options.h"
 
 namespace impactfit::apps {
@@ -45,6 +47,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RecalibrateConfig {
+  bool quiet = false;  // --quiet (report.h)
   std::string campaign, cases, output, jobs, bootstrap = "200", seed = "1", coeffs, loss = "none",
               decay_laws = "curves", estimator = "global";
   std::string shape;  // --contact-height; empty: the --coeffs file's
@@ -67,8 +70,24 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-void Stage(int k, const char* what) {
-  std::cout << "\n== " << k << "/4 " << what << " ==\n" << std::flush;
+void Stage(std::ostream& log, int k, const char* what) {
+  log << "\n== " << k << "/4 " << what << " ==\n" << std::flush;
+}
+
+// The last lines, also with --quiet: the coefficients' count by status and
+// the verdict of the report (what the refit may be used for).
+void PrintOutcome(const RecalibrationReport& report, bool quiet) {
+  int fitted = 0, not_identifiable = 0, not_converged = 0;
+  for (const auto& c : report.fit.coefficients) {
+    if (c.status == fit::EstimateStatus::kFitted) ++fitted;
+    if (c.status == fit::EstimateStatus::kNotIdentifiable) ++not_identifiable;
+    if (c.status == fit::EstimateStatus::kNotConverged) ++not_converged;
+  }
+  TextOut(quiet) << Printf(
+      "coefficients: %d fitted, %d not identifiable, %d not converged (report.md says why)\n",
+      fitted, not_identifiable, not_converged);
+  TextOut(quiet) << Printf("verdict: %s\n", PlainVerdict(JudgeRecalibration(report)).c_str());
+  std::fflush(stdout);
 }
 
 // A required whole-number option: `min` when it is not one (the
@@ -147,6 +166,7 @@ int RunAdaptive(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt, int
   a.campaign.jobs = auto_jobs ? "auto" : std::to_string(jobs);
   a.campaign.resume = cfg.resume || cfg.force_resume;
   a.campaign.force_resume = cfg.force_resume;
+  a.campaign.log = &TextOut(cfg.quiet);
   data::CheckOutputFolder("-o", dir);
   if (data::SameFile(dir / "coefficients.json", start_path))
     throw InputError("-o = '" + dir.string() + "': its coefficients.json is the input " +
@@ -178,7 +198,13 @@ int RunAdaptive(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt, int
   report.created_utc = data::NowUtcIso8601();
   if (!waived.empty()) report.settings.emplace_back("validity domain", waived);
   try {
-    return RunAdaptiveRecalibration(a, ctx, &report, std::cout);
+    const int status = RunAdaptiveRecalibration(a, ctx, &report, TextOut(cfg.quiet));
+    TextOut(cfg.quiet) << Printf(
+        "adaptive recalibration: %d cases in %s; rounds in %s, report in %s\n", report.fit.cases_in,
+        FormatDuration(report.total_wall_s).c_str(), (dir / "adaptive.md").string().c_str(),
+        (dir / "report.md").string().c_str());
+    if (status == 0) PrintOutcome(report, cfg.quiet);
+    return status;
   } catch (const InputError& e) {
     if (!fs::exists(dir / "campaign.csv")) throw;
     throw std::runtime_error(e.what());
@@ -277,6 +303,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   camp.jobs = auto_jobs ? "auto" : std::to_string(jobs);
   camp.resume = cfg.resume || cfg.force_resume;
   camp.force_resume = cfg.force_resume;
+  camp.log = &TextOut(cfg.quiet);
   if (!from_records) PrepareCampaign(camp);
   else {
     Violations sel;
@@ -326,7 +353,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
   int campaign_status = 0;
   if (from_records) {
     // 1. The records, and the DEM proving itself on a few of them.
-    Stage(1, "records and their verification");
+    Stage(TextOut(cfg.quiet), 1, "records and their verification");
     report.records_dir = records_dir.string();
     std::vector<std::string> ids;
     for (std::size_t b = 0, e; b < cfg.cases.size(); b = e + 1) {
@@ -334,16 +361,17 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
       if (e == std::string::npos) e = cfg.cases.size();
       ids.push_back(cfg.cases.substr(b, e - b));
     }
-    std::printf("records: %zu dataset(s) in %s (preset %s); re-simulating the %d cheapest\n",
-                ids.size(), records_dir.string().c_str(), cfg.run.preset.c_str(), verify_count);
+    TextOut(cfg.quiet) << Printf(
+        "records: %zu dataset(s) in %s (preset %s); re-simulating the %d cheapest\n", ids.size(),
+        records_dir.string().c_str(), cfg.run.preset.c_str(), verify_count);
     std::vector<std::string> failures;
-    report.verification = VerifyRecords(ids, records_dir, campaign_path, dir / "verify",
-                                        verify_count, &failures, &report.verification_exact,
-                                        std::cout);
+    report.verification =
+        VerifyRecords(ids, records_dir, campaign_path, dir / "verify", verify_count, &failures,
+                      &report.verification_exact, TextOut(cfg.quiet));
     for (const auto& f : failures) report.failed_runs.push_back(f);
   } else {
     // 1. Campaign (validates every case before running any).
-    Stage(1, "campaign");
+    Stage(TextOut(cfg.quiet), 1, "campaign");
     campaign_status = RunCampaign(camp);
   }
   report.campaign_wall_s = Seconds(t0);
@@ -371,25 +399,27 @@ int Analyse(const RecalibrateConfig& cfg, const RecalibrationContext& ctx, int c
   std::vector<fs::path> files = CompleteRuns(ctx.campaign_path, cfg.cases, ctx.runs, &report);
 
   // 2. Features.
-  Stage(2, "feature extraction");
-  const std::vector<fit::CaseFeatures> cases = ExtractFeatures(ctx, &files, &report, std::cout);
+  std::ostream& log = TextOut(cfg.quiet);
+  Stage(log, 2, "feature extraction");
+  const std::vector<fit::CaseFeatures> cases = ExtractFeatures(ctx, &files, &report, log);
 
   // 3. Law fits.
-  Stage(3, "law fits");
-  FitOutcome fit = FitRecalibration(ctx, cases, files, &report, std::cout);
+  Stage(log, 3, "law fits");
+  FitOutcome fit = FitRecalibration(ctx, cases, files, &report, log);
 
   // 4. Validation: leave-one-case-out over the cases the fit used.
-  Stage(4, "cross-validation");
+  Stage(log, 4, "cross-validation");
   ValidateRecalibration(ctx, cases, cfg.estimator == "global", !cfg.no_cross_validation, &fit,
-                        &report, std::cout);
+                        &report, log);
   AddRecordedRunCosts(files, &report);
   WriteVerdict(ctx, report, &fit.refit);
   report.total_wall_s = Seconds(t_start);
   const fs::path report_path = WriteRecalibrationReport(ctx, &report);
-  std::printf("\nrecalibration: %zu cases in %.0f s (campaign %.0f s, extraction %.1f s, fit %.1f s, "
-              "validation %.1f s)\nreport: %s\n",
-              cases.size(), report.total_wall_s, report.campaign_wall_s, report.extraction_wall_s,
-              report.fit_wall_s, report.validation_wall_s, report_path.string().c_str());
+  TextOut(cfg.quiet) << Printf(
+      "\nrecalibration: %zu cases in %.0f s (campaign %.0f s, extraction %.1f s, fit %.1f s, "
+      "validation %.1f s)\nreport: %s\n",
+      cases.size(), report.total_wall_s, report.campaign_wall_s, report.extraction_wall_s,
+      report.fit_wall_s, report.validation_wall_s, report_path.string().c_str());
 
   if (campaign_status != 0 || !report.failed_runs.empty()) {
     std::cerr << "error: " << report.failed_runs.size()
@@ -398,14 +428,7 @@ int Analyse(const RecalibrateConfig& cfg, const RecalibrationContext& ctx, int c
   }
   // The run worked: what the data could and could not identify is a result,
   // stated in the report, not a failure of the command.
-  int fitted = 0, not_identifiable = 0, not_converged = 0;
-  for (const auto& c : report.fit.coefficients) {
-    if (c.status == fit::EstimateStatus::kFitted) ++fitted;
-    if (c.status == fit::EstimateStatus::kNotIdentifiable) ++not_identifiable;
-    if (c.status == fit::EstimateStatus::kNotConverged) ++not_converged;
-  }
-  std::printf("coefficients: %d fitted, %d not identifiable, %d not converged (report.md says why)\n",
-              fitted, not_identifiable, not_converged);
+  PrintOutcome(report, cfg.quiet);
   return 0;
 }
 
@@ -495,6 +518,7 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--no-reference", cfg->no_reference, "With --adaptive: no reference records");
   AddRunOptions(cmd, &cfg->run);
   CLI::Option* preset = cmd->get_option("--preset");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner, preset] {
     cfg->preset_given = preset->count() > 0;
     *runner = [cfg] { return RunRecalibrate(*cfg); };

@@ -1,9 +1,10 @@
 #include "report.h"
 
-#include "impactfit/core/version.h"
-
 #include <cmath>
 #include <cstdio>
+#include <iostream>
+
+#include "impactfit/core/version.h"
 
 namespace impactfit::apps {
 
@@ -50,6 +51,18 @@ void PrintValidity(std::ostream& out, const fit::ValidityReport& r) {
     out << "  => inside for every condition checked; some could not be checked (see above)\n";
   else
     out << "  => inside the validity domain\n";
+}
+
+void AddQuietFlag(CLI::App* cmd, bool* quiet) {
+  cmd->add_flag("-q,--quiet", *quiet,
+                "Print only what --json, -o - or --plan ask for, and warnings and errors; no "
+                "tables, summaries or progress (the exit code says how it went)");
+}
+
+std::ostream& TextOut(bool quiet) {
+  // An ostream without a buffer sets badbit and writes nothing.
+  static std::ostream dropped(nullptr);
+  return quiet ? dropped : std::cout;
 }
 
 }  // namespace impactfit::apps

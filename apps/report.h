@@ -1,6 +1,7 @@
 // Presentation helpers shared by the subcommands (stdout tables and JSON).
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
@@ -14,5 +15,14 @@ nlohmann::json ValidityJson(const fit::ValidityReport& r);
 // ("impactfit.<command>"), "schema_version" (1) and "tool_version".
 void AddSchema(nlohmann::json* j, const std::string& command);
 void PrintValidity(std::ostream& out, const fit::ValidityReport& r);
+
+// -q/--quiet, the same on every command: nothing on standard output but
+// what an option asks for (--json, -o -, --plan) and no progress lines;
+// warnings and errors still go to standard error, the exit code is unchanged
+// (`check --quiet` answers by its exit code alone).
+void AddQuietFlag(CLI::App* cmd, bool* quiet);
+// Where a command's text goes (its tables, summaries, progress and notes):
+// std::cout, or with --quiet a stream that drops everything.
+std::ostream& TextOut(bool quiet);
 
 }  // namespace impactfit::apps

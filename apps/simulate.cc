@@ -12,14 +12,15 @@
 
 #include "case_options.h"
 #include "commands.h"
-#include "impactfit/core/format.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
-#include "impactfit/data/paths.h"
 #include "impactfit/data/particle_export.h"
-#include "sim_options.h"
+#include "impactfit/data/paths.h"
 #include "impactfit/pipeline/simulation.h"
+#include "report.h"
+#include "sim_options.h"
 
 namespace impactfit::apps {
 using namespace impactfit::pipeline;  // the steps these options drive
@@ -145,11 +146,12 @@ int RunSimulate(const SimulateConfig& cfg) {
   if (cfg.json) {
     std::cout << SummaryJson(s).dump(2) << '\n';
   } else {
-    std::cout << output.string() << ": " << s.particles << " particles, " << s.steps
-              << " steps of " << s.dt_s << " s, " << dem::ToString(s.stop_reason) << "; f_max = "
-              << s.f_max_kN_per_m << " kN/m at " << s.t_max_s << " s, f_res = " << s.f_res_kN_per_m
-              << " kN/m, h_res = " << s.h_res_m << " m; wall " << s.wall_s << " s ("
-              << s.ns_per_particle_step << " ns/particle-step, " << s.threads << " threads)\n";
+    TextOut(cfg.quiet) << output.string() << ": " << s.particles << " particles, " << s.steps
+                       << " steps of " << s.dt_s << " s, " << dem::ToString(s.stop_reason)
+                       << "; f_max = " << s.f_max_kN_per_m << " kN/m at " << s.t_max_s
+                       << " s, f_res = " << s.f_res_kN_per_m << " kN/m, h_res = " << s.h_res_m
+                       << " m; wall " << s.wall_s << " s (" << s.ns_per_particle_step
+                       << " ns/particle-step, " << s.threads << " threads)\n";
   }
   if (s.stop_reason == dem::StopReason::kBlowUp) {
     std::cerr << "error: the run blew up (" << s.stop_message
@@ -174,7 +176,7 @@ void AddSimulateCommand(CLI::App& app, Runner* runner) {
   AddRunOptions(cmd, &cfg->run);
   cmd->add_option("--snapshots", cfg->snapshots,
                   "Write VTK particle snapshots every DT seconds (RUN_snap_NNNN.vtk)");
-  cmd->add_flag("--quiet", cfg->quiet, "No progress line on stderr");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->add_flag("--json", cfg->json, "Print the summary as JSON");
   cmd->add_option("-o,--output", cfg->output, "Output dataset (HDF5)")->required();
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunSimulate(*cfg); }; });

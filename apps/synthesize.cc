@@ -8,17 +8,20 @@
 #include "case_options.h"
 #include "commands.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/features_csv.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/synthetic_features.h"
+#include "report.h"
 
 namespace impactfit::apps {
 namespace {
 
 struct SynthConfig {
+  bool quiet = false;  // --quiet (report.h)
   std::string campaign, coeffs, output, noise = "1", seed = "1";
   std::vector<std::string> cases;
 };
@@ -67,9 +70,9 @@ int RunSynthesize(const SynthConfig& cfg) {
   auto features = fit::SyntheticFeatures(impacts, set, opt);
   for (std::size_t i = 0; i < features.size(); ++i) features[i].id = chosen[i].id;
   data::WriteFeaturesCsv(cfg.output, features);
-  std::printf("wrote %zu synthetic cases to %s (coefficients %s, noise x%g, seed %s)\n",
-              features.size(), cfg.output.c_str(), coeffs.string().c_str(), noise,
-              cfg.seed.c_str());
+  TextOut(cfg.quiet) << Printf(
+      "wrote %zu synthetic cases to %s (coefficients %s, noise x%g, seed %s)\n", features.size(),
+      cfg.output.c_str(), coeffs.string().c_str(), noise, cfg.seed.c_str());
   return 0;
 }
 
@@ -87,6 +90,7 @@ void AddSynthesizeCommand(CLI::App& app, Runner* runner) {
                   "Noise as a multiple of the default levels (2 % on h_res*, k_res*, u_r; "
                   "3 % on b; 0.02 on t_p/t_bar, c1, c2); default 1");
   cmd->add_option("--seed", cfg->seed, "Noise seed (default 1)");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunSynthesize(*cfg); }; });
 }
 

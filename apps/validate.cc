@@ -8,15 +8,16 @@
 
 #include "case_options.h"
 #include "commands.h"
-#include "impactfit/pipeline/feature_sources.h"
-#include "impactfit/pipeline/run_record.h"
 #include "impactfit/core/error.h"
+#include "impactfit/core/format.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/coefficient_file.h"
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/paths.h"
 #include "impactfit/fit/validation.h"
 #include "impactfit/fit/validity.h"
+#include "impactfit/pipeline/feature_sources.h"
+#include "impactfit/pipeline/run_record.h"
 #include "report.h"
 
 namespace impactfit::apps {
@@ -24,6 +25,7 @@ using namespace impactfit::pipeline;  // the steps these options drive
 namespace {
 
 struct ValidateConfig {
+  bool quiet = false;  // --quiet (report.h)
   std::vector<std::string> inputs;
   std::string coeffs, output, um;
   std::string shape;  // --contact-height; empty: the coefficient file's
@@ -57,9 +59,10 @@ int RunValidate(const ValidateConfig& cfg) {
   settings.law_start = &set;
   settings.contact_height_shape = shape;
   nlohmann::json out = nlohmann::json::array();
-  std::printf("coefficients: %s\n", coeffs_path.string().c_str());
-  std::printf("%-16s %-7s %7s %8s %8s %8s %8s %9s  %s\n", "dataset", "source", "Fr0", "nrmse",
-              "peak", "impulse", "residual", "validity", "failed conditions");
+  TextOut(cfg.quiet) << Printf("coefficients: %s\n", coeffs_path.string().c_str());
+  TextOut(cfg.quiet) << Printf("%-16s %-7s %7s %8s %8s %8s %8s %9s  %s\n", "dataset", "source",
+                               "Fr0", "nrmse", "peak", "impulse", "residual", "validity",
+                               "failed conditions");
   for (const auto& file : files) {
     if (file.extension() != ".h5")
       throw InputError(file.string() + ": validate reads datasets (.h5)");
@@ -85,11 +88,11 @@ int RunValidate(const ValidateConfig& cfg) {
         failed += (failed.empty() ? "" : ", ") + cond.name;
     char residual[32] = "-";
     if (c.residual_error) std::snprintf(residual, sizeof residual, "%+.3f", *c.residual_error);
-    std::printf("%-16s %-7s %7.3f %8.3f %+8.3f %+8.3f %8s %9s  %s\n", ds.id.c_str(),
-                data::ToString(ds.source), impact.Froude(), c.nrmse, c.peak_error,
-                c.impulse_error, residual,
-                validity.AnyFail() ? "outside" : (validity.AnyUnknown() ? "partial" : "inside"),
-                failed.c_str());
+    TextOut(cfg.quiet) << Printf(
+        "%-16s %-7s %7.3f %8.3f %+8.3f %+8.3f %8s %9s  %s\n", ds.id.c_str(),
+        data::ToString(ds.source), impact.Froude(), c.nrmse, c.peak_error, c.impulse_error,
+        residual, validity.AnyFail() ? "outside" : (validity.AnyUnknown() ? "partial" : "inside"),
+        failed.c_str());
     out.push_back({{"dataset", file.string()},
                    {"id", ds.id},
                    {"source", data::ToString(ds.source)},
@@ -107,15 +110,16 @@ int RunValidate(const ValidateConfig& cfg) {
                    {"samples", c.samples},
                    {"validity", ValidityJson(validity)}});
   }
-  std::printf("errors are signed and relative: predicted/measured - 1; nrmse = RMS(f_pred - "
-              "f_meas)/max f_meas\n");
+  TextOut(cfg.quiet) << Printf(
+      "errors are signed and relative: predicted/measured - 1; nrmse = RMS(f_pred - "
+      "f_meas)/max f_meas\n");
   if (cfg.output_given) {
     data::AtomicTextFile file(cfg.output);
     nlohmann::json j{{"coefficients", coeffs_path.string()}, {"datasets", out}};
     AddSchema(&j, "validate");
     file.stream() << j.dump(2) << '\n';
     file.Commit();
-    std::printf("wrote %s\n", cfg.output.c_str());
+    TextOut(cfg.quiet) << Printf("wrote %s\n", cfg.output.c_str());
   }
   return 0;
 }
@@ -135,6 +139,7 @@ void AddValidateCommand(CLI::App& app, Runner* runner) {
                          "contact_height_shape, exponential for the published file)",
                          /*with_hyperbolic=*/true);
   CLI::Option* output = cmd->add_option("-o,--output", cfg->output, "Write the comparison as JSON");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner, output] {
     cfg->output_given = output->count() > 0;
     *runner = [cfg] { return RunValidate(*cfg); };

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "commands.h"
+#include "report.h"
 #include "impactfit/pipeline/confined_run.h"
 #include "impactfit/dem/config.h"
 #include "impactfit/impact/confined_test.h"
@@ -23,7 +24,7 @@ namespace {
 
 struct WaveSpeedConfig {
   ConfinedTestOptions test;
-  bool json = false, quiet = false, series = false;
+  bool json = false, quiet = false, series = false;  // --quiet: report.h
 };
 
 int RunWaveSpeed(const WaveSpeedConfig& c) {
@@ -56,6 +57,7 @@ int RunWaveSpeed(const WaveSpeedConfig& c) {
     std::cout << j.dump(2) << '\n';
     return 0;
   }
+  if (c.quiet) return 0;
   std::printf("confined test: n0 = %g (packing %.4f), u0 = %g m/s, D = %g m, h0 = %g m, L = %g m, "
               "%s stiffness, %zu particles\n",
               t.scene.n0, r.porosity, t.u0_m_per_s, t.scene.D_m, t.scene.h0_m, t.scene.L_m,
@@ -84,7 +86,8 @@ void AddWaveSpeedCommand(CLI::App& app, Runner* runner) {
       "wave-speed", "Confined test: compression-wave velocity u_m (impulse and front arrival)");
   cmd->add_option("--n0", cfg->test.n0, "Porosity n0 [-], in (0, 1)")->required();
   cmd->add_option("--preset", cfg->test.preset,
-                  "quick (D 0.3 m, L 20 m) or paper (D 0.2 m, L 30 m); h0 = 3 m (default paper)");
+                  "quick (D 0.3 m, L 20 m; the default, as for every command) or paper (D 0.2 m, "
+                  "L 30 m); h0 = 3 m");
   cmd->add_option("--stiffness-rule", cfg->test.stiffness_rule,
                   "series, mean or constant (default: " +
                       std::string(dem::ToString(dem::MaterialConfig{}.stiffness_rule)) + ")");
@@ -101,7 +104,7 @@ void AddWaveSpeedCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--threads", cfg->test.threads, "OpenMP threads, 0 = OpenMP's default");
   cmd->add_option("--seed", cfg->test.seed, "Packing seed (default 1)");
   cmd->add_flag("--json", cfg->json, "Print the result as JSON");
-  cmd->add_flag("--quiet", cfg->quiet, "No progress on stderr");
+  AddQuietFlag(cmd, &cfg->quiet);
   cmd->add_flag("--series", cfg->series, "With --json: include the f(t) record (key f_series)");
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunWaveSpeed(*cfg); }; });
 }

@@ -317,6 +317,7 @@ int RunAdaptiveRecalibration(const AdaptiveConfig& cfg, RecalibrationContext ctx
     camp.output = runs.string();
     camp.cases.clear();
     camp.resume = true;  // the earlier rounds' runs are reused
+    camp.log = &log;
     log << Printf("\n-- round %d: %zu cases (%s elapsed) --\n", round, design.size(),
                   FormatDuration(Seconds(t_start)).c_str())
         << std::flush;
@@ -406,9 +407,6 @@ int RunAdaptiveRecalibration(const AdaptiveConfig& cfg, RecalibrationContext ctx
   WriteRecalibrationReport(ctx, report);
   data::WriteTextFileAtomic(dir / "adaptive.md",
                             AdaptiveMarkdown(cfg, rows, ref, Seconds(t_start), notes));
-  log << Printf("adaptive recalibration: %zu cases in %s; rounds in %s, report in %s\n", cases.size(),
-                FormatDuration(Seconds(t_start)).c_str(), (dir / "adaptive.md").string().c_str(),
-                (dir / "report.md").string().c_str());
   return status != 0 || !report->failed_runs.empty() ? 1 : 0;
 }
 

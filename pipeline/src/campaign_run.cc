@@ -171,6 +171,7 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
   setup.campaign_path = fs::path(cfg.file);
   setup.dir = fs::path(cfg.output);
   setup.resume = cfg.resume;
+  setup.log = cfg.log;
   setup.cases = SelectCases(data::ReadCampaign(setup.campaign_path), cfg.cases,
                             setup.campaign_path, &v);
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
@@ -374,7 +375,7 @@ TaskOutcome RunTask(const CampaignSetup& setup, const TaskAssignment& a) {
 }
 
 CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& runners)
-    : setup_(setup) {
+    : setup_(setup), log_(*setup.log) {
   const fs::path& dir = setup.dir;
   data::CheckOutputFolder("-o", dir);
   if (data::SameFile(setup.campaign_path, dir / "index.csv"))
@@ -382,8 +383,8 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
                      setup.campaign_path.string() + "; choose another folder");
   lock_ = std::make_unique<data::FolderLock>(dir, "-o");  // creates the folder
   if (!lock_->stale_owner().empty())
-    std::cout << "note: took over the stale lock of " << lock_->stale_owner()
-              << " (no longer running)\n";
+    log_ << "note: took over the stale lock of " << lock_->stale_owner()
+         << " (no longer running)\n";
   std::error_code ec;
   if (!setup.confined.empty()) {
     fs::create_directories(setup.WaveDir(), ec);
@@ -420,11 +421,11 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
           pending[k] = false;
           ++confined_complete;
         } else {
-          std::cout << "confined test n0 = " << FormatNumber(w.n0)
-                    << ": the stored result has other settings; run again\n";
+          log_ << "confined test n0 = " << FormatNumber(w.n0)
+               << ": the stored result has other settings; run again\n";
         }
       } catch (const InputError& e) {
-        std::cout << "confined test n0 = " << FormatNumber(w.n0) << ": " << e.what() << "; run again\n";
+        log_ << "confined test n0 = " << FormatNumber(w.n0) << ": " << e.what() << "; run again\n";
       }
     }
     if (pending[k]) RemoveStaleTemps(setup.WaveDir(), w.file);
@@ -476,17 +477,17 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
   start_ = std::chrono::steady_clock::now();
 
   if (setup.user_um_m_per_s) {
-    std::cout << "u_m = " << FormatNumber(*setup.user_um_m_per_s)
-              << " m/s from --um for every case; no confined test\n";
+    log_ << "u_m = " << FormatNumber(*setup.user_um_m_per_s)
+         << " m/s from --um for every case; no confined test\n";
   } else {
-    std::cout << "confined tests (preset " << setup.preset << "): " << setup.confined.size()
-              << " porosit" << (setup.confined.size() == 1 ? "y" : "ies") << ", " << confined_complete
-              << " already complete, " << (setup.confined.size() - confined_complete) << " to run\n";
+    log_ << "confined tests (preset " << setup.preset << "): " << setup.confined.size()
+         << " porosit" << (setup.confined.size() == 1 ? "y" : "ies") << ", " << confined_complete
+         << " already complete, " << (setup.confined.size() - confined_complete) << " to run\n";
   }
-  std::cout << "campaign " << setup.campaign_path.filename().string() << ": " << setup.cases.size()
-            << " cases, " << cases_complete << " already complete, "
-            << (setup.cases.size() - cases_complete) << " to run; preset " << setup.preset << ", "
-            << runners << "\n";
+  log_ << "campaign " << setup.campaign_path.filename().string() << ": " << setup.cases.size()
+       << " cases, " << cases_complete << " already complete, "
+       << (setup.cases.size() - cases_complete) << " to run; preset " << setup.preset << ", "
+       << runners << "\n";
   // The schedule's head and tail: largest first by estimated particles x steps.
   std::vector<std::size_t> order;
   for (std::size_t t : queue_->order())
@@ -498,12 +499,12 @@ CampaignLedger::CampaignLedger(const CampaignSetup& setup, const std::string& ru
       o << setup.cases[i].id << " " << setup.costs[i].particle_steps;
       return o.str();
     };
-    std::cout << "schedule (estimated particles x steps, largest first): ";
+    log_ << "schedule (estimated particles x steps, largest first): ";
     for (std::size_t k = 0; k < std::min<std::size_t>(3, order.size() - 1); ++k)
-      std::cout << item(order[k]) << ", ";
-    std::cout << (order.size() > 4 ? "..., " : "") << item(order.back()) << "\n";
+      log_ << item(order[k]) << ", ";
+    log_ << (order.size() > 4 ? "..., " : "") << item(order.back()) << "\n";
   }
-  std::cout << std::flush;
+  log_ << std::flush;
   WriteIndexes();
 }
 
@@ -535,9 +536,9 @@ void CampaignLedger::Print(const std::string& line, const std::string& worker) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     eta = "; ETA " + FormatDuration(elapsed * (work_to_run_ - work_done_) / work_done_);
   }
-  std::cout << "[" << finished_ << "/" << to_run_ << "] " << line
-            << (worker.empty() ? "" : " [" + worker + "]") << eta << '\n'
-            << std::flush;
+  log_ << "[" << finished_ << "/" << to_run_ << "] " << line
+       << (worker.empty() ? "" : " [" + worker + "]") << eta << '\n'
+       << std::flush;
 }
 
 void CampaignLedger::Record(const TaskOutcome& o) {
@@ -586,9 +587,10 @@ void CampaignLedger::WriteIndexes() {
 
 int CampaignLedger::Finish() {
   const fs::path index = setup_.dir / "index.csv";
-  std::cout << "index: " << index.string() << "\n";
-  if (!wave_rows_.empty()) std::cout << "confined tests: " << (setup_.WaveDir() / "index.csv").string() << "\n";
-  std::cout << std::flush;
+  log_ << "index: " << index.string() << "\n";
+  if (!wave_rows_.empty())
+    log_ << "confined tests: " << (setup_.WaveDir() / "index.csv").string() << "\n";
+  log_ << std::flush;
   if (failures_.empty() && index_errors_ == 0) return 0;
   std::string list;
   for (const auto& f : failures_) list += (list.empty() ? "" : ", ") + f;

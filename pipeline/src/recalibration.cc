@@ -200,6 +200,7 @@ std::vector<std::string> VerifyRecords(const std::vector<std::string>& ids, cons
     run.output = verify_dir.string();
     run.run = RunOptionsOfRecord(record);
     run.resume = true;  // a re-simulation already in the folder is reused
+    run.log = &log;
     const bool reused = data::IsCompleteDataset(verify_dir / (id + ".h5"));
     const auto t0 = std::chrono::steady_clock::now();
     const int status = RunCampaign(run);
@@ -438,9 +439,7 @@ void AddRecordedRunCosts(const std::vector<fs::path>& files, RecalibrationReport
 void WriteVerdict(const RecalibrationContext& ctx, const RecalibrationReport& report,
                   fit::CoefficientSet* refit) {
   const Verdict verdict = JudgeRecalibration(report);
-  std::string plain = verdict.use;
-  for (std::size_t k; (k = plain.find("**")) != std::string::npos;) plain.erase(k, 2);
-  refit->fitness = {verdict.for_design, plain};
+  refit->fitness = {verdict.for_design, PlainVerdict(verdict)};
   data::WriteFitResultFile(ctx.dir / "coefficients.json", report.fit, *refit);
 }
 

@@ -168,6 +168,12 @@ void CrossValidationSection(const fit::CrossValidationResult& cv, std::string* s
 
 }  // namespace
 
+std::string PlainVerdict(const Verdict& v) {
+  std::string plain = v.use;
+  for (std::size_t k; (k = plain.find("**")) != std::string::npos;) plain.erase(k, 2);
+  return plain;
+}
+
 Verdict JudgeRecalibration(const RecalibrationReport& r) {
   Verdict v;
   int fitted = 0, not_identifiable = 0, not_converged = 0, with_ci = 0, inside = 0;

@@ -1,9 +1,13 @@
 // Command-line conventions of the `impactfit` binary: a bare call prints the
 // usage and exits 2; an unknown command is named, with the near miss; --help
-// names units; progress is rewritten in place only on a terminal.
+// names units; progress is rewritten in place only on a terminal; --quiet
+// means the same on every command.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -120,6 +124,99 @@ TEST_F(CliConventions, CampaignProgressLinesGiveAnOverallEta) {
   const auto last = r.out.find("[3/3] ");
   ASSERT_NE(last, std::string::npos);
   EXPECT_EQ(r.out.substr(last, r.out.find('\n', last) - last).find("ETA"), std::string::npos);
+}
+
+// Lines of `err` that are neither warnings nor empty.
+std::string NotWarnings(const std::string& err) {
+  std::string other;
+  std::istringstream in(err);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line.rfind("warning: ", 0) != 0) other += line + "\n";
+  return other;
+}
+
+TEST_F(CliConventions, QuietPrintsOnlyWhatAnOptionAsksFor) {
+  // Every command takes -q/--quiet.
+  for (const char* command : {"predict", "check", "ingest", "fit", "synthesize", "extract",
+                              "validate", "simulate", "export", "campaign", "wave-speed",
+                              "recalibrate", "bundle", "design"}) {
+    const Result help = Run(std::string(command) + " --help");
+    EXPECT_NE(help.out.find("-q,--quiet"), std::string::npos) << command << "\n" << help.out;
+  }
+  const auto P = [this](const std::string& name) { return (dir_ / name).string(); };
+  const std::string run = "--h0 2 --alpha0 90 --u0 4 --n0 0.45 --L 4 --preset quick --t-end 0.3 "
+                          "--threads 1";
+  {
+    std::ofstream csv(dir_ / "m.csv");
+    csv << "t_s,force_kN_per_m\n";
+    for (int k = 0; k <= 200; ++k) csv << k * 0.01 << "," << (k < 20 ? 50.0 * k : 400.0) << "\n";
+    std::ofstream(dir_ / "c3.csv") << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\n"
+                                      "X01,A,2,90,4,0.45,4,\nX02,A,2,60,4,0.45,4,\n"
+                                      "X03,A,2,75,4,0.45,5,\n";
+  }
+  // Each command as it runs without --quiet (text on stdout) and with it
+  // (nothing, the same exit code and files); a command that writes a file
+  // writes it under a new name the second time.
+  struct Case {
+    std::string args;  // "@" is replaced by "" and "-q" in turn
+    std::string output;  // a file or folder the command writes ("" none); "@" as above
+    int code = 0;
+  };
+  const std::vector<Case> cases = {
+      {"synthesize -o " + P("f@.csv"), P("f@.csv")},
+      {"fit " + P("f.csv") + " -o " + P("c@.json"), P("c@.json")},
+      {"design --coeffs " + P("c.json") + " --features " + P("f.csv") + " --count 3 --pool 200 -o " +
+           P("next@.csv"),
+       P("next@.csv")},
+      {"predict --case T01 -o " + P("p@.csv"), P("p@.csv")},
+      {"predict --case T01", ""},
+      {"check --case T01", ""},
+      {"check --h0 3 --alpha0 60 --u0 30 --n0 0.45", "", 3},
+      {"ingest " + P("m.csv") + " --h0 3 --alpha0 60 --u0 8 --n0 0.45 --L 60 -o " + P("m@.h5"),
+       P("m@.h5")},
+      {"simulate " + run + " -o " + P("s@.h5"), P("s@.h5")},
+      {"extract " + P("s.h5") + " -o " + P("x@.csv"), P("x@.csv")},
+      {"validate " + P("s.h5") + " -o " + P("v@.json"), P("v@.json")},
+      {"export " + P("s.h5") + " -o " + P("e@.csv"), P("e@.csv")},
+      {"campaign " + P("c3.csv") + " --preset quick --t-end 0.3 --um 150 --jobs 1 --threads 1 -o " +
+           P("runs@"),
+       P("runs@/index.csv")},
+      {"bundle " + P("runs") + " -o " + P("b@"), P("b@/X01.h5")},
+      {"recalibrate --campaign " + P("c3.csv") +
+           " --preset quick --t-end 0.3 --um 150 --bootstrap 0 --jobs 1 --threads 1 -o " + P("r@"),
+       P("r@/report.md")},
+      {"wave-speed --n0 0.45 --D 0.1 --h0 1 --L 5 --threads 1", ""},
+  };
+  const auto With = [](std::string s, const std::string& what) {
+    for (std::size_t at; (at = s.find('@')) != std::string::npos;) s.replace(at, 1, what);
+    return s;
+  };
+  for (const Case& c : cases) {
+    const Result loud = Run(With(c.args, ""));
+    ASSERT_EQ(loud.code, c.code) << c.args << "\n" << loud.out << loud.err;
+    EXPECT_FALSE(loud.out.empty()) << c.args;  // the text --quiet drops
+    const Result quiet = Run(With(c.args, "-q") + " --quiet");
+    EXPECT_EQ(quiet.code, c.code) << c.args << "\n" << quiet.err;
+    EXPECT_TRUE(quiet.out.empty()) << c.args << "\n" << quiet.out;
+    EXPECT_EQ(NotWarnings(quiet.err), "") << c.args;
+    if (!c.output.empty()) {
+      EXPECT_TRUE(fs::exists(With(c.output, ""))) << c.args;
+      EXPECT_TRUE(fs::exists(With(c.output, "-q"))) << c.args;
+    }
+  }
+  // What an option asks for still prints: JSON, the curve on -o -, the plan.
+  for (const std::string& args :
+       {std::string("predict --case T01 --json"), std::string("check --case T01 --json"),
+        "simulate " + run + " --json -o " + P("j.h5")}) {
+    const Result r = Run(args + " --quiet");
+    ASSERT_EQ(r.code, 0) << args << r.err;
+    EXPECT_TRUE(nlohmann::json::accept(r.out)) << args << "\n" << r.out;
+    EXPECT_EQ(NotWarnings(r.err), "") << args;
+  }
+  const Result curve = Run("predict --case T01 -o - --quiet");
+  EXPECT_EQ(curve.out.rfind("t_s,force_kN_per_m", 0), 0u) << curve.out.substr(0, 200);
+  const Result plan = Run("campaign " + P("c3.csv") + " --plan --quiet");
+  EXPECT_NE(plan.out.find("X02"), std::string::npos) << plan.out;
 }
 
 TEST_F(CliConventions, RenamedOptionsKeepTheirOldSpellingWithAWarning) {

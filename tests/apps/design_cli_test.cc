@@ -56,7 +56,7 @@ TEST_F(DesignCli, ProposesACampaignThatTheCampaignCommandReads) {
   EXPECT_EQ(plan.code, 0) << plan.err;
   // A budget: fewer cases, and their expected cost within it.
   const std::string cheap = (dir_ / "cheap.csv").string();
-  const Result b = Run(Base() + " --count 50 --pool 300 --budget 10m -o " + cheap);
+  const Result b = Run(Base() + " --count 50 --pool 300 --budget 10m --preset paper -o " + cheap);
   ASSERT_EQ(b.code, 0) << b.err;
   double cpu = 0;
   std::ifstream cin(cheap);

@@ -64,8 +64,9 @@ struct AdaptiveConfig {
   std::vector<std::string> Validate() const;
 };
 
-// Runs the loop and the final analysis; returns the exit code (0, or 1 when
-// a run failed). Throws InputError before any run for bad options.
+// Runs the loop and the final analysis (progress lines to `log`; *report
+// filled as `recalibrate` fills it); returns the exit code (0, or 1 when a
+// run failed). Throws InputError before any run for bad options.
 int RunAdaptiveRecalibration(const AdaptiveConfig& cfg, RecalibrationContext ctx,
                              RecalibrationReport* report, std::ostream& log);
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,10 @@ struct CampaignConfig {
   // --plan: print the cost of every case and the totals (campaign_plan.h), run nothing.
   bool plan = false;
   std::string ns_per_particle_step, steps_ratio;  // --plan's CPU-time figures (text, parsed strictly)
+  // The progress lines and notes (the header, one line per task, the index
+  // paths); a stream that drops them for --quiet. The plan (--plan) and the
+  // errors are not progress: they go to standard output and error.
+  std::ostream* log = &std::cout;
 };
 
 // The rows of `all` that `cases` names (comma-separated ids or Table 3 tags,

@@ -15,21 +15,21 @@
 #pragma once
 
 #include <chrono>
-
 #include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
-#include "impactfit/pipeline/campaign.h"
-#include "impactfit/pipeline/campaign_schedule.h"
 #include "impactfit/data/campaign_index.h"
 #include "impactfit/data/folder_lock.h"
 #include "impactfit/data/wave_speed_file.h"
 #include "impactfit/impact/confined_test.h"
+#include "impactfit/pipeline/campaign.h"
+#include "impactfit/pipeline/campaign_schedule.h"
 #include "impactfit/pipeline/simulation.h"
 
 namespace impactfit::pipeline {
@@ -48,6 +48,7 @@ struct CampaignSetup {
   std::vector<bool> wide;  // per case
   bool resume = false;
   bool force_resume = false;
+  std::ostream* log = nullptr;  // the progress lines (CampaignConfig::log)
   std::vector<data::CampaignCase> cases;
   std::vector<SimulationPlan> plans;  // per case
   std::vector<CostEstimate> costs;    // per case
@@ -124,6 +125,7 @@ class CampaignLedger {
   // Held for the ledger's life: no other command writes into the folder.
   std::unique_ptr<data::FolderLock> lock_;
   const CampaignSetup& setup_;
+  std::ostream& log_;
   std::vector<data::CampaignIndexRow> rows_;
   std::vector<data::WaveSpeedIndexRow> wave_rows_;
   std::vector<std::optional<double>> um_;  // per confined test, once known

@@ -14,9 +14,10 @@
 namespace impactfit::pipeline {
 
 // Options as text, parsed strictly so that every error names its option.
-// Empty: the preset's or the test's default.
+// Empty: the preset's or the test's default; the preset is quick unless
+// given, as for every command.
 struct ConfinedTestOptions {
-  std::string n0, preset = "paper", stiffness_rule, D, u0 = "8", h0, L, threads = "0", seed = "1";
+  std::string n0, preset = "quick", stiffness_rule, D, u0 = "8", h0, L, threads = "0", seed = "1";
   std::string gravity, base_friction, arrival_fraction;
 };
 

@@ -63,6 +63,9 @@ struct Verdict {
   std::vector<std::string> findings;  // the facts the verdict rests on, one per line
 };
 Verdict JudgeRecalibration(const RecalibrationReport& r);
+// The verdict's sentence without its Markdown emphasis (the coefficient
+// file's "fitness" and the command's last line).
+std::string PlainVerdict(const Verdict& v);
 
 // Markdown. `published` gives the published values (also in the fit result)
 // and the names of the coefficients for the global fit.
