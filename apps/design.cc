@@ -99,7 +99,7 @@ int RunDesign(const DesignConfig& cfg) {
   if (!cfg.budget.empty()) {
     const auto s = ParseDurationSeconds(cfg.budget);
     if (!s || !(*s > 0))
-      v.Add("--budget = " + cfg.budget + ": must be a CPU duration > 0, e.g. 3600, 90m, 1h30m");
+      v.Add("--cpu-budget = " + cfg.budget + ": must be a CPU duration > 0, e.g. 3600, 90m, 1h30m");
     else
       opt.budget_cpu_s = *s;
   }
@@ -109,7 +109,7 @@ int RunDesign(const DesignConfig& cfg) {
   if (opt.criterion == fit::DesignCriterion::kPredictionBand && cfg.targets.empty())
     v.Add("--criterion = band: needs --targets CASES.csv (the cases whose bands should shrink)");
   const int pool = static_cast<int>(WholeOption("--pool", cfg.pool, 1, 100000, &v));
-  const auto seed = static_cast<std::uint64_t>(WholeOption("--seed", cfg.seed, 0, 1000000000000LL, &v));
+  const auto seed = static_cast<std::uint64_t>(WholeOption("--pool-seed", cfg.seed, 0, 1000000000000LL, &v));
   try {
     opt.unknown_prior_rel_sd = ParseNumberOption("--unknown-prior", cfg.unknown_prior);
     if (!(opt.unknown_prior_rel_sd > 0 && opt.unknown_prior_rel_sd <= 100))
@@ -184,7 +184,7 @@ int RunDesign(const DesignConfig& cfg) {
 
   const fit::DesignResult d = fit::ProposeDesign(set, training, candidates, opt);
   if (d.picks.empty())
-    throw InputError("--budget = " + cfg.budget + ": no candidate fits in it (the cheapest costs " +
+    throw InputError("--cpu-budget = " + cfg.budget + ": no candidate fits in it (the cheapest costs " +
                      FormatDuration(std::min_element(candidates.begin(), candidates.end(),
                                                      [](const auto& a, const auto& b) {
                                                        return a.cpu_s < b.cpu_s;
@@ -285,11 +285,16 @@ void AddDesignCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--L", cfg->L, "Candidate range of L [m]")->type_name("LO:HI");
   cmd->add_option("--pool", cfg->pool, "Size of the space-filling candidate pool (default 1024)")
       ->type_name("N");
-  cmd->add_option("--seed", cfg->seed, "Seed of the candidate pool (default 1)")->type_name("N");
+  CLI::Option* pool_seed =
+      cmd->add_option("--pool-seed", cfg->seed, "Seed of the candidate pool (default 1)")->type_name("N");
+  AddDeprecatedAlias(cmd, pool_seed, "--seed", &cfg->seed, "elsewhere --seed is the packing seed");
   cmd->add_option("--count", cfg->count, "Cases to propose (default 8)")->type_name("K");
-  cmd->add_option("--budget", cfg->budget,
-                  "CPU time the proposed cases may cost together, e.g. 1h, 90m, 5400")
-      ->type_name("DURATION");
+  CLI::Option* cpu_budget =
+      cmd->add_option("--cpu-budget", cfg->budget,
+                      "CPU time the proposed cases may cost together, e.g. 1h, 90m, 5400")
+          ->type_name("DURATION");
+  AddDeprecatedAlias(cmd, cpu_budget, "--budget", &cfg->budget,
+                     "CPU time; recalibrate --adaptive --budget is wall time");
   cmd->add_option("--criterion", cfg->criterion,
                   "d-optimal (coefficients' joint uncertainty, default) or band (the prediction "
                   "bands of --targets)")

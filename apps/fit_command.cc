@@ -43,11 +43,6 @@ struct FitConfig {
   bool include_outside = false;
   bool include_doubtful = false;
   bool cross_validate = false;
-  // Deprecated spellings, kept as aliases that warn: --seed (the bootstrap
-  // seed; recalibrate's --seed is the packing seed) and --cross-validate.
-  std::string seed_deprecated;
-  bool cross_validate_deprecated = false;
-  bool bootstrap_seed_given = false;
   bool global = false;
   bool output_given = false;
 };
@@ -83,17 +78,8 @@ int RunFit(const FitConfig& cfg) {
   }
   opt.bootstrap_resamples = static_cast<int>(
       ParseIntegerOption("--bootstrap", cfg.bootstrap, 0, 1'000'000, &v).value_or(0));
-  std::string seed_option = "--bootstrap-seed", seed_text = cfg.seed;
-  if (!cfg.seed_deprecated.empty()) {
-    std::cerr << "warning: fit --seed is deprecated: use --bootstrap-seed (the same bootstrap "
-                 "seed; in recalibrate --seed is the packing seed)\n";
-    if (cfg.bootstrap_seed_given)
-      v.Add("--seed and --bootstrap-seed: give one (--seed is the deprecated spelling)");
-    seed_option = "--seed";
-    seed_text = cfg.seed_deprecated;
-  }
   opt.seed = static_cast<std::uint64_t>(
-      ParseIntegerOption(seed_option, seed_text, 0, 1'000'000'000'000LL, &v).value_or(0));
+      ParseIntegerOption("--bootstrap-seed", cfg.seed, 0, 1'000'000'000'000LL, &v).value_or(0));
   opt.include_outside = cfg.include_outside;
   opt.include_doubtful = cfg.include_doubtful;
   opt.decay_laws_from_curves = cfg.decay_laws == "curves";
@@ -225,7 +211,8 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--bootstrap", cfg->bootstrap, "Case-bootstrap resamples (default 0)");
   CLI::Option* bootstrap_seed =
       cmd->add_option("--bootstrap-seed", cfg->seed, "Bootstrap seed (default 1)")->type_name("N");
-  cmd->add_option("--seed", cfg->seed_deprecated, "Deprecated: --bootstrap-seed")->type_name("N");
+  AddDeprecatedAlias(cmd, bootstrap_seed, "--seed", &cfg->seed,
+                     "the same bootstrap seed; elsewhere --seed is the packing seed");
   cmd->add_option("--loss", cfg->loss, "Robust loss: none (default), huber, cauchy")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   cmd->add_option("--loss-scale", cfg->loss_scale, "Robust loss scale (whitened units, default 1)");
@@ -243,10 +230,10 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
   cmd->add_flag("--global", cfg->global,
                 "Then fit all 18 coefficients jointly to the whole curves (Eq. 7, and h(t) with "
                 "Eq. 17 where recorded), from the staged values; needs datasets");
-  cmd->add_flag("--cross-validation", cfg->cross_validate,
+  CLI::Option* cross_validation = cmd->add_flag("--cross-validation", cfg->cross_validate,
                 "Leave-one-case-out: refit without each case and predict its record (published "
                 "vs refitted: NRMSE, peak, impulse, residual errors); needs datasets");
-  cmd->add_flag("--cross-validate", cfg->cross_validate_deprecated, "Deprecated: --cross-validation");
+  AddDeprecatedAlias(cmd, cross_validation, "--cross-validate", &cfg->cross_validate);
   cmd->add_option("--weight", cfg->weights, "Per-source weight, e.g. --weight flume=2")
       ->delimiter(',');
   cmd->add_option("--coeffs", cfg->coeffs, "Start/published coefficient file (default published)");
@@ -257,13 +244,8 @@ void AddFitCommand(CLI::App& app, Runner* runner) {
                          "(exponential for the published file)",
                          /*with_hyperbolic=*/false);
   AddQuietFlag(cmd, &cfg->quiet);
-  cmd->callback([cfg, runner, output, bootstrap_seed] {
+  cmd->callback([cfg, runner, output] {
     cfg->output_given = output->count() > 0;
-    cfg->bootstrap_seed_given = bootstrap_seed->count() > 0;
-    if (cfg->cross_validate_deprecated) {
-      std::cerr << "warning: fit --cross-validate is deprecated: use --cross-validation\n";
-      cfg->cross_validate = true;
-    }
     *runner = [cfg] { return RunFit(*cfg); };
   });
 }

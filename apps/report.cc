@@ -65,4 +65,31 @@ std::ostream& TextOut(bool quiet) {
   return quiet ? dropped : std::cout;
 }
 
+namespace {
+
+CLI::Option* MarkDeprecated(CLI::App* cmd, CLI::Option* now, CLI::Option* alias,
+                            const std::string& why) {
+  const std::string warning = "warning: " + cmd->get_name() + " " + alias->get_name() +
+                              " is deprecated: use " + now->get_name() +
+                              (why.empty() ? "" : " (" + why + ")") + "\n";
+  return alias->excludes(now)->group("Deprecated")->each([warning](const std::string&) {
+    std::cerr << warning;
+  });
+}
+
+}  // namespace
+
+CLI::Option* AddDeprecatedAlias(CLI::App* cmd, CLI::Option* now, const std::string& old_name,
+                                std::string* target, const std::string& why) {
+  CLI::Option* alias = cmd->add_option(old_name, *target, "Old spelling of " + now->get_name());
+  alias->type_name(now->get_type_name());
+  return MarkDeprecated(cmd, now, alias, why);
+}
+
+CLI::Option* AddDeprecatedAlias(CLI::App* cmd, CLI::Option* now, const std::string& old_name,
+                                bool* target, const std::string& why) {
+  return MarkDeprecated(cmd, now, cmd->add_flag(old_name, *target, "Old spelling of " + now->get_name()),
+                        why);
+}
+
 }  // namespace impactfit::apps

@@ -1,4 +1,5 @@
-// Presentation helpers shared by the subcommands (stdout tables and JSON).
+// Conventions shared by the subcommands: JSON keys, the validity table,
+// --quiet, and renamed options kept under their old spelling.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -24,5 +25,13 @@ void AddQuietFlag(CLI::App* cmd, bool* quiet);
 // Where a command's text goes (its tables, summaries, progress and notes):
 // std::cout, or with --quiet a stream that drops everything.
 std::ostream& TextOut(bool quiet);
+
+// A renamed option: `old_name` stays a spelling of `now` (the same target,
+// listed under "Deprecated" in --help) that warns "warning: CMD OLD is
+// deprecated: use NEW (why)" when given; both given is a usage error (exit 2).
+CLI::Option* AddDeprecatedAlias(CLI::App* cmd, CLI::Option* now, const std::string& old_name,
+                                std::string* target, const std::string& why = "");
+CLI::Option* AddDeprecatedAlias(CLI::App* cmd, CLI::Option* now, const std::string& old_name,
+                                bool* target, const std::string& why = "");
 
 }  // namespace impactfit::apps

@@ -33,11 +33,11 @@ void Scale(fit::NoiseLevel* n, double s) {
 
 int RunSynthesize(const SynthConfig& cfg) {
   const double noise = ParseNumberOption("--noise", cfg.noise);
-  const double seed = ParseNumberOption("--seed", cfg.seed);
+  const double seed = ParseNumberOption("--noise-seed", cfg.seed);
   Violations v;
   if (!(noise >= 0)) v.Add("--noise = " + cfg.noise + ": must be >= 0 (multiple of the default noise)");
   if (!(seed >= 0) || seed != static_cast<double>(static_cast<long long>(seed)))
-    v.Add("--seed = " + cfg.seed + ": must be a whole number >= 0");
+    v.Add("--noise-seed = " + cfg.seed + ": must be a whole number >= 0");
   v.ThrowIfAny();
   const std::filesystem::path campaign =
       cfg.campaign.empty() ? data::DefaultCampaignPath() : std::filesystem::path(cfg.campaign);
@@ -89,7 +89,8 @@ void AddSynthesizeCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--noise", cfg->noise,
                   "Noise as a multiple of the default levels (2 % on h_res*, k_res*, u_r; "
                   "3 % on b; 0.02 on t_p/t_bar, c1, c2); default 1");
-  cmd->add_option("--seed", cfg->seed, "Noise seed (default 1)");
+  CLI::Option* noise_seed = cmd->add_option("--noise-seed", cfg->seed, "Noise seed (default 1)");
+  AddDeprecatedAlias(cmd, noise_seed, "--seed", &cfg->seed, "elsewhere --seed is the packing seed");
   AddQuietFlag(cmd, &cfg->quiet);
   cmd->callback([cfg, runner] { *runner = [cfg] { return RunSynthesize(*cfg); }; });
 }

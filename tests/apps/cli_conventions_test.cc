@@ -234,13 +234,37 @@ TEST_F(CliConventions, RenamedOptionsKeepTheirOldSpellingWithAWarning) {
   EXPECT_EQ(Slurp(a), Slurp(b));  // the same seed, the same bootstrap
   const Result both = Run("fit " + f + " --seed 7 --bootstrap-seed 7 -o " + (dir_ / "c.json").string());
   EXPECT_EQ(both.code, 2);
-  EXPECT_NE(both.err.find("give one"), std::string::npos) << both.err;
+  EXPECT_NE(both.err.find("error: --bootstrap-seed excludes --seed"), std::string::npos) << both.err;
+  EXPECT_FALSE(fs::exists(dir_ / "c.json"));
   // fit --cross-validate: now --cross-validation, as in recalibrate.
   const Result cv = Run("fit " + f + " --cross-validate -o " + (dir_ / "d.json").string());
   EXPECT_NE(cv.err.find("warning: fit --cross-validate is deprecated: use --cross-validation"),
             std::string::npos)
       << cv.err;
   EXPECT_NE(cv.err.find("--cross-validation"), std::string::npos) << cv.err;
+  // synthesize --seed is the noise seed: now --noise-seed.
+  const std::string g = (dir_ / "g.csv").string(), h = (dir_ / "h.csv").string();
+  ASSERT_EQ(Run("synthesize --noise-seed 3 -o " + g).code, 0);
+  const Result noise = Run("synthesize --seed 3 -o " + h);
+  ASSERT_EQ(noise.code, 0) << noise.err;
+  EXPECT_NE(noise.err.find("warning: synthesize --seed is deprecated: use --noise-seed"),
+            std::string::npos)
+      << noise.err;
+  EXPECT_EQ(Slurp(g), Slurp(h));
+  EXPECT_NE(Slurp(g), Slurp(f));  // another seed, other noise
+  // design --seed is the candidate pool's seed: now --pool-seed.
+  const std::string coeffs = (dir_ / "k.json").string();
+  ASSERT_EQ(Run("fit " + f + " -o " + coeffs).code, 0);
+  const std::string design = "design --coeffs " + coeffs + " --features " + f + " --count 3 --pool 200";
+  const std::string n1 = (dir_ / "n1.csv").string(), n2 = (dir_ / "n2.csv").string();
+  ASSERT_EQ(Run(design + " --pool-seed 4 -o " + n1).code, 0);
+  const Result pool = Run(design + " --seed 4 -o " + n2);
+  ASSERT_EQ(pool.code, 0) << pool.err;
+  EXPECT_NE(pool.err.find("warning: design --seed is deprecated: use --pool-seed"), std::string::npos)
+      << pool.err;
+  EXPECT_EQ(Slurp(n1).substr(Slurp(n1).find("\nid,")), Slurp(n2).substr(Slurp(n2).find("\nid,")));
+  // The old spellings are listed apart in --help.
+  EXPECT_NE(Run("design --help").out.find("Deprecated"), std::string::npos);
   // recalibrate takes both spellings of its flag.
   EXPECT_NE(Run("recalibrate --help").out.find("--cross-validation"), std::string::npos);
 }

@@ -187,7 +187,7 @@ namespace {
 TEST_F(Cli, SynthesizeFitPredictChain) {
   const std::string features = (dir_ / "syn.csv").string();
   const std::string coeffs = (dir_ / "fitted.json").string();
-  ASSERT_EQ(Run("synthesize -o " + features + " --seed 5").code, 0);
+  ASSERT_EQ(Run("synthesize -o " + features + " --noise-seed 5").code, 0);
   const Result fit = Run("fit " + features + " --bootstrap 20 --include-outside -o " + coeffs);
   ASSERT_EQ(fit.code, 0) << fit.err;
   EXPECT_NE(fit.out.find("a2_quad"), std::string::npos);
@@ -216,7 +216,7 @@ TEST_F(Cli, SynthesizeFitPredictChain) {
 TEST_F(Cli, FitWritesItsContactHeight) {
   const std::string features = (dir_ / "syn.csv").string();
   const std::string coeffs = (dir_ / "fitted.json").string();
-  ASSERT_EQ(Run("synthesize -o " + features + " --seed 5").code, 0);
+  ASSERT_EQ(Run("synthesize -o " + features + " --noise-seed 5").code, 0);
   const Result fit = Run("fit " + features + " --include-outside --contact-height tbar -o " + coeffs);
   ASSERT_EQ(fit.code, 0) << fit.err;
   {

@@ -56,7 +56,7 @@ TEST_F(DesignCli, ProposesACampaignThatTheCampaignCommandReads) {
   EXPECT_EQ(plan.code, 0) << plan.err;
   // A budget: fewer cases, and their expected cost within it.
   const std::string cheap = (dir_ / "cheap.csv").string();
-  const Result b = Run(Base() + " --count 50 --pool 300 --budget 10m --preset paper -o " + cheap);
+  const Result b = Run(Base() + " --count 50 --pool 300 --cpu-budget 10m --preset paper -o " + cheap);
   ASSERT_EQ(b.code, 0) << b.err;
   double cpu = 0;
   std::ifstream cin(cheap);
@@ -79,7 +79,7 @@ TEST_F(DesignCli, ProposesACampaignThatTheCampaignCommandReads) {
 TEST_F(DesignCli, BadInputExitsTwoWithoutAFile) {
   const std::string out = (dir_ / "bad.csv").string();
   for (const std::string& args :
-       {Base() + " --count 0 -o " + out, Base() + " --budget soon -o " + out,
+       {Base() + " --count 0 -o " + out, Base() + " --cpu-budget soon -o " + out,
         Base() + " --criterion best -o " + out, Base() + " --criterion band -o " + out,
         Base() + " --alpha0 40:95 -o " + out, Base() + " --preset huge -o " + out,
         "design --from " + (dir_ / "nothing").string() + " -o " + out,
