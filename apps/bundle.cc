@@ -31,10 +31,10 @@ struct BundleConfig {
 
 int RunBundle(const BundleConfig& cfg) {
   const fs::path runs = cfg.runs;
-  if (!fs::is_directory(runs)) throw InputError("RUNS = '" + cfg.runs + "': must be a folder of datasets");
+  if (!fs::is_directory(runs)) throw InputError("RUNS = '" + cfg.runs + "'; must be a folder of datasets");
   const fs::path out = cfg.output;
   if (fs::exists(out) && fs::equivalent(out, runs))
-    throw InputError("-o = '" + cfg.output + "': must not be the RUNS folder itself");
+    throw InputError("-o = '" + cfg.output + "'; must not be the RUNS folder itself");
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(runs))
     if (e.is_regular_file() && e.path().extension() == ".h5") files.push_back(e.path());

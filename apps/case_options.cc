@@ -82,8 +82,8 @@ ResolvedCase ResolveCase(const CaseOptions& o) {
   }
   r.impact.D_m = D;
   if (rho_s) r.impact.rho_s_kg_per_m3 = *rho_s;
-  for (auto& m : r.impact.Validate()) v.Add(std::move(m));
-  if (um && !(*um > 0.0)) v.Add("--um = " + o.um + ": must be > 0 (m/s)");
+  v.Append(r.impact.Validate());
+  if (um && !(*um > 0.0)) v.Add("--um = " + o.um + "; must be > 0 (m/s)");
   v.ThrowIfAny();
 
   r.coefficients = LoadCaseCoefficients(o, um, &r.coefficients_path);
@@ -114,7 +114,7 @@ fit::ContactHeightShape ResolveContactHeight(const std::string& given,
   const auto shape = fit::ContactHeightShapeByName(given);
   if (!shape)
     throw InputError("--contact-height = " + given +
-                     ": must be exponential, hyperbolic or tbar (the form of Eq. 17)");
+                     "; must be exponential, hyperbolic or tbar (the form of Eq. 17)");
   if (*shape != set.contact_height_shape && set.contact_height_shape_stated)
     std::cerr << "warning: --contact-height " << given << " differs from " << coefficients_path
               << "'s contact_height_shape "

@@ -42,7 +42,7 @@ fit::Range ParseRange(const std::string& option, const std::string& text, const 
   if (text.empty()) return dflt;
   const auto colon = text.find(':');
   if (colon == std::string::npos) {
-    v->Add(option + " = " + text + ": must be LO:HI, e.g. 2:3");
+    v->Add(option + " = " + text + "; must be LO:HI, e.g. 2:3");
     return dflt;
   }
   try {
@@ -64,7 +64,7 @@ long long WholeOption(const std::string& option, const std::string& text, long l
       return static_cast<long long>(x);
   } catch (const InputError&) {
   }
-  v->Add(option + " = " + text + ": must be a whole number in [" + std::to_string(lo) + ", " +
+  v->Add(option + " = " + text + "; must be a whole number in [" + std::to_string(lo) + ", " +
          std::to_string(hi) + "]");
   return lo;
 }
@@ -99,12 +99,12 @@ int RunDesign(const DesignConfig& cfg) {
   if (!cfg.budget.empty()) {
     const auto s = ParseDurationSeconds(cfg.budget);
     if (!s || !(*s > 0))
-      v.Add("--cpu-budget = " + cfg.budget + ": must be a CPU duration > 0, e.g. 3600, 90m, 1h30m");
+      v.Add("--cpu-budget = " + cfg.budget + "; must be a CPU duration > 0, e.g. 3600, 90m, 1h30m");
     else
       opt.budget_cpu_s = *s;
   }
   const auto criterion = fit::DesignCriterionByName(cfg.criterion);
-  if (!criterion) v.Add("--criterion = " + cfg.criterion + ": must be d-optimal or band");
+  if (!criterion) v.Add("--criterion = " + cfg.criterion + "; must be d-optimal or band");
   else opt.criterion = *criterion;
   if (opt.criterion == fit::DesignCriterion::kPredictionBand && cfg.targets.empty())
     v.Add("--criterion = band: needs --targets CASES.csv (the cases whose bands should shrink)");
@@ -113,7 +113,7 @@ int RunDesign(const DesignConfig& cfg) {
   try {
     opt.unknown_prior_rel_sd = ParseNumberOption("--unknown-prior", cfg.unknown_prior);
     if (!(opt.unknown_prior_rel_sd > 0 && opt.unknown_prior_rel_sd <= 100))
-      v.Add("--unknown-prior = " + cfg.unknown_prior + ": must be in (0, 100] (x |value|)");
+      v.Add("--unknown-prior = " + cfg.unknown_prior + "; must be in (0, 100] (x |value|)");
   } catch (const InputError& e) {
     v.Add(e.what());
   }
@@ -124,7 +124,7 @@ int RunDesign(const DesignConfig& cfg) {
     v.Add("--id-prefix = " + cfg.id_prefix + ": " + why);
   opt.per_cpu_second = !cfg.no_cost;
   if (!impact::FindPreset(cfg.preset))
-    v.Add("--preset = " + cfg.preset + ": must be one of " + impact::PresetNames());
+    v.Add("--preset = " + cfg.preset + "; must be one of " + impact::PresetNames());
   v.ThrowIfAny();
 
   std::vector<fs::path> inputs = {coeffs, features};
@@ -154,7 +154,7 @@ int RunDesign(const DesignConfig& cfg) {
     dom.u0_m_per_s = ParseRange("--u0", cfg.u0, set.domain.u0_m_per_s, &v);
     dom.n0 = ParseRange("--n0", cfg.n0, set.domain.n0, &v);
     dom.L_m = ParseRange("--L", cfg.L, set.domain.L_m, &v);
-    for (auto& m : dom.Validate()) v.Add("--" + m);
+    v.Append(dom.Validate(), "--");
     v.ThrowIfAny();
     cand = fit::SpaceFillingCases(dom, pool, seed, set.domain);
   }

@@ -58,7 +58,7 @@ int RunExtract(const ExtractConfig& cfg) {
   if (!cfg.um.empty()) {
     settings.default_u_m_m_per_s = ParseNumberOption("--um", cfg.um);
     if (!(settings.default_u_m_m_per_s > 0))
-      throw InputError("--um = " + cfg.um + ": must be > 0 (m/s)");
+      throw InputError("--um = " + cfg.um + "; must be > 0 (m/s)");
   } else {
     const auto path =
         cfg.coeffs.empty() ? data::PublishedCoefficientsPath() : std::filesystem::path(cfg.coeffs);

@@ -57,7 +57,7 @@ int RunFit(const FitConfig& cfg) {
     for (const auto& n : names) all += (all.empty() ? "" : ",") + std::string(n);
     for (const auto& law : cfg.laws)
       if (std::find(names.begin(), names.end(), law) == names.end())
-        v.Add("--laws = " + law + ": must be among " + all);
+        v.Add("--laws = " + law + "; must be among " + all);
   }
   opt.loss = cfg.loss == "huber"    ? fit::RobustLoss::kHuber
              : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
@@ -73,7 +73,7 @@ int RunFit(const FitConfig& cfg) {
     }
   };
   if (const auto s = number("--loss-scale", cfg.loss_scale)) {
-    if (!(*s > 0)) v.Add("--loss-scale = " + cfg.loss_scale + ": must be > 0");
+    if (!(*s > 0)) v.Add("--loss-scale = " + cfg.loss_scale + "; must be > 0");
     else opt.loss_scale = *s;
   }
   opt.bootstrap_resamples = static_cast<int>(
@@ -85,14 +85,14 @@ int RunFit(const FitConfig& cfg) {
   opt.decay_laws_from_curves = cfg.decay_laws == "curves";
   if (!cfg.um.empty())
     if (const auto um = number("--um", cfg.um)) {
-      if (!(*um > 0 && *um <= 10000)) v.Add("--um = " + cfg.um + ": must be in (0, 10000] (m/s)");
+      if (!(*um > 0 && *um <= 10000)) v.Add("--um = " + cfg.um + "; must be in (0, 10000] (m/s)");
       else opt.u_m_m_per_s = *um;
     }
   std::map<std::string, double> weight_of;
   for (const auto& w : cfg.weights) {
     const auto eq = w.find('=');
     if (eq == std::string::npos || eq == 0) {
-      v.Add("--weight = " + w + ": must be SOURCE=WEIGHT, e.g. flume=2");
+      v.Add("--weight = " + w + "; must be SOURCE=WEIGHT, e.g. flume=2");
       continue;
     }
     const std::string source = w.substr(0, eq);
@@ -106,7 +106,7 @@ int RunFit(const FitConfig& cfg) {
     }
   }
   v.ThrowIfAny();
-  for (auto& m : opt.Validate()) v.Add(std::move(m));
+  v.Append(opt.Validate());
   v.ThrowIfAny();
 
   const std::filesystem::path start_path =

@@ -54,7 +54,7 @@ int RunIngest(const IngestConfig& cfg) {
     flags.source = data::ParseDatasetSource(cfg.source);
     if (!flags.source || (*flags.source != data::DatasetSource::kFlume &&
                           *flags.source != data::DatasetSource::kField))
-      v.Add("--source = " + cfg.source + ": must be flume or field");
+      v.Add("--source = " + cfg.source + "; must be flume or field");
   }
   data::PreprocessOptions pre;
   pre.baseline_end_s = Opt("--baseline-end", cfg.baseline_end, &v);
@@ -63,12 +63,12 @@ int RunIngest(const IngestConfig& cfg) {
   pre.lowpass_cutoff_Hz = Opt("--lowpass-hz", cfg.lowpass_hz, &v);
   if (auto o = Opt("--lowpass-order", cfg.lowpass_order, &v)) {
     if (*o != static_cast<double>(static_cast<int>(*o)))
-      v.Add("--lowpass-order = " + cfg.lowpass_order + ": must be a whole number");
+      v.Add("--lowpass-order = " + cfg.lowpass_order + "; must be a whole number");
     else
       pre.lowpass_order = static_cast<int>(*o);
   }
   pre.resample_dt_s = Opt("--resample-dt", cfg.resample_dt, &v);
-  for (auto& m : pre.Validate()) v.Add(std::move(m));
+  v.Append(pre.Validate());
   try {
     std::vector<std::filesystem::path> inputs{cfg.csv};
     if (!cfg.meta.empty()) inputs.emplace_back(cfg.meta);
@@ -80,7 +80,7 @@ int RunIngest(const IngestConfig& cfg) {
 
   const data::MeasurementMetadata meta =
       cfg.meta.empty() ? flags : data::MergeMetadata(data::ReadMetadataFile(cfg.meta), flags);
-  for (auto& m : meta.Validate()) v.Add(std::move(m));
+  v.Append(meta.Validate());
   v.ThrowIfAny();
 
   data::MeasurementCsvOptions csv;
@@ -93,7 +93,7 @@ int RunIngest(const IngestConfig& cfg) {
   csv.time_unit = cfg.time_unit;
   csv.force_unit = cfg.force_unit;
   csv.width_m = flags.width_m;
-  for (auto& m : csv.Validate()) v.Add(std::move(m));
+  v.Append(csv.Validate());
   v.ThrowIfAny();
 
   const data::Dataset ds = data::IngestMeasurement(cfg.csv, csv, meta, pre, cfg.output);

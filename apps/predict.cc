@@ -44,20 +44,20 @@ fit::PredictionSettings ParseSettings(const PredictConfig& cfg) {
   if (!cfg.band.empty()) {
     const double p = ParseNumberOption("--band", cfg.band);
     if (!(p > 0.0 && p < 100.0))
-      throw InputError("--band = " + cfg.band + ": must be in (0, 100) (per cent, e.g. 95)");
+      throw InputError("--band = " + cfg.band + "; must be in (0, 100) (per cent, e.g. 95)");
     s.band_level = p / 100.0;
   }
   s.dt_s = ParseNumberOption("--dt", cfg.dt);
   s.dt_text = cfg.dt;
-  if (!(s.dt_s > 0.0)) throw InputError("--dt = " + cfg.dt + ": must be > 0 (s)");
+  if (!(s.dt_s > 0.0)) throw InputError("--dt = " + cfg.dt + "; must be > 0 (s)");
   if (!cfg.t_end.empty()) {
     s.t_end_s = ParseNumberOption("--t-end", cfg.t_end);
-    if (!(*s.t_end_s > 0.0)) throw InputError("--t-end = " + cfg.t_end + ": must be > 0 (s)");
+    if (!(*s.t_end_s > 0.0)) throw InputError("--t-end = " + cfg.t_end + "; must be > 0 (s)");
   }
   return s;
 }
 
-// A message about one input of a case ("h0 = -1: must be ...", as
+// A message about one input of a case ("h0 = -1; must be ...", as
 // ImpactCase::Validate and PredictCase word it), for a case-table row: the
 // input named by its column.
 std::string ForRow(const data::CaseTableRow& row, const std::string& message) {
@@ -95,8 +95,8 @@ int RunBatch(const PredictConfig& cfg) {
   Violations options;
   const auto rho_s = ParseOptionalNumber("--rho-s", in.rho_s, &options);
   const auto um = ParseOptionalNumber("--um", in.um, &options);
-  if (rho_s && !(*rho_s > 0.0)) options.Add("--rho-s = " + in.rho_s + ": must be > 0 (kg/m^3)");
-  if (um && !(*um > 0.0)) options.Add("--um = " + in.um + ": must be > 0 (m/s)");
+  if (rho_s && !(*rho_s > 0.0)) options.Add("--rho-s = " + in.rho_s + "; must be > 0 (kg/m^3)");
+  if (um && !(*um > 0.0)) options.Add("--um = " + in.um + "; must be > 0 (m/s)");
   options.ThrowIfAny();
 
   const std::vector<data::CaseTableRow> rows = data::ReadCaseTable(cfg.batch);

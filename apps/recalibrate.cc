@@ -110,7 +110,7 @@ fit::Range RangeOption(const std::string& option, const std::string& text, const
   const auto hi = colon == std::string::npos ? std::nullopt
                                              : ParseOptionalNumber(option, text.substr(colon + 1), v);
   if (!lo || !hi || !(*lo <= *hi)) {
-    v->Add(option + " = " + text + ": must be LO:HI with LO <= HI, e.g. 2:3");
+    v->Add(option + " = " + text + "; must be LO:HI with LO <= HI, e.g. 2:3");
     return dflt;
   }
   return {*lo, *hi};
@@ -124,7 +124,7 @@ int RunAdaptive(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt, int
   if (cfg.budget.empty()) {
     v.Add("--adaptive: needs --budget DURATION (wall time, e.g. 30m)");
   } else if (const auto s = ParseDurationSeconds(cfg.budget); !s || !(*s > 0)) {
-    v.Add("--budget = " + cfg.budget + ": must be a wall-time duration > 0, e.g. 1800, 30m, 1h30m");
+    v.Add("--budget = " + cfg.budget + "; must be a wall-time duration > 0, e.g. 1800, 30m, 1h30m");
   } else {
     a.budget_wall_s = *s;
   }
@@ -156,7 +156,7 @@ int RunAdaptive(const RecalibrateConfig& cfg, const fit::LawFitOptions& opt, int
     if (!a.reference_records.empty() && !fs::is_directory(a.reference_records))
       v.Add("--reference = " + a.reference_records.string() + ": not a folder of datasets");
   }
-  for (auto& m : a.Validate()) v.Add(std::move(m));
+  v.Append(a.Validate());
   v.ThrowIfAny();
   const double unwaived_d_over_h0_max = published.domain.d_over_h0_max;
   const std::string waived = WaiveResolutionBound(cfg.run.preset, &published);
@@ -235,7 +235,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
              : cfg.loss == "cauchy" ? fit::RobustLoss::kCauchy
                                     : fit::RobustLoss::kNone;
   v.ThrowIfAny();
-  for (auto& m : opt.Validate()) v.Add(std::move(m));
+  v.Append(opt.Validate());
   v.ThrowIfAny();
   if (cfg.adaptive) return RunAdaptive(cfg, opt, jobs, auto_jobs, cores);
   if (!cfg.budget.empty())
@@ -255,7 +255,7 @@ int RunRecalibrate(const RecalibrateConfig& cfg_in) {
       throw InputError(packaged ? "the bundled records (" + records_dir.string() +
                                       ") are missing: give --records DIR, or --preset quick|paper to "
                                       "run a campaign"
-                                : "--records = '" + cfg.records + "': must be a folder of datasets (.h5)");
+                                : "--records = '" + cfg.records + "'; must be a folder of datasets (.h5)");
     for (const auto& [name, value] :
          {std::pair{"--D", cfg.run.D}, {"--stiffness-rule", cfg.run.stiffness_rule},
           {"--t-end", cfg.run.t_end}, {"--seed", cfg.run.seed}, {"--um", cfg.run.um},

@@ -89,7 +89,7 @@ int RunSimulate(const SimulateConfig& cfg) {
   if (!cfg.snapshots.empty()) {
     try {
       snapshot_dt = ParseNumberOption("--snapshots", cfg.snapshots);
-      if (!(snapshot_dt > 0)) v.Add("--snapshots = " + cfg.snapshots + ": must be > 0 (s)");
+      if (!(snapshot_dt > 0)) v.Add("--snapshots = " + cfg.snapshots + "; must be > 0 (s)");
     } catch (const InputError& e) {
       v.Add(e.what());
     }

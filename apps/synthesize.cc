@@ -35,9 +35,9 @@ int RunSynthesize(const SynthConfig& cfg) {
   const double noise = ParseNumberOption("--noise", cfg.noise);
   const double seed = ParseNumberOption("--noise-seed", cfg.seed);
   Violations v;
-  if (!(noise >= 0)) v.Add("--noise = " + cfg.noise + ": must be >= 0 (multiple of the default noise)");
+  if (!(noise >= 0)) v.Add("--noise = " + cfg.noise + "; must be >= 0 (multiple of the default noise)");
   if (!(seed >= 0) || seed != static_cast<double>(static_cast<long long>(seed)))
-    v.Add("--noise-seed = " + cfg.seed + ": must be a whole number >= 0");
+    v.Add("--noise-seed = " + cfg.seed + "; must be a whole number >= 0");
   v.ThrowIfAny();
   const std::filesystem::path campaign =
       cfg.campaign.empty() ? data::DefaultCampaignPath() : std::filesystem::path(cfg.campaign);

@@ -43,7 +43,7 @@ int RunValidate(const ValidateConfig& cfg) {
   const fit::ContactHeightShape shape = ResolveContactHeight(cfg.shape, set, coeffs_path.string());
   if (!cfg.um.empty()) {
     set.material.u_m_m_per_s = ParseNumberOption("--um", cfg.um);
-    if (!(set.material.u_m_m_per_s > 0)) throw InputError("--um = " + cfg.um + ": must be > 0 (m/s)");
+    if (!(set.material.u_m_m_per_s > 0)) throw InputError("--um = " + cfg.um + "; must be > 0 (m/s)");
   }
   const auto files = ExpandInputs(cfg.inputs);
   if (cfg.output_given) {

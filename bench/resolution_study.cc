@@ -248,42 +248,42 @@ void PrintPlan(const std::vector<StudyCase>& cases, const std::vector<StudyRun>&
 
 }  // namespace
 
-std::vector<std::string> ResolutionStudyConfig::Validate() const {
-  std::vector<std::string> v;
-  if (cases.empty()) v.push_back("--cases: empty; must name some of " + std::string(kKnownCases));
+Violations ResolutionStudyConfig::Validate() const {
+  Violations v;
+  if (cases.empty()) v.Add("--cases: empty; must name some of " + std::string(kKnownCases));
   for (const std::string& c : cases)
     if (c != "T01" && c != "high" && c != "low")
-      v.push_back("--cases = '" + c + "'; must be one of " + kKnownCases);
+      v.Add("--cases = '" + c + "'; must be one of " + kKnownCases);
   for (std::size_t i = 0; i < cases.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      if (cases[i] == cases[j]) v.push_back("--cases: '" + cases[i] + "' named twice");
-  if (d_over_h0.empty()) v.push_back("--d-over-h0: empty; must list at least one value");
+      if (cases[i] == cases[j]) v.Add("--cases: '" + cases[i] + "' named twice");
+  if (d_over_h0.empty()) v.Add("--d-over-h0: empty; must list at least one value");
   for (double x : d_over_h0)
     if (!(std::isfinite(x) && x > 0 && x < 1))
-      v.push_back("--d-over-h0 = " + FormatNumber(x) + "; must be in (0, 1)");
+      v.Add("--d-over-h0 = " + FormatNumber(x) + "; must be in (0, 1)");
   for (double x : extra_safety)
     if (!(std::isfinite(x) && x > 0 && x <= pipeline::kMaxTimeStepSafety))
-      v.push_back("--safety = " + FormatNumber(x) + "; must be in (0, " +
+      v.Add("--safety = " + FormatNumber(x) + "; must be in (0, " +
                   FormatNumber(pipeline::kMaxTimeStepSafety) + "]");
   if (!(std::isfinite(safety_d_over_h0) && safety_d_over_h0 > 0 && safety_d_over_h0 < 1))
-    v.push_back("--safety-at = " + FormatNumber(safety_d_over_h0) + "; must be in (0, 1)");
-  if (seeds.empty()) v.push_back("--seeds: empty; must list at least one seed");
+    v.Add("--safety-at = " + FormatNumber(safety_d_over_h0) + "; must be in (0, 1)");
+  if (seeds.empty()) v.Add("--seeds: empty; must list at least one seed");
   for (std::size_t i = 0; i < seeds.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      if (seeds[i] == seeds[j]) v.push_back("--seeds: " + std::to_string(seeds[i]) + " named twice");
-  if (jobs < 1) v.push_back("--jobs = " + std::to_string(jobs) + "; must be >= 1");
+      if (seeds[i] == seeds[j]) v.Add("--seeds: " + std::to_string(seeds[i]) + " named twice");
+  if (jobs < 1) v.Add("--jobs = " + std::to_string(jobs) + "; must be >= 1");
   if (t_end_s && !(std::isfinite(*t_end_s) && *t_end_s > 0))
-    v.push_back("--t-end = " + FormatNumber(*t_end_s) + "; must be a finite number > 0 (s)");
+    v.Add("--t-end = " + FormatNumber(*t_end_s) + "; must be a finite number > 0 (s)");
   if (!(std::isfinite(ns_per_particle_step) && ns_per_particle_step > 0))
-    v.push_back("ns_per_particle_step = " + FormatNumber(ns_per_particle_step) + "; must be > 0");
+    v.Add("ns_per_particle_step = " + FormatNumber(ns_per_particle_step) + "; must be > 0");
   if (!(std::isfinite(steps_ratio) && steps_ratio > 0 && steps_ratio <= 1))
-    v.push_back("steps_ratio = " + FormatNumber(steps_ratio) + "; must be in (0, 1]");
+    v.Add("steps_ratio = " + FormatNumber(steps_ratio) + "; must be in (0, 1]");
   return v;
 }
 
 int RunResolutionStudy(const ResolutionStudyConfig& cfg, std::ostream& out, std::ostream& err) {
   Violations v;
-  for (auto& m : cfg.Validate()) v.Add(std::move(m));
+  v.Append(cfg.Validate());
   v.ThrowIfAny();
   const impact::Preset* paper = impact::FindPreset("paper");
   if (paper == nullptr) throw std::runtime_error("the paper preset is missing");

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "impactfit/pipeline/campaign_plan.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::bench {
 
@@ -65,7 +66,7 @@ struct ResolutionStudyConfig {
   double steps_ratio = pipeline::DefaultPlanOptions("paper").steps_ratio;
 
   // "field = value; must be ..." for each violated rule.
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 // Runs (or, with plan_only, plans) the study. Returns the exit code: 0, or 1

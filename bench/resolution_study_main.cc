@@ -112,7 +112,7 @@ int main(int argc, char** argv) noexcept {
     cfg.seeds = Seeds(seeds, &v);
     const std::vector<double> j = Numbers("--jobs", jobs, &v);
     if (j.size() != 1 || j.front() != std::floor(j.front()) || j.front() < 1 || j.front() > 64)
-      v.Add("--jobs = '" + jobs + "': must be an integer in [1, 64]");
+      v.Add("--jobs = '" + jobs + "'; must be an integer in [1, 64]");
     else
       cfg.jobs = static_cast<int>(j.front());
     if (!t_end.empty()) {
@@ -122,7 +122,7 @@ int main(int argc, char** argv) noexcept {
     cfg.plan_only = plan;
     cfg.quick_rows = cfg_quick;
     if (!v.empty()) {  // report the range problems of the values that did parse too
-      for (auto& m : cfg.Validate()) v.Add(std::move(m));
+      v.Append(cfg.Validate());
       v.ThrowIfAny();
     }
     return impactfit::bench::RunResolutionStudy(cfg, std::cout, std::cerr);

@@ -128,7 +128,7 @@ fit::ContactHeightShape ResolveContactHeight(const std::optional<std::string>& g
   const auto shape = fit::ContactHeightShapeByName(*given);
   if (!shape)
     throw InputError("--contact-height = " + *given +
-                     ": must be exponential, hyperbolic or tbar (the form of Eq. 17)");
+                     "; must be exponential, hyperbolic or tbar (the form of Eq. 17)");
   if (*shape != set.contact_height_shape && set.contact_height_shape_stated)
     Warn("--contact-height " + *given + " differs from " + path + "'s contact_height_shape " +
          std::string(fit::ContactHeightShapeName(set.contact_height_shape)) +
@@ -184,8 +184,8 @@ Resolved ResolveCase(const CaseArgs& a) {
   }
   r.impact.D_m = a.D;
   if (a.rho_s) r.impact.rho_s_kg_per_m3 = *a.rho_s;
-  for (auto& m : r.impact.Validate()) v.Add(std::move(m));
-  if (a.um && !(*a.um > 0.0)) v.Add("--um = " + Text(*a.um) + ": must be > 0 (m/s)");
+  v.Append(r.impact.Validate());
+  if (a.um && !(*a.um > 0.0)) v.Add("--um = " + Text(*a.um) + "; must be > 0 (m/s)");
   v.ThrowIfAny();
   const fs::path coeffs = CoefficientsPath(a.coeffs);
   r.set = ReadPredictionCoefficients(coeffs);
@@ -231,15 +231,15 @@ py::dict Predict(const CaseArgs& args, std::optional<double> t_end, double dt,
   fit::PredictionSettings s;
   if (band) {
     if (!(*band > 0.0 && *band < 100.0))
-      throw InputError("--band = " + Text(*band) + ": must be in (0, 100) (per cent, e.g. 95)");
+      throw InputError("--band = " + Text(*band) + "; must be in (0, 100) (per cent, e.g. 95)");
     s.band_level = *band / 100.0;
   }
   s.dt_s = dt;
   s.dt_text = Text(dt);
-  if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("--dt = " + s.dt_text + ": must be > 0 (s)");
+  if (!(dt > 0.0) || !std::isfinite(dt)) throw InputError("--dt = " + s.dt_text + "; must be > 0 (s)");
   if (t_end) {
     if (!(*t_end > 0.0) || !std::isfinite(*t_end))
-      throw InputError("--t-end = " + Text(*t_end) + ": must be > 0 (s)");
+      throw InputError("--t-end = " + Text(*t_end) + "; must be > 0 (s)");
     s.t_end_s = t_end;
   }
   const Resolved rc = ResolveCase(args);
@@ -511,29 +511,29 @@ py::dict FitLaws(const fs::path& features, std::optional<fs::path> coeffs,
     for (const auto& n : names) all += (all.empty() ? "" : ",") + std::string(n);
     for (const auto& law : laws)
       if (std::find(names.begin(), names.end(), law) == names.end())
-        v.Add("--laws = " + law + ": must be among " + all);
+        v.Add("--laws = " + law + "; must be among " + all);
   }
   opt.laws = laws;
   if (loss == "huber") opt.loss = fit::RobustLoss::kHuber;
   else if (loss == "cauchy") opt.loss = fit::RobustLoss::kCauchy;
-  else if (loss != "none") v.Add("--loss = " + loss + ": must be none, huber or cauchy");
-  if (!(loss_scale > 0)) v.Add("--loss-scale = " + Text(loss_scale) + ": must be > 0");
+  else if (loss != "none") v.Add("--loss = " + loss + "; must be none, huber or cauchy");
+  if (!(loss_scale > 0)) v.Add("--loss-scale = " + Text(loss_scale) + "; must be > 0");
   else opt.loss_scale = loss_scale;
   if (bootstrap < 0 || bootstrap > 1000000)
-    v.Add("--bootstrap = " + std::to_string(bootstrap) + ": must be a whole number in [0, 1e+06]");
+    v.Add("--bootstrap = " + std::to_string(bootstrap) + "; must be a whole number in [0, 1e+06]");
   else opt.bootstrap_resamples = bootstrap;
   if (seed > 1000000000000ULL)
-    v.Add("--seed = " + std::to_string(seed) + ": must be a whole number in [0, 1e+12]");
+    v.Add("--seed = " + std::to_string(seed) + "; must be a whole number in [0, 1e+12]");
   else opt.seed = seed;
   opt.include_outside = include_outside;
   opt.include_doubtful = include_doubtful;
   opt.decay_laws_from_curves = false;
   if (um) {
-    if (!(*um > 0 && *um <= 10000)) v.Add("--um = " + Text(*um) + ": must be in (0, 10000] (m/s)");
+    if (!(*um > 0 && *um <= 10000)) v.Add("--um = " + Text(*um) + "; must be in (0, 10000] (m/s)");
     else opt.u_m_m_per_s = *um;
   }
   v.ThrowIfAny();
-  for (auto& m : opt.Validate()) v.Add(std::move(m));
+  v.Append(opt.Validate());
   v.ThrowIfAny();
   const fs::path start_path = CoefficientsPath(coeffs);
   fit::CoefficientSet start = data::ReadCoefficientFile(start_path).set;

@@ -36,19 +36,19 @@ bool ValidName(std::string_view name) {
 }
 
 void ValidateSeries(const TimeSeries& s, const std::string& group, bool require_force,
-                    std::vector<std::string>* v) {
+                    Violations* v) {
   if (s.t_s.empty()) {
-    v->push_back(group + "/t_s: empty; must hold at least one sample");
+    v->Add(group + "/t_s: empty; must hold at least one sample");
     return;
   }
   for (std::size_t i = 0; i < s.t_s.size(); ++i) {
     if (!std::isfinite(s.t_s[i])) {
-      v->push_back(group + "/t_s[" + std::to_string(i) + "] = " + Num(s.t_s[i]) +
+      v->Add(group + "/t_s[" + std::to_string(i) + "] = " + Num(s.t_s[i]) +
                    "; must be finite");
       break;
     }
     if (i > 0 && !(s.t_s[i] > s.t_s[i - 1])) {
-      v->push_back(group + "/t_s[" + std::to_string(i) + "] = " + Num(s.t_s[i]) + "; must be > " +
+      v->Add(group + "/t_s[" + std::to_string(i) + "] = " + Num(s.t_s[i]) + "; must be > " +
                    group + "/t_s[" + std::to_string(i - 1) + "] = " + Num(s.t_s[i - 1]) +
                    " (strictly increasing)");
       break;
@@ -58,29 +58,29 @@ void ValidateSeries(const TimeSeries& s, const std::string& group, bool require_
   for (const Channel& c : s.channels) {
     const std::string where = group + "/" + c.name;
     if (!ValidName(c.name) || c.name == "t_s")
-      v->push_back(group + " channel name \"" + c.name +
+      v->Add(group + " channel name \"" + c.name +
                    "\"; must be non-empty letters, digits, '_', '.', '-' and not t_s");
-    if (!seen.insert(c.name).second) v->push_back(where + ": duplicate channel name");
-    if (c.unit.empty()) v->push_back(where + " unit = \"\"; must name the unit (\"1\" if none)");
+    if (!seen.insert(c.name).second) v->Add(where + ": duplicate channel name");
+    if (c.unit.empty()) v->Add(where + " unit = \"\"; must name the unit (\"1\" if none)");
     if (c.components == 0 || c.components > 16)
-      v->push_back(where + " components = " + std::to_string(c.components) + "; must be in 1..16");
+      v->Add(where + " components = " + std::to_string(c.components) + "; must be in 1..16");
     else if (c.values.size() != s.t_s.size() * c.components)
-      v->push_back(where + " has " + std::to_string(c.values.size()) + " values; must have " +
+      v->Add(where + " has " + std::to_string(c.values.size()) + " values; must have " +
                    std::to_string(s.t_s.size() * c.components) + " (samples x components)");
   }
   if (require_force) {
     const Channel* f = s.Find(kForceChannel);
     if (f == nullptr) {
-      v->push_back(group + "/" + kForceChannel + ": missing; the force channel is required");
+      v->Add(group + "/" + kForceChannel + ": missing; the force channel is required");
     } else {
       if (f->unit != "kN/m")
-        v->push_back(group + "/" + kForceChannel + " unit = \"" + f->unit + "\"; must be \"kN/m\"");
+        v->Add(group + "/" + kForceChannel + " unit = \"" + f->unit + "\"; must be \"kN/m\"");
       if (f->components != 1)
-        v->push_back(group + "/" + kForceChannel +
+        v->Add(group + "/" + kForceChannel +
                      " components = " + std::to_string(f->components) + "; must be 1");
       for (std::size_t i = 0; i < f->values.size(); ++i) {
         if (!std::isfinite(f->values[i])) {
-          v->push_back(group + "/" + kForceChannel + "[" + std::to_string(i) +
+          v->Add(group + "/" + kForceChannel + "[" + std::to_string(i) +
                        "] = " + Num(f->values[i]) + "; must be finite");
           break;
         }
@@ -90,27 +90,27 @@ void ValidateSeries(const TimeSeries& s, const std::string& group, bool require_
 }
 
 void ValidateParticles(const std::optional<ParticleState>& p, const std::string& group,
-                       std::vector<std::string>* v) {
+                       Violations* v) {
   if (!p) return;
   const std::size_t n = p->radii_m.size();
-  if (n == 0) v->push_back(group + "/radii_m: empty; omit the group instead");
+  if (n == 0) v->Add(group + "/radii_m: empty; omit the group instead");
   if (p->positions_m.size() != n)
-    v->push_back(group + "/positions_m has " + std::to_string(p->positions_m.size()) +
+    v->Add(group + "/positions_m has " + std::to_string(p->positions_m.size()) +
                  " rows; must have one per radius (" + std::to_string(n) + ")");
   if (p->velocities_m_per_s.size() != n)
-    v->push_back(group + "/velocities_m_per_s has " + std::to_string(p->velocities_m_per_s.size()) +
+    v->Add(group + "/velocities_m_per_s has " + std::to_string(p->velocities_m_per_s.size()) +
                  " rows; must have one per radius (" + std::to_string(n) + ")");
   if (!std::isfinite(p->time_s))
-    v->push_back(group + " time_s = " + Num(p->time_s) + "; must be finite");
+    v->Add(group + " time_s = " + Num(p->time_s) + "; must be finite");
 }
 
-void ValidateConfig(const ConfigMap& m, const std::string& where, std::vector<std::string>* v) {
+void ValidateConfig(const ConfigMap& m, const std::string& where, Violations* v) {
   for (const auto& [key, value] : m) {
     if (!ValidName(key))
-      v->push_back(where + " key \"" + key +
+      v->Add(where + " key \"" + key +
                    "\"; must be non-empty letters, digits, '_', '.', '-'");
     if (const auto* d = std::get_if<double>(&value); d != nullptr && std::isnan(*d))
-      v->push_back(where + "/" + key + " = nan; must be a number");
+      v->Add(where + "/" + key + " = nan; must be a number");
   }
 }
 
@@ -168,30 +168,30 @@ Channel* TimeSeries::Find(std::string_view name) {
   return nullptr;
 }
 
-std::vector<std::string> Dataset::Validate() const {
-  std::vector<std::string> v;
-  if (!id.empty() && id.size() > 200) v.push_back("id: longer than 200 characters");
-  for (std::string& m : inputs.ToImpactCase().Validate()) v.push_back("case " + m);
+Violations Dataset::Validate() const {
+  Violations v;
+  if (!id.empty() && id.size() > 200) v.Add("id: longer than 200 characters");
+  v.Append(inputs.ToImpactCase().Validate(), "case ");
   if (inputs.width_m && !(*inputs.width_m > 0.0 && std::isfinite(*inputs.width_m)))
-    v.push_back("case width = " + Num(*inputs.width_m) + ": must be a finite number > 0 (m)");
+    v.Add("case width = " + Num(*inputs.width_m) + "; must be a finite number > 0 (m)");
   ValidateConfig(config, "config", &v);
   ValidateSeries(series, "time_series", true, &v);
   if (raw_series) ValidateSeries(*raw_series, "raw_time_series", false, &v);
   if (deposit) {
-    if (deposit->x_m.empty()) v.push_back("deposit/x_m: empty; omit the deposit instead");
+    if (deposit->x_m.empty()) v.Add("deposit/x_m: empty; omit the deposit instead");
     if (deposit->x_m.size() != deposit->z_m.size())
-      v.push_back("deposit/z_m has " + std::to_string(deposit->z_m.size()) +
+      v.Add("deposit/z_m has " + std::to_string(deposit->z_m.size()) +
                   " values; must have as many as deposit/x_m (" +
                   std::to_string(deposit->x_m.size()) + ")");
   }
   if (h_res_m && !std::isfinite(*h_res_m))
-    v.push_back("h_res_m = " + Num(*h_res_m) + "; must be finite");
+    v.Add("h_res_m = " + Num(*h_res_m) + "; must be finite");
   ValidateParticles(packing, "initial_packing", &v);
   ValidateParticles(final_state, "final_state", &v);
   for (std::size_t i = 0; i < provenance.size(); ++i) {
     const std::string where = "provenance[" + std::to_string(i) + "]";
     if (!ValidName(provenance[i].step))
-      v.push_back(where + " step = \"" + provenance[i].step +
+      v.Add(where + " step = \"" + provenance[i].step +
                   "\"; must be non-empty letters, digits, '_', '.', '-'");
     ValidateConfig(provenance[i].parameters, where + " parameters", &v);
   }
@@ -364,13 +364,8 @@ void DatasetWriter::Write(const Dataset& ds) {
   std::lock_guard lock(h5::Mutex());
   if (impl_->written) throw std::logic_error("DatasetWriter::Write called twice");
   if (!impl_->hfile.valid()) throw std::logic_error("DatasetWriter::Write after Commit");
-  Violations violations;
-  for (std::string& m : ds.Validate()) violations.Add(std::move(m));
-  if (!violations.empty()) {
-    std::string all;
-    for (const auto& m : violations.messages()) all += (all.empty() ? "" : "; ") + m;
-    throw InputError("cannot write " + destination().string() + ": invalid dataset: " + all);
-  }
+  if (const Violations bad = ds.Validate(); !bad.empty())
+    throw InputError("cannot write " + destination().string() + ": invalid dataset: " + bad.Joined());
   const hid_t f = impl_->hfile.get();
   const h5::Where root = impl_->Root();
   h5::WriteAttr(f, "schema", std::string(kDatasetSchema), root);
@@ -630,12 +625,7 @@ Dataset ReadDataset(const fs::path& p) {
       ds.provenance.push_back(std::move(s));
     }
   }
-  const std::vector<std::string> violations = ds.Validate();
-  if (!violations.empty()) {
-    std::string all;
-    for (const auto& m : violations) all += (all.empty() ? "" : "; ") + m;
-    Reject(path, "invalid dataset: " + all);
-  }
+  if (const Violations bad = ds.Validate(); !bad.empty()) Reject(path, "invalid dataset: " + bad.Joined());
   return ds;
 }
 

@@ -116,7 +116,7 @@ std::vector<CaseFeatures> ReadFeaturesCsv(const std::filesystem::path& path) {
                    const double x = row.Number(column, required);
                    if (std::isfinite(x) && std::abs(x) > kMaxMagnitude)
                      throw InputError(row.where() + ": column " + std::string(column) + " = " +
-                                      Cell(x) + ": must be within +-1e12");
+                                      Cell(x) + "; must be within +-1e12");
                    return x;
                  };
                  f.source = std::string(row.Field("source"));
@@ -131,12 +131,12 @@ std::vector<CaseFeatures> ReadFeaturesCsv(const std::filesystem::path& path) {
                  f.u_m_m_per_s = bounded("u_m_m_per_s", false);
                  if (std::isfinite(f.u_m_m_per_s) && !(f.u_m_m_per_s > 0))
                    throw InputError(row.where() + ": column u_m_m_per_s = " + Cell(f.u_m_m_per_s) +
-                                    ": must be > 0 (m/s) or empty");
+                                    "; must be > 0 (m/s) or empty");
                  f.at_rest = row.Field("at_rest") == "1";
                  if (const double w = bounded("weight", false); std::isfinite(w)) {
                    if (!(w > 0))
                      throw InputError(row.where() + ": column weight = " + Cell(w) +
-                                      ": must be > 0");
+                                      "; must be > 0");
                    f.weight = w;
                  }
                  for (const auto& [name, member] : FeatureColumns()) {

@@ -50,25 +50,25 @@ ProvenanceStep Resample(TimeSeries* s, double dt_s) {
 
 }  // namespace
 
-std::vector<std::string> PreprocessOptions::Validate() const {
-  std::vector<std::string> v;
+Violations PreprocessOptions::Validate() const {
+  Violations v;
   if (baseline_end_s && !std::isfinite(*baseline_end_s))
-    v.push_back("baseline_end = " + Num(*baseline_end_s) + " s; must be finite");
+    v.Add("baseline_end = " + Num(*baseline_end_s) + " s; must be finite");
   if (detect_onset && !baseline_end_s)
-    v.push_back(
+    v.Add(
         "onset detection needs a baseline window: set baseline_end (pre-impact samples "
         "t < baseline_end give sigma)");
   if (detect_onset && !(onset_k_sigma > 0.0 && std::isfinite(onset_k_sigma)))
-    v.push_back("onset_k_sigma = " + Num(onset_k_sigma) + "; must be > 0");
+    v.Add("onset_k_sigma = " + Num(onset_k_sigma) + "; must be > 0");
   if (detect_onset && (onset_sustain_samples < 1 || onset_sustain_samples > 100000))
-    v.push_back("onset_sustain_samples = " + std::to_string(onset_sustain_samples) +
+    v.Add("onset_sustain_samples = " + std::to_string(onset_sustain_samples) +
                 "; must be in 1..100000");
   if (lowpass_cutoff_Hz && !(*lowpass_cutoff_Hz > 0.0 && std::isfinite(*lowpass_cutoff_Hz)))
-    v.push_back("lowpass cutoff = " + Num(*lowpass_cutoff_Hz) + " Hz; must be > 0");
+    v.Add("lowpass cutoff = " + Num(*lowpass_cutoff_Hz) + " Hz; must be > 0");
   if (lowpass_cutoff_Hz && (lowpass_order < 1 || lowpass_order > 10))
-    v.push_back("lowpass order = " + std::to_string(lowpass_order) + "; must be in 1..10");
+    v.Add("lowpass order = " + std::to_string(lowpass_order) + "; must be in 1..10");
   if (resample_dt_s && !(*resample_dt_s > 0.0 && std::isfinite(*resample_dt_s)))
-    v.push_back("resample step = " + Num(*resample_dt_s) + " s; must be > 0");
+    v.Add("resample step = " + Num(*resample_dt_s) + " s; must be > 0");
   return v;
 }
 
@@ -90,15 +90,7 @@ ConfigMap PreprocessOptions::ToConfig() const {
 
 Dataset BuildMeasurementDataset(const MeasurementTable& table, const MeasurementMetadata& meta,
                                 const PreprocessOptions& pre, const std::string& id) {
-  {
-    Violations v;
-    for (auto& m : pre.Validate()) v.Add(std::move(m));
-    if (!v.empty()) {
-      std::string all;
-      for (const auto& m : v.messages()) all += (all.empty() ? "" : "; ") + m;
-      throw InputError(all);
-    }
-  }
+  if (const Violations v = pre.Validate(); !v.empty()) throw InputError(v.Joined());
   Dataset ds;
   ds.inputs = meta.ToCaseInputs();
   ds.id = !id.empty() ? id : !meta.id.empty() ? meta.id : std::string("measurement");
@@ -204,12 +196,8 @@ Dataset BuildMeasurementDataset(const MeasurementTable& table, const Measurement
   }
   ds.series = std::move(s);
   if (changed) ds.raw_series = table.series;
-  const std::vector<std::string> bad = ds.Validate();
-  if (!bad.empty()) {
-    std::string all;
-    for (const auto& m : bad) all += (all.empty() ? "" : "; ") + m;
-    throw InputError("the ingested record is not a valid dataset: " + all);
-  }
+  if (const Violations bad = ds.Validate(); !bad.empty())
+    throw InputError("the ingested record is not a valid dataset: " + bad.Joined());
   return ds;
 }
 

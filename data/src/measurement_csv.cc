@@ -279,12 +279,8 @@ std::string Sanitize(std::string_view s) {
 
 MeasurementTable Reader::Run() {
   {
-    const std::vector<std::string> bad = options_.Validate();
-    if (!bad.empty()) {
-      std::string all;
-      for (const auto& m : bad) all += (all.empty() ? "" : "; ") + m;
-      throw InputError(all);
-    }
+    const Violations bad = options_.Validate();
+    if (!bad.empty()) throw InputError(bad.Joined());
   }
   // Records (RFC 4180), with their line numbers; blank and comment lines skipped.
   char delimiter = ',';
@@ -486,18 +482,18 @@ MeasurementTable Reader::Run() {
 
 }  // namespace
 
-std::vector<std::string> MeasurementCsvOptions::Validate() const {
-  std::vector<std::string> v;
+Violations MeasurementCsvOptions::Validate() const {
+  Violations v;
   if (!time_unit.empty() && !LookupUnit(Quantity::kTime, time_unit))
-    v.push_back("--time-unit = " + time_unit + ": unknown unit; must be one of " +
+    v.Add("--time-unit = " + time_unit + ": unknown unit; must be one of " +
                 Accepted(Quantity::kTime));
   if (!force_unit.empty() && !LookupUnit(Quantity::kForce, force_unit))
-    v.push_back("--force-unit = " + force_unit + ": unknown unit; must be one of " +
+    v.Add("--force-unit = " + force_unit + ": unknown unit; must be one of " +
                 Accepted(Quantity::kForce));
   if (width_m && !(std::isfinite(*width_m) && *width_m > 0.0))
-    v.push_back("--width = " + Num(*width_m) + ": must be a finite number > 0 (channel width, m)");
+    v.Add("--width = " + Num(*width_m) + "; must be a finite number > 0 (channel width, m)");
   for (const std::string& c : force_columns)
-    if (c.empty()) v.push_back("--force-col = \"\": must name a column");
+    if (c.empty()) v.Add("--force-col = \"\"; must name a column");
   return v;
 }
 

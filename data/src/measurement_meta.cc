@@ -72,7 +72,7 @@ void Assign(Meta* m, const std::string& key, const Value& value, const std::stri
     const double* d = std::get_if<double>(&value);
     if (d == nullptr)
       throw InputError(where + ": " + key + " = \"" + std::get<std::string>(value) +
-                       "\": must be a number (SI unit: " + k.name + ")");
+                       "\"; must be a number (SI unit: " + k.name + ")");
     if (!std::isfinite(*d)) throw InputError(where + ": " + key + ": must be finite");
     m->*k.member = *d;
     return;
@@ -92,30 +92,24 @@ void Assign(Meta* m, const std::string& key, const Value& value, const std::stri
     if (!src || (*src != DatasetSource::kFlume && *src != DatasetSource::kField))
       throw InputError(where +
                        ": source = " + (s != nullptr ? "\"" + *s + "\"" : std::string("a number")) +
-                       ": must be \"flume\" or \"field\"");
+                       "; must be \"flume\" or \"field\"");
     m->source = *src;
     return;
   }
   throw InputError(where + ": unknown key \"" + key + "\"; known keys: " + KnownKeys());
 }
 
-std::string Join(const std::vector<std::string>& v) {
-  std::string all;
-  for (const auto& m : v) all += (all.empty() ? "" : "; ") + m;
-  return all;
-}
-
 }  // namespace
 
-std::vector<std::string> MeasurementMetadata::Validate() const {
-  std::vector<std::string> v;
-  if (!h0_m) v.push_back("missing h0_m (flow height, m)");
-  if (!u0_m_per_s) v.push_back("missing u0_m_per_s (impact velocity, m/s)");
-  if (!alpha0_deg) v.push_back("missing alpha0_deg (front inclination from the horizontal, deg)");
+Violations MeasurementMetadata::Validate() const {
+  Violations v;
+  if (!h0_m) v.Add("missing h0_m (flow height, m)");
+  if (!u0_m_per_s) v.Add("missing u0_m_per_s (impact velocity, m/s)");
+  if (!alpha0_deg) v.Add("missing alpha0_deg (front inclination from the horizontal, deg)");
   if (!n0 && !bulk_density_kg_per_m3)
-    v.push_back("missing n0 (porosity; or bulk_density_kg_per_m3 with rho_s_kg_per_m3)");
+    v.Add("missing n0 (porosity; or bulk_density_kg_per_m3 with rho_s_kg_per_m3)");
   if (bulk_density_kg_per_m3 && !rho_s_kg_per_m3)
-    v.push_back(
+    v.Add(
         "missing rho_s_kg_per_m3 (grain density, needed with bulk_density_kg_per_m3 "
         "to give n0)");
   // The case rules of fit::ImpactCase for the values that are given (valid
@@ -128,29 +122,29 @@ std::vector<std::string> MeasurementMetadata::Validate() const {
   c.L_m = L_m;
   c.D_m = D_m;
   c.rho_s_kg_per_m3 = rho_s_kg_per_m3.value_or(2600.0);
-  for (std::string& m : c.Validate()) v.push_back(std::move(m));
+  v.Append(c.Validate());
   if (bulk_density_kg_per_m3 && rho_s_kg_per_m3 && *rho_s_kg_per_m3 > 0) {
     const double rho = *bulk_density_kg_per_m3, rho_s = *rho_s_kg_per_m3;
     if (!(rho > 0.0 && rho < rho_s)) {
-      v.push_back("bulk_density_kg_per_m3 = " + Num(rho) +
-                  ": must be in (0, rho_s_kg_per_m3 = " + Num(rho_s) + ")");
+      v.Add("bulk_density_kg_per_m3 = " + Num(rho) +
+                  "; must be in (0, rho_s_kg_per_m3 = " + Num(rho_s) + ")");
     } else if (n0 && std::abs(1.0 - rho / rho_s - *n0) > 0.005) {
-      v.push_back("n0 = " + Num(*n0) + ": must agree within 0.005 with 1 - bulk_density/rho_s = " +
+      v.Add("n0 = " + Num(*n0) + "; must agree within 0.005 with 1 - bulk_density/rho_s = " +
                   Num(1.0 - rho / rho_s) + " (give one of them)");
     }
   }
   if (width_m && !(*width_m > 0.0))
-    v.push_back("width_m = " + Num(*width_m) + ": must be > 0 (channel width, m)");
+    v.Add("width_m = " + Num(*width_m) + "; must be > 0 (channel width, m)");
   if (slope_deg && !(*slope_deg >= 0.0 && *slope_deg < 90.0))
-    v.push_back("slope_deg = " + Num(*slope_deg) + ": must be in [0, 90) (channel slope, deg)");
+    v.Add("slope_deg = " + Num(*slope_deg) + "; must be in [0, 90) (channel slope, deg)");
   if (sampling_rate_Hz && !(*sampling_rate_Hz > 0.0))
-    v.push_back("sampling_rate_Hz = " + Num(*sampling_rate_Hz) + ": must be > 0");
+    v.Add("sampling_rate_Hz = " + Num(*sampling_rate_Hz) + "; must be > 0");
   return v;
 }
 
 CaseInputs MeasurementMetadata::ToCaseInputs() const {
-  const std::vector<std::string> v = Validate();
-  if (!v.empty()) throw InputError((origin.empty() ? "metadata" : origin) + ": " + Join(v));
+  const Violations v = Validate();
+  if (!v.empty()) throw InputError((origin.empty() ? "metadata" : origin) + ": " + v.Joined());
   CaseInputs in;
   in.h0_m = *h0_m;
   in.u0_m_per_s = *u0_m_per_s;

@@ -42,25 +42,26 @@ std::optional<StiffnessRule> StiffnessRuleFromString(std::string_view name) {
   return std::nullopt;
 }
 
-void MaterialConfig::Validate(Violations& v, std::string_view prefix) const {
-  const std::string p(prefix);
-  RequirePositive(v, p + "density_kg_per_m3", density_kg_per_m3);
-  RequirePositive(v, p + "normal_stiffness_per_diameter_Pa", normal_stiffness_per_diameter_Pa);
-  RequirePositive(v, p + "shear_stiffness_per_diameter_Pa", shear_stiffness_per_diameter_Pa);
+Violations MaterialConfig::Validate() const {
+  Violations v;
+  RequirePositive(v, "density_kg_per_m3", density_kg_per_m3);
+  RequirePositive(v, "normal_stiffness_per_diameter_Pa", normal_stiffness_per_diameter_Pa);
+  RequirePositive(v, "shear_stiffness_per_diameter_Pa", shear_stiffness_per_diameter_Pa);
   if (!(std::isfinite(grain_friction) && grain_friction >= 0.0)) {
-    v.Add(p + "grain_friction = " + FormatNumber(grain_friction, 17) + "; must be finite and >= 0");
+    v.Add("grain_friction = " + FormatNumber(grain_friction, 17) + "; must be finite and >= 0");
   }
   const int rule = static_cast<int>(stiffness_rule);
   if (rule < 0 || rule > 2) {
-    v.Add(p + "stiffness_rule = " + std::to_string(rule) + "; must be series, mean or constant");
+    v.Add("stiffness_rule = " + std::to_string(rule) + "; must be series, mean or constant");
   }
-  RequireRestitution(v, p + "normal_restitution", normal_restitution);
-  RequireRestitution(v, p + "tangential_restitution", tangential_restitution);
+  RequireRestitution(v, "normal_restitution", normal_restitution);
+  RequireRestitution(v, "tangential_restitution", tangential_restitution);
+  return v;
 }
 
 Violations EngineConfig::Validate() const {
   Violations v;
-  material.Validate(v);
+  v.Append(material.Validate(), "material.");
   if (!IsFinite(gravity_m_per_s2)) {
     v.Add("gravity_m_per_s2 = (" + FormatNumber(gravity_m_per_s2.x, 17) + ", " + FormatNumber(gravity_m_per_s2.y, 17) +
           ", " + FormatNumber(gravity_m_per_s2.z, 17) + "); must be finite");

@@ -44,12 +44,12 @@ std::vector<std::string> ValidateMaterialConstants(const MaterialConstants& m) {
   };
   std::vector<std::string> v;
   if (!(std::isfinite(m.k_p) && m.k_p > 1.0 && m.k_p <= 100.0))
-    v.push_back("k_p = " + num(m.k_p) + ": must be in (1, 100] (passive thrust coefficient)");
+    v.push_back("k_p = " + num(m.k_p) + "; must be in (1, 100] (passive thrust coefficient)");
   if (!(std::isfinite(m.n_cr) && m.n_cr > 0.0 && m.n_cr < 1.0))
-    v.push_back("n_cr = " + num(m.n_cr) + ": must be in (0, 1) (critical-state porosity)");
+    v.push_back("n_cr = " + num(m.n_cr) + "; must be in (0, 1) (critical-state porosity)");
   if (!(std::isfinite(m.u_m_m_per_s) && m.u_m_m_per_s > 0.0 && m.u_m_m_per_s <= 10000.0))
     v.push_back("u_m = " + num(m.u_m_m_per_s) +
-                ": must be in (0, 10000] (compression-wave velocity, m/s)");
+                "; must be in (0, 10000] (compression-wave velocity, m/s)");
   return v;
 }
 

@@ -24,42 +24,42 @@ bool FinitePositive(double v) { return std::isfinite(v) && v > 0; }
 
 }  // namespace
 
-std::vector<std::string> MeasuredCaseTerms::Validate() const {
-  std::vector<std::string> v;
-  if (!FinitePositive(period_s)) v.push_back("period_s = " + FormatNumber(period_s, 6) + "; must be finite and > 0");
-  if (!(std::isfinite(t_p_s) && t_p_s >= 0)) v.push_back("t_p_s = " + FormatNumber(t_p_s, 6) + "; must be finite and >= 0");
+Violations MeasuredCaseTerms::Validate() const {
+  Violations v;
+  if (!FinitePositive(period_s)) v.Add("period_s = " + FormatNumber(period_s, 6) + "; must be finite and > 0");
+  if (!(std::isfinite(t_p_s) && t_p_s >= 0)) v.Add("t_p_s = " + FormatNumber(t_p_s, 6) + "; must be finite and >= 0");
   if (!FinitePositive(h_res_star))
-    v.push_back("h_res_star = " + FormatNumber(h_res_star, 6) + "; must be finite and > 0");
-  if (!(std::isfinite(b) && b >= 0)) v.push_back("b = " + FormatNumber(b, 6) + "; must be finite and >= 0");
+    v.Add("h_res_star = " + FormatNumber(h_res_star, 6) + "; must be finite and > 0");
+  if (!(std::isfinite(b) && b >= 0)) v.Add("b = " + FormatNumber(b, 6) + "; must be finite and >= 0");
   if (!(std::isfinite(f_res_kN_per_m) && f_res_kN_per_m >= 0))
-    v.push_back("f_res_kN_per_m = " + FormatNumber(f_res_kN_per_m, 6) + "; must be finite and >= 0");
+    v.Add("f_res_kN_per_m = " + FormatNumber(f_res_kN_per_m, 6) + "; must be finite and >= 0");
   if (!FinitePositive(u_m_m_per_s))
-    v.push_back("u_m_m_per_s = " + FormatNumber(u_m_m_per_s, 6) + "; must be finite and > 0");
+    v.Add("u_m_m_per_s = " + FormatNumber(u_m_m_per_s, 6) + "; must be finite and > 0");
   return v;
 }
 
-std::vector<std::string> DecayFitOptions::Validate() const {
-  std::vector<std::string> v;
-  if (!FinitePositive(min_c)) v.push_back("min_c = " + FormatNumber(min_c, 6) + "; must be finite and > 0");
+Violations DecayFitOptions::Validate() const {
+  Violations v;
+  if (!FinitePositive(min_c)) v.Add("min_c = " + FormatNumber(min_c, 6) + "; must be finite and > 0");
   if (!(std::isfinite(c1_start) && c1_start > min_c))
-    v.push_back("c1_start = " + FormatNumber(c1_start, 6) + "; must be finite and > min_c = " + FormatNumber(min_c, 6));
+    v.Add("c1_start = " + FormatNumber(c1_start, 6) + "; must be finite and > min_c = " + FormatNumber(min_c, 6));
   if (!(std::isfinite(c2_start) && c2_start > min_c))
-    v.push_back("c2_start = " + FormatNumber(c2_start, 6) + "; must be finite and > min_c = " + FormatNumber(min_c, 6));
+    v.Add("c2_start = " + FormatNumber(c2_start, 6) + "; must be finite and > min_c = " + FormatNumber(min_c, 6));
   if (max_num_iterations < 1)
-    v.push_back("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
+    v.Add("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
   if (!FinitePositive(function_tolerance))
-    v.push_back("function_tolerance = " + FormatNumber(function_tolerance, 6) + "; must be finite and > 0");
+    v.Add("function_tolerance = " + FormatNumber(function_tolerance, 6) + "; must be finite and > 0");
   if (!FinitePositive(gradient_tolerance))
-    v.push_back("gradient_tolerance = " + FormatNumber(gradient_tolerance, 6) + "; must be finite and > 0");
+    v.Add("gradient_tolerance = " + FormatNumber(gradient_tolerance, 6) + "; must be finite and > 0");
   if (!FinitePositive(parameter_tolerance))
-    v.push_back("parameter_tolerance = " + FormatNumber(parameter_tolerance, 6) + "; must be finite and > 0");
+    v.Add("parameter_tolerance = " + FormatNumber(parameter_tolerance, 6) + "; must be finite and > 0");
   return v;
 }
 
 LoadingTerms<double> BuildMeasuredTerms(const ImpactCase& impact, const MeasuredCaseTerms& m) {
   Violations v;
-  for (auto& s : impact.Validate()) v.Add(s);
-  for (auto& s : m.Validate()) v.Add(s);
+  v.Append(impact.Validate());
+  v.Append(m.Validate());
   v.ThrowIfAny();
   LoadingTerms<double> t;
   t.shape = m.shape;
@@ -85,8 +85,8 @@ DecayFitResult FitDecayCoefficients(const std::vector<double>& t_s,
                                     const LoadingTerms<double>& terms,
                                     const DecayFitOptions& options) {
   Violations v;
-  for (auto& s : options.Validate()) v.Add(s);
-  for (auto& s : impact.Validate()) v.Add(s);
+  v.Append(options.Validate());
+  v.Append(impact.Validate());
   if (t_s.size() != f_kN_per_m.size())
     v.Add("t_s has " + std::to_string(t_s.size()) + " samples, f_kN_per_m " +
           std::to_string(f_kN_per_m.size()) + "; must be equal");
@@ -221,16 +221,16 @@ struct CaseModelCost {
 
 }  // namespace
 
-std::vector<std::string> CaseModelFitOptions::Validate() const {
-  std::vector<std::string> v;
+Violations CaseModelFitOptions::Validate() const {
+  Violations v;
   if (!(FinitePositive(min_c1) && max_c1 > min_c1 && std::isfinite(max_c1)))
-    v.push_back("c1 bounds = [" + FormatNumber(min_c1, 6) + ", " + FormatNumber(max_c1, 6) + "]; must be finite, 0 < min < max");
+    v.Add("c1 bounds = [" + FormatNumber(min_c1, 6) + ", " + FormatNumber(max_c1, 6) + "]; must be finite, 0 < min < max");
   if (!(FinitePositive(min_c2) && max_c2 > min_c2 && std::isfinite(max_c2)))
-    v.push_back("c2 bounds = [" + FormatNumber(min_c2, 6) + ", " + FormatNumber(max_c2, 6) + "]; must be finite, 0 < min < max");
+    v.Add("c2 bounds = [" + FormatNumber(min_c2, 6) + ", " + FormatNumber(max_c2, 6) + "]; must be finite, 0 < min < max");
   if (phase_starts < 1 || phase_starts > 64)
-    v.push_back("phase_starts = " + std::to_string(phase_starts) + "; must be in [1, 64]");
+    v.Add("phase_starts = " + std::to_string(phase_starts) + "; must be in [1, 64]");
   if (max_num_iterations < 1)
-    v.push_back("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
+    v.Add("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
   return v;
 }
 
@@ -239,8 +239,8 @@ CaseModelFitResult FitCaseModel(const std::vector<double>& t_s,
                                 const CaseModelInputs& in, const CaseModelStart& start,
                                 const CaseModelFitOptions& options) {
   Violations v;
-  for (auto& s : options.Validate()) v.Add(s);
-  for (auto& s : in.impact.Validate()) v.Add(s);
+  v.Append(options.Validate());
+  v.Append(in.impact.Validate());
   if (!FinitePositive(in.u_m_m_per_s)) v.Add("u_m = " + FormatNumber(in.u_m_m_per_s, 6) + "; must be finite and > 0");
   if (!(std::isfinite(in.f_res_kN_per_m) && in.f_res_kN_per_m >= 0))
     v.Add("f_res = " + FormatNumber(in.f_res_kN_per_m, 6) + " kN/m; must be finite and >= 0");

@@ -121,7 +121,7 @@ void FitDecayLawsToCurves(const std::vector<CaseFeatures>& cases,
                      std::to_string(records.size()) + " records");
   {
     Violations v;
-    for (auto& m : options.Validate()) v.Add(std::move(m));
+    v.Append(options.Validate());
     v.ThrowIfAny();
   }
   LawFitResult* laws[2] = {nullptr, nullptr};

@@ -350,27 +350,27 @@ std::optional<DesignCriterion> DesignCriterionByName(const std::string& name) {
   return std::nullopt;
 }
 
-std::vector<std::string> DesignOptions::Validate() const {
-  std::vector<std::string> v;
-  if (count < 1) v.push_back("count = " + std::to_string(count) + "; must be >= 1");
+Violations DesignOptions::Validate() const {
+  Violations v;
+  if (count < 1) v.Add("count = " + std::to_string(count) + "; must be >= 1");
   if (budget_cpu_s && !(*budget_cpu_s > 0 && std::isfinite(*budget_cpu_s)))
-    v.push_back("budget = " + std::to_string(*budget_cpu_s) + " CPU s; must be > 0");
+    v.Add("budget = " + std::to_string(*budget_cpu_s) + " CPU s; must be > 0");
   if (criterion == DesignCriterion::kPredictionBand && targets.empty())
-    v.push_back("targets: none; the band criterion needs at least one target case");
+    v.Add("targets: none; the band criterion needs at least one target case");
   if (!(unknown_prior_rel_sd > 0 && std::isfinite(unknown_prior_rel_sd)))
-    v.push_back("unknown_prior_rel_sd = " + std::to_string(unknown_prior_rel_sd) + "; must be > 0");
-  if (!(level > 0 && level < 1)) v.push_back("level = " + std::to_string(level) + "; must be in (0, 1)");
+    v.Add("unknown_prior_rel_sd = " + std::to_string(unknown_prior_rel_sd) + "; must be > 0");
+  if (!(level > 0 && level < 1)) v.Add("level = " + std::to_string(level) + "; must be in (0, 1)");
   return v;
 }
 
-std::vector<std::string> DesignDomain::Validate() const {
-  std::vector<std::string> v;
+Violations DesignDomain::Validate() const {
+  Violations v;
   const auto check = [&v](const char* name, const Range& r, double lo, double hi) {
     if (!(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo <= r.hi && r.lo >= lo && r.hi <= hi)) {
       std::ostringstream s;
       s << name << " = " << r.lo << ":" << r.hi << "; must be LO:HI with " << lo << " <= LO <= HI <= "
         << hi;
-      v.push_back(s.str());
+      v.Add(s.str());
     }
   };
   check("h0", h0_m, 1e-3, 1e3);
@@ -378,7 +378,7 @@ std::vector<std::string> DesignDomain::Validate() const {
   check("u0", u0_m_per_s, 1e-3, 1e3);
   check("n0", n0, 0.01, 0.99);
   check("L", L_m, 1e-3, 1e5);
-  if (!(n0_step > 0 && n0_step <= 0.5)) v.push_back("n0 step = " + std::to_string(n0_step) + "; must be in (0, 0.5]");
+  if (!(n0_step > 0 && n0_step <= 0.5)) v.Add("n0 step = " + std::to_string(n0_step) + "; must be in (0, 0.5]");
   return v;
 }
 

@@ -832,8 +832,8 @@ Measured GrowthRate(const ImpactRecord& r, const Measured& h_res, const std::vec
 
 void ValidateRecord(const ImpactRecord& r, const FeatureExtractionOptions& o) {
   Violations v;
-  for (auto& s : o.Validate()) v.Add(std::move(s));
-  for (auto& s : r.impact.Validate()) v.Add("impact." + s);
+  v.Append(o.Validate());
+  v.Append(r.impact.Validate(), "impact.");
   if (!std::isfinite(r.u_m_m_per_s) || !(r.u_m_m_per_s > 0.0))
     v.Add("u_m = " + FormatNumber(r.u_m_m_per_s, 6) +
           "; must be a finite number > 0 (compression-wave velocity for this n0, m/s)");
@@ -883,25 +883,25 @@ void ValidateRecord(const ImpactRecord& r, const FeatureExtractionOptions& o) {
 
 }  // namespace
 
-std::vector<std::string> FeatureExtractionOptions::Validate() const {
-  std::vector<std::string> v;
+Violations FeatureExtractionOptions::Validate() const {
+  Violations v;
   const auto open01 = [&v](const char* name, double x) {
     if (!(x > 0.0 && x < 1.0))
-      v.push_back(std::string(name) + " = " + FormatNumber(x, 6) + "; must be in (0, 1)");
+      v.Add(std::string(name) + " = " + FormatNumber(x, 6) + "; must be in (0, 1)");
   };
   if (!(smoothing_transit_fraction > 0.0 && smoothing_transit_fraction <= 10.0))
-    v.push_back("smoothing_transit_fraction = " + FormatNumber(smoothing_transit_fraction, 6) +
+    v.Add("smoothing_transit_fraction = " + FormatNumber(smoothing_transit_fraction, 6) +
                 "; must be in (0, 10] (box width in units of h0/u_m)");
   open01("peak_threshold_fraction", peak_threshold_fraction);
   open01("peak_drop_fraction", peak_drop_fraction);
   if (!(period_fit_cycles >= 1.0 && period_fit_cycles <= 20.0))
-    v.push_back("period_fit_cycles = " + FormatNumber(period_fit_cycles, 6) + "; must be in [1, 20]");
+    v.Add("period_fit_cycles = " + FormatNumber(period_fit_cycles, 6) + "; must be in [1, 20]");
   open01("rest_window_fraction", rest_window_fraction);
   if (min_rest_window_samples < 5)
-    v.push_back("min_rest_window_samples = " + std::to_string(min_rest_window_samples) +
+    v.Add("min_rest_window_samples = " + std::to_string(min_rest_window_samples) +
                 "; must be >= 5");
   if (!(rest_drift_tolerance >= 0.0) || !std::isfinite(rest_drift_tolerance))
-    v.push_back("rest_drift_tolerance = " + FormatNumber(rest_drift_tolerance, 6) +
+    v.Add("rest_drift_tolerance = " + FormatNumber(rest_drift_tolerance, 6) +
                 "; must be a finite number >= 0");
   return v;
 }

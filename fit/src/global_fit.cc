@@ -84,21 +84,21 @@ double RmsNrmse(const std::vector<GlobalFitCase>& cases, const double* coef,
 
 }  // namespace
 
-std::vector<std::string> GlobalFitOptions::Validate() const {
-  std::vector<std::string> v;
+Violations GlobalFitOptions::Validate() const {
+  Violations v;
   if (max_num_iterations < 1)
-    v.push_back("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
+    v.Add("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
   if (!(std::isfinite(peak_weight) && peak_weight >= 0))
-    v.push_back("peak_weight = " + std::to_string(peak_weight) + "; must be finite and >= 0");
+    v.Add("peak_weight = " + std::to_string(peak_weight) + "; must be finite and >= 0");
   if (!(function_tolerance > 0))
-    v.push_back("function_tolerance = " + std::to_string(function_tolerance) + "; must be > 0");
+    v.Add("function_tolerance = " + std::to_string(function_tolerance) + "; must be > 0");
   return v;
 }
 
 GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const CoefficientSet& start,
                           const GlobalFitOptions& options) {
   Violations v;
-  for (auto& m : options.Validate()) v.Add(std::move(m));
+  v.Append(options.Validate());
   if (cases.empty()) v.Add("global fit: no cases");
   for (const auto& c : cases) {
     if (c.t_s.size() < 3 || c.t_s.size() != c.f_kN_per_m.size())
@@ -107,7 +107,7 @@ GlobalFitResult FitGlobal(const std::vector<GlobalFitCase>& cases, const Coeffic
       v.Add("case " + c.id + ": contact height has " + std::to_string(c.h_m.size()) +
             " samples, time " + std::to_string(c.t_s.size()));
     if (!(c.u_m_m_per_s > 0)) v.Add("case " + c.id + ": u_m must be > 0");
-    for (auto& m : c.impact.Validate()) v.Add("case " + c.id + ": " + m);
+    v.Append(c.impact.Validate(), "case " + c.id + ": ");
   }
   v.ThrowIfAny();
 

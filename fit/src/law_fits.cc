@@ -828,7 +828,7 @@ void CheckInputs(const std::vector<CaseFeatures>& cases, const CoefficientSet& s
                  const LawFitOptions& options, const std::vector<std::string>& laws,
                  bool check_domain) {
   Violations v;
-  for (const auto& m : options.Validate()) v.Add(m);
+  v.Append(options.Validate());
   for (const auto& c : cases)
     if (!(std::isfinite(c.weight) && c.weight >= 0))
       v.Add("case " + c.id + ": weight = " + FormatNumber(c.weight, 6) + "; must be finite and >= 0");
@@ -884,36 +884,36 @@ const char* ToString(EstimateStatus s) {
   return "not fitted";
 }
 
-std::vector<std::string> LawFitOptions::Validate() const {
-  std::vector<std::string> v;
+Violations LawFitOptions::Validate() const {
+  Violations v;
   const auto& names = LawNames();
   for (const auto& law : laws) {
     if (std::find(names.begin(), names.end(), law) == names.end()) {
       std::string all;
       for (const auto& n : names) all += (all.empty() ? "" : ", ") + std::string(n);
-      v.push_back("laws = " + law + "; must be one of " + all);
+      v.Add("laws = " + law + "; must be one of " + all);
     }
   }
   if (!(std::isfinite(loss_scale) && loss_scale > 0))
-    v.push_back("loss_scale = " + FormatNumber(loss_scale, 6) + "; must be finite and > 0");
+    v.Add("loss_scale = " + FormatNumber(loss_scale, 6) + "; must be finite and > 0");
   if (!(std::isfinite(decay_peak_weight) && decay_peak_weight >= 0))
-    v.push_back("decay_peak_weight = " + FormatNumber(decay_peak_weight, 6) + "; must be finite and >= 0");
+    v.Add("decay_peak_weight = " + FormatNumber(decay_peak_weight, 6) + "; must be finite and >= 0");
   if (bootstrap_resamples < 0 || bootstrap_resamples > 1'000'000)
-    v.push_back("bootstrap_resamples = " + std::to_string(bootstrap_resamples) +
+    v.Add("bootstrap_resamples = " + std::to_string(bootstrap_resamples) +
                 "; must be in [0, 1000000]");
   if (max_num_iterations < 1)
-    v.push_back("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
+    v.Add("max_num_iterations = " + std::to_string(max_num_iterations) + "; must be >= 1");
   const std::pair<const char*, double> tolerances[] = {{"function_tolerance", function_tolerance},
                                                        {"gradient_tolerance", gradient_tolerance},
                                                        {"parameter_tolerance", parameter_tolerance}};
   for (const auto& [name, value] : tolerances)
     if (!(std::isfinite(value) && value > 0))
-      v.push_back(std::string(name) + " = " + FormatNumber(value, 6) + "; must be finite and > 0");
+      v.Add(std::string(name) + " = " + FormatNumber(value, 6) + "; must be finite and > 0");
   if (!(min_reciprocal_condition_number > 0 && min_reciprocal_condition_number < 1))
-    v.push_back("min_reciprocal_condition_number = " + FormatNumber(min_reciprocal_condition_number, 6) +
+    v.Add("min_reciprocal_condition_number = " + FormatNumber(min_reciprocal_condition_number, 6) +
                 "; must be in (0, 1)");
   if (u_m_m_per_s && !(std::isfinite(*u_m_m_per_s) && *u_m_m_per_s > 0))
-    v.push_back("u_m_m_per_s = " + FormatNumber(*u_m_m_per_s, 6) + "; must be finite and > 0");
+    v.Add("u_m_m_per_s = " + FormatNumber(*u_m_m_per_s, 6) + "; must be finite and > 0");
   return v;
 }
 

@@ -18,25 +18,25 @@ constexpr double kSettleFraction = 1e-3;  // xi and the h* growth below this: se
 
 std::string TBarZeroMessage(double alpha0_deg) {
   return "alpha0 = " + FormatNumber(alpha0_deg, 10) +
-         ": must be in (0, 90) deg for the contact height tbar (--contact-height tbar or the "
+         "; must be in (0, 90) deg for the contact height tbar (--contact-height tbar or the "
          "coefficient file's contact_height_shape: b is a rate per unit t_bar, and t_bar = 0 at "
          "alpha0 = 90, Eq. 2)";
 }
 
-std::vector<std::string> ImpactCase::Validate() const {
-  std::vector<std::string> v;
+Violations ImpactCase::Validate() const {
+  Violations v;
   auto positive = [&v](const char* name, double x, const char* what) {
     if (!std::isfinite(x) || !(x > 0.0))
-      v.push_back(std::string(name) + " = " + FormatNumber(x, 10) + ": must be a finite number > 0 (" + what +
+      v.Add(std::string(name) + " = " + FormatNumber(x, 10) + "; must be a finite number > 0 (" + what +
                   ")");
   };
   positive("h0", h0_m, "flow height, m");
   if (!std::isfinite(alpha0_deg) || !(alpha0_deg > 0.0) || !(alpha0_deg <= 90.0))
-    v.push_back("alpha0 = " + FormatNumber(alpha0_deg, 10) +
-                ": must be in (0, 90] (front inclination from the horizontal, degrees)");
+    v.Add("alpha0 = " + FormatNumber(alpha0_deg, 10) +
+                "; must be in (0, 90] (front inclination from the horizontal, degrees)");
   positive("u0", u0_m_per_s, "impact velocity, m/s");
   if (!std::isfinite(n0) || !(n0 > 0.0) || !(n0 < 1.0))
-    v.push_back("n0 = " + FormatNumber(n0, 10) + ": must be in (0, 1) (porosity)");
+    v.Add("n0 = " + FormatNumber(n0, 10) + "; must be in (0, 1) (porosity)");
   if (L_m) positive("L", *L_m, "mass length, m");
   if (D_m) positive("D", *D_m, "mean grain diameter, m");
   positive("rho_s", rho_s_kg_per_m3, "grain density, kg/m^3");
@@ -48,7 +48,7 @@ LoadingFunction::LoadingFunction(const ImpactCase& c, const CoefficientSet& coef
                                  std::optional<ContactHeightShape> shape)
     : case_(c), force_scale_kN_per_m_(c.ForceScale_N_per_m() / 1000.0) {
   Violations violations;
-  for (auto& m : c.Validate()) violations.Add(std::move(m));
+  violations.Append(c.Validate());
   const MaterialConstants& m = coefficients.material;
   for (auto& message : ValidateMaterialConstants(m)) violations.Add(std::move(message));
   for (const auto& info : CoefficientTable()) {
@@ -107,9 +107,9 @@ double LoadingFunction::SettleTime_s() const {
 
 std::size_t CurveSampleCount(double t_end_s, double dt_s) {
   if (!std::isfinite(dt_s) || !(dt_s > 0.0))
-    throw InputError("dt = " + FormatNumber(dt_s, 10) + ": must be a finite number > 0 (s)");
+    throw InputError("dt = " + FormatNumber(dt_s, 10) + "; must be a finite number > 0 (s)");
   if (!std::isfinite(t_end_s) || !(t_end_s >= 0.0))
-    throw InputError("t_end = " + FormatNumber(t_end_s, 10) + ": must be a finite number >= 0 (s)");
+    throw InputError("t_end = " + FormatNumber(t_end_s, 10) + "; must be a finite number >= 0 (s)");
   const double n = std::floor(t_end_s / dt_s + 0.5) + 1.0;
   if (n > static_cast<double>(kMaxCurveSamples))
     throw InputError("t_end/dt = " + FormatNumber(t_end_s, 10) + " s / " + FormatNumber(dt_s, 10) + " s gives " + FormatNumber(n, 10) +

@@ -18,7 +18,7 @@ void CasePrediction::DropSamples() {
 CasePrediction PredictCase(const ImpactCase& c, const CoefficientSet& set,
                            const PredictionSettings& settings) {
   Violations inputs;
-  for (auto& m : c.Validate()) inputs.Add(std::move(m));
+  inputs.Append(c.Validate());
   // The set's own problems are errors, never "undefined for this case".
   for (auto& m : ValidateMaterialConstants(set.material)) inputs.Add(std::move(m));
   for (const auto& info : CoefficientTable())
@@ -59,7 +59,7 @@ CasePrediction PredictCase(const ImpactCase& c, const CoefficientSet& set,
   if (!(settings.dt_s <= period / kMinSamplesPerPeriod)) {
     char b[256];
     std::snprintf(b, sizeof b,
-                  "--dt = %s: must be in (0, %.4g] s, T/%g with the oscillation period T = %.4g s "
+                  "--dt = %s; must be in (0, %.4g] s, T/%g with the oscillation period T = %.4g s "
                   "(fewer samples per period cannot resolve the curve)",
                   settings.dt_text.c_str(), period / kMinSamplesPerPeriod, kMinSamplesPerPeriod,
                   period);

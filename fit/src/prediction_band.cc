@@ -47,7 +47,7 @@ bool CanComputePredictionBand(const CoefficientSet& set) {
 PredictionBand ComputePredictionBand(const ImpactCase& c, const CoefficientSet& set,
                                      ContactHeightShape shape, const Curve& curve, double level) {
   if (!(level > 0.0 && level < 1.0))
-    throw InputError("band level = " + std::to_string(level) + ": must be in (0, 1)");
+    throw InputError("band level = " + std::to_string(level) + "; must be in (0, 1)");
   constexpr std::size_t N = kNumCoefficients;
   const bool have_cov = HasCovariance(set);
   const auto& sc = set.scatter;

@@ -209,26 +209,22 @@ std::string AdaptiveMarkdown(const AdaptiveConfig& cfg, const std::vector<RoundR
 
 }  // namespace
 
-std::vector<std::string> AdaptiveConfig::Validate() const {
-  std::vector<std::string> v;
+Violations AdaptiveConfig::Validate() const {
+  Violations v;
   if (!(budget_wall_s > 0 && std::isfinite(budget_wall_s)))
-    v.push_back("--budget = " + std::to_string(budget_wall_s) + " s; must be > 0");
+    v.Add("--budget = " + std::to_string(budget_wall_s) + " s; must be > 0");
   if (seed_cases < 3 || seed_cases > 1000)
-    v.push_back("--seed-cases = " + std::to_string(seed_cases) + "; must be in [3, 1000]");
-  if (batch < 0 || batch > 1000) v.push_back("--batch = " + std::to_string(batch) + "; must be in [0, 1000]");
+    v.Add("--seed-cases = " + std::to_string(seed_cases) + "; must be in [3, 1000]");
+  if (batch < 0 || batch > 1000) v.Add("--batch = " + std::to_string(batch) + "; must be in [0, 1000]");
   if (pool < seed_cases || pool > 100000)
-    v.push_back("--pool = " + std::to_string(pool) + "; must be in [--seed-cases, 100000]");
-  for (auto& m : domain.Validate()) v.push_back("--" + m);
+    v.Add("--pool = " + std::to_string(pool) + "; must be in [--seed-cases, 100000]");
+  v.Append(domain.Validate(), "--");
   return v;
 }
 
 int RunAdaptiveRecalibration(const AdaptiveConfig& cfg, RecalibrationContext ctx,
                              RecalibrationReport* report, std::ostream& log) {
-  if (auto v = cfg.Validate(); !v.empty()) {
-    Violations all;
-    for (auto& m : v) all.Add(m);
-    all.ThrowIfAny();
-  }
+  cfg.Validate().ThrowIfAny();
   const auto t_start = Clock::now();
   const fs::path dir = ctx.dir;
   const fs::path campaign_path = dir / "campaign.csv";

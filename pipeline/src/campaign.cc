@@ -86,7 +86,7 @@ int RunCampaign(const CampaignConfig& cfg) {
     throw InputError("--ns-per-particle-step and --steps-ratio: only with --plan");
   if (cfg.mpi) {
     if (cfg.jobs != "1" && cfg.jobs != "auto")  // before MPI starts, so that this is reported once
-      throw InputError("--jobs = '" + cfg.jobs + "': must be 1 with --mpi (each rank runs one case "
+      throw InputError("--jobs = '" + cfg.jobs + "'; must be 1 with --mpi (each rank runs one case "
                        "at a time; start more ranks instead)");
     return RunCampaignMpi(cfg);
   }

@@ -186,7 +186,7 @@ CampaignSetup PrepareCampaign(const CampaignConfig& cfg, int mpi_ranks_per_node)
     jobs = n ? *n : 1;
   }
   if (cfg.mpi && jobs != 1)
-    v.Add("--jobs = '" + cfg.jobs + "': must be 1 with --mpi (each rank runs one case at a time; "
+    v.Add("--jobs = '" + cfg.jobs + "'; must be 1 with --mpi (each rank runs one case at a time; "
           "start more ranks instead)");
   SimulationRequest base;
   ApplyRunOptions(cfg.run, &base, &v);

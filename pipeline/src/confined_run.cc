@@ -112,7 +112,7 @@ impact::ConfinedTestConfig ResolveConfinedTest(const ConfinedTestOptions& c) {
                                            t.scene.width_factor);
   }
   // Semantic rules of the test (porosity reachable, stations inside L, ...).
-  for (auto& m : t.Validate()) v.Add(std::move(m));
+  v.Append(t.Validate());
   v.ThrowIfAny();
   return t;
 }

@@ -36,7 +36,7 @@ std::optional<long long> RequireIntegerOption(const std::string& option, const s
   long long x = 0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), x);
   if (r.ec != std::errc() || r.ptr != text.data() + text.size() || x < lo || x > hi) {
-    errors->Add(option + " = '" + text + "': must be " + alternatives + "an integer in [" +
+    errors->Add(option + " = '" + text + "'; must be " + alternatives + "an integer in [" +
                 std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return std::nullopt;
   }

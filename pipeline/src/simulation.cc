@@ -60,8 +60,8 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   const bool derived_D_meaningless =
       !request.D_m && !(std::isfinite(request.h0_m) && request.h0_m > 0 &&
                         std::isfinite(request.L_m) && request.L_m > 0);
-  for (auto& m : s.Validate())
-    if (!(derived_D_meaningless && m.rfind("D = ", 0) == 0)) v.Add(std::move(m));
+  for (const std::string& m : s.Validate())
+    if (!(derived_D_meaningless && m.rfind("D = ", 0) == 0)) v.Add(m);
 
   impact::ImpactSettings& st = plan.settings;
   st.u0_m_per_s = request.u0_m_per_s;
@@ -86,9 +86,8 @@ SimulationPlan PlanSimulation(const SimulationRequest& request) {
   if (std::isfinite(s.D_m) && s.D_m > 0) st.engine.skin_m = preset->skin_over_D * s.D_m;
   st.engine.threads = request.threads;
   if (request.stiffness_rule) st.engine.material.stiffness_rule = *request.stiffness_rule;
-  for (auto& m : st.Validate()) v.Add(std::move(m));
-  const Violations engine_violations = st.engine.Validate();
-  for (const auto& m : engine_violations.messages()) v.Add(m);
+  v.Append(st.Validate());
+  v.Append(st.engine.Validate());
   if (request.threads < 0)
     v.Add("--threads = " + std::to_string(request.threads) + "; must be >= 0 (0: all cores)");
 

@@ -91,7 +91,7 @@ TEST_F(CampaignJobs, AutoRunsTheLargeCasesAloneOnAllCoresAndTheOthersOnePerCore)
     PrepareCampaign(bad);
     FAIL() << "--jobs two accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--jobs = 'two': must be auto or an integer in [1, 1024]"),
+    EXPECT_NE(std::string(e.what()).find("--jobs = 'two'; must be auto or an integer in [1, 1024]"),
               std::string::npos)
         << e.what();
   }

@@ -83,9 +83,9 @@ TEST_F(Cli, BadInputsGiveOneLineErrorsAndExit2) {
   ExpectErrorLines(Run("predict --h0 0 --alpha0 60 --u0 8 --n0 0.45"), "h0 = 0");
   ExpectErrorLines(Run("predict --h0 3 --alpha0 0 --u0 8 --n0 0.45"), "alpha0 = 0");
   ExpectErrorLines(Run("predict --h0 3 --alpha0 91 --u0 8 --n0 0.45"),
-                   "alpha0 = 91: must be in (0, 90]");
+                   "alpha0 = 91; must be in (0, 90]");
   ExpectErrorLines(Run("predict --h0 3 --alpha0 60 --u0 -2 --n0 0.45"), "u0 = -2");
-  ExpectErrorLines(Run("predict --h0 3 --alpha0 60 --u0 8 --n0 1"), "n0 = 1: must be in (0, 1)");
+  ExpectErrorLines(Run("predict --h0 3 --alpha0 60 --u0 8 --n0 1"), "n0 = 1; must be in (0, 1)");
   ExpectErrorLines(Run("predict --h0 abc --alpha0 60 --u0 8 --n0 0.45"),
                    "--h0 = 'abc': not a finite number");
   ExpectErrorLines(Run("predict --h0 nan --alpha0 60 --u0 8 --n0 0.45"), "--h0 = 'nan'");
@@ -121,7 +121,7 @@ TEST_F(Cli, PredictContactHeightTBar) {
   const fs::path csv = dir_ / "t90.csv";
   const Result r =
       Run("predict --h0 3 --alpha0 90 --u0 8 --n0 0.45 --contact-height tbar -o " + csv.string());
-  ExpectErrorLines(r, "alpha0 = 90: must be in (0, 90) deg for the contact height tbar");
+  ExpectErrorLines(r, "alpha0 = 90; must be in (0, 90) deg for the contact height tbar");
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(csv));
   EXPECT_EQ(FileCount(), 0u);
@@ -159,7 +159,7 @@ TEST_F(Cli, PredictUsesTheFilesContactHeight) {
                 "exponential", 0),
             0u);
   ExpectErrorLines(Run("predict --h0 3 --alpha0 90 --u0 8 --n0 0.45 --coeffs " + coeffs.string()),
-                   "alpha0 = 90: must be in (0, 90) deg");
+                   "alpha0 = 90; must be in (0, 90) deg");
 }
 
 TEST_F(Cli, CheckExitCodes) {

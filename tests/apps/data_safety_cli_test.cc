@@ -284,8 +284,8 @@ TEST_F(DataSafety, FeatureTablesThatCannotBeTrustedAreRefused) {
 TEST_F(DataSafety, MaterialConstantsAreCheckedByEveryCommand) {
   MakeFeatures();
   for (const auto& [name, value, fragment] :
-       {std::tuple{"u_m", -160.0, "u_m = -160: must be in (0, 10000]"},
-        std::tuple{"n_cr", 2.0, "n_cr = 2: must be in (0, 1)"}}) {
+       {std::tuple{"u_m", -160.0, "u_m = -160; must be in (0, 10000]"},
+        std::tuple{"n_cr", 2.0, "n_cr = 2; must be in (0, 1)"}}) {
     nlohmann::json doc = nlohmann::json::parse(Slurp(data::PublishedCoefficientsPath()));
     for (auto& c : doc["constants"])
       if (c["name"] == name) c["value"] = value;
@@ -301,8 +301,8 @@ TEST_F(DataSafety, MaterialConstantsAreCheckedByEveryCommand) {
 
 // 10. predict refuses curves it cannot resolve and absurd inputs.
 TEST_F(DataSafety, PredictRefusesEmptyOrAbsurdCurves) {
-  ExpectRefused(Run("predict --h0 2 --alpha0 90 --u0 4 --n0 0.45 --dt 100 --json"), "--dt = 100: must be in (0, ");
-  ExpectRefused(Run("predict --h0 2 --alpha0 90 --u0 1e-6 --n0 0.45 --json"), "--dt = 1e-3: must be in (0, ");
+  ExpectRefused(Run("predict --h0 2 --alpha0 90 --u0 4 --n0 0.45 --dt 100 --json"), "--dt = 100; must be in (0, ");
+  ExpectRefused(Run("predict --h0 2 --alpha0 90 --u0 1e-6 --n0 0.45 --json"), "--dt = 1e-3; must be in (0, ");
   ExpectRefused(Run("predict --h0 2 --alpha0 90 --u0 1e12 --n0 0.45 --json"), "u0 = 1e+12");
   const Result ok = Run("predict --h0 2 --alpha0 90 --u0 4 --n0 0.45 --json");
   ASSERT_EQ(ok.code, 0) << ok.err;
@@ -331,7 +331,7 @@ TEST_F(DataSafety, OutputFolderIsRefusedBeforeTheRun) {
 // 12. One upper bound on threads and jobs.
 TEST_F(DataSafety, ThreadsAndJobsHaveOneUpperBound) {
   MakeCampaign();
-  ExpectRefused(Run("simulate " + Inputs() + " --threads 10000 -o " + P("x.h5")), "--threads = '10000': must be an integer in [0, 1024]");
+  ExpectRefused(Run("simulate " + Inputs() + " --threads 10000 -o " + P("x.h5")), "--threads = '10000'; must be an integer in [0, 1024]");
   ExpectRefused(Run("campaign " + P("c2.csv") + " --um 150 --threads 10000 -o " + P("runs")), "[0, 1024]");
   ExpectRefused(Run("campaign " + P("c2.csv") + " --um 150 --jobs 10000 -o " + P("runs")), "[1, 1024]");
   ExpectRefused(Run("recalibrate --campaign " + P("c2.csv") + " --um 150 --jobs 10000 -o " + P("r")), "[1, 1024]");
@@ -375,7 +375,7 @@ TEST_F(DataSafety, MessagesNameOnlyWhatTheUserGave) {
   table.replace(cell, table.find(',', cell) - cell, "1e300");
   WriteText("huge.csv", table);
   r = Run("fit " + P("huge.csv"));
-  ExpectRefused(r, "h0_m = 1e+300: must be within +-1e12");
+  ExpectRefused(r, "h0_m = 1e+300; must be within +-1e12");
   EXPECT_EQ(Lines(r.err), 1) << r.err;
 }
 

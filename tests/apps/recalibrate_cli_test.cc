@@ -102,7 +102,7 @@ TEST_F(Recalibrate, BadInputStopsBeforeAnyRun) {
     EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
     EXPECT_NE(r.err.find("error: "), std::string::npos) << bad;
     if (bad == "--jobs 0") {
-      EXPECT_NE(r.err.find("--jobs = '0': must be auto or an integer in [1, 1024]"), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find("--jobs = '0'; must be auto or an integer in [1, 1024]"), std::string::npos) << r.err;
     }
     EXPECT_FALSE(fs::exists(out / "runs")) << bad;
     EXPECT_FALSE(fs::exists(out / "report.md")) << bad;

@@ -57,7 +57,7 @@ TEST_F(SimCli, MissingInputsAndBadNumbers) {
   ExpectRefused("simulate --case T99 -o " + Out(), {"T99"});
   ExpectRefused("simulate --case T01 --stiffness-rule soft --threads -1 -o " + Out(),
                 {"error: --stiffness-rule = 'soft'; must be series, mean or constant",
-                 "error: --threads = '-1': must be an integer in [0, 1024]"});
+                 "error: --threads = '-1'; must be an integer in [0, 1024]"});
   ExpectRefused("simulate --case T01 -o " + (dir_ / "nowhere" / "run.h5").string(),
                 {"does not exist"});
 }
@@ -104,7 +104,7 @@ TEST_F(SimCli, ExportAndCampaignInputs) {
                        (dir_ / "out").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("X9"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("--jobs = '0': must be auto or an integer in [1, 1024]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--jobs = '0'; must be auto or an integer in [1, 1024]"), std::string::npos) << r.err;
   const Result r2 = Run("campaign " + (dir_ / "c.csv").string() + " -o " + (dir_ / "out").string());
   EXPECT_EQ(r2.code, 2);
   EXPECT_NE(r2.err.find("error: case X2: L = 0; must be > 0"), std::string::npos) << r2.err;
@@ -118,7 +118,7 @@ TEST_F(SimCli, CampaignMpiOptions) {
   const Result jobs = Run(base + " --mpi --jobs 2");
   EXPECT_EQ(jobs.code, 2);
   EXPECT_EQ(jobs.err,
-            "error: --jobs = '2': must be 1 with --mpi (each rank runs one case at a time; start "
+            "error: --jobs = '2'; must be 1 with --mpi (each rank runs one case at a time; start "
             "more ranks instead)\n");
 #if !IMPACTFIT_TEST_HAVE_MPI
   const Result r = Run(base + " --mpi --jobs auto");

@@ -49,7 +49,7 @@ TEST_F(WaveSpeedCli, BadInputsGiveOneLineErrorsAndExit2) {
                   "--stiffness-rule = 'harmonic'; must be series, mean or constant");
   ExpectErrorLine(RunWave("--n0 0.45 --u0 -2"), "--u0 = -2; must be > 0");
   ExpectErrorLine(RunWave("--n0 0.45 --D 0"), "--D = 0; must be > 0");
-  ExpectErrorLine(RunWave("--n0 0.45 --threads two"), "--threads = 'two': must be an integer in [0, 1024]");
+  ExpectErrorLine(RunWave("--n0 0.45 --threads two"), "--threads = 'two'; must be an integer in [0, 1024]");
   ExpectErrorLine(RunWave("--n0 0.45 --seed -1"), "--seed = '-1'");
   ExpectErrorLine(RunWave("--n0 0.45 --arrival-fraction 1"), "--arrival-fraction = 1; must be in (0, 1)");
   // Infeasible porosity: the scene's own rule names n0 and its bound.

@@ -257,7 +257,7 @@ TEST_F(DatasetTest, InvalidContentIsRefusedOnWriteWithEveryViolation) {
     const std::string msg = e.what();
     EXPECT_THAT(msg, HasSubstr("time_series/t_s[3] = 0.002; must be > time_series/t_s[2] = 0.002"));
     EXPECT_THAT(msg, HasSubstr("time_series/force_kN_per_m: missing"));
-    EXPECT_THAT(msg, HasSubstr("case n0 = 1.2: must be in (0, 1)"));
+    EXPECT_THAT(msg, HasSubstr("case n0 = 1.2; must be in (0, 1)"));
   }
   EXPECT_TRUE(Listing().empty());
 }

@@ -93,7 +93,7 @@ std::string TomlError(const std::string& text) {
 TEST(MetadataTest, TomlErrorsNameTheKeyAndTheLine) {
   EXPECT_THAT(TomlError("h0_m = 1\n[case]\nh0 = 2\n"), HasSubstr(": h0_m is given twice"));
   EXPECT_EQ(TomlError("h0_m = \"0.1 m\"\n"),
-            "meta.toml:1: h0_m = \"0.1 m\": must be a number (SI unit: h0_m)");
+            "meta.toml:1: h0_m = \"0.1 m\"; must be a number (SI unit: h0_m)");
   EXPECT_EQ(TomlError("h0_m = 0.1\nu0 = [1, 2]\n"),
             "meta.toml:2: u0 is an array; must be a number or text (SI unit in the key name)");
   EXPECT_EQ(TomlError("h0_m = true\n"),
@@ -102,7 +102,7 @@ TEST(MetadataTest, TomlErrorsNameTheKeyAndTheLine) {
   EXPECT_THAT(TomlError("[flow]\nhO_m = 0.1\n"),
               HasSubstr("meta.toml:2: unknown key \"hO_m\"; known keys: h0_m, u0_m_per_s"));
   EXPECT_EQ(TomlError("h0 = 0.1\nu0 = 2\nalpha0 = 120\nn0 = 0.4\n"),
-            "meta.toml: alpha0 = 120: must be in (0, 90] (front inclination from the horizontal, "
+            "meta.toml: alpha0 = 120; must be in (0, 90] (front inclination from the horizontal, "
             "degrees)");
   EXPECT_THAT(TomlError("h0_m = 0.1\nu0 = \n"), HasSubstr("meta.toml:2: not valid TOML ("));
 }
@@ -119,25 +119,25 @@ TEST(MetadataTest, MissingRequiredFieldsAreEachNamed) {
 
 TEST(MetadataTest, OutOfRangeValuesNameFieldAndRange) {
   EXPECT_EQ(MetaError(R"({"h0": 0.1, "u0": 2, "alpha0": 120, "n0": 0.4})"),
-            "meta.json: alpha0 = 120: must be in (0, 90] (front inclination from the horizontal, "
+            "meta.json: alpha0 = 120; must be in (0, 90] (front inclination from the horizontal, "
             "degrees)");
   EXPECT_EQ(MetaError(R"({"h0": -0.1, "u0": 2, "alpha0": 60, "n0": 1.4, "slope": 95})"),
-            "meta.json: h0 = -0.1: must be a finite number > 0 (flow height, m); n0 = 1.4: must "
-            "be in (0, 1) (porosity); slope_deg = 95: must be in [0, 90) (channel slope, deg)");
+            "meta.json: h0 = -0.1; must be a finite number > 0 (flow height, m); n0 = 1.4; must "
+            "be in (0, 1) (porosity); slope_deg = 95; must be in [0, 90) (channel slope, deg)");
   EXPECT_EQ(MetaError(R"({"h0": 0.1, "u0": 2, "alpha0": 60, "bulk_density": 3000, "rho_s": 2600})"),
-            "meta.json: bulk_density_kg_per_m3 = 3000: must be in (0, rho_s_kg_per_m3 = 2600)");
+            "meta.json: bulk_density_kg_per_m3 = 3000; must be in (0, rho_s_kg_per_m3 = 2600)");
   EXPECT_EQ(MetaError(R"({"h0": 0.1, "u0": 2, "alpha0": 60, "n0": 0.4, "width_m": 0})"),
-            "meta.json: width_m = 0: must be > 0 (channel width, m)");
+            "meta.json: width_m = 0; must be > 0 (channel width, m)");
 }
 
 TEST(MetadataTest, TyposAndWrongTypesAreErrors) {
   EXPECT_THAT(MetaError(R"({"hO_m": 0.1})"),
               HasSubstr("meta.json: unknown key \"hO_m\"; known keys: h0_m, u0_m_per_s"));
   EXPECT_EQ(MetaError(R"({"h0_m": "0.1 m"})"),
-            "meta.json: h0_m = \"0.1 m\": must be a number (SI unit: h0_m)");
+            "meta.json: h0_m = \"0.1 m\"; must be a number (SI unit: h0_m)");
   EXPECT_EQ(MetaError(R"({"h0_m": 0.1, "h0": 0.2})"), "meta.json: h0_m is given twice");
   EXPECT_EQ(MetaError(R"({"source": "dem"})"),
-            "meta.json: source = \"dem\": must be \"flume\" or \"field\"");
+            "meta.json: source = \"dem\"; must be \"flume\" or \"field\"");
   EXPECT_EQ(MetaError("{\"h0_m\": 0.1,"), "meta.json: not valid JSON (byte 14)");  // end of input;
 }
 
@@ -282,7 +282,7 @@ TEST_F(IngestFileTest, BadInputLeavesNoOutputFile) {
   bad_meta.n0 = 1.5;
   std::ofstream(dir_ / "good.csv") << "t_s,force_kN_per_m\n0,1\n0.001,2\n";
   EXPECT_THAT([&] { IngestMeasurement(dir_ / "good.csv", {}, bad_meta, {}, dir_ / "g.h5"); },
-              testing::ThrowsMessage<InputError>(HasSubstr("m: n0 = 1.5: must be in (0, 1)")));
+              testing::ThrowsMessage<InputError>(HasSubstr("m: n0 = 1.5; must be in (0, 1)")));
   std::vector<std::string> left;
   for (const auto& e : fs::directory_iterator(dir_)) left.push_back(e.path().filename().string());
   std::sort(left.begin(), left.end());

@@ -280,10 +280,10 @@ TEST(MeasurementCsvErrors, NegativeZeroOrMissingWidth) {
   MeasurementCsvOptions o;
   o.width_m = -0.3;
   EXPECT_EQ(ErrorOf("t_s,force_N\n0,1\n", o),
-            "--width = -0.3: must be a finite number > 0 (channel width, m)");
+            "--width = -0.3; must be a finite number > 0 (channel width, m)");
   o.width_m = 0.0;
   EXPECT_EQ(ErrorOf("t_s,force_N\n0,1\n", o),
-            "--width = 0: must be a finite number > 0 (channel width, m)");
+            "--width = 0; must be a finite number > 0 (channel width, m)");
   EXPECT_EQ(ErrorOf("t_s,force_N\n0,1\n"),
             "lab.csv:1: column 2 (force_N) is a total force in N: --width (channel width, m) is "
             "required to give kN/m");

@@ -258,9 +258,9 @@ TEST(ImpactCase, ValidateNamesEveryField) {
   const auto v = c.Validate();
   ASSERT_EQ(v.size(), 5u);
   EXPECT_NE(v[0].find("h0 = -1"), std::string::npos);
-  EXPECT_NE(v[1].find("alpha0 = 95: must be in (0, 90]"), std::string::npos);
+  EXPECT_NE(v[1].find("alpha0 = 95; must be in (0, 90]"), std::string::npos);
   EXPECT_NE(v[2].find("u0 = 0"), std::string::npos);
-  EXPECT_NE(v[3].find("n0 = 1.2: must be in (0, 1)"), std::string::npos);
+  EXPECT_NE(v[3].find("n0 = 1.2; must be in (0, 1)"), std::string::npos);
   EXPECT_NE(v[4].find("L = -5"), std::string::npos);
   EXPECT_TRUE(T01().Validate().empty());
   ImpactCase nan = T01();
@@ -380,7 +380,7 @@ TEST(LoadingFunctionPerTBar, UndefinedAtAlpha90) {
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
-    EXPECT_EQ(m.rfind("alpha0 = 90: must be in (0, 90) deg", 0), 0u) << m;
+    EXPECT_EQ(m.rfind("alpha0 = 90; must be in (0, 90) deg", 0), 0u) << m;
     EXPECT_NE(m.find("tbar"), std::string::npos) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }

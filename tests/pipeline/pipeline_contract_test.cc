@@ -117,16 +117,16 @@ TEST(OptionValues, OneIntegerParserOneMessageShape) {
   for (const char* bad : {"two", "1.5", "1e3", "-1", "1025", " 3", "3 "})
     EXPECT_EQ(ParseIntegerOption("--threads", bad, 0, 1024, &v), std::nullopt) << bad;
   ASSERT_EQ(v.messages().size(), 7u);
-  EXPECT_EQ(v.messages()[0], "--threads = 'two': must be an integer in [0, 1024]");
-  EXPECT_EQ(v.messages()[4], "--threads = '1025': must be an integer in [0, 1024]");
+  EXPECT_EQ(v.messages()[0], "--threads = 'two'; must be an integer in [0, 1024]");
+  EXPECT_EQ(v.messages()[4], "--threads = '1025'; must be an integer in [0, 1024]");
   Violations j;
   ParseIntegerOption("--jobs", "0", 1, 1024, &j, "auto or ");
   ASSERT_EQ(j.messages().size(), 1u);
-  EXPECT_EQ(j.messages()[0], "--jobs = '0': must be auto or an integer in [1, 1024]");
+  EXPECT_EQ(j.messages()[0], "--jobs = '0'; must be auto or an integer in [1, 1024]");
   Violations r;
   EXPECT_EQ(RequireIntegerOption("--verify", "", 0, 80, &r), std::nullopt);
   ASSERT_EQ(r.messages().size(), 1u);
-  EXPECT_EQ(r.messages()[0], "--verify = '': must be an integer in [0, 80]");
+  EXPECT_EQ(r.messages()[0], "--verify = ''; must be an integer in [0, 80]");
 }
 
 TEST(FormatNumber, ShortestOrSignificantDigits) {

@@ -297,7 +297,7 @@ class FitTest(TmpDir):
         self.assertGreater(fitted, 0)
 
     def test_bad_fit_options(self):
-        with self.assertRaisesRegex(ValueError, "--laws = zz: must be among"):
+        with self.assertRaisesRegex(ValueError, "--laws = zz; must be among"):
             impactfit.fit_laws(str(FEATURES), laws=["zz"])
         with self.assertRaisesRegex(ValueError, "--loss-scale"):
             impactfit.fit_laws(str(FEATURES), loss_scale=-1.0)

@@ -29,38 +29,37 @@ scene::SceneConfig ConfinedScene(const scene::SceneConfig& s) {
 
 }  // namespace
 
-std::vector<std::string> ConfinedTestConfig::Validate() const {
-  std::vector<std::string> v = ConfinedScene(scene).Validate();
-  for (auto& m : packing.Validate()) v.push_back(std::move(m));
+Violations ConfinedTestConfig::Validate() const {
+  Violations v = ConfinedScene(scene).Validate();
+  v.Append(packing.Validate());
   ImpactSettings settings;
   settings.u0_m_per_s = u0_m_per_s;
   settings.friction = friction;
-  for (auto& m : settings.Validate()) v.push_back(std::move(m));
-  const Violations engine_violations = engine.Validate();
-  for (const auto& m : engine_violations.messages()) v.push_back(m);
+  v.Append(settings.Validate());
+  v.Append(engine.Validate());
   if (station_count < 2 || station_count > 100)
-    v.push_back("station_count = " + std::to_string(station_count) + "; must be in [2, 100]");
+    v.Add("station_count = " + std::to_string(station_count) + "; must be in [2, 100]");
   if (!(last_station_fraction > 0.0 && last_station_fraction < 1.0))
-    v.push_back("last_station_fraction = " + FormatNumber(last_station_fraction) +
+    v.Add("last_station_fraction = " + FormatNumber(last_station_fraction) +
                 "; must be in (0, 1)");
   if (!(slab_half_width_m > 0.0) || !std::isfinite(slab_half_width_m))
-    v.push_back("slab_half_width = " + FormatNumber(slab_half_width_m) + "; must be > 0 (m)");
+    v.Add("slab_half_width = " + FormatNumber(slab_half_width_m) + "; must be > 0 (m)");
   const double last_m = last_station_fraction * scene.L_m;
   if (!(first_station_distance_m > slab_half_width_m) ||
       !(first_station_distance_m < last_m - 2.0 * slab_half_width_m))
-    v.push_back("first_station_distance = " + FormatNumber(first_station_distance_m) +
+    v.Add("first_station_distance = " + FormatNumber(first_station_distance_m) +
                 "; must be > slab_half_width (" + FormatNumber(slab_half_width_m) +
                 " m) and < last_station_fraction * L - 2 * slab_half_width (" +
                 FormatNumber(last_m - 2.0 * slab_half_width_m) + " m)");
   if (!(arrival_fraction > 0.0 && arrival_fraction < 1.0))
-    v.push_back("arrival_fraction = " + FormatNumber(arrival_fraction) + "; must be in (0, 1)");
+    v.Add("arrival_fraction = " + FormatNumber(arrival_fraction) + "; must be in (0, 1)");
   if (station_every_steps < 1 || station_every_steps > 1000)
-    v.push_back("station_every_steps = " + std::to_string(station_every_steps) +
+    v.Add("station_every_steps = " + std::to_string(station_every_steps) +
                 "; must be in [1, 1000]");
   if (!(force_interval_s > 0.0) || !std::isfinite(force_interval_s))
-    v.push_back("force_interval = " + FormatNumber(force_interval_s) + "; must be > 0 (s)");
+    v.Add("force_interval = " + FormatNumber(force_interval_s) + "; must be > 0 (s)");
   if (!(min_front_speed_m_per_s > 0.0) || !std::isfinite(min_front_speed_m_per_s))
-    v.push_back("min_front_speed = " + FormatNumber(min_front_speed_m_per_s) +
+    v.Add("min_front_speed = " + FormatNumber(min_front_speed_m_per_s) +
                 "; must be > 0 (m/s)");
   return v;
 }
@@ -166,7 +165,7 @@ double ChainWaveSpeed_m_per_s(const dem::MaterialConfig& material, double diamet
 ConfinedTestResult RunConfinedTest(const ConfinedTestConfig& config,
                                    const ConfinedProgress& progress) {
   Violations violations;
-  for (auto& m : config.Validate()) violations.Add(std::move(m));
+  violations.Append(config.Validate());
   violations.ThrowIfAny();
 
   ConfinedTestResult r;

@@ -58,23 +58,23 @@ dem::Wall ToEngineWall(const scene::WallPlane& w, const FrictionConfig& friction
 
 }  // namespace
 
-std::vector<std::string> ImpactSettings::Validate() const {
-  std::vector<std::string> v;
+Violations ImpactSettings::Validate() const {
+  Violations v;
   if (!std::isfinite(u0_m_per_s) || !(u0_m_per_s > 0))
-    v.push_back("u0 = " + std::to_string(u0_m_per_s) + "; must be a finite number > 0 (m/s)");
+    v.Add("u0 = " + std::to_string(u0_m_per_s) + "; must be a finite number > 0 (m/s)");
   for (auto [name, mu] : {std::pair{"friction.grain", friction.grain},
                           std::pair{"friction.base", friction.base},
                           std::pair{"friction.obstacle", friction.obstacle}})
-    if (!std::isfinite(mu) || mu < 0) v.push_back(std::string(name) + " = " + std::to_string(mu) +
+    if (!std::isfinite(mu) || mu < 0) v.Add(std::string(name) + " = " + std::to_string(mu) +
                                                   "; must be a finite number >= 0");
   if (!(coordination_radius_m > 0))
-    v.push_back("coordination_radius = " + std::to_string(coordination_radius_m) + "; must be > 0");
+    v.Add("coordination_radius = " + std::to_string(coordination_radius_m) + "; must be > 0");
   return v;
 }
 
 ImpactSetup MakeImpactSetup(const scene::Scene& scene, const ImpactSettings& settings) {
   Violations violations;
-  for (auto& m : settings.Validate()) violations.Add(std::move(m));
+  violations.Append(settings.Validate());
   violations.ThrowIfAny();
   ImpactSetup s;
   s.config = settings.engine;

@@ -375,14 +375,14 @@ void SortByCell(const PrismGeometry& g, double cell_m, Packing* p) {
 
 }  // namespace
 
-std::vector<std::string> PackingOptions::Validate() const {
-  std::vector<std::string> v;
+Violations PackingOptions::Validate() const {
+  Violations v;
   if (!(std::isfinite(inflation) && inflation >= 1e-8 && inflation <= 0.01))
-    v.push_back("inflation = " + FormatNumber(inflation) + "; must be in [1e-8, 0.01]");
+    v.Add("inflation = " + FormatNumber(inflation) + "; must be in [1e-8, 0.01]");
   if (!(std::isfinite(insertion_margin) && insertion_margin >= 0.0 && insertion_margin <= 1.0))
-    v.push_back("insertion_margin = " + FormatNumber(insertion_margin) + "; must be in [0, 1]");
+    v.Add("insertion_margin = " + FormatNumber(insertion_margin) + "; must be in [0, 1]");
   if (max_iterations < 1)
-    v.push_back("max_iterations = " + std::to_string(max_iterations) + "; must be >= 1");
+    v.Add("max_iterations = " + std::to_string(max_iterations) + "; must be >= 1");
   return v;
 }
 
@@ -428,8 +428,8 @@ GapReport CheckGaps(const Packing& p, const std::vector<Plane>& planes) {
 
 Packing GeneratePacking(const SceneConfig& cfg, const PackingOptions& options) {
   Violations violations;
-  for (auto& m : cfg.Validate()) violations.Add(std::move(m));
-  for (auto& m : options.Validate()) violations.Add(std::move(m));
+  violations.Append(cfg.Validate());
+  violations.Append(options.Validate());
   violations.ThrowIfAny();
 
   const PrismGeometry g = cfg.Geometry();

@@ -37,10 +37,10 @@ double SceneConfig::ExpectedParticleCount() const {
   return std::round((1.0 - n0) * Geometry().Volume_m3() / mean_volume_m3);
 }
 
-std::vector<std::string> SceneConfig::Validate() const {
-  std::vector<std::string> v;
+Violations SceneConfig::Validate() const {
+  Violations v;
   auto add = [&v](const std::string& field, double value, const std::string& rule) {
-    v.push_back(field + " = " + FormatNumber(value) + "; must be " + rule);
+    v.Add(field + " = " + FormatNumber(value) + "; must be " + rule);
   };
   const bool h_ok = std::isfinite(obstacle_height_m) && obstacle_height_m > 0.0;
   if (!h_ok) add("obstacle_height", obstacle_height_m, "a finite number > 0 (m)");

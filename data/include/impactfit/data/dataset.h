@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "impactfit/fit/loading_function.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::data {
 
@@ -132,7 +133,7 @@ struct Dataset {
   std::vector<ProvenanceStep> provenance;
 
   // "field = value; must be ..." for every schema rule the content breaks.
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
   bool operator==(const Dataset&) const = default;
 };
 

@@ -24,6 +24,7 @@
 #include "impactfit/data/dataset.h"
 #include "impactfit/data/measurement_csv.h"
 #include "impactfit/data/measurement_meta.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::data {
 
@@ -36,7 +37,7 @@ struct PreprocessOptions {
   int lowpass_order = 4;
   std::optional<double> resample_dt_s;
 
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
   ConfigMap ToConfig() const;  // "pre.<setting>" entries
 };
 

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "impactfit/data/dataset.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::data {
 
@@ -50,7 +51,7 @@ struct MeasurementCsvOptions {
   std::optional<double> width_m;           // channel width; required for total forces
 
   // "field = value; must be ..." for each bad option (units, width).
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 struct MeasurementTable {

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "impactfit/data/dataset.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::data {
 
@@ -35,8 +36,8 @@ struct MeasurementMetadata {
   std::string origin;                   // the sidecar file, for messages ("" for flags)
 
   // Every missing required field and every value out of range, each as
-  // "field = value: must be ..." or "missing field (meaning)".
-  std::vector<std::string> Validate() const;
+  // "field = value; must be ..." or "missing field (meaning)".
+  Violations Validate() const;
   // The case inputs; throws InputError (one line, every violation) if invalid.
   CaseInputs ToCaseInputs() const;
   // Every field given, as "meta.<key>" entries of a dataset configuration.

@@ -32,8 +32,7 @@ struct MaterialConfig {
   double normal_restitution = 1.0;
   double tangential_restitution = 1.0;
 
-  // Appends violations, field names prefixed with `prefix`.
-  void Validate(Violations& v, std::string_view prefix = "material.") const;
+  Violations Validate() const;  // fields unprefixed ("density_kg_per_m3 = ...")
 };
 
 // Contact height on a wall: the highest (largest z) contact point between

@@ -105,7 +105,7 @@ struct MaterialConstants {
 // files when read, --um overrides): k_p in (1, 100] (a passive thrust
 // coefficient, above 1), n_cr in (0, 1) (a porosity), u_m in (0, 10000] m/s
 // (a compression-wave velocity; granular media: 100-500 m/s). Returns one
-// "name = value: must be ..." line per violation, empty when valid.
+// "name = value; must be ..." line per violation, empty when valid.
 std::vector<std::string> ValidateMaterialConstants(const MaterialConstants& m);
 
 // A closed interval [lo, hi].

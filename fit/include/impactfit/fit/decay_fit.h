@@ -20,6 +20,7 @@
 
 #include "impactfit/fit/coefficients.h"
 #include "impactfit/fit/loading_function.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::fit {
 
@@ -32,7 +33,7 @@ struct MeasuredCaseTerms {
   double f_res_kN_per_m = 0;      // residual force, >= 0
   double u_m_m_per_s = 0;         // compression-wave velocity for this n0, > 0
   ContactHeightShape shape = ContactHeightShape::kExponential;
-  std::vector<std::string> Validate() const;  // "field = value; must be ..."
+  Violations Validate() const;  // "field = value; must be ..."
 };
 
 // Builds the LoadingTerms the Eq. 7 functor holds fixed (c1, c2 left 0).
@@ -47,7 +48,7 @@ struct DecayFitOptions {
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-12;
   double min_c = 1e-4;  // lower bound of c1 and c2
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 struct DecayFitResult {
@@ -116,7 +117,7 @@ struct CaseModelFitOptions {
   double min_c2 = 1e-3, max_c2 = 1e3;
   int phase_starts = 8;
   int max_num_iterations = 1000;
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 struct CaseModelFitResult {

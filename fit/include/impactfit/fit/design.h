@@ -52,6 +52,7 @@
 #include "impactfit/fit/coefficients.h"
 #include "impactfit/fit/features.h"
 #include "impactfit/fit/loading_function.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::fit {
 
@@ -75,7 +76,7 @@ struct DesignOptions {
   double level = 0.95;                // of the widths reported
 
   // Every violation, "field = value; must be ...".
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 struct DesignPick {
@@ -121,7 +122,7 @@ struct DesignDomain {
   // The porosity resolution: each distinct n0 of a campaign costs a confined
   // test (its u_m), so a campaign may want few of them.
   double n0_step = 0.005;
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 // A space-filling pool: the first points of a scrambled Halton sequence in

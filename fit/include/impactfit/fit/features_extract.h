@@ -167,6 +167,7 @@
 
 #include "impactfit/fit/features.h"
 #include "impactfit/fit/loading_function.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::fit {
 
@@ -201,7 +202,7 @@ struct FeatureExtractionOptions {
   ContactHeightShape contact_height_shape = ContactHeightShape::kExponential;
 
   // "field = value; must be ..." for each violated rule.
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 // Extracts every feature except c1 and c2. Throws InputError naming the field

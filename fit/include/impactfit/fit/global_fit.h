@@ -37,6 +37,7 @@
 #include "impactfit/fit/features.h"
 #include "impactfit/fit/law_fits.h"
 #include "impactfit/fit/loading_function.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::fit {
 
@@ -59,7 +60,7 @@ struct GlobalFitOptions {
   std::vector<Coef> held = {Coef::kKresBreak};
   double function_tolerance = 1e-10;
   bool compute_covariance = true;
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 struct GlobalFitResult {

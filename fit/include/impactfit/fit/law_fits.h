@@ -78,6 +78,7 @@
 #include "impactfit/fit/coefficients.h"
 #include "impactfit/fit/features.h"
 #include "impactfit/fit/validity.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::fit {
 
@@ -108,7 +109,7 @@ struct LawFitOptions {
   double decay_peak_weight = 1.0;  // >= 0
 
   // Every violation, "field = value; must be ...".
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 enum class EstimateStatus {

@@ -43,6 +43,7 @@
 
 #include "impactfit/fit/coefficients.h"
 #include "impactfit/fit/laws.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::fit {
 
@@ -71,7 +72,7 @@ struct ImpactCase {
     return h0_m * std::cos(a) / (u0_m_per_s * std::sin(a));
   }
   // "field = value; must be ..." for each violated input rule.
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 // kTBarZero: the per-t_bar contact height (ContactHeightShape::kPerTBar)
@@ -260,7 +261,7 @@ class LoadingFunction {
 inline constexpr std::size_t kMaxCurveSamples = 50'000'000;
 std::size_t CurveSampleCount(double t_end_s, double dt_s);
 
-// The one message for TermsStatus::kTBarZero: "alpha0 = 90: must be in
+// The one message for TermsStatus::kTBarZero: "alpha0 = 90; must be in
 // (0, 90) deg for the contact height tbar (...)".
 std::string TBarZeroMessage(double alpha0_deg);
 

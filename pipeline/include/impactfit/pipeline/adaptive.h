@@ -37,6 +37,7 @@
 #include "impactfit/fit/design.h"
 #include "impactfit/pipeline/campaign.h"
 #include "impactfit/pipeline/recalibration.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::pipeline {
 
@@ -61,7 +62,7 @@ struct AdaptiveConfig {
   // held out; empty: none.
   std::filesystem::path reference_records;
 
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 // Runs the loop and the final analysis (progress lines to `log`; *report

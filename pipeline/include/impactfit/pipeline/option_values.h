@@ -1,6 +1,6 @@
 // Option values kept as text and parsed strictly, so that every error names
 // its option and the accepted range. One message shape for every command:
-//   OPTION = 'TEXT': must be an integer in [LO, HI]
+//   OPTION = 'TEXT'; must be an integer in [LO, HI]
 //   OPTION = 'TEXT': not a finite number
 #pragma once
 
@@ -25,7 +25,7 @@ std::optional<double> ParseOptionalNumber(const std::string& option, const std::
 
 // The one integer parser of the options: the whole of `text` a decimal
 // integer in [lo, hi]. nullopt when `text` is empty; a bad value adds
-// "OPTION = 'TEXT': must be <alternatives>an integer in [LO, HI]" to *errors
+// "OPTION = 'TEXT'; must be <alternatives>an integer in [LO, HI]" to *errors
 // and gives nullopt. `alternatives` names other accepted words ("auto or ").
 std::optional<long long> ParseIntegerOption(const std::string& option, const std::string& text,
                                             long long lo, long long hi, Violations* errors,

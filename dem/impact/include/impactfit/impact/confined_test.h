@@ -72,6 +72,7 @@
 #include "impactfit/impact/impact_setup.h"
 #include "impactfit/scene/packing.h"
 #include "impactfit/scene/scene_config.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::impact {
 
@@ -96,7 +97,7 @@ struct ConfinedTestConfig {
   double min_front_speed_m_per_s = 20.0;
 
   // "field = value; must be ..." for each violated rule (scene rules included).
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 // Least-squares line t = t0 + d/u_m through (distance, arrival time) pairs.

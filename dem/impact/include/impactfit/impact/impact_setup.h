@@ -20,6 +20,7 @@
 #include "impactfit/dem/engine.h"
 #include "impactfit/dem/wall.h"
 #include "impactfit/scene/scene.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::impact {
 
@@ -38,7 +39,7 @@ struct ImpactSettings {
   double coordination_upstream_m = 1.5;
 
   // "field = value; must be ..." for each violated rule.
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 inline constexpr const char* kObstacleWall = "obstacle";

@@ -73,6 +73,7 @@
 
 #include "impactfit/scene/geometry.h"
 #include "impactfit/scene/scene_config.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::scene {
 
@@ -84,7 +85,7 @@ struct PackingOptions {
   double insertion_margin = 0.0;
   // FIRE iterations before giving up (std::runtime_error).
   std::int64_t max_iterations = 400'000;
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 // Grains as structure of arrays; index i is one grain.

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "impactfit/scene/geometry.h"
+#include "impactfit/core/error.h"
 
 namespace impactfit::scene {
 
@@ -70,7 +71,7 @@ struct SceneConfig {
   // Meaningful only for a config whose geometry fields are valid.
   double ExpectedParticleCount() const;
   // "field = value; must be ..." for each violated rule (empty: feasible).
-  std::vector<std::string> Validate() const;
+  Violations Validate() const;
 };
 
 }  // namespace impactfit::scene
