@@ -1,7 +1,6 @@
 #include "impactfit/data/campaign_file.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -47,14 +46,13 @@ TEST(Campaign, Paper80MatchesTheDesign) {
 }
 
 TEST(Campaign, QuotedFieldsFollowRfc4180) {
-  const auto p = std::filesystem::temp_directory_path() /
-                 ("impactfit_campaign_quoted_" + std::to_string(::getpid()) + ".csv");
+  const test_support::TempDir dir;
+  const auto p = dir / "campaign_quoted.csv";
   std::ofstream(p, std::ios::binary)
       << "id,group,h0_m,alpha0_deg,L_m,n0,u0_m_per_s,tag\r\n"
          "X1,\"A, upper\",3,\"60\",60,0.45,8,\"T01\"\r\n"
          "X2, \"B \"\"2\"\"\" ,3,90,60,0.45,8,\r\n";
   const auto cases = ReadCampaign(p);
-  std::filesystem::remove(p);
   ASSERT_EQ(cases.size(), 2u);
   EXPECT_EQ(cases[0].group, "A, upper");
   EXPECT_EQ(cases[0].alpha0_deg, 60);
