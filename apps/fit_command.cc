@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "case_options.h"
 #include "commands.h"
@@ -173,7 +174,8 @@ int RunFit(const FitConfig& cfg) {
     if (cfg.cross_validate)
       TextOut(cfg.quiet) << '\n'
                          << fit::FormatCrossValidation(
-                                fit::LeaveOneOut(cases, curves->records, start, opt));
+                                fit::LeaveOneOut(cases, curves->records, start, opt, nullptr, nullptr,
+                                                 static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))));
     if (cfg.global) {
       const fit::CoefficientSet staged = fit::FittedCoefficientSet(result, start, cases, "staged");
       TextOut(cfg.quiet) << '\n'

@@ -454,7 +454,7 @@ void AddRecalibrateCommand(CLI::App& app, Runner* runner) {
   cmd->add_option("--jobs", cfg->jobs,
                   "Cases run at once: auto (default: a case of >= 25,000 grains alone on all cores, "
                   "the others one per core) or N (N at once, each on cores/N threads); the features "
-                  "are extracted by `cores` (auto) or N threads");
+                  "are extracted and the leave-one-out folds fitted by `cores` (auto) or N threads");
   cmd->add_flag("--resume", cfg->resume,
                 "Reuse the complete runs already in the output folder (refused if one was run with "
                 "other options)");

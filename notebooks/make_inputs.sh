@@ -137,7 +137,7 @@ for r in csv.DictReader(l for l in open(sys.argv[1]) if not l.startswith("#")):
 # The refit: recalibrate on the records (no campaign): features (the table `impactfit
 # extract RECORDS` writes), the staged law fits, the global fit of the 18 coefficients
 # (the result, coefficients.json, with the covariance and the cases' scatter that
-# `predict --band` uses), the leave-one-case-out validation and report.md. ~2.5-4 min
+# `predict --band` uses), the leave-one-case-out validation and report.md. ~1.5-3 min
 # (most of it the leave-one-out; re-simulating the two cheapest records ~20 s).
 if [[ ! -f recalibration/report.md ]]; then
   step "recalibrate --records (fit, leave-one-out, report)"

@@ -1,8 +1,12 @@
 #include "impactfit/fit/cross_validation.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <limits>
+#include <thread>
 #include <vector>
 
 #include "impactfit/core/error.h"
@@ -31,11 +35,53 @@ std::optional<CurveComparison> Compare(const CaseFeatures& c, const CaseRecord& 
 
 }  // namespace
 
+namespace {
+
+// Fold i: the laws (and with `global_curves` the global fit) refitted
+// without case i, both sets scored on case i's record.
+FoldResult RunFold(std::size_t i, const std::vector<CaseFeatures>& cases,
+                   const std::vector<CaseRecord>& records, const CoefficientSet& start,
+                   const LawFitOptions& options, const std::vector<GlobalFitCase>* global_curves) {
+  FoldResult fold;
+  fold.id = cases[i].id;
+  std::vector<CaseFeatures> others;
+  std::vector<CaseRecord> other_records;
+  std::vector<GlobalFitCase> other_curves;
+  others.reserve(cases.size() - 1);
+  other_records.reserve(cases.size() - 1);
+  for (std::size_t j = 0; j < cases.size(); ++j) {
+    if (j == i) continue;
+    others.push_back(cases[j]);
+    other_records.push_back(records[j]);
+    if (global_curves) other_curves.push_back((*global_curves)[j]);
+  }
+  const FitChainResult fit = FitLawsToRecords(others, other_records, start, options);
+  std::string fallback;
+  for (const auto& c : fit.coefficients)
+    if (c.status == EstimateStatus::kNotIdentifiable || c.status == EstimateStatus::kNotConverged)
+      fallback += (fallback.empty() ? "" : ", ") + c.name;
+  if (!fallback.empty()) fold.note = "start value kept for " + fallback;
+  CoefficientSet refit = FittedCoefficientSet(fit, start, others, "leave-one-out");
+  if (global_curves) {
+    GlobalFitOptions g = GlobalOptionsFor(fit);
+    g.compute_covariance = false;
+    const GlobalFitResult global = FitGlobal(other_curves, refit, g);
+    if (global.converged) refit.values = global.values;
+    else fold.note += (fold.note.empty() ? "" : "; ") + std::string("global fit did not converge (") +
+                      global.termination + "), staged values kept";
+  }
+  fold.published = Compare(cases[i], records[i], start, &fold.note);
+  fold.refitted = Compare(cases[i], records[i], refit, &fold.note);
+  return fold;
+}
+
+}  // namespace
+
 CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
                                   const std::vector<CaseRecord>& records,
                                   const CoefficientSet& start, LawFitOptions options,
                                   const std::vector<bool>* evaluate,
-                                  const std::vector<GlobalFitCase>* global_curves) {
+                                  const std::vector<GlobalFitCase>* global_curves, int threads) {
   if (evaluate && evaluate->size() != cases.size())
     throw InputError("cross-validation: the evaluation mask has " + std::to_string(evaluate->size()) +
                      " entries for " + std::to_string(cases.size()) + " cases");
@@ -46,41 +92,35 @@ CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
   if (global_curves && global_curves->size() != cases.size())
     throw InputError("cross-validation: " + std::to_string(cases.size()) + " cases but " +
                      std::to_string(global_curves->size()) + " curves for the global fit");
+  if (threads < 1)
+    throw InputError("cross-validation: threads = " + std::to_string(threads) + "; must be >= 1");
   options.bootstrap_resamples = 0;
-  CrossValidationResult out;
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    if (evaluate && !(*evaluate)[i]) continue;  // trains every fold, is never held out
-    FoldResult fold;
-    fold.id = cases[i].id;
-    std::vector<CaseFeatures> others;
-    others.reserve(cases.size() - 1);
-    for (std::size_t j = 0; j < cases.size(); ++j)
-      if (j != i) others.push_back(cases[j]);
-    std::vector<CaseRecord> other_records;
-    other_records.reserve(cases.size() - 1);
-    for (std::size_t j = 0; j < cases.size(); ++j)
-      if (j != i) other_records.push_back(records[j]);
-    const FitChainResult fit = FitLawsToRecords(others, other_records, start, options);
-    std::string fallback;
-    for (const auto& c : fit.coefficients)
-      if (c.status == EstimateStatus::kNotIdentifiable || c.status == EstimateStatus::kNotConverged)
-        fallback += (fallback.empty() ? "" : ", ") + c.name;
-    if (!fallback.empty()) fold.note = "start value kept for " + fallback;
-    CoefficientSet refit = FittedCoefficientSet(fit, start, others, "leave-one-out");
-    if (global_curves) {
-      std::vector<GlobalFitCase> other_curves;
-      other_curves.reserve(cases.size() - 1);
-      for (std::size_t j = 0; j < cases.size(); ++j)
-        if (j != i) other_curves.push_back((*global_curves)[j]);
-      GlobalFitOptions g = GlobalOptionsFor(fit);
-      g.compute_covariance = false;
-      const GlobalFitResult global = FitGlobal(other_curves, refit, g);
-      if (global.converged) refit.values = global.values;
-      else fold.note += (fold.note.empty() ? "" : "; ") + std::string("global fit did not converge (") +
-                        global.termination + "), staged values kept";
+  std::vector<std::size_t> held_out;
+  for (std::size_t i = 0; i < cases.size(); ++i)
+    if (!evaluate || (*evaluate)[i]) held_out.push_back(i);  // the others train every fold
+  // Each fold is one thread's from start to end, so the folds, and the means
+  // summed below in case order, do not depend on the thread count.
+  std::vector<FoldResult> folds(held_out.size());
+  std::vector<std::exception_ptr> errors(held_out.size());
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t k = next++; k < held_out.size(); k = next++) {
+      try {
+        folds[k] = RunFold(held_out[k], cases, records, start, options, global_curves);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
     }
-    fold.published = Compare(cases[i], records[i], start, &fold.note);
-    fold.refitted = Compare(cases[i], records[i], refit, &fold.note);
+  };
+  std::vector<std::thread> team;
+  const std::size_t extra = std::min<std::size_t>(static_cast<std::size_t>(threads), held_out.size());
+  for (std::size_t t = 1; t < extra; ++t) team.emplace_back(work);
+  work();
+  for (auto& t : team) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  CrossValidationResult out;
+  for (auto& fold : folds) {
     if (fold.published && fold.refitted) {
       ++out.compared;
       out.mean_nrmse_published += fold.published->nrmse;

@@ -384,13 +384,13 @@ void ValidateRecalibration(const RecalibrationContext& ctx,
       if (used.size() >= 3) {
         if (report.staged_fit) {
           report.staged_cross_validation =
-              fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
+              fit::LeaveOneOut(used, curves.records, published, opt, &evaluate, nullptr, ctx.jobs);
           log << "staged fit, " << fit::FormatCrossValidation(*report.staged_cross_validation)
               << "\nglobal fit (the result), ";
           report.cross_validation =
-              fit::LeaveOneOut(used, curves.records, published, opt, &evaluate, &curves.curves);
+              fit::LeaveOneOut(used, curves.records, published, opt, &evaluate, &curves.curves, ctx.jobs);
         } else {
-          report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt, &evaluate);
+          report.cross_validation = fit::LeaveOneOut(used, curves.records, published, opt, &evaluate, nullptr, ctx.jobs);
         }
         refit.scatter = fit::ScatterOfFolds(*report.cross_validation);
         if (staged_refit && report.staged_cross_validation)

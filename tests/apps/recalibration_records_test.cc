@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <set>
+#include <thread>
 
 #include "impactfit/pipeline/feature_sources.h"
 #include "impactfit/data/coefficient_file.h"
@@ -64,7 +65,8 @@ TEST(RecalibrationRecords, BundledRecordsGiveCalibratedIntervalsAndABetterRefit)
   const pipeline::CaseCurves curves =
       pipeline::LoadCurves(used_files, part.inside, settings.default_u_m_m_per_s, "test");
   const fit::CrossValidationResult cv =
-      fit::LeaveOneOut(part.inside, curves.records, published, {}, nullptr, &curves.curves);
+      fit::LeaveOneOut(part.inside, curves.records, published, {}, nullptr, &curves.curves,
+                       static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   ASSERT_EQ(cv.compared, 39);
   const fit::Coverage cover = fit::LeaveOneOutCoverage(cv, 0.95);
   std::printf("coverage of the 95 %% intervals: f_max %.3f, impulse %.3f, f_res %.3f (%d folds)\n",

@@ -60,6 +60,11 @@ TEST(CrossValidation, RefitBeatsPublishedOnDataFromOtherCoefficients) {
   EXPECT_LT(r.mean_abs_residual_error_refitted, 0.5 * r.mean_abs_residual_error_published);
   EXPECT_LT(r.mean_abs_impulse_error_refitted, r.mean_abs_impulse_error_published);
   EXPECT_NE(FormatCrossValidation(r).find("mean over"), std::string::npos);
+  // Folds fitted two at a time: the same folds, bit for bit.
+  const CrossValidationResult r2 = LeaveOneOut(features, records, published, options, nullptr, nullptr, 2);
+  EXPECT_EQ(FormatCrossValidation(r2), FormatCrossValidation(r));
+  EXPECT_EQ(r2.mean_nrmse_refitted, r.mean_nrmse_refitted);
+  EXPECT_EQ(r2.mean_abs_impulse_error_refitted, r.mean_abs_impulse_error_refitted);
 }
 
 TEST(CrossValidation, RejectsMismatchedInputs) {
@@ -70,6 +75,9 @@ TEST(CrossValidation, RejectsMismatchedInputs) {
   EXPECT_THROW(LeaveOneOut(cases, records, published, {}), InputError);
   cases.resize(2);
   EXPECT_THROW(LeaveOneOut(cases, records, published, {}), InputError);
+  cases.resize(3);
+  records.resize(3);
+  EXPECT_THROW(LeaveOneOut(cases, records, published, {}, nullptr, nullptr, 0), InputError);
 }
 
 }  // namespace

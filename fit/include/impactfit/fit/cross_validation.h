@@ -50,12 +50,16 @@ struct CrossValidationResult {
 // the start of the global fit (global_fit.h) over the other cases' curves,
 // and the global fit's values are the ones scored: the global fit's own
 // leave-one-out.
-// Throws InputError when the sizes differ or fewer than 3 cases are given.
+// `threads` folds are fitted at once (each fold on one thread); the result
+// is the same for every thread count.
+// Throws InputError when the sizes differ, fewer than 3 cases are given or
+// threads < 1.
 CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
                                   const std::vector<CaseRecord>& records,
                                   const CoefficientSet& start, LawFitOptions options,
                                   const std::vector<bool>* evaluate = nullptr,
-                                  const std::vector<GlobalFitCase>* global_curves = nullptr);
+                                  const std::vector<GlobalFitCase>* global_curves = nullptr,
+                                  int threads = 1);
 
 std::string FormatCrossValidation(const CrossValidationResult& r);
 

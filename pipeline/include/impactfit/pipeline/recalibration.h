@@ -49,7 +49,7 @@ struct RecalibrationContext {
   std::string waived;  // "D/h0 <= ... waived: ...", empty at paper resolution
   std::string preset;  // of the runs, for the refit's source line
   std::filesystem::path campaign_path, dir, runs;
-  int jobs = 1;  // threads of the feature extraction
+  int jobs = 1;  // threads of the feature extraction and of the leave-one-out folds
 };
 
 // The D/h0 waiver of a preset coarser than the paper's resolution: the
