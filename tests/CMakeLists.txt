@@ -1,4 +1,6 @@
-# GoogleTest suites, mirroring the modules. impactfit_add_test(NAME SOURCES ... LIBS ... [LABELS ...])
+# GoogleTest suites, mirroring the modules. impactfit_add_test(NAME SOURCES ... LIBS ... [LABELS L])
+# with one label L: fast (the default), slow (minutes in a release build) or
+# long_under_sanitizers (seconds in a release build, minutes under ASan+UBSan).
 include(GoogleTest)
 # Test support shared by every suite: support/temp_dir.h (one temporary folder per test).
 add_library(impactfit_test_support INTERFACE)
@@ -7,12 +9,12 @@ target_link_libraries(impactfit_test_support INTERFACE GTest::gtest)
 # With IMPACTFIT_SLOW_TESTS=OFF a suite labelled slow is left out of the default
 # build and of CTest (the target still exists: `cmake --build . --target NAME`).
 function(impactfit_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "LABELS" "SOURCES;LIBS" ${ARGN})
   if(NOT T_LABELS)
     set(T_LABELS fast)
   endif()
   set(skip OFF)
-  if("slow" IN_LIST T_LABELS AND NOT IMPACTFIT_SLOW_TESTS)
+  if(T_LABELS STREQUAL "slow" AND NOT IMPACTFIT_SLOW_TESTS)
     set(skip ON)
   endif()
   if(skip)
@@ -23,6 +25,7 @@ function(impactfit_add_test name)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock impactfit_warnings
     impactfit_test_support)
   if(NOT skip)
+    # One label per suite: CMake 3.25's discovery does not pass a list through.
     gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
   endif()
 endfunction()

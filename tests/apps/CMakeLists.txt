@@ -13,7 +13,8 @@ add_dependencies(sim_cli_slow_test impactfit)
 impactfit_add_test(wave_speed_cli_test SOURCES wave_speed_cli_test.cc LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(wave_speed_cli_test PRIVATE IMPACTFIT_BIN="$<TARGET_FILE:impactfit>")
 add_dependencies(wave_speed_cli_test impactfit)
-impactfit_add_test(recalibration_chain_test SOURCES recalibration_chain_test.cc LIBS impactfit_pipeline)
+impactfit_add_test(recalibration_chain_test SOURCES recalibration_chain_test.cc LIBS impactfit_pipeline
+  LABELS long_under_sanitizers)
 impactfit_add_test(recalibration_chain_slow_test SOURCES recalibration_chain_test.cc LIBS impactfit_pipeline
   LABELS slow)
 target_compile_definitions(recalibration_chain_slow_test PRIVATE IMPACTFIT_CHAIN_SLOW=1)

@@ -195,9 +195,11 @@ TEST_P(RecalibrationChain, OnePercentNoiseGivesThePublishedLawsWithinTheirInterv
 }
 
 // One source, two executables (tests/apps/CMakeLists.txt): the default
-// estimator's chain is fast enough for every build, sanitizers included;
-// the per-case decay route and the global fit (minutes under ASan) carry
-// the label slow.
+// estimator's chain (10-13 s each in a release build, 2.5 min under
+// ASan+UBSan) carries the label long_under_sanitizers, which the sanitizer
+// run leaves out (its code, the decay laws fitted to the curves, is
+// sanitized through the leave-one-out test, tests/fit/cross_validation_test.cc);
+// the per-case decay route and the global fit carry the label slow.
 #ifdef IMPACTFIT_CHAIN_SLOW
 // The global fit (recalibrate's result) recovers the published
 // coefficients from the in-domain records too, started 3 % off every law

@@ -14,4 +14,5 @@ add_test(NAME PackageConsumer
                  "-DPYTHON=$<$<TARGET_EXISTS:impactfit_python>:${IMPACTFIT_PYTHON_EXECUTABLE}>"
                  "-DPYTHON_DIR=${IMPACTFIT_PYTHON_INSTALL_DIR}"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
-set_tests_properties(PackageConsumer PROPERTIES LABELS fast TIMEOUT 300)
+# Under the sanitizers (long_under_sanitizers) the release suite's run is the one that counts.
+set_tests_properties(PackageConsumer PROPERTIES LABELS "fast;long_under_sanitizers" TIMEOUT 300)
