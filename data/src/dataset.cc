@@ -156,18 +156,6 @@ fit::ImpactCase CaseInputs::ToImpactCase() const {
   return c;
 }
 
-const Channel* TimeSeries::Find(std::string_view name) const {
-  for (const Channel& c : channels)
-    if (c.name == name) return &c;
-  return nullptr;
-}
-
-Channel* TimeSeries::Find(std::string_view name) {
-  for (Channel& c : channels)
-    if (c.name == name) return &c;
-  return nullptr;
-}
-
 Violations Dataset::Validate() const {
   Violations v;
   if (!id.empty() && id.size() > 200) v.Add("id: longer than 200 characters");

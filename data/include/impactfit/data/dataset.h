@@ -82,8 +82,15 @@ struct Channel {
 struct TimeSeries {
   std::vector<double> t_s;  // strictly increasing
   std::vector<Channel> channels;
-  const Channel* Find(std::string_view name) const;
-  Channel* Find(std::string_view name);
+  // The channel of that name, or nullptr.
+  const Channel* Find(std::string_view name) const {
+    for (const Channel& c : channels)
+      if (c.name == name) return &c;
+    return nullptr;
+  }
+  Channel* Find(std::string_view name) {
+    return const_cast<Channel*>(static_cast<const TimeSeries&>(*this).Find(name));
+  }
   bool operator==(const TimeSeries&) const = default;
 };
 
