@@ -1,15 +1,12 @@
 #include "impactfit/fit/cross_validation.h"
 
-#include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
-#include <exception>
 #include <limits>
-#include <thread>
 #include <vector>
 
 #include "impactfit/core/error.h"
+#include "impactfit/core/parallel_for.h"
 #include "impactfit/fit/decay_law_fit.h"
 #include "impactfit/fit/student_t.h"
 
@@ -32,10 +29,6 @@ std::optional<CurveComparison> Compare(const CaseFeatures& c, const CaseRecord& 
     return std::nullopt;
   }
 }
-
-}  // namespace
-
-namespace {
 
 // Fold i: the laws (and with `global_curves` the global fit) refitted
 // without case i, both sets scored on case i's record.
@@ -101,24 +94,9 @@ CrossValidationResult LeaveOneOut(const std::vector<CaseFeatures>& cases,
   // Each fold is one thread's from start to end, so the folds, and the means
   // summed below in case order, do not depend on the thread count.
   std::vector<FoldResult> folds(held_out.size());
-  std::vector<std::exception_ptr> errors(held_out.size());
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t k = next++; k < held_out.size(); k = next++) {
-      try {
-        folds[k] = RunFold(held_out[k], cases, records, start, options, global_curves);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> team;
-  const std::size_t extra = std::min<std::size_t>(static_cast<std::size_t>(threads), held_out.size());
-  for (std::size_t t = 1; t < extra; ++t) team.emplace_back(work);
-  work();
-  for (auto& t : team) t.join();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  ParallelFor(held_out.size(), threads, [&](std::size_t k) {
+    folds[k] = RunFold(held_out[k], cases, records, start, options, global_curves);
+  });
   CrossValidationResult out;
   for (auto& fold : folds) {
     if (fold.published && fold.refitted) {

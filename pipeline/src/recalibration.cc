@@ -5,17 +5,16 @@
 #include <sys/wait.h>
 
 #include <algorithm>
-#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <set>
-#include <thread>
 
 #include "impactfit/core/error.h"
 #include "impactfit/core/format.h"
+#include "impactfit/core/parallel_for.h"
 #include "impactfit/data/atomic_file.h"
 #include "impactfit/data/campaign_file.h"
 #include "impactfit/data/cross_validation_csv.h"
@@ -49,20 +48,13 @@ std::vector<fit::CaseFeatures> ExtractAll(std::vector<fs::path>* files_in_out,
   files_in_out->clear();
   std::vector<std::optional<fit::CaseFeatures>> out(files.size());
   std::vector<std::string> errors(files.size());
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t i = next++; i < files.size(); i = next++) {
-      try {
-        out[i] = ExtractDatasetFeatures(files[i], settings);
-      } catch (const std::exception& e) {
-        errors[i] = e.what();
-      }
+  ParallelFor(files.size(), jobs, [&](std::size_t i) {
+    try {
+      out[i] = ExtractDatasetFeatures(files[i], settings);
+    } catch (const std::exception& e) {
+      errors[i] = e.what();
     }
-  };
-  std::vector<std::thread> team;
-  for (int t = 1; t < jobs; ++t) team.emplace_back(work);
-  work();
-  for (auto& t : team) t.join();
+  });
   std::vector<fit::CaseFeatures> cases;
   for (std::size_t i = 0; i < files.size(); ++i) {
     if (out[i]) {

@@ -1,1 +1,2 @@
 impactfit_add_test(pipeline_contract_test SOURCES pipeline_contract_test.cc LIBS impactfit_pipeline)
+impactfit_add_test(parallel_for_test SOURCES parallel_for_test.cc LIBS impactfit_core)
